@@ -1,0 +1,94 @@
+//! Parameters of one harmonic-drive joint actuator (paper Fig. 1, Eq. 1).
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::ParamError;
+use crate::friction::{FrictionModel, FrictionParams};
+
+fn default_damping_ratio() -> f64 {
+    0.0
+}
+
+/// The harmonic drive of one joint: motor rotor, gear, internal elasticity and friction.
+///
+/// Sides: `rotor_*` is the motor side, before the gear; `link_*` the joint output after it.
+/// The link torque of the elastic drive is `τ_s = K (θ_r/n − θ_s) + D (θ̇_r/n − θ̇_s)` with
+/// `D = 2 ζ √(K · I_s)`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DriveParams {
+    /// Gear ratio `n` (rotor turns per link turn), > 0. Required.
+    pub gear_ratio: f64,
+    /// Rotor inertia `I_r` \[kg·m²\], > 0. Required.
+    pub rotor_inertia: f64,
+    /// Load inertia at the gear output `I_s` \[kg·m²\], > 0. Required.
+    pub link_inertia: f64,
+    /// Internal stiffness `K` of the drive \[N·m/rad\], link side, > 0. Required.
+    pub stiffness: f64,
+    /// Structural damping ratio `ζ` of the drive, ≥ 0. Default 0 (the paper has none).
+    #[serde(default = "default_damping_ratio")]
+    pub damping_ratio: f64,
+    /// Motor torque limit \[N·m\], rotor side, > 0. Required.
+    pub torque_limit: f64,
+    /// Friction coefficients (every field defaults to the paper's values). Default: the paper's.
+    #[serde(default)]
+    pub friction: FrictionParams,
+}
+
+impl DriveParams {
+    /// The paper scenario's drive (DESIGN §8): n = 100, I_r = 1e-3, I_s = 50, K = 1e5, limit 0.44 N·m.
+    pub fn paper() -> Self {
+        DriveParams {
+            gear_ratio: 100.0,
+            rotor_inertia: 1e-3,
+            link_inertia: 50.0,
+            stiffness: 1e5,
+            damping_ratio: 0.0,
+            torque_limit: 0.44,
+            friction: FrictionParams::paper(),
+        }
+    }
+
+    /// Checks every field; errors name the field under `prefix` (e.g. `"drive."`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        let positive = [
+            ("gear_ratio", self.gear_ratio),
+            ("rotor_inertia", self.rotor_inertia),
+            ("link_inertia", self.link_inertia),
+            ("stiffness", self.stiffness),
+            ("torque_limit", self.torque_limit),
+        ];
+        for (name, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(ParamError::new(
+                    format!("{prefix}{name}"),
+                    value,
+                    "a finite positive number",
+                ));
+            }
+        }
+        if !(self.damping_ratio.is_finite() && self.damping_ratio >= 0.0) {
+            return Err(ParamError::new(
+                format!("{prefix}damping_ratio"),
+                self.damping_ratio,
+                "a finite number ≥ 0",
+            ));
+        }
+        self.friction.validate(&format!("{prefix}friction."))
+    }
+
+    /// The rigid-approximation inertia of Eq. 2, `I_r + I_s/n²` \[kg·m²\], rotor side.
+    pub fn equivalent_inertia(&self) -> f64 {
+        self.rotor_inertia + self.link_inertia / (self.gear_ratio * self.gear_ratio)
+    }
+
+    /// The drive's damping `D = 2 ζ √(K · I_s)` \[N·m·s/rad\], link side.
+    pub fn damping(&self) -> f64 {
+        2.0 * self.damping_ratio * (self.stiffness * self.link_inertia).sqrt()
+    }
+
+    /// The friction model of this drive, validated.
+    pub fn friction_model(&self) -> Result<FrictionModel, ParamError> {
+        FrictionModel::new(self.friction)
+    }
+}

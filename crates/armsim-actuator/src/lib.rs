@@ -1,0 +1,28 @@
+//! # armsim-actuator
+//!
+//! The harmonic-drive joint actuator of the paper: the Gomes-Rosa friction model with its stick/slip
+//! algorithm (Eqs. 3-7), the drive parameters, the rotor's semi-implicit friction step (DESIGN §4), and
+//! the single-joint plants, rigid (Eq. 2) and elastic (Eq. 1 with structural damping).
+//!
+//! It is pure: no I/O, no threads, no control. It is **not** the multibody: on an arm the link side
+//! is integrated by an engine and this crate supplies the rotor step and the friction.
+//!
+//! ```
+//! use armsim_actuator::{FrictionModel, FrictionBranch};
+//! let friction = FrictionModel::paper();
+//! // At rest under a torque below f_s* the rotor is in the final stick trajectory.
+//! let eval = friction.evaluate(0.0, 0.1);
+//! assert_eq!(eval.branch, FrictionBranch::FinalStick);
+//! ```
+
+mod drive;
+mod error;
+mod friction;
+mod plant;
+mod rotor;
+
+pub use drive::DriveParams;
+pub use error::ParamError;
+pub use friction::{FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense};
+pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};
+pub use rotor::{rotor_velocity_step, FrictionIntegrator};

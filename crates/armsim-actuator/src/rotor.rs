@@ -1,0 +1,44 @@
+//! The rotor's velocity step with friction (DESIGN §4).
+
+use crate::friction::{FrictionEval, FrictionModel};
+
+/// How the friction term is integrated over one step.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FrictionIntegrator {
+    /// `v⁺ = (I v + dt·T)/(I + dt·f_v*)`, `f_v*` frozen over the step: stable at any dt. The default.
+    #[default]
+    SemiImplicit,
+    /// `v⁺ = v + dt·(T − f_v* v)/I`: needs `dt < 2I/f_lim` and otherwise chatters instead of sticking.
+    /// Kept only to demonstrate that failure.
+    ExplicitEuler,
+}
+
+/// Advances the rotor velocity by `dt` under the non-friction torque `driving_torque`
+/// (`T_m − T_l`, rotor side \[N·m\]), with friction evaluated from `resulting_torque` (`T_res`).
+///
+/// Returns the new velocity and the friction evaluation whose `torque` is the friction actually
+/// applied over the step (`f_v* · v⁺` for the semi-implicit step).
+pub fn rotor_velocity_step(
+    friction: &FrictionModel,
+    integrator: FrictionIntegrator,
+    rotor_inertia: f64,
+    rotor_velocity: f64,
+    driving_torque: f64,
+    resulting_torque: f64,
+    dt: f64,
+) -> (f64, FrictionEval) {
+    let mut eval = friction.evaluate(rotor_velocity, resulting_torque);
+    let next = match integrator {
+        FrictionIntegrator::SemiImplicit => {
+            (rotor_inertia * rotor_velocity + dt * driving_torque)
+                / (rotor_inertia + dt * eval.coefficient)
+        }
+        FrictionIntegrator::ExplicitEuler => {
+            rotor_velocity + dt * (driving_torque - eval.coefficient * rotor_velocity) / rotor_inertia
+        }
+    };
+    if let FrictionIntegrator::SemiImplicit = integrator {
+        eval.torque = eval.coefficient * next;
+    }
+    (next, eval)
+}
