@@ -34,7 +34,8 @@ pub fn rotor_velocity_step(
                 / (rotor_inertia + dt * eval.coefficient)
         }
         FrictionIntegrator::ExplicitEuler => {
-            rotor_velocity + dt * (driving_torque - eval.coefficient * rotor_velocity) / rotor_inertia
+            rotor_velocity
+                + dt * (driving_torque - eval.coefficient * rotor_velocity) / rotor_inertia
         }
     };
     if let FrictionIntegrator::SemiImplicit = integrator {

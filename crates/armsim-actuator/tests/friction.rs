@@ -85,7 +85,10 @@ fn final_stick_caps_at_flim_and_handles_zero_velocity() {
     // Exactly at θ̇_st the stick coefficient equals f_lim (Eq. 6); just above it is a stick.
     let st = m.stick_velocity();
     assert_eq!(m.evaluate(st * 1.01, 0.0).branch, FrictionBranch::Stick);
-    assert_eq!(m.evaluate(st * 0.99, 0.0).branch, FrictionBranch::FinalStick);
+    assert_eq!(
+        m.evaluate(st * 0.99, 0.0).branch,
+        FrictionBranch::FinalStick
+    );
 }
 
 #[test]
@@ -107,7 +110,12 @@ fn scale_multiplies_all_coefficients() {
     for v in [0.1, 1.0, -0.1, -1.5] {
         assert!(rel(b.polynomial(v), 1.2 * a.polynomial(v)) < 1e-12);
     }
-    assert!(rel(b.limit_coefficient(Sense::Pos), 1.2 * a.limit_coefficient(Sense::Pos)) < 1e-12);
+    assert!(
+        rel(
+            b.limit_coefficient(Sense::Pos),
+            1.2 * a.limit_coefficient(Sense::Pos)
+        ) < 1e-12
+    );
 }
 
 #[test]

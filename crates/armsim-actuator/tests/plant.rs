@@ -26,7 +26,10 @@ fn below_stiction_the_rotor_creeps_below_stick_velocity() {
         assert!(last.abs() < f.stick_velocity(), "T = {torque}: v = {last}");
         // The creep is T / f_lim to within the step's rounding.
         let flim = f.limit_coefficient(Sense::of(torque));
-        assert!((last - torque / flim).abs() < 1e-9 * flim.recip(), "T = {torque}: v = {last}");
+        assert!(
+            (last - torque / flim).abs() < 1e-9 * flim.recip(),
+            "T = {torque}: v = {last}"
+        );
     }
 }
 
@@ -40,7 +43,10 @@ fn above_breakaway_the_rotor_slides_at_the_polynomial_speed() {
         let v = run_constant_torque(&plant, torque, 1e-3, 3.0);
         let last = *v.last().unwrap();
         assert!(last.abs() > f.velocity_limit(), "T = {torque}: v = {last}");
-        assert!((f.polynomial(last) - torque).abs() < 1e-9, "T = {torque}: v = {last}");
+        assert!(
+            (f.polynomial(last) - torque).abs() < 1e-9,
+            "T = {torque}: v = {last}"
+        );
     }
 }
 
@@ -57,7 +63,11 @@ fn between_stiction_and_breakaway_a_moving_rotor_keeps_sliding() {
         plant.step(&mut s, torque, 0.0, 1e-3);
     }
     let expected = torque / f.slip_coefficient(Sense::Pos);
-    assert!((s.rotor_velocity - expected).abs() < 1e-9, "v = {}", s.rotor_velocity);
+    assert!(
+        (s.rotor_velocity - expected).abs() < 1e-9,
+        "v = {}",
+        s.rotor_velocity
+    );
     assert!(s.rotor_velocity > 10.0 * f.stick_velocity());
 }
 
@@ -101,7 +111,12 @@ fn stiff_elastic_drive_follows_the_rigid_plant() {
         elastic.step(&mut b, 0.3, 0.0, dt);
     }
     assert!(a.link_velocity > 0.0);
-    assert!((a.link_angle - b.link_angle).abs() < 1e-4, "{} vs {}", a.link_angle, b.link_angle);
+    assert!(
+        (a.link_angle - b.link_angle).abs() < 1e-4,
+        "{} vs {}",
+        a.link_angle,
+        b.link_angle
+    );
     assert!(elastic.natural_frequency() * dt < 0.1);
 }
 

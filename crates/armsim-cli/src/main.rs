@@ -1,0 +1,219 @@
+//! `armsim`: the command-line program. Errors are reported with `anyhow` at this edge only.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use anyhow::{bail, Context, Result};
+use armsim_control::ActuatorFile;
+use armsim_sim::io::{write_atomic, StagedDir};
+use armsim_sim::paper::{run_paper, train_network, PaperError, PaperScenario};
+use armsim_sim::paper_report::write_paper_output;
+use clap::{Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+/// armsim: robot manipulator joints with harmonic drives and neuro-fuzzy friction compensation.
+#[derive(Debug, Parser)]
+#[command(version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Reproduce the paper on one joint (rigid and elastic): results.json, CSV, plots, report.md.
+    Paper {
+        /// Output directory [default: runs/paper-<timestamp>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Seed of the training patterns and weights.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Replace an existing output directory.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Train one joint's network from an actuator file and save the weights as JSON.
+    Train {
+        /// The joint's actuator file (TOML: [drive], [drive.friction], [pd], optional [training], [patterns]).
+        #[arg(long)]
+        actuator: PathBuf,
+        /// Where to write the weights (JSON).
+        #[arg(long)]
+        out: PathBuf,
+        /// Seed of the training patterns and weights.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Replace an existing weights file.
+        #[arg(long)]
+        force: bool,
+    },
+}
+
+fn main() {
+    if let Err(e) = run() {
+        eprintln!("error: {e:#}");
+        std::process::exit(1);
+    }
+}
+
+fn run() -> Result<()> {
+    let cli = Cli::parse();
+    let cancel = Arc::new(AtomicBool::new(false));
+    {
+        let cancel = cancel.clone();
+        // A second Ctrl-C after the first is ignored here; the work stops at the next check.
+        let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
+    }
+    match cli.command {
+        Command::Paper { out, seed, force } => paper(out, seed, force, &cancel),
+        Command::Train {
+            actuator,
+            out,
+            seed,
+            force,
+        } => train_cmd(&actuator, &out, seed, force, &cancel),
+    }
+}
+
+fn bar(len: u64, message: &str) -> ProgressBar {
+    let pb = ProgressBar::new(len);
+    pb.set_style(
+        ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
+            .expect("valid template"),
+    );
+    pb.set_message(message.to_string());
+    pb
+}
+
+fn paper(out: Option<PathBuf>, seed: u64, force: bool, cancel: &AtomicBool) -> Result<()> {
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/paper-{}", timestamp())));
+    let staged = StagedDir::create(&out, force)?;
+    let scenario = PaperScenario::default();
+    let start = Instant::now();
+    let pb = bar(1, "training the network");
+    let output = run_paper(&scenario, seed, cancel, &|done, total, what| {
+        if total > 0 {
+            pb.set_length(total as u64);
+            pb.set_position(done as u64);
+            pb.set_message(what.chars().take(40).collect::<String>());
+        } else {
+            pb.set_message(what.to_string());
+            pb.tick();
+        }
+    });
+    pb.finish_and_clear();
+    let output = match output {
+        Ok(o) => o,
+        Err(PaperError::Interrupted) => {
+            bail!(
+                "interrupted: nothing was written, {} is unchanged",
+                out.display()
+            )
+        }
+        Err(e) => return Err(e.into()),
+    };
+    write_paper_output(
+        &output,
+        &scenario,
+        seed,
+        start.elapsed().as_secs_f64(),
+        &staged,
+    )?;
+    let dir = staged.commit()?;
+    let r = &output.results;
+    let c = &r.steady_state_error_deg;
+    println!("armsim paper: wrote {}", dir.display());
+    println!(
+        "  network: accuracy {:.4}, R² {:.4}, ∂NN/∂T at rest {:.3}",
+        r.nn.accuracy, r.nn.r2, r.nn.dnn_dtorque_at_rest
+    );
+    println!("  e_ss [deg]               pos       neg");
+    for (name, v) in [
+        ("no compensation", c.no_compensation),
+        ("nn, nominal", c.nn_nominal),
+        ("nn, +20% friction, g=1", c.nn_friction_plus20_g1),
+        ("nn x fuzzy, final", c.fuzzy_final),
+    ] {
+        println!("  {name:<22} {:>8.4}  {:>8.4}", v.pos, v.neg);
+    }
+    println!(
+        "  fuzzy gain: {:.4} (pos), {:.4} (neg); zero-error gain {:.4} / {:.4}; {:.1} s",
+        r.fuzzy.pos.gain.last().unwrap_or(&f64::NAN),
+        r.fuzzy.neg.gain.last().unwrap_or(&f64::NAN),
+        r.zero_error_gain.pos,
+        r.zero_error_gain.neg,
+        start.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+fn train_cmd(
+    actuator: &Path,
+    out: &Path,
+    seed: u64,
+    force: bool,
+    cancel: &AtomicBool,
+) -> Result<()> {
+    let file = ActuatorFile::load(actuator)?;
+    if out.exists() && !force {
+        bail!(
+            "{} already exists: pass --force to replace it",
+            out.display()
+        );
+    }
+    let pb = bar(file.training.epochs as u64, "training");
+    let (weights, _) = train_network(
+        &file.drive,
+        &file.pd_gains(),
+        &file.training,
+        &file.patterns,
+        seed,
+        |e| {
+            pb.set_position(e as u64 + 1);
+            !cancel.load(Ordering::Relaxed)
+        },
+    )
+    .with_context(|| actuator.display().to_string())?;
+    pb.finish_and_clear();
+    if cancel.load(Ordering::Relaxed) {
+        bail!("interrupted: {} was not written", out.display());
+    }
+    write_atomic(out, weights.to_json().as_bytes(), force)?;
+    println!(
+        "armsim train: wrote {} ({} patterns, accuracy {:.4}, R² {:.4}, ∂NN/∂T at rest {:.3})",
+        out.display(),
+        weights.accuracy.patterns,
+        weights.accuracy.accuracy,
+        weights.accuracy.r2,
+        weights.dnn_dtorque_at_rest
+    );
+    Ok(())
+}
+
+/// UTC `YYYYmmdd-HHMMSS` from the system clock.
+fn timestamp() -> String {
+    let secs = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_secs() as i64)
+        .unwrap_or(0);
+    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
+    // Civil-from-days (Howard Hinnant's algorithm).
+    let z = days + 719_468;
+    let era = z.div_euclid(146_097);
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let d = doy - (153 * mp + 2) / 5 + 1;
+    let m = if mp < 10 { mp + 3 } else { mp - 9 };
+    let y = yoe + era * 400 + i64::from(m <= 2);
+    format!(
+        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
+        rem / 3600,
+        (rem % 3600) / 60,
+        rem % 60
+    )
+}

@@ -1,0 +1,85 @@
+//! The compensation law (paper Eq. 12; DESIGN §7).
+//!
+//! `T_m(k+1) = sat(T_c(k) + g · NN(T_in(k), θ̇_r(k)))`, applied over the next control period (one
+//! period of delay). `T_in` is the applied motor torque on a single joint and the resulting torque
+//! `T_m − g_j(q)/n` on a loaded arm joint. On a loaded joint the friction-relevant part
+//! `T_m − load` is also bounded by the joint's friction envelope, or the rotor can be pushed past the
+//! fit's peak and run away.
+
+use serde::{Deserialize, Serialize};
+
+use crate::network::FrictionNet;
+
+/// What the controller adds to the PD torque.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
+#[serde(rename_all = "snake_case")]
+pub enum CompensationMode {
+    /// PD alone.
+    None,
+    /// PD plus the network's estimate at a fixed gain.
+    Nn,
+    /// PD plus the network's estimate times the fuzzy gain adapted over repetitions.
+    NnFuzzy,
+}
+
+impl CompensationMode {
+    /// `"none"`, `"nn"` or `"nn_fuzzy"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CompensationMode::None => "none",
+            CompensationMode::Nn => "nn",
+            CompensationMode::NnFuzzy => "nn_fuzzy",
+        }
+    }
+}
+
+/// Saturation and envelope of one joint's motor torque.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TorqueBounds {
+    /// |T_m| ≤ this \[N·m\].
+    pub torque_limit: f64,
+    /// |T_m − load| ≤ this \[N·m\] (∞ when not bounded).
+    pub friction_envelope: f64,
+}
+
+impl TorqueBounds {
+    /// Clamps `motor_torque` so that |T_m| ≤ limit and |T_m − load| ≤ envelope.
+    pub fn clamp(&self, motor_torque: f64, load: f64) -> f64 {
+        let t = motor_torque.clamp(load - self.friction_envelope, load + self.friction_envelope);
+        t.clamp(-self.torque_limit, self.torque_limit)
+    }
+}
+
+/// The compensator's state between control instants.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Compensator {
+    /// `T_m(k)`, the motor torque being applied now \[N·m\].
+    pub motor_torque: f64,
+    /// `T̂_at(k)`, the last network estimate \[N·m\].
+    pub estimated_friction: f64,
+    /// `T_in(k)`, the last network torque input \[N·m\].
+    pub network_torque_input: f64,
+}
+
+impl Compensator {
+    /// One control instant: from the control torque `T_c(k)`, the rotor velocity `θ̇_r(k)` and the
+    /// rotor-side load `g_j/n` (0 for a free joint), returns `T_m(k+1)` and keeps the estimate.
+    /// With `net = None` it is PD alone (still saturated and delayed by one period).
+    pub fn next_motor_torque(
+        &mut self,
+        net: Option<&FrictionNet>,
+        gain: f64,
+        control_torque: f64,
+        rotor_velocity: f64,
+        rotor_load: f64,
+        bounds: &TorqueBounds,
+    ) -> f64 {
+        let input = self.motor_torque - rotor_load;
+        self.network_torque_input = input;
+        self.estimated_friction = match net {
+            Some(net) => net.predict(input, rotor_velocity),
+            None => 0.0,
+        };
+        bounds.clamp(control_torque + gain * self.estimated_friction, rotor_load)
+    }
+}

@@ -1,0 +1,30 @@
+//! # armsim-control
+//!
+//! The controller side of one harmonic-drive joint: minimum-jerk trajectories, PD on the link angle,
+//! the paper's 2-4-1 friction network (tanh hidden layer, linear output, backpropagation with
+//! momentum), the training-pattern generator, the fuzzy gain (Tables I-II) and the compensation law
+//! `T_m(k+1) = sat(T_c(k) + g·NN(T_in(k), θ̇_r(k)))` (Eq. 12), with the single-joint closed loop.
+//!
+//! It is **not** a multibody simulator and does no file output beyond (de)serialising weights.
+
+mod closed_loop;
+mod compensation;
+mod fuzzy;
+mod network;
+mod patterns;
+mod pd;
+mod rng;
+mod trajectory;
+mod weights;
+
+pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
+pub use compensation::{CompensationMode, Compensator, TorqueBounds};
+pub use fuzzy::{FuzzyGain, FuzzyTable};
+pub use network::{
+    accuracy, train, Accuracy, FrictionNet, NetScaling, Pattern, TrainConfig, HIDDEN,
+};
+pub use patterns::{all_patterns, generate_patterns, PatternProtocol, PatternSet};
+pub use pd::PdGains;
+pub use rng::SplitMix64;
+pub use trajectory::{MinimumJerkMove, Reference};
+pub use weights::{ActuatorFile, ActuatorFileError, TrainedWeights, WEIGHTS_FORMAT};

@@ -1,0 +1,278 @@
+//! The 2-4-1 friction network of the paper (Fig. 3): inputs torque and rotor velocity, four tanh
+//! hidden neurons, one linear output (the friction torque), trained by backpropagation with momentum.
+
+#![allow(clippy::needless_range_loop)] // index loops mirror the weight layout
+
+use serde::{Deserialize, Serialize};
+
+use crate::rng::SplitMix64;
+
+/// Number of hidden neurons.
+pub const HIDDEN: usize = 4;
+
+/// One training pattern: the network's inputs and the friction it should output.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pattern {
+    /// Torque input \[N·m\] (motor torque, or resulting torque on a loaded joint), rotor side.
+    pub torque: f64,
+    /// Rotor velocity \[rad/s\].
+    pub rotor_velocity: f64,
+    /// Friction torque target `T_at` \[N·m\].
+    pub friction: f64,
+}
+
+/// Scales that bring inputs and output to about unit range: `x = T/torque`, `v/velocity`,
+/// `y = T_at/friction`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NetScaling {
+    /// Torque scale \[N·m\].
+    pub torque: f64,
+    /// Rotor velocity scale \[rad/s\].
+    pub velocity: f64,
+    /// Friction output scale \[N·m\].
+    pub friction: f64,
+}
+
+impl NetScaling {
+    /// Scales from the largest magnitude of each column of `patterns` (at least 1e-12).
+    pub fn from_patterns(patterns: &[Pattern]) -> Self {
+        let max = |f: &dyn Fn(&Pattern) -> f64| {
+            patterns
+                .iter()
+                .map(|p| f(p).abs())
+                .fold(1e-12_f64, f64::max)
+        };
+        NetScaling {
+            torque: max(&|p| p.torque),
+            velocity: max(&|p| p.rotor_velocity),
+            friction: max(&|p| p.friction),
+        }
+    }
+}
+
+/// The network's 17 weights and its scaling.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FrictionNet {
+    /// Hidden-layer weights, `[neuron][input]`, inputs (torque, velocity) scaled.
+    pub hidden_weights: [[f64; 2]; HIDDEN],
+    /// Hidden-layer biases.
+    pub hidden_bias: [f64; HIDDEN],
+    /// Output weights.
+    pub output_weights: [f64; HIDDEN],
+    /// Output bias.
+    pub output_bias: f64,
+    /// Input and output scaling.
+    pub scaling: NetScaling,
+}
+
+impl FrictionNet {
+    /// Random initial weights in ±0.5 from `seed`.
+    pub fn initial(scaling: NetScaling, seed: u64) -> Self {
+        let mut rng = SplitMix64::new(seed);
+        let mut w = || rng.range(-0.5, 0.5);
+        FrictionNet {
+            hidden_weights: [[w(), w()], [w(), w()], [w(), w()], [w(), w()]],
+            hidden_bias: [w(), w(), w(), w()],
+            output_weights: [w(), w(), w(), w()],
+            output_bias: w(),
+            scaling,
+        }
+    }
+
+    fn hidden(&self, x: [f64; 2]) -> [f64; HIDDEN] {
+        let mut h = [0.0; HIDDEN];
+        for (j, hj) in h.iter_mut().enumerate() {
+            let w = self.hidden_weights[j];
+            *hj = (w[0] * x[0] + w[1] * x[1] + self.hidden_bias[j]).tanh();
+        }
+        h
+    }
+
+    fn scaled_inputs(&self, torque: f64, rotor_velocity: f64) -> [f64; 2] {
+        [
+            torque / self.scaling.torque,
+            rotor_velocity / self.scaling.velocity,
+        ]
+    }
+
+    /// The estimated friction torque `T̂_at` \[N·m\].
+    pub fn predict(&self, torque: f64, rotor_velocity: f64) -> f64 {
+        let h = self.hidden(self.scaled_inputs(torque, rotor_velocity));
+        let mut y = self.output_bias;
+        for j in 0..HIDDEN {
+            y += self.output_weights[j] * h[j];
+        }
+        y * self.scaling.friction
+    }
+
+    /// `∂T̂_at/∂T` at the given inputs (dimensionless). Near 1 at rest means the network has learned
+    /// the identity and Eq. 12 turns into an integrator.
+    pub fn torque_derivative(&self, torque: f64, rotor_velocity: f64) -> f64 {
+        let h = self.hidden(self.scaled_inputs(torque, rotor_velocity));
+        let mut d = 0.0;
+        for j in 0..HIDDEN {
+            d += self.output_weights[j] * (1.0 - h[j] * h[j]) * self.hidden_weights[j][0];
+        }
+        d * self.scaling.friction / self.scaling.torque
+    }
+
+    fn flat(&self) -> [f64; 17] {
+        let mut p = [0.0; 17];
+        for j in 0..HIDDEN {
+            p[2 * j] = self.hidden_weights[j][0];
+            p[2 * j + 1] = self.hidden_weights[j][1];
+            p[8 + j] = self.hidden_bias[j];
+            p[12 + j] = self.output_weights[j];
+        }
+        p[16] = self.output_bias;
+        p
+    }
+
+    fn set_flat(&mut self, p: &[f64; 17]) {
+        for j in 0..HIDDEN {
+            self.hidden_weights[j] = [p[2 * j], p[2 * j + 1]];
+            self.hidden_bias[j] = p[8 + j];
+            self.output_weights[j] = p[12 + j];
+        }
+        self.output_bias = p[16];
+    }
+
+    /// Adds the gradient of ½(y − target)² (scaled units) at one pattern to `grad`; returns the error.
+    fn accumulate_gradient(&self, x: [f64; 2], target: f64, grad: &mut [f64; 17]) -> f64 {
+        let h = self.hidden(x);
+        let mut y = self.output_bias;
+        for j in 0..HIDDEN {
+            y += self.output_weights[j] * h[j];
+        }
+        let err = y - target;
+        for j in 0..HIDDEN {
+            let back = err * self.output_weights[j] * (1.0 - h[j] * h[j]);
+            grad[2 * j] += back * x[0];
+            grad[2 * j + 1] += back * x[1];
+            grad[8 + j] += back;
+            grad[12 + j] += err * h[j];
+        }
+        grad[16] += err;
+        err
+    }
+}
+
+/// Backpropagation-with-momentum settings. Every field has the documented default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TrainConfig {
+    /// Passes over the patterns. Default 300.
+    pub epochs: usize,
+    /// Learning rate at the first epoch (scaled units). Default 0.05.
+    pub learning_rate: f64,
+    /// The learning rate falls linearly to this fraction of its start by the last epoch. Default 0.05.
+    pub final_rate_fraction: f64,
+    /// Momentum coefficient. Default 0.9.
+    pub momentum: f64,
+    /// Patterns per weight update. Default 32.
+    pub batch_size: usize,
+    /// Seed of the initial weights and of the shuffling. Default 1.
+    pub seed: u64,
+}
+
+impl Default for TrainConfig {
+    fn default() -> Self {
+        TrainConfig {
+            epochs: 300,
+            learning_rate: 0.05,
+            final_rate_fraction: 0.05,
+            momentum: 0.9,
+            batch_size: 32,
+            seed: 1,
+        }
+    }
+}
+
+/// How well a network reproduces a set of patterns.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Accuracy {
+    /// `1 − RMS/range` of the targets (the paper's "98%").
+    pub accuracy: f64,
+    /// Coefficient of determination.
+    pub r2: f64,
+    /// Root-mean-square error \[N·m\].
+    pub rmse_nm: f64,
+    /// Number of patterns.
+    pub patterns: usize,
+}
+
+/// Measures `net` on `patterns`.
+pub fn accuracy(net: &FrictionNet, patterns: &[Pattern]) -> Accuracy {
+    let n = patterns.len().max(1) as f64;
+    let mean = patterns.iter().map(|p| p.friction).sum::<f64>() / n;
+    let (mut sse, mut sst) = (0.0, 0.0);
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for p in patterns {
+        let e = net.predict(p.torque, p.rotor_velocity) - p.friction;
+        sse += e * e;
+        sst += (p.friction - mean) * (p.friction - mean);
+        lo = lo.min(p.friction);
+        hi = hi.max(p.friction);
+    }
+    let rmse = (sse / n).sqrt();
+    Accuracy {
+        accuracy: 1.0 - rmse / (hi - lo).max(1e-300),
+        r2: 1.0 - sse / sst.max(1e-300),
+        rmse_nm: rmse,
+        patterns: patterns.len(),
+    }
+}
+
+/// Trains a fresh network on `patterns` by mini-batch backpropagation with momentum.
+/// Deterministic for a given `config.seed`; `on_epoch(epoch)` is called after each epoch and may
+/// return `false` to stop early.
+pub fn train(
+    patterns: &[Pattern],
+    config: &TrainConfig,
+    mut on_epoch: impl FnMut(usize) -> bool,
+) -> FrictionNet {
+    let scaling = NetScaling::from_patterns(patterns);
+    let mut net = FrictionNet::initial(scaling, config.seed);
+    let scaled: Vec<([f64; 2], f64)> = patterns
+        .iter()
+        .map(|p| {
+            (
+                net.scaled_inputs(p.torque, p.rotor_velocity),
+                p.friction / scaling.friction,
+            )
+        })
+        .collect();
+    let mut order: Vec<usize> = (0..scaled.len()).collect();
+    let mut rng = SplitMix64::new(config.seed ^ 0xA5A5_5A5A_DEAD_BEEF);
+    let mut weights = net.flat();
+    let mut velocity = [0.0; 17];
+    let batch = config.batch_size.max(1);
+    for epoch in 0..config.epochs {
+        let progress = if config.epochs > 1 {
+            epoch as f64 / (config.epochs - 1) as f64
+        } else {
+            0.0
+        };
+        let rate = config.learning_rate * (1.0 - progress * (1.0 - config.final_rate_fraction));
+        rng.shuffle(&mut order);
+        for chunk in order.chunks(batch) {
+            let mut grad = [0.0; 17];
+            for &i in chunk {
+                let (x, y) = scaled[i];
+                net.accumulate_gradient(x, y, &mut grad);
+            }
+            let inv = 1.0 / chunk.len() as f64;
+            for k in 0..17 {
+                velocity[k] = config.momentum * velocity[k] - rate * grad[k] * inv;
+                weights[k] += velocity[k];
+            }
+            net.set_flat(&weights);
+        }
+        if !on_epoch(epoch) {
+            break;
+        }
+    }
+    net
+}

@@ -1,0 +1,314 @@
+//! Training patterns for one joint's network, simulated on the rigid approximation (Eq. 2), as the
+//! paper identifies friction (Section 5; DESIGN §5).
+//!
+//! Open loop: torque staircases across the torque envelope in both senses, random torque steps of
+//! short holds (transients, so that the network cannot fit the identity `T_at = T_m`), and sines of
+//! several amplitudes and frequencies. Closed loop: PD moves of several sizes and gains in both
+//! senses. The experiments run in parallel with rayon and are collected in a fixed order, so the
+//! patterns are the same whatever the thread count.
+
+use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::compensation::{Compensator, TorqueBounds};
+use crate::network::Pattern;
+use crate::pd::PdGains;
+use crate::rng::SplitMix64;
+use crate::trajectory::MinimumJerkMove;
+
+/// The pattern protocol. Every field has the documented default.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PatternProtocol {
+    /// Sampling and control period \[s\]. Default 1e-3.
+    pub period: f64,
+    /// Levels of each staircase from −limit to +limit. Default 12.
+    pub staircase_levels: usize,
+    /// Hold of each staircase level \[s\]. Default 0.4.
+    pub staircase_hold: f64,
+    /// Random-step sequences. Default 8.
+    pub random_sequences: usize,
+    /// Steps per random sequence. Default 150.
+    pub random_steps: usize,
+    /// Shortest and longest hold of a random step \[s\]. Default [0.01, 0.12].
+    pub random_hold: [f64; 2],
+    /// Sine frequencies \[Hz\]. Default [0.25, 1, 4, 12].
+    pub sine_frequencies: [f64; 4],
+    /// Sine amplitudes as fractions of the torque limit. Default [0.4, 0.7, 1.0].
+    pub sine_amplitudes: [f64; 3],
+    /// Duration of each sine \[s\]. Default 2.
+    pub sine_duration: f64,
+    /// Closed-loop move sizes, link side \[deg\]; each is run in both senses. Default [0.5, 2, 5].
+    pub move_sizes_deg: [f64; 3],
+    /// Closed-loop Kp as multiples of the joint's Kp. Default [0.5, 1, 3].
+    pub move_gain_factors: [f64; 3],
+    /// Peak rotor speed of a closed-loop move as a fraction of the friction fit's peak. Default 0.6.
+    pub move_speed_fraction: f64,
+    /// Keep one in this many samples that end in the stick or final-stick branch. They all lie on
+    /// the line `T_at = T_m` at rest and, kept whole, make the network the identity there
+    /// (`∂NN/∂T ≈ 1`), which turns Eq. 12 into an integrator (g = 1) or an unstable loop (g > 1).
+    /// 1 keeps all. Default 10.
+    pub stick_keep_every: usize,
+}
+
+impl Default for PatternProtocol {
+    fn default() -> Self {
+        PatternProtocol {
+            period: 1e-3,
+            staircase_levels: 12,
+            staircase_hold: 0.4,
+            random_sequences: 8,
+            random_steps: 150,
+            random_hold: [0.01, 0.12],
+            sine_frequencies: [0.25, 1.0, 4.0, 12.0],
+            sine_amplitudes: [0.4, 0.7, 1.0],
+            sine_duration: 2.0,
+            move_sizes_deg: [0.5, 2.0, 5.0],
+            move_gain_factors: [0.5, 1.0, 3.0],
+            move_speed_fraction: 0.6,
+            stick_keep_every: 10,
+        }
+    }
+}
+
+/// One simulated pattern experiment.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Experiment {
+    Staircase { ascending: bool },
+    RandomSteps { seed: u64 },
+    Sine { amplitude: f64, frequency: f64 },
+    Move { size: f64, kp_factor: f64 },
+}
+
+/// A named group of patterns (for plots and reports).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PatternSet {
+    /// What was simulated.
+    pub name: String,
+    /// `open_loop` or `closed_loop`.
+    pub kind: &'static str,
+    /// The patterns, one per control period.
+    pub patterns: Vec<Pattern>,
+}
+
+/// Simulates every experiment of `protocol` for the joint `drive` with PD gains `pd` (for the
+/// closed-loop moves), seeded by `seed`. The torque envelope is the drive's torque limit.
+pub fn generate_patterns(
+    drive: &DriveParams,
+    pd: &PdGains,
+    protocol: &PatternProtocol,
+    seed: u64,
+) -> Result<Vec<PatternSet>, ParamError> {
+    let plant = RigidJoint::new(*drive)?;
+    let mut experiments = vec![
+        Experiment::Staircase { ascending: true },
+        Experiment::Staircase { ascending: false },
+    ];
+    let mut rng = SplitMix64::new(seed);
+    for _ in 0..protocol.random_sequences {
+        experiments.push(Experiment::RandomSteps {
+            seed: rng.next_u64(),
+        });
+    }
+    for &frequency in &protocol.sine_frequencies {
+        for &a in &protocol.sine_amplitudes {
+            experiments.push(Experiment::Sine {
+                amplitude: a * drive.torque_limit,
+                frequency,
+            });
+        }
+    }
+    for &size in &protocol.move_sizes_deg {
+        for &kp_factor in &protocol.move_gain_factors {
+            for sign in [1.0, -1.0] {
+                experiments.push(Experiment::Move {
+                    size: sign * size.to_radians(),
+                    kp_factor,
+                });
+            }
+        }
+    }
+    Ok(experiments
+        .par_iter()
+        .map(|e| simulate(&plant, pd, protocol, *e))
+        .collect())
+}
+
+/// Flattens pattern sets into one list.
+pub fn all_patterns(sets: &[PatternSet]) -> Vec<Pattern> {
+    sets.iter()
+        .flat_map(|s| s.patterns.iter().copied())
+        .collect()
+}
+
+/// Collects patterns, keeping one in `keep_every` consecutive stick samples.
+struct Recorder {
+    keep_every: usize,
+    stick_run: usize,
+    out: Vec<Pattern>,
+}
+
+impl Recorder {
+    fn new(keep_every: usize) -> Self {
+        Recorder {
+            keep_every: keep_every.max(1),
+            stick_run: 0,
+            out: Vec::new(),
+        }
+    }
+
+    fn push(&mut self, p: Pattern, stuck: bool) {
+        if stuck {
+            self.stick_run += 1;
+            if !self.stick_run.is_multiple_of(self.keep_every) {
+                return;
+            }
+        } else {
+            self.stick_run = 0;
+        }
+        self.out.push(p);
+    }
+}
+
+fn is_stuck(state: &armsim_actuator::JointState) -> bool {
+    matches!(
+        state.friction.branch,
+        armsim_actuator::FrictionBranch::Stick | armsim_actuator::FrictionBranch::FinalStick
+    )
+}
+
+fn open_loop(
+    plant: &RigidJoint,
+    protocol: &PatternProtocol,
+    torques: impl Iterator<Item = f64>,
+) -> Vec<Pattern> {
+    let mut state = plant.rest(0.0);
+    let mut rec = Recorder::new(protocol.stick_keep_every);
+    for torque in torques {
+        let velocity = state.rotor_velocity;
+        plant.step(&mut state, torque, 0.0, protocol.period);
+        rec.push(
+            Pattern {
+                torque,
+                rotor_velocity: velocity,
+                friction: state.friction.torque,
+            },
+            is_stuck(&state),
+        );
+    }
+    rec.out
+}
+
+fn simulate(
+    plant: &RigidJoint,
+    pd: &PdGains,
+    protocol: &PatternProtocol,
+    experiment: Experiment,
+) -> PatternSet {
+    let drive = *plant.drive();
+    let limit = drive.torque_limit;
+    let period = protocol.period;
+    match experiment {
+        Experiment::Staircase { ascending } => {
+            let levels = protocol.staircase_levels.max(2);
+            let per = (protocol.staircase_hold / period).round() as usize;
+            let torques = (0..levels).flat_map(move |i| {
+                let x = -1.0 + 2.0 * i as f64 / (levels - 1) as f64;
+                let x = if ascending { x } else { -x };
+                std::iter::repeat_n(x * limit, per)
+            });
+            PatternSet {
+                name: format!(
+                    "staircase {}",
+                    if ascending { "ascending" } else { "descending" }
+                ),
+                kind: "open_loop",
+                patterns: open_loop(plant, protocol, torques),
+            }
+        }
+        Experiment::RandomSteps { seed } => {
+            let mut rng = SplitMix64::new(seed);
+            let mut torques = Vec::new();
+            for _ in 0..protocol.random_steps {
+                let hold = rng.range(protocol.random_hold[0], protocol.random_hold[1]);
+                let level = rng.range(-limit, limit);
+                let n = (hold / period).round().max(1.0) as usize;
+                torques.extend(std::iter::repeat_n(level, n));
+            }
+            PatternSet {
+                name: format!("random steps {seed:016x}"),
+                kind: "open_loop",
+                patterns: open_loop(plant, protocol, torques.into_iter()),
+            }
+        }
+        Experiment::Sine {
+            amplitude,
+            frequency,
+        } => {
+            let n = (protocol.sine_duration / period).round() as usize;
+            let torques = (0..n).map(move |k| {
+                amplitude * (2.0 * std::f64::consts::PI * frequency * k as f64 * period).sin()
+            });
+            PatternSet {
+                name: format!("sine {amplitude:.3} N·m {frequency} Hz"),
+                kind: "open_loop",
+                patterns: open_loop(plant, protocol, torques),
+            }
+        }
+        Experiment::Move { size, kp_factor } => {
+            let friction = plant.friction();
+            let peak = friction
+                .peak_velocity(armsim_actuator::Sense::of(size))
+                .abs()
+                .min(10.0);
+            let rotor_peak = protocol.move_speed_fraction * peak;
+            let duration = (1.875 * size.abs() * drive.gear_ratio / rotor_peak).max(0.5);
+            let traj = MinimumJerkMove {
+                start: 0.0,
+                end: size,
+                rest: 0.2,
+                duration,
+                hold: 2.0,
+            };
+            let gains = PdGains::critically_damped(
+                pd.kp * kp_factor,
+                drive.equivalent_inertia(),
+                drive.gear_ratio,
+            );
+            let bounds = TorqueBounds {
+                torque_limit: limit,
+                friction_envelope: f64::INFINITY,
+            };
+            let mut state = plant.rest(0.0);
+            let mut comp = Compensator::default();
+            let steps = (traj.total_time() / period).round() as usize;
+            let mut rec = Recorder::new(protocol.stick_keep_every);
+            for k in 0..steps {
+                let r = traj.sample(k as f64 * period);
+                let control = gains.torque(
+                    r.position - state.link_angle,
+                    r.velocity - state.link_velocity,
+                );
+                let applied = comp.motor_torque;
+                comp.motor_torque =
+                    comp.next_motor_torque(None, 0.0, control, state.rotor_velocity, 0.0, &bounds);
+                let velocity = state.rotor_velocity;
+                plant.step(&mut state, applied, 0.0, period);
+                rec.push(
+                    Pattern {
+                        torque: applied,
+                        rotor_velocity: velocity,
+                        friction: state.friction.torque,
+                    },
+                    is_stuck(&state),
+                );
+            }
+            PatternSet {
+                name: format!("PD move {:+.2} deg, Kp x{kp_factor}", size.to_degrees()),
+                kind: "closed_loop",
+                patterns: rec.out,
+            }
+        }
+    }
+}

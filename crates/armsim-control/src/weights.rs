@@ -1,0 +1,201 @@
+//! One joint's actuator file (TOML) and its trained weights (JSON).
+
+use std::path::{Path, PathBuf};
+
+use armsim_actuator::{DriveParams, ParamError};
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::network::{Accuracy, FrictionNet, TrainConfig};
+use crate::patterns::PatternProtocol;
+use crate::pd::PdGains;
+
+/// Version tag written into every weights file.
+pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
+
+/// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PdSpec {
+    /// Proportional gain \[rotor N·m per link rad\]. Required.
+    pub kp: f64,
+    /// Derivative gain \[rotor N·m per link rad/s\]. Default `2 √(Kp · I_eq · n)`.
+    pub kd: Option<f64>,
+}
+
+/// A single joint's actuator file: `[drive]` (with `[drive.friction]`), `[pd]`, and optionally
+/// `[training]` and `[patterns]` to override the network's training settings.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorFile {
+    /// The harmonic drive.
+    pub drive: DriveParams,
+    /// PD gains of the joint (used by the closed-loop training patterns).
+    pub pd: PdSpec,
+    /// Backpropagation settings. Default: [`TrainConfig::default`].
+    #[serde(default)]
+    pub training: TrainConfig,
+    /// Pattern protocol. Default: [`PatternProtocol::default`].
+    #[serde(default)]
+    pub patterns: PatternProtocol,
+}
+
+/// Why an actuator or weights file could not be used; every variant names the file.
+#[derive(Debug, Error)]
+pub enum ActuatorFileError {
+    /// The file could not be read.
+    #[error("{path}: cannot read: {source}")]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        source: std::io::Error,
+    },
+    /// The TOML or JSON did not match the schema (the message gives line, column and key).
+    #[error("{path}: {message}")]
+    Parse {
+        /// The file.
+        path: PathBuf,
+        /// The parser's message.
+        message: String,
+    },
+    /// A parameter is not physical.
+    #[error("{path}: {source}")]
+    Invalid {
+        /// The file.
+        path: PathBuf,
+        /// The offending field.
+        source: ParamError,
+    },
+}
+
+impl ActuatorFile {
+    /// Parses and validates `text`, attributing errors to `path`.
+    pub fn parse(text: &str, path: &Path) -> Result<Self, ActuatorFileError> {
+        let file: ActuatorFile = toml::from_str(text).map_err(|e| ActuatorFileError::Parse {
+            path: path.to_path_buf(),
+            message: e.to_string().trim_end().replace('\n', " | "),
+        })?;
+        file.validate()
+            .map_err(|source| ActuatorFileError::Invalid {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        Ok(file)
+    }
+
+    /// Reads, parses and validates the file at `path`.
+    pub fn load(path: &Path) -> Result<Self, ActuatorFileError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ActuatorFileError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Self::parse(&text, path)
+    }
+
+    /// Checks the drive, the gains and the training settings.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.drive.validate("drive.")?;
+        if !(self.pd.kp.is_finite() && self.pd.kp > 0.0) {
+            return Err(ParamError::new(
+                "pd.kp",
+                self.pd.kp,
+                "a finite positive gain",
+            ));
+        }
+        if let Some(kd) = self.pd.kd {
+            if !(kd.is_finite() && kd >= 0.0) {
+                return Err(ParamError::new("pd.kd", kd, "a finite gain ≥ 0"));
+            }
+        }
+        let t = &self.training;
+        if t.epochs == 0 {
+            return Err(ParamError::new("training.epochs", 0.0, "at least 1"));
+        }
+        if !(t.learning_rate.is_finite() && t.learning_rate > 0.0) {
+            return Err(ParamError::new(
+                "training.learning_rate",
+                t.learning_rate,
+                "a finite positive rate",
+            ));
+        }
+        if !(0.0..1.0).contains(&t.momentum) {
+            return Err(ParamError::new(
+                "training.momentum",
+                t.momentum,
+                "a value in [0, 1)",
+            ));
+        }
+        if !(self.patterns.period.is_finite() && self.patterns.period > 0.0) {
+            return Err(ParamError::new(
+                "patterns.period",
+                self.patterns.period,
+                "a finite positive period",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The PD gains with `kd` filled in.
+    pub fn pd_gains(&self) -> PdGains {
+        let critical = PdGains::critically_damped(
+            self.pd.kp,
+            self.drive.equivalent_inertia(),
+            self.drive.gear_ratio,
+        );
+        PdGains {
+            kp: self.pd.kp,
+            kd: self.pd.kd.unwrap_or(critical.kd),
+        }
+    }
+}
+
+/// A trained network with everything needed to know what it was trained for.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrainedWeights {
+    /// Always [`WEIGHTS_FORMAT`].
+    pub format: String,
+    /// The weights and their scaling.
+    pub network: FrictionNet,
+    /// The drive whose simulated patterns trained it.
+    pub drive: DriveParams,
+    /// The PD gains of the closed-loop patterns.
+    pub pd: PdGains,
+    /// The backpropagation settings.
+    pub training: TrainConfig,
+    /// The pattern protocol.
+    pub patterns: PatternProtocol,
+    /// The pattern seed.
+    pub pattern_seed: u64,
+    /// Accuracy on the training patterns.
+    pub accuracy: Accuracy,
+    /// `∂NN/∂T` at rest (T = 0, θ̇_r = 0).
+    pub dnn_dtorque_at_rest: f64,
+}
+
+impl TrainedWeights {
+    /// Pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("weights serialise")
+    }
+
+    /// Parses weights JSON, attributing errors to `path`.
+    pub fn from_json(text: &str, path: &Path) -> Result<Self, ActuatorFileError> {
+        let w: TrainedWeights =
+            serde_json::from_str(text).map_err(|e| ActuatorFileError::Parse {
+                path: path.to_path_buf(),
+                message: e.to_string(),
+            })?;
+        if w.format != WEIGHTS_FORMAT {
+            return Err(ActuatorFileError::Parse {
+                path: path.to_path_buf(),
+                message: format!(
+                    "field `format` = {:?}: expected {WEIGHTS_FORMAT:?}",
+                    w.format
+                ),
+            });
+        }
+        Ok(w)
+    }
+}

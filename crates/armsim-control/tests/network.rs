@@ -1,0 +1,81 @@
+//! The 2-4-1 network: gradients, training on a known function, determinism and JSON round trip.
+
+use armsim_control::{accuracy, train, FrictionNet, NetScaling, Pattern, TrainConfig};
+
+fn net() -> FrictionNet {
+    FrictionNet::initial(
+        NetScaling {
+            torque: 0.44,
+            velocity: 2.0,
+            friction: 0.4,
+        },
+        3,
+    )
+}
+
+/// ∂NN/∂T against a central difference; the truncation error is O(h²·|f'''|) ≈ 1e-10 at h = 1e-5.
+#[test]
+fn torque_derivative_matches_finite_differences() {
+    let n = net();
+    for (t, v) in [(0.0, 0.0), (0.2, 0.5), (-0.3, -1.0)] {
+        let h = 1e-5;
+        let fd = (n.predict(t + h, v) - n.predict(t - h, v)) / (2.0 * h);
+        assert!((fd - n.torque_derivative(t, v)).abs() < 1e-8);
+    }
+}
+
+/// A smooth friction-like target that the net can represent: tanh steps in velocity plus viscous.
+fn target(v: f64) -> f64 {
+    0.17 * (v / 0.3).tanh() + 0.1 * v
+}
+
+fn patterns() -> Vec<Pattern> {
+    (0..2000)
+        .map(|i| {
+            let v = -2.0 + 4.0 * i as f64 / 1999.0;
+            let t = 0.44 * ((i * 7919) % 2000) as f64 / 1999.0 - 0.22;
+            Pattern {
+                torque: t,
+                rotor_velocity: v,
+                friction: target(v),
+            }
+        })
+        .collect()
+}
+
+#[test]
+fn backprop_with_momentum_learns_a_velocity_function() {
+    let p = patterns();
+    let cfg = TrainConfig {
+        epochs: 200,
+        ..TrainConfig::default()
+    };
+    let n = train(&p, &cfg, |_| true);
+    let a = accuracy(&n, &p);
+    assert!(a.accuracy > 0.97, "{a:?}");
+    assert!(a.r2 > 0.99, "{a:?}");
+    // The target ignores the torque input, so should the network, nearly.
+    assert!(n.torque_derivative(0.0, 0.5).abs() < 0.2);
+}
+
+#[test]
+fn training_is_deterministic_and_seeded() {
+    let p = patterns();
+    let cfg = TrainConfig {
+        epochs: 5,
+        ..TrainConfig::default()
+    };
+    let a = train(&p, &cfg, |_| true);
+    let b = train(&p, &cfg, |_| true);
+    assert_eq!(a, b);
+    let c = train(&p, &TrainConfig { seed: 2, ..cfg }, |_| true);
+    assert_ne!(a, c);
+}
+
+#[test]
+fn weights_round_trip_through_json_bit_for_bit() {
+    let n = net();
+    let text = serde_json::to_string(&n).unwrap();
+    let back: FrictionNet = serde_json::from_str(&text).unwrap();
+    assert_eq!(n, back);
+}
