@@ -34,6 +34,9 @@ enum Command {
         /// Replace an existing output directory.
         #[arg(long)]
         force: bool,
+        /// Run the scenario on this joint instead of the paper's (same format as `train --actuator`).
+        #[arg(long)]
+        actuator: Option<PathBuf>,
     },
     /// Train one joint's network from an actuator file and save the weights as JSON.
     Train {
@@ -68,7 +71,12 @@ fn run() -> Result<()> {
         let _ = ctrlc::set_handler(move || cancel.store(true, Ordering::SeqCst));
     }
     match cli.command {
-        Command::Paper { out, seed, force } => paper(out, seed, force, &cancel),
+        Command::Paper {
+            out,
+            seed,
+            force,
+            actuator,
+        } => paper(out, seed, force, actuator.as_deref(), &cancel),
         Command::Train {
             actuator,
             out,
@@ -88,10 +96,19 @@ fn bar(len: u64, message: &str) -> ProgressBar {
     pb
 }
 
-fn paper(out: Option<PathBuf>, seed: u64, force: bool, cancel: &AtomicBool) -> Result<()> {
+fn paper(
+    out: Option<PathBuf>,
+    seed: u64,
+    force: bool,
+    actuator: Option<&Path>,
+    cancel: &AtomicBool,
+) -> Result<()> {
+    let mut scenario = PaperScenario::default();
+    if let Some(path) = actuator {
+        scenario = scenario.with_actuator(&ActuatorFile::load(path)?);
+    }
     let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/paper-{}", timestamp())));
     let staged = StagedDir::create(&out, force)?;
-    let scenario = PaperScenario::default();
     let start = Instant::now();
     let pb = bar(1, "training the network");
     let output = run_paper(&scenario, seed, cancel, &|done, total, what| {

@@ -62,6 +62,31 @@ fn bad_actuator_files_name_the_file_and_field_and_write_nothing() {
 }
 
 #[test]
+fn paper_with_a_bad_actuator_writes_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("act.toml");
+    std::fs::write(
+        &file,
+        paper_toml().replace("gear_ratio = 100.0", "gear_ratio = 0.0"),
+    )
+    .unwrap();
+    let out = armsim()
+        .args(["paper", "--actuator"])
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.path().join("run"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("act.toml") && err.contains("drive.gear_ratio"),
+        "{err}"
+    );
+    assert!(!dir.path().join("run").exists());
+}
+
+#[test]
 fn train_writes_weights_that_load_and_refuses_to_overwrite() {
     let dir = tempfile::tempdir().unwrap();
     let text = paper_toml() + "\n[training]\nepochs = 3\n";

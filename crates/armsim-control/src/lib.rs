@@ -27,4 +27,6 @@ pub use patterns::{all_patterns, generate_patterns, PatternProtocol, PatternSet}
 pub use pd::PdGains;
 pub use rng::SplitMix64;
 pub use trajectory::{MinimumJerkMove, Reference};
-pub use weights::{ActuatorFile, ActuatorFileError, TrainedWeights, WEIGHTS_FORMAT};
+pub use weights::{
+    toml_message, ActuatorFile, ActuatorFileError, PdSpec, TrainedWeights, WEIGHTS_FORMAT,
+};

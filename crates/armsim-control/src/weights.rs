@@ -44,12 +44,12 @@ pub struct ActuatorFile {
 #[derive(Debug, Error)]
 pub enum ActuatorFileError {
     /// The file could not be read.
-    #[error("{path}: cannot read: {source}")]
+    #[error("{path}: cannot read: {error}")]
     Read {
         /// The file.
         path: PathBuf,
         /// The I/O error.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The TOML or JSON did not match the schema (the message gives line, column and key).
     #[error("{path}: {message}")]
@@ -60,12 +60,12 @@ pub enum ActuatorFileError {
         message: String,
     },
     /// A parameter is not physical.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Invalid {
         /// The file.
         path: PathBuf,
         /// The offending field.
-        source: ParamError,
+        error: ParamError,
     },
 }
 
@@ -74,21 +74,21 @@ impl ActuatorFile {
     pub fn parse(text: &str, path: &Path) -> Result<Self, ActuatorFileError> {
         let file: ActuatorFile = toml::from_str(text).map_err(|e| ActuatorFileError::Parse {
             path: path.to_path_buf(),
-            message: e.to_string().trim_end().replace('\n', " | "),
+            message: toml_message(text, &e),
         })?;
         file.validate()
-            .map_err(|source| ActuatorFileError::Invalid {
+            .map_err(|error| ActuatorFileError::Invalid {
                 path: path.to_path_buf(),
-                source,
+                error,
             })?;
         Ok(file)
     }
 
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path) -> Result<Self, ActuatorFileError> {
-        let text = std::fs::read_to_string(path).map_err(|source| ActuatorFileError::Read {
+        let text = std::fs::read_to_string(path).map_err(|error| ActuatorFileError::Read {
             path: path.to_path_buf(),
-            source,
+            error,
         })?;
         Self::parse(&text, path)
     }
@@ -147,6 +147,20 @@ impl ActuatorFile {
             kp: self.pd.kp,
             kd: self.pd.kd.unwrap_or(critical.kd),
         }
+    }
+}
+
+/// `line L, column C: message` from a TOML error (the parser's own message, on one line).
+pub fn toml_message(text: &str, error: &toml::de::Error) -> String {
+    let message = error.message().trim().replace('\n', " ");
+    match error.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}: {message}")
+        }
+        None => message,
     }
 }
 

@@ -26,8 +26,11 @@ use thiserror::Error;
 pub struct PaperScenario {
     /// The drive (n = 100, I_r = 1e-3, I_s = 50, K = 1e5, ζ = 0, limit 0.44 N·m, paper friction).
     pub drive: DriveParams,
-    /// Kp \[rotor N·m per link rad\]; Kd is critically damped for the rigid joint. Default 5.
+    /// Kp \[rotor N·m per link rad\]. Default 5.
     pub kp: f64,
+    /// Kd \[rotor N·m per link rad/s\]. Default `None`: critically damped for the rigid joint,
+    /// `2 √(Kp · I_eq · n)` ≈ 3.46.
+    pub kd: Option<f64>,
     /// Control period \[s\]. Default 1e-3.
     pub control_period: f64,
     /// Physics sub-steps per control period for the elastic drive. Default 10 (0.1 ms).
@@ -66,6 +69,7 @@ impl Default for PaperScenario {
         PaperScenario {
             drive: DriveParams::paper(),
             kp: 5.0,
+            kd: None,
             control_period: 1e-3,
             elastic_substeps: 10,
             elastic_damping_ratio: 0.05,
@@ -87,11 +91,25 @@ impl Default for PaperScenario {
 impl PaperScenario {
     /// The PD gains.
     pub fn pd(&self) -> PdGains {
-        PdGains::critically_damped(
+        let critical = PdGains::critically_damped(
             self.kp,
             self.drive.equivalent_inertia(),
             self.drive.gear_ratio,
-        )
+        );
+        PdGains {
+            kp: self.kp,
+            kd: self.kd.unwrap_or(critical.kd),
+        }
+    }
+
+    /// The scenario on another joint: drive, gains, training and patterns from an actuator file.
+    pub fn with_actuator(mut self, file: &armsim_control::ActuatorFile) -> Self {
+        self.drive = file.drive;
+        self.kp = file.pd.kp;
+        self.kd = file.pd.kd;
+        self.training = file.training;
+        self.patterns = file.patterns;
+        self
     }
 
     /// The move in `sense`: "+" is 0 -> move_deg, "−" is move_deg -> 0.
