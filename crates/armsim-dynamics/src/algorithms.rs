@@ -1,0 +1,280 @@
+//! The recursive algorithms: forward kinematics, Jacobian, RNEA, CRBA, ABA and energies.
+//!
+//! Conventions: joint vectors in model joint order; spatial quantities in body frames, `(ω, v)`
+//! with `v` the velocity of the body origin; the base is the world frame; gravity enters as a base
+//! acceleration `−g` (Featherstone).
+
+use nalgebra::{DMatrix, Matrix3xX, Matrix6, Vector3, Vector6};
+
+use crate::multibody::{skew, Multibody, Workspace};
+use crate::spatial::{Force, Motion, Transform};
+
+fn base_acceleration(mb: &Multibody) -> Motion {
+    Motion {
+        w: Vector3::zeros(),
+        v: -mb.gravity,
+    }
+}
+
+fn set_positions(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
+    for i in 0..mb.n {
+        ws.x[i] = mb.joint_transform(i, q[i]);
+    }
+}
+
+/// world_from_body of every body into `ws.world`.
+pub fn forward_kinematics(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
+    set_positions(mb, ws, q);
+    for i in 0..mb.n {
+        ws.world[i] = match mb.parent[i] {
+            Some(p) => ws.world[p].compose(&ws.x[i]),
+            None => ws.x[i],
+        };
+    }
+}
+
+/// world_from_link of link `link` (after [`forward_kinematics`]).
+pub fn link_pose(mb: &Multibody, ws: &Workspace, link: usize) -> Transform {
+    let (body, pose) = &mb.links[link];
+    match body {
+        Some(b) => ws.world[*b].compose(pose),
+        None => *pose,
+    }
+}
+
+/// Geometric Jacobian of link `link`'s origin in world axes: rows 0-2 linear velocity, 3-5 angular
+/// (after [`forward_kinematics`]). `jac` is 6 × n.
+pub fn link_jacobian(mb: &Multibody, ws: &Workspace, link: usize, jac: &mut DMatrix<f64>) {
+    jac.fill(0.0);
+    let p = link_pose(mb, ws, link).pos;
+    let mut body = mb.links[link].0;
+    while let Some(k) = body {
+        let z = ws.world[k].rot * mb.axis[k];
+        let o = ws.world[k].pos;
+        if mb.prismatic[k] {
+            for r in 0..3 {
+                jac[(r, k)] = z[r];
+            }
+        } else {
+            let lin = z.cross(&(p - o));
+            for r in 0..3 {
+                jac[(r, k)] = lin[r];
+                jac[(r + 3, k)] = z[r];
+            }
+        }
+        body = mb.parent[k];
+    }
+}
+
+/// Inverse dynamics `τ = M(q) q̈ + C(q, q̇) q̇ + g(q)` (recursive Newton-Euler).
+pub fn rnea(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: &mut [f64],
+) {
+    set_positions(mb, ws, q);
+    let a0 = base_acceleration(mb);
+    for i in 0..mb.n {
+        let s = mb.subspace(i);
+        let vj = s * qd[i];
+        let (vp, ap) = match mb.parent[i] {
+            Some(p) => (ws.v[p], ws.a[p]),
+            None => (Motion::zero(), a0),
+        };
+        let x = &ws.x[i];
+        let v = x.motion_to_child(&vp) + vj;
+        let a = x.motion_to_child(&ap) + s * qdd[i] + v.cross_motion(&vj);
+        let inertia = &mb.inertia[i];
+        ws.f[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
+        ws.v[i] = v;
+        ws.a[i] = a;
+    }
+    for i in (0..mb.n).rev() {
+        tau[i] = mb.subspace(i).dot(&ws.f[i]);
+        if let Some(p) = mb.parent[i] {
+            let fp = ws.x[i].force_to_parent(&ws.f[i]);
+            ws.f[p] += fp;
+        }
+    }
+}
+
+/// Gravity torques `g(q)`.
+pub fn gravity(mb: &Multibody, ws: &mut Workspace, q: &[f64], tau: &mut [f64]) {
+    let n = mb.n;
+    with_zeros(n, |zeros| rnea(mb, ws, q, zeros, zeros, tau));
+}
+
+/// Nonlinear effects `C(q, q̇) q̇ + g(q)`.
+pub fn nonlinear_effects(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    tau: &mut [f64],
+) {
+    with_zeros(mb.n, |zeros| rnea(mb, ws, q, qd, zeros, tau));
+}
+
+fn with_zeros<R>(n: usize, f: impl FnOnce(&[f64]) -> R) -> R {
+    const MAX: usize = 64;
+    if n <= MAX {
+        f(&[0.0; MAX][..n])
+    } else {
+        f(&vec![0.0; n])
+    }
+}
+
+/// The joint-space mass matrix `M(q)` (composite rigid-body algorithm), symmetric, into `m`.
+pub fn crba(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
+    set_positions(mb, ws, q);
+    ws.composite.copy_from_slice(&mb.inertia);
+    for i in (0..mb.n).rev() {
+        if let Some(p) = mb.parent[i] {
+            let ci = ws.composite[i].to_parent(&ws.x[i]);
+            ws.composite[p] += ci;
+        }
+    }
+    for i in 0..mb.n {
+        let mut f = ws.composite[i].mul_motion(&mb.subspace(i));
+        m[(i, i)] = mb.subspace(i).dot(&f);
+        let mut j = i;
+        while let Some(p) = mb.parent[j] {
+            f = ws.x[j].force_to_parent(&f);
+            j = p;
+            let mij = mb.subspace(j).dot(&f);
+            m[(i, j)] = mij;
+            m[(j, i)] = mij;
+        }
+    }
+}
+
+fn motion_matrix(x: &Transform) -> Matrix6<f64> {
+    // Parent-to-child motion transform [[E, 0], [−E [p]×, E]], E = R^T.
+    let e = x.rot.transpose();
+    let mut m = Matrix6::zeros();
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&e);
+    m.fixed_view_mut::<3, 3>(3, 3).copy_from(&e);
+    m.fixed_view_mut::<3, 3>(3, 0)
+        .copy_from(&(-e * skew(&x.pos)));
+    m
+}
+
+fn inertia_matrix(i: &crate::spatial::Inertia) -> Matrix6<f64> {
+    let mut m = Matrix6::zeros();
+    let hx = skew(&i.h);
+    m.fixed_view_mut::<3, 3>(0, 0).copy_from(&i.io);
+    m.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
+    m.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx.transpose());
+    m.fixed_view_mut::<3, 3>(3, 3)
+        .copy_from(&(nalgebra::Matrix3::identity() * i.m));
+    m
+}
+
+fn to6(m: &Motion) -> Vector6<f64> {
+    Vector6::new(m.w.x, m.w.y, m.w.z, m.v.x, m.v.y, m.v.z)
+}
+
+fn from6(v: &Vector6<f64>) -> Motion {
+    Motion {
+        w: Vector3::new(v[0], v[1], v[2]),
+        v: Vector3::new(v[3], v[4], v[5]),
+    }
+}
+
+fn force6(f: &Force) -> Vector6<f64> {
+    Vector6::new(f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z)
+}
+
+/// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − g)` (articulated-body algorithm), into `qdd`.
+pub fn aba(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+) {
+    set_positions(mb, ws, q);
+    for i in 0..mb.n {
+        let s = mb.subspace(i);
+        let vj = s * qd[i];
+        let vp = match mb.parent[i] {
+            Some(p) => ws.v[p],
+            None => Motion::zero(),
+        };
+        let v = ws.x[i].motion_to_child(&vp) + vj;
+        ws.v[i] = v;
+        ws.c[i] = v.cross_motion(&vj);
+        ws.art[i] = inertia_matrix(&mb.inertia[i]);
+        ws.bias[i] = force6(&v.cross_force(&mb.inertia[i].mul_motion(&v)));
+    }
+    for i in (0..mb.n).rev() {
+        let s = to6(&mb.subspace(i));
+        let u_vec = ws.art[i] * s;
+        let d = s.dot(&u_vec);
+        let u = tau[i] - s.dot(&ws.bias[i]);
+        ws.u_vec[i] = u_vec;
+        ws.d[i] = d;
+        ws.u[i] = u;
+        if let Some(p) = mb.parent[i] {
+            let ia = ws.art[i] - u_vec * u_vec.transpose() / d;
+            let pa = ws.bias[i] + ia * to6(&ws.c[i]) + u_vec * (u / d);
+            let x = motion_matrix(&ws.x[i]);
+            let xt = x.transpose();
+            ws.art[p] += xt * ia * x;
+            ws.bias[p] += xt * pa;
+        }
+    }
+    let a0 = to6(&base_acceleration(mb));
+    for i in 0..mb.n {
+        let ap = match mb.parent[i] {
+            Some(p) => to6(&ws.a[p]),
+            None => a0,
+        };
+        let a_prime = to6(&ws.x[i].motion_to_child(&from6(&ap))) + to6(&ws.c[i]);
+        let qddi = (ws.u[i] - ws.u_vec[i].dot(&a_prime)) / ws.d[i];
+        qdd[i] = qddi;
+        ws.a[i] = from6(&(a_prime + to6(&mb.subspace(i)) * qddi));
+    }
+}
+
+/// Kinetic energy `½ Σ vᵢ·(Iᵢ vᵢ)` \[J\].
+pub fn kinetic_energy(mb: &Multibody, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
+    set_positions(mb, ws, q);
+    let mut e = 0.0;
+    for i in 0..mb.n {
+        let vp = match mb.parent[i] {
+            Some(p) => ws.v[p],
+            None => Motion::zero(),
+        };
+        let v = ws.x[i].motion_to_child(&vp) + mb.subspace(i) * qd[i];
+        ws.v[i] = v;
+        e += 0.5 * v.dot(&mb.inertia[i].mul_motion(&v));
+    }
+    e
+}
+
+/// Potential energy `−Σ m (g · c)` over the moving bodies \[J\] (after [`forward_kinematics`]).
+pub fn potential_energy(mb: &Multibody, ws: &Workspace) -> f64 {
+    let mut e = 0.0;
+    for i in 0..mb.n {
+        let inertia = &mb.inertia[i];
+        if inertia.m > 0.0 {
+            let c = ws.world[i].pos + ws.world[i].rot * (inertia.h / inertia.m);
+            e -= inertia.m * mb.gravity.dot(&c);
+        }
+    }
+    e
+}
+
+/// Centres of mass of every body in the world (3 × n), after [`forward_kinematics`].
+pub fn body_coms(mb: &Multibody, ws: &Workspace, out: &mut Matrix3xX<f64>) {
+    for i in 0..mb.n {
+        let inertia = &mb.inertia[i];
+        let c = ws.world[i].pos + ws.world[i].rot * (inertia.h / inertia.m.max(1e-300));
+        out.set_column(i, &c);
+    }
+}

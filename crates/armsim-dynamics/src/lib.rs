@@ -1,0 +1,35 @@
+//! # armsim-dynamics
+//!
+//! An own Featherstone reference engine on `nalgebra` f64 for any [`armsim_model::RobotModel`]:
+//! forward kinematics, link Jacobians, RNEA (inverse dynamics, gravity, nonlinear effects), CRBA
+//! (mass matrix), ABA (forward dynamics), kinetic and potential energy. An immutable [`Multibody`]
+//! holds the tree's constants; a [`Workspace`] is written by every call, so nothing is allocated
+//! after setup.
+//!
+//! It is **not** a simulator: no integrator, contacts or actuators (see armsim-sim).
+//!
+//! ```
+//! # use armsim_dynamics::*;
+//! let urdf = r#"<robot name="p"><link name="base"/>
+//!   <link name="bob"><inertial><origin xyz="0 0 -1"/><mass value="2"/>
+//!   <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial></link>
+//!   <joint name="j" type="continuous"><parent link="base"/><child link="bob"/><axis xyz="0 1 0"/></joint>
+//! </robot>"#;
+//! let model = armsim_model::parse_urdf(urdf, "p.urdf".as_ref(), &Default::default()).unwrap();
+//! let mb = Multibody::new(&model, nalgebra::Vector3::new(0.0, 0.0, -9.81));
+//! let mut ws = mb.workspace();
+//! let mut g = [0.0];
+//! gravity(&mb, &mut ws, &[0.5], &mut g);
+//! // A point pendulum: g(q) = m g l sin q.
+//! assert!((g[0] - 2.0 * 9.81 * 1.0 * 0.5f64.sin()).abs() < 1e-12);
+//! ```
+
+mod algorithms;
+mod multibody;
+pub mod spatial;
+
+pub use algorithms::{
+    aba, body_coms, crba, forward_kinematics, gravity, kinetic_energy, link_jacobian, link_pose,
+    nonlinear_effects, potential_energy, rnea,
+};
+pub use multibody::{Multibody, Workspace, DEFAULT_GRAVITY};

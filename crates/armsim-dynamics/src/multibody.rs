@@ -1,0 +1,150 @@
+//! The dynamics view of a [`RobotModel`]: immutable per-body constants, and the mutable
+//! [`Workspace`] that every algorithm writes into (no allocation per call, as Pinocchio's Data).
+
+use armsim_model::{JointKind, RobotModel};
+use nalgebra::{Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
+
+use crate::spatial::{Force, Inertia, Motion, Transform};
+
+/// Standard gravity, −z \[m/s²\].
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+
+/// Per-body constants of the tree. Body `i` is moved by joint `i`; `parent[i] < i`.
+#[derive(Debug, Clone)]
+pub struct Multibody {
+    /// Number of bodies = degrees of freedom.
+    pub n: usize,
+    /// Parent body (`None`: the fixed base).
+    pub parent: Vec<Option<usize>>,
+    /// Joint frame in the parent body frame at q = 0.
+    pub parent_from_joint: Vec<Transform>,
+    /// Unit joint axis in the body frame.
+    pub axis: Vec<Vector3<f64>>,
+    /// Whether the joint is prismatic (else it rotates).
+    pub prismatic: Vec<bool>,
+    /// Spatial inertia of each body about its origin, body frame.
+    pub inertia: Vec<Inertia>,
+    /// Gravity in the world (= base) frame \[m/s²\].
+    pub gravity: Vector3<f64>,
+    /// Per link: its body (`None`: base) and its pose in that body.
+    pub links: Vec<(Option<usize>, Transform)>,
+}
+
+impl Multibody {
+    /// Builds the constants from `model` with `gravity` \[m/s²\] in the world frame.
+    pub fn new(model: &RobotModel, gravity: Vector3<f64>) -> Self {
+        let to_t = |iso: &nalgebra::Isometry3<f64>| Transform {
+            rot: *iso.rotation.to_rotation_matrix().matrix(),
+            pos: iso.translation.vector,
+        };
+        Multibody {
+            n: model.dof(),
+            parent: model.bodies.iter().map(|b| b.parent).collect(),
+            parent_from_joint: model
+                .bodies
+                .iter()
+                .map(|b| to_t(&b.parent_from_joint))
+                .collect(),
+            axis: model.joints.iter().map(|j| j.axis.into_inner()).collect(),
+            prismatic: model
+                .joints
+                .iter()
+                .map(|j| j.kind == JointKind::Prismatic)
+                .collect(),
+            inertia: model
+                .bodies
+                .iter()
+                .map(|b| Inertia::from_com(b.mass.mass, b.mass.com, b.mass.inertia_com))
+                .collect(),
+            gravity,
+            links: model
+                .links
+                .iter()
+                .map(|l| (l.body, to_t(&l.body_from_link)))
+                .collect(),
+        }
+    }
+
+    /// parent_from_body of body `i` at joint position `q`.
+    #[inline]
+    pub fn joint_transform(&self, i: usize, q: f64) -> Transform {
+        let x = &self.parent_from_joint[i];
+        let a = self.axis[i];
+        if self.prismatic[i] {
+            Transform {
+                rot: x.rot,
+                pos: x.pos + x.rot * (a * q),
+            }
+        } else {
+            let r = Rotation3::from_axis_angle(&Unit::new_unchecked(a), q);
+            Transform {
+                rot: x.rot * r.matrix(),
+                pos: x.pos,
+            }
+        }
+    }
+
+    /// The joint's motion subspace `S` in the body frame.
+    #[inline]
+    pub fn subspace(&self, i: usize) -> Motion {
+        if self.prismatic[i] {
+            Motion {
+                w: Vector3::zeros(),
+                v: self.axis[i],
+            }
+        } else {
+            Motion {
+                w: self.axis[i],
+                v: Vector3::zeros(),
+            }
+        }
+    }
+
+    /// A workspace sized for this tree.
+    pub fn workspace(&self) -> Workspace {
+        let n = self.n;
+        Workspace {
+            x: vec![Transform::identity(); n],
+            world: vec![Transform::identity(); n],
+            v: vec![Motion::zero(); n],
+            a: vec![Motion::zero(); n],
+            f: vec![Force::default(); n],
+            composite: vec![Inertia::zero(); n],
+            art: vec![Matrix6::zeros(); n],
+            bias: vec![Vector6::zeros(); n],
+            u_vec: vec![Vector6::zeros(); n],
+            d: vec![0.0; n],
+            u: vec![0.0; n],
+            c: vec![Motion::zero(); n],
+        }
+    }
+}
+
+/// Mutable scratch of the algorithms (sized once by [`Multibody::workspace`]).
+#[derive(Debug, Clone)]
+pub struct Workspace {
+    /// parent_from_body per body, at the last q.
+    pub x: Vec<Transform>,
+    /// world_from_body per body, at the last q (after `forward_kinematics`).
+    pub world: Vec<Transform>,
+    /// Body velocities (body frame).
+    pub v: Vec<Motion>,
+    /// Body accelerations (body frame).
+    pub a: Vec<Motion>,
+    /// Body forces (body frame).
+    pub f: Vec<Force>,
+    /// Composite inertias (CRBA).
+    pub composite: Vec<Inertia>,
+    pub(crate) art: Vec<Matrix6<f64>>,
+    pub(crate) bias: Vec<Vector6<f64>>,
+    pub(crate) u_vec: Vec<Vector6<f64>>,
+    pub(crate) d: Vec<f64>,
+    pub(crate) u: Vec<f64>,
+    pub(crate) c: Vec<Motion>,
+}
+
+/// `[h]×`, the cross-product matrix.
+#[inline]
+pub(crate) fn skew(h: &Vector3<f64>) -> Matrix3<f64> {
+    Matrix3::new(0.0, -h.z, h.y, h.z, 0.0, -h.x, -h.y, h.x, 0.0)
+}

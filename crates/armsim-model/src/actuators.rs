@@ -1,0 +1,193 @@
+//! `actuators.toml` beside a URDF: the harmonic drive, friction and PD gains of every moving joint.
+//!
+//! ```toml
+//! [joints.shoulder]
+//! gear_ratio = 160.0      # n
+//! rotor_inertia = 2e-3    # I_r [kg m^2]
+//! stiffness = 1e5         # K [N m/rad], link side
+//! damping_ratio = 0.05    # ζ, D = 2 ζ sqrt(K M_jj)        (default 0.05)
+//! torque_limit = 1.2      # [N m], rotor side
+//! friction_scale = 2.0    # the paper's friction times this size factor (default 1)
+//! kp = 40.0               # rotor N m per link rad
+//! # kd: default 2 sqrt(kp (I_r + M_jj/n^2) n), M_jj at q = 0
+//! # [joints.shoulder.friction] overrides single coefficients of the paper's friction
+//! ```
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use armsim_actuator::FrictionParams;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Location, ModelError};
+use crate::model::RobotModel;
+
+fn default_damping_ratio() -> f64 {
+    0.05
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+/// One joint's actuator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct JointActuator {
+    /// Gear ratio n > 0. Required.
+    pub gear_ratio: f64,
+    /// Rotor inertia I_r \[kg·m²\] > 0. Required.
+    pub rotor_inertia: f64,
+    /// Drive stiffness K \[N·m/rad\], link side, > 0. Required.
+    pub stiffness: f64,
+    /// Structural damping ratio ζ ≥ 0; D = 2ζ√(K·M_jj). Default 0.05.
+    #[serde(default = "default_damping_ratio")]
+    pub damping_ratio: f64,
+    /// Motor torque limit \[N·m\], rotor side, > 0. Required.
+    pub torque_limit: f64,
+    /// Size factor of the friction: multiplies the polynomial coefficients. Default 1.
+    #[serde(default = "one")]
+    pub friction_scale: f64,
+    /// Friction coefficients (each defaults to the paper's). Default: the paper's.
+    #[serde(default)]
+    pub friction: FrictionParams,
+    /// PD proportional gain \[rotor N·m per link rad\] > 0. Required.
+    pub kp: f64,
+    /// PD derivative gain \[rotor N·m per link rad/s\]; default critically damped at q = 0.
+    pub kd: Option<f64>,
+}
+
+impl JointActuator {
+    /// The friction parameters with the size factor applied.
+    pub fn scaled_friction(&self) -> FrictionParams {
+        self.friction.scaled(self.friction_scale)
+    }
+}
+
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Raw {
+    joints: BTreeMap<toml::Spanned<String>, toml::Spanned<JointActuator>>,
+}
+
+/// Every moving joint's actuator, in the model's joint order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ActuatorsFile {
+    /// The file.
+    pub path: PathBuf,
+    /// One per moving joint, in `RobotModel::joints` order.
+    pub joints: Vec<JointActuator>,
+}
+
+fn line_of(text: &str, offset: usize) -> u32 {
+    text[..offset.min(text.len())].matches('\n').count() as u32 + 1
+}
+
+impl ActuatorsFile {
+    /// Reads `path` and matches it against `model`'s joints.
+    pub fn load(path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ModelError {
+            location: Location {
+                file: path.to_path_buf(),
+                line: None,
+            },
+            element: "file".into(),
+            message: format!("cannot read: {e}"),
+        })?;
+        Self::parse(&text, path, model)
+    }
+
+    /// Parses `text` (attributed to `path`) against `model`.
+    pub fn parse(text: &str, path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
+        let err = |line: Option<u32>, element: String, message: String| ModelError {
+            location: Location {
+                file: path.to_path_buf(),
+                line,
+            },
+            element,
+            message,
+        };
+        let raw: Raw = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| line_of(text, s.start));
+            err(line, "TOML".into(), e.message().trim().replace('\n', " "))
+        })?;
+        let mut by_name: BTreeMap<String, (u32, JointActuator)> = BTreeMap::new();
+        for (name, spec) in raw.joints {
+            let line = line_of(text, name.span().start);
+            let joint = name.into_inner();
+            if model.joint_index(&joint).is_none() {
+                let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+                return Err(err(
+                    Some(line),
+                    format!("[joints.{joint}]"),
+                    format!(
+                        "no moving joint `{joint}` in {}: expected one of {}",
+                        model.source.display(),
+                        known.join(", ")
+                    ),
+                ));
+            }
+            let spec_line = line_of(text, spec.span().start);
+            let a = spec.into_inner();
+            validate(&a).map_err(|(field, value, expected)| {
+                err(
+                    Some(spec_line),
+                    format!("[joints.{joint}]"),
+                    format!("field `{field}` = {value}: expected {expected}"),
+                )
+            })?;
+            by_name.insert(joint, (line, a));
+        }
+        let mut joints = Vec::with_capacity(model.dof());
+        for j in &model.joints {
+            match by_name.remove(&j.name) {
+                Some((_, a)) => joints.push(a),
+                None => {
+                    return Err(err(
+                        None,
+                        format!("[joints.{}]", j.name),
+                        format!(
+                            "missing: every moving joint of {} needs an actuator",
+                            model.source.display()
+                        ),
+                    ))
+                }
+            }
+        }
+        Ok(ActuatorsFile {
+            path: path.to_path_buf(),
+            joints,
+        })
+    }
+}
+
+fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
+    let positive = [
+        ("gear_ratio", a.gear_ratio),
+        ("rotor_inertia", a.rotor_inertia),
+        ("stiffness", a.stiffness),
+        ("torque_limit", a.torque_limit),
+        ("friction_scale", a.friction_scale),
+        ("kp", a.kp),
+    ];
+    for (f, v) in positive {
+        if !(v.is_finite() && v > 0.0) {
+            return Err((f.into(), v, "a finite positive number".into()));
+        }
+    }
+    if !(a.damping_ratio.is_finite() && a.damping_ratio >= 0.0) {
+        return Err((
+            "damping_ratio".into(),
+            a.damping_ratio,
+            "a finite number ≥ 0".into(),
+        ));
+    }
+    if let Some(kd) = a.kd {
+        if !(kd.is_finite() && kd >= 0.0) {
+            return Err(("kd".into(), kd, "a finite gain ≥ 0".into()));
+        }
+    }
+    a.friction
+        .validate("friction.")
+        .map_err(|e| (e.field, e.value, e.expected))
+}

@@ -1,0 +1,417 @@
+//! Builds a [`RobotModel`] from URDF text: the XML pass, urdf-rs, then the tree and its checks.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
+
+use crate::error::{Location, ModelError, ModelWarning};
+use crate::model::{Body, Geometry, Joint, JointKind, Link, MassProperties, RobotModel, Shape};
+use crate::paths::PackagePaths;
+use crate::xml_check;
+
+/// A shape's origin, geometry and colour as read from the URDF.
+type ShapeItem<'a> = (Isometry3<f64>, &'a urdf_rs::Geometry, Option<[f64; 4]>);
+
+/// Options of [`load_urdf`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LoadOptions {
+    /// Where `package://` URIs are found.
+    pub package_paths: PackagePaths,
+}
+
+fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(p.xyz[0], p.xyz[1], p.xyz[2]),
+        UnitQuaternion::from_euler_angles(p.rpy[0], p.rpy[1], p.rpy[2]),
+    )
+}
+
+/// Reads and builds the model of the URDF at `path`.
+pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, ModelError> {
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError {
+        location: Location {
+            file: path.to_path_buf(),
+            line: None,
+        },
+        element: "file".into(),
+        message: format!("cannot read: {e}"),
+    })?;
+    parse_urdf(&text, path, options)
+}
+
+/// Builds the model from URDF `text`, attributing errors to `path` (also the base of relative
+/// mesh paths).
+pub fn parse_urdf(
+    text: &str,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<RobotModel, ModelError> {
+    let facts = xml_check::check(text, path)?;
+    let at = |line: Option<u32>| Location {
+        file: path.to_path_buf(),
+        line,
+    };
+    let robot = urdf_rs::read_from_string(&facts.sanitized).map_err(|e| ModelError {
+        location: at(None),
+        element: "<robot>".into(),
+        message: format!("urdf-rs: {e}"),
+    })?;
+    let mut warnings = facts.warnings;
+    let link_line = |name: &str| facts.link_lines.get(name).copied();
+    let joint_line = |name: &str| facts.joint_lines.get(name).copied();
+    let joint_err = |j: &urdf_rs::Joint, message: String| ModelError {
+        location: at(joint_line(&j.name)),
+        element: format!("<joint name=\"{}\">", j.name),
+        message,
+    };
+    if robot.links.is_empty() {
+        return Err(ModelError {
+            location: at(Some(1)),
+            element: "<robot>".into(),
+            message: "no <link>: expected at least one link".into(),
+        });
+    }
+    let link_index: HashMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let Some(&p) = link_index.get(j.parent.link.as_str()) else {
+            return Err(joint_err(
+                j,
+                format!("parent link `{}` is not defined", j.parent.link),
+            ));
+        };
+        let Some(&c) = link_index.get(j.child.link.as_str()) else {
+            return Err(joint_err(
+                j,
+                format!("child link `{}` is not defined", j.child.link),
+            ));
+        };
+        if let Some(other) = parent_joint[c] {
+            return Err(joint_err(
+                j,
+                format!(
+                    "link `{}` already has the parent joint `{}`: not a tree",
+                    j.child.link, robot.joints[other].name
+                ),
+            ));
+        }
+        parent_joint[c] = Some(ji);
+        children[p].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&i| parent_joint[i].is_none())
+        .collect();
+    if roots.is_empty() {
+        return Err(ModelError {
+            location: at(Some(1)),
+            element: "<robot>".into(),
+            message: "no root link: the joints form a cycle".into(),
+        });
+    }
+    if roots.len() > 1 {
+        let names: Vec<&str> = roots
+            .iter()
+            .map(|&i| robot.links[i].name.as_str())
+            .collect();
+        return Err(ModelError {
+            location: at(link_line(names[1])),
+            element: format!("<link name=\"{}\">", names[1]),
+            message: format!(
+                "several root links ({}): expected one tree",
+                names.join(", ")
+            ),
+        });
+    }
+    let root = roots[0];
+    let materials: HashMap<&str, [f64; 4]> = robot
+        .materials
+        .iter()
+        .filter_map(|m| m.color.as_ref().map(|c| (m.name.as_str(), c.rgba.0)))
+        .collect();
+
+    // Depth-first from the root, children in file order.
+    let mut links: Vec<Option<Link>> = vec![None; robot.links.len()];
+    let mut bodies: Vec<Body> = Vec::new();
+    let mut joints: Vec<Joint> = Vec::new();
+    let mut fixed_joints = Vec::new();
+    let mut order: Vec<usize> = Vec::with_capacity(robot.links.len());
+    let mut stack = vec![(root, None::<usize>, Isometry3::identity(), None::<usize>)];
+    while let Some((li, body, body_from_link, parent_link)) = stack.pop() {
+        let l = &robot.links[li];
+        let mass = link_mass(l, path, link_line(&l.name), &mut warnings)?;
+        let shapes = |v: &mut Vec<Shape>,
+                      items: Vec<ShapeItem>,
+                      warnings: &mut Vec<ModelWarning>| {
+            for (origin, g, color) in items {
+                v.push(Shape {
+                    link_from_shape: origin,
+                    geometry: geometry(
+                        g,
+                        path,
+                        &options.package_paths,
+                        &l.name,
+                        link_line(&l.name),
+                        warnings,
+                    ),
+                    color,
+                });
+            }
+        };
+        let mut visuals = Vec::new();
+        let vis_items = l
+            .visual
+            .iter()
+            .map(|v| {
+                let color = v.material.as_ref().and_then(|m| {
+                    m.color
+                        .as_ref()
+                        .map(|c| c.rgba.0)
+                        .or_else(|| materials.get(m.name.as_str()).copied())
+                });
+                (pose(&v.origin), &v.geometry, color)
+            })
+            .collect();
+        shapes(&mut visuals, vis_items, &mut warnings);
+        let mut collisions = Vec::new();
+        let col_items = l
+            .collision
+            .iter()
+            .map(|c| (pose(&c.origin), &c.geometry, None))
+            .collect();
+        shapes(&mut collisions, col_items, &mut warnings);
+        if let Some(b) = body {
+            let merged = mass.transformed(&body_from_link);
+            bodies[b].mass = bodies[b].mass.combined(&merged);
+        }
+        links[li] = Some(Link {
+            name: l.name.clone(),
+            body,
+            body_from_link,
+            parent_link,
+            mass,
+            visuals,
+            collisions,
+        });
+        order.push(li);
+        let mut next = Vec::new();
+        for &ji in children[li].iter() {
+            let j = &robot.joints[ji];
+            let c = link_index[j.child.link.as_str()];
+            let origin = pose(&j.origin);
+            let kind = match j.joint_type {
+                urdf_rs::JointType::Fixed => None,
+                urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
+                urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
+                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+                ref other => {
+                    return Err(joint_err(
+                        j,
+                        format!("joint type {other:?} is not supported"),
+                    ))
+                }
+            };
+            match kind {
+                None => {
+                    fixed_joints.push(j.name.clone());
+                    next.push((c, body, body_from_link * origin, Some(li)));
+                }
+                Some(kind) => {
+                    let axis = Vector3::from(j.axis.xyz.0);
+                    let Some(axis) = Unit::try_new(axis, 1e-12) else {
+                        return Err(joint_err(
+                            j,
+                            "axis `xyz` is zero: expected a direction".into(),
+                        ));
+                    };
+                    let (lower, upper) = match kind {
+                        JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                        _ => (j.limit.lower, j.limit.upper),
+                    };
+                    if lower > upper {
+                        return Err(joint_err(
+                            j,
+                            format!("limit lower = {lower} > upper = {upper}"),
+                        ));
+                    }
+                    if j.mimic.is_some() {
+                        warnings.push(ModelWarning {
+                            location: at(joint_line(&j.name)),
+                            element: format!("<joint name=\"{}\">", j.name),
+                            message: "<mimic> is ignored: the joint is simulated as independent"
+                                .into(),
+                        });
+                    }
+                    let (damping, friction) = j
+                        .dynamics
+                        .as_ref()
+                        .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+                    joints.push(Joint {
+                        name: j.name.clone(),
+                        kind,
+                        axis,
+                        lower,
+                        upper,
+                        effort: j.limit.effort,
+                        velocity: j.limit.velocity,
+                        damping,
+                        friction,
+                        mimic: j.mimic.as_ref().map(|m| m.joint.clone()),
+                        parent_link: j.parent.link.clone(),
+                        child_link: j.child.link.clone(),
+                    });
+                    bodies.push(Body {
+                        name: j.child.link.clone(),
+                        parent: body,
+                        parent_from_joint: body_from_link * origin,
+                        mass: MassProperties::zero(),
+                    });
+                    next.push((c, Some(bodies.len() - 1), Isometry3::identity(), Some(li)));
+                }
+            }
+        }
+        stack.extend(next.into_iter().rev());
+    }
+    if order.len() != robot.links.len() {
+        let missing: Vec<&str> = (0..robot.links.len())
+            .filter(|i| links[*i].is_none())
+            .map(|i| robot.links[i].name.as_str())
+            .collect();
+        return Err(ModelError {
+            location: at(link_line(missing[0])),
+            element: format!("<link name=\"{}\">", missing[0]),
+            message: format!(
+                "links {} are not reachable from the root: the joints form a cycle",
+                missing.join(", ")
+            ),
+        });
+    }
+    // A body is created when its parent link is visited, after that link's own body: a parent body
+    // always precedes its children. Moving bodies need mass.
+    for (b, body) in bodies.iter().enumerate() {
+        if body.mass.mass <= 0.0 {
+            let j = &joints[b];
+            return Err(ModelError {
+                location: at(link_line(&body.name)),
+                element: format!("<link name=\"{}\">", body.name),
+                message: format!(
+                    "moves with joint `{}` but has no mass: expected a positive <mass value>",
+                    j.name
+                ),
+            });
+        }
+    }
+    let links: Vec<Link> = links
+        .into_iter()
+        .map(|l| l.expect("every link visited"))
+        .collect();
+    Ok(RobotModel {
+        name: robot.name,
+        source: path.to_path_buf(),
+        root_link: robot.links[root].name.clone(),
+        joints,
+        bodies,
+        links,
+        fixed_joints,
+        warnings,
+    })
+}
+
+fn link_mass(
+    l: &urdf_rs::Link,
+    path: &Path,
+    line: Option<u32>,
+    warnings: &mut Vec<ModelWarning>,
+) -> Result<MassProperties, ModelError> {
+    let i = &l.inertial;
+    let element = format!("<link name=\"{}\">", l.name);
+    let location = Location {
+        file: path.to_path_buf(),
+        line,
+    };
+    if i.mass.value < 0.0 {
+        return Err(ModelError {
+            location,
+            element,
+            message: format!("<mass value=\"{}\">: expected a mass ≥ 0", i.mass.value),
+        });
+    }
+    let t = &i.inertia;
+    let inertia = Matrix3::new(
+        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
+    );
+    if i.mass.value > 0.0 {
+        let eig = SymmetricEigen::new(inertia).eigenvalues;
+        let (a, b, c) = (eig[0], eig[1], eig[2]);
+        let scale = a.abs().max(b.abs()).max(c.abs()).max(1e-300);
+        let tol = 1e-9 * scale;
+        if a <= 0.0 || b <= 0.0 || c <= 0.0 {
+            warnings.push(ModelWarning {
+                location: location.clone(),
+                element: element.clone(),
+                message: format!("inertia is not positive definite (principal moments {a:.3e}, {b:.3e}, {c:.3e}); kept as written"),
+            });
+        } else if a + b < c - tol || a + c < b - tol || b + c < a - tol {
+            warnings.push(ModelWarning {
+                location,
+                element,
+                message: format!("principal moments {a:.3e}, {b:.3e}, {c:.3e} break the triangle inequality; kept as written"),
+            });
+        }
+    }
+    let origin = pose(&i.origin);
+    let r = origin.rotation.to_rotation_matrix();
+    Ok(MassProperties {
+        mass: i.mass.value,
+        com: origin.translation.vector,
+        inertia_com: r.matrix() * inertia * r.matrix().transpose(),
+    })
+}
+
+fn geometry(
+    g: &urdf_rs::Geometry,
+    urdf: &Path,
+    packages: &PackagePaths,
+    link: &str,
+    line: Option<u32>,
+    warnings: &mut Vec<ModelWarning>,
+) -> Geometry {
+    match g {
+        urdf_rs::Geometry::Box { size } => Geometry::Box {
+            size: Vector3::from(size.0),
+        },
+        urdf_rs::Geometry::Cylinder { radius, length } => Geometry::Cylinder {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Geometry::Capsule {
+            radius: *radius,
+            length: *length,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Geometry::Sphere { radius: *radius },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let path = packages.resolve(filename, urdf);
+            if path.is_none() {
+                warnings.push(ModelWarning {
+                    location: Location {
+                        file: urdf.to_path_buf(),
+                        line,
+                    },
+                    element: format!("<link name=\"{link}\">"),
+                    message: format!("mesh `{filename}` not found (looked in --package-path, ROS_PACKAGE_PATH and the URDF's folders); it matters only for rendering"),
+                });
+            }
+            Geometry::Mesh {
+                uri: filename.clone(),
+                path,
+                scale: scale.map_or(Vector3::new(1.0, 1.0, 1.0), |s| Vector3::from(s.0)),
+            }
+        }
+    }
+}

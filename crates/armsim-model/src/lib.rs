@@ -1,0 +1,23 @@
+//! # armsim-model
+//!
+//! URDF (through `urdf-rs`) into an immutable, validated [`RobotModel`]: the kinematic tree from the
+//! root link (welded to the world at identity), revolute, continuous and prismatic joints, fixed joints
+//! merged into their parent body while every link stays addressable, inertias, visuals and collisions
+//! with resolved mesh paths; and the per-joint harmonic-drive parameters of `actuators.toml`.
+//!
+//! Errors name the file, the line (from a light XML pass, since urdf-rs gives none) and the element.
+//! Not supported: xacro (refused with a hint), floating/planar/spherical joints, `<mimic>` (the joint
+//! is simulated as independent, with a warning), transmissions and Gazebo tags (ignored).
+
+mod actuators;
+mod build;
+mod error;
+mod model;
+mod paths;
+mod xml_check;
+
+pub use actuators::{ActuatorsFile, JointActuator};
+pub use build::{load_urdf, parse_urdf, LoadOptions};
+pub use error::{Location, ModelError, ModelWarning};
+pub use model::{Body, Geometry, Joint, JointKind, Link, MassProperties, RobotModel, Shape};
+pub use paths::PackagePaths;

@@ -1,0 +1,64 @@
+//! Mesh URIs to files (DESIGN §10): `package://NAME/...` through `--package-path NAME=DIR`, then
+//! `ROS_PACKAGE_PATH`, then the URDF's folders; relative and `file://` paths against the URDF's
+//! folder. urdf-rs's own helper shells out to `rospack` and is not used.
+
+use std::path::{Path, PathBuf};
+
+/// Where `package://` URIs are looked up.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct PackagePaths {
+    /// `NAME=DIR` pairs given by the user, searched first.
+    pub explicit: Vec<(String, PathBuf)>,
+    /// Folders of `ROS_PACKAGE_PATH` (each holds packages as sub-folders, or is one).
+    pub ros_package_path: Vec<PathBuf>,
+}
+
+impl PackagePaths {
+    /// From `NAME=DIR` flags and the `ROS_PACKAGE_PATH` environment variable.
+    pub fn from_flags_and_env(flags: &[(String, PathBuf)]) -> Self {
+        let ros = std::env::var_os("ROS_PACKAGE_PATH")
+            .map(|v| std::env::split_paths(&v).collect())
+            .unwrap_or_default();
+        PackagePaths {
+            explicit: flags.to_vec(),
+            ros_package_path: ros,
+        }
+    }
+
+    /// Resolves `uri` for a URDF at `urdf`; `None` when no existing file matches.
+    pub fn resolve(&self, uri: &str, urdf: &Path) -> Option<PathBuf> {
+        let base = urdf.parent().unwrap_or(Path::new("."));
+        if let Some(rest) = uri.strip_prefix("package://") {
+            let (package, relative) = rest.split_once('/').unwrap_or((rest, ""));
+            let mut candidates: Vec<PathBuf> = Vec::new();
+            for (name, dir) in &self.explicit {
+                if name == package {
+                    candidates.push(dir.join(relative));
+                }
+            }
+            for dir in &self.ros_package_path {
+                candidates.push(dir.join(package).join(relative));
+                if dir.file_name().is_some_and(|n| n == package) {
+                    candidates.push(dir.join(relative));
+                }
+            }
+            let mut up = Some(base);
+            while let Some(dir) = up {
+                if dir.file_name().is_some_and(|n| n == package) {
+                    candidates.push(dir.join(relative));
+                }
+                candidates.push(dir.join(package).join(relative));
+                up = dir.parent();
+            }
+            return candidates.into_iter().find(|p| p.is_file());
+        }
+        let path = uri.strip_prefix("file://").unwrap_or(uri);
+        let p = Path::new(path);
+        let full = if p.is_absolute() {
+            p.to_path_buf()
+        } else {
+            base.join(p)
+        };
+        full.is_file().then_some(full)
+    }
+}

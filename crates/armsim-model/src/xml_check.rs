@@ -1,0 +1,253 @@
+//! A light XML pass before urdf-rs: it knows where every element is, so errors carry `file:line`
+//! and the element (urdf-rs reports neither). It also removes `<texture/>` elements without a
+//! filename (which break urdf-rs) and refuses xacro leftovers.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use roxmltree::{Document, Node};
+
+use crate::error::{Location, ModelError, ModelWarning};
+
+/// What the pass learned about the file.
+#[derive(Debug, Default)]
+pub(crate) struct XmlFacts {
+    /// Line of each `<link name>`.
+    pub link_lines: HashMap<String, u32>,
+    /// Line of each `<joint name>`.
+    pub joint_lines: HashMap<String, u32>,
+    /// The text to hand to urdf-rs (textures without filename removed).
+    pub sanitized: String,
+    /// Warnings found on the way.
+    pub warnings: Vec<ModelWarning>,
+}
+
+fn describe(node: Node) -> String {
+    match node.attribute("name") {
+        Some(n) => format!("<{} name=\"{n}\">", node.tag_name().name()),
+        None => format!("<{}>", node.tag_name().name()),
+    }
+}
+
+/// The number of floats each numeric attribute must hold, by (element, attribute).
+fn arity(element: &str, attribute: &str) -> Option<usize> {
+    Some(match (element, attribute) {
+        ("origin", "xyz" | "rpy") => 3,
+        ("axis", "xyz") => 3,
+        ("mass", "value") => 1,
+        ("inertia", "ixx" | "ixy" | "ixz" | "iyy" | "iyz" | "izz") => 1,
+        ("limit", "lower" | "upper" | "effort" | "velocity") => 1,
+        ("dynamics", "damping" | "friction") => 1,
+        ("box", "size") => 3,
+        ("cylinder" | "capsule", "radius" | "length") => 1,
+        ("sphere", "radius") => 1,
+        ("mesh", "scale") => 3,
+        ("color", "rgba") => 4,
+        ("mimic", "multiplier" | "offset") => 1,
+        _ => return None,
+    })
+}
+
+const REQUIRED: &[(&str, &[&str])] = &[
+    ("mass", &["value"]),
+    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]),
+    ("box", &["size"]),
+    ("cylinder", &["radius", "length"]),
+    ("sphere", &["radius"]),
+    ("mesh", &["filename"]),
+    ("parent", &["link"]),
+    ("child", &["link"]),
+];
+
+pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
+    let err = |line: Option<u32>, element: &str, message: String| ModelError {
+        location: Location {
+            file: file.to_path_buf(),
+            line,
+        },
+        element: element.to_string(),
+        message,
+    };
+    if text.trim().is_empty() {
+        return Err(err(
+            Some(1),
+            "file",
+            "the file is empty: expected a <robot> element".into(),
+        ));
+    }
+    let doc = Document::parse(text).map_err(|e| {
+        let pos = e.pos();
+        err(Some(pos.row), "XML", format!("not well-formed XML: {e}"))
+    })?;
+    let line_of = |n: Node| doc.text_pos_at(n.range().start).row;
+    let root = doc.root_element();
+    if let Some(pos) = text.find("${") {
+        let line = text[..pos].matches('\n').count() as u32 + 1;
+        return Err(err(
+            Some(line),
+            "xacro",
+            "`${...}` found: this is a xacro file; armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
+        ));
+    }
+    for n in doc.descendants().filter(|n| n.is_element()) {
+        let xacro_ns = n
+            .tag_name()
+            .namespace()
+            .is_some_and(|ns| ns.contains("xacro"));
+        if xacro_ns || n.tag_name().name().starts_with("xacro:") {
+            return Err(err(
+                Some(line_of(n)),
+                &describe(n),
+                "a xacro element: armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
+            ));
+        }
+    }
+    if root.tag_name().name() != "robot" {
+        return Err(err(
+            Some(line_of(root)),
+            &describe(root),
+            "expected the root element <robot>".into(),
+        ));
+    }
+    let mut facts = XmlFacts::default();
+    let mut cut: Vec<std::ops::Range<usize>> = Vec::new();
+    for n in root.descendants().filter(|n| n.is_element()) {
+        let name = n.tag_name().name();
+        let line = line_of(n);
+        for a in n.attributes() {
+            if let Some(k) = arity(name, a.name()) {
+                let parts: Vec<&str> = a.value().split_whitespace().collect();
+                let ok = parts.len() == k
+                    && parts
+                        .iter()
+                        .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
+                if !ok {
+                    let expected = match k {
+                        1 => "one finite number".to_string(),
+                        k => format!("{k} finite numbers separated by spaces"),
+                    };
+                    return Err(err(
+                        Some(line),
+                        &describe(n),
+                        format!(
+                            "attribute `{}` = \"{}\": expected {expected}",
+                            a.name(),
+                            a.value()
+                        ),
+                    ));
+                }
+            }
+        }
+        for (el, attrs) in REQUIRED {
+            if name == *el
+                && n.parent_element()
+                    .is_some_and(|p| p.tag_name().name() != "robot")
+            {
+                for a in *attrs {
+                    if n.attribute(*a).is_none() {
+                        return Err(err(
+                            Some(line),
+                            &describe(n),
+                            format!("missing attribute `{a}`"),
+                        ));
+                    }
+                }
+            }
+        }
+        match name {
+            "link" | "joint" if n.parent_element() == Some(root) => {
+                let Some(id) = n.attribute("name") else {
+                    return Err(err(
+                        Some(line),
+                        &describe(n),
+                        "missing attribute `name`".into(),
+                    ));
+                };
+                let map = if name == "link" {
+                    &mut facts.link_lines
+                } else {
+                    &mut facts.joint_lines
+                };
+                if let Some(first) = map.insert(id.to_string(), line) {
+                    return Err(err(
+                        Some(line),
+                        &describe(n),
+                        format!("a second {name} named `{id}` (the first is on line {first})"),
+                    ));
+                }
+                if name == "joint" {
+                    check_joint(n, line, &err)?;
+                }
+            }
+            "texture" if n.attribute("filename").is_none() => {
+                facts.warnings.push(ModelWarning {
+                    location: Location {
+                        file: file.to_path_buf(),
+                        line: Some(line),
+                    },
+                    element: describe(n),
+                    message: "a <texture/> without filename: ignored".into(),
+                });
+                cut.push(n.range());
+            }
+            _ => {}
+        }
+    }
+    let mut sanitized = String::with_capacity(text.len());
+    let mut at = 0;
+    for r in cut {
+        sanitized.push_str(&text[at..r.start]);
+        at = r.end;
+    }
+    sanitized.push_str(&text[at..]);
+    facts.sanitized = sanitized;
+    Ok(facts)
+}
+
+fn check_joint(
+    n: Node,
+    line: u32,
+    err: &dyn Fn(Option<u32>, &str, String) -> ModelError,
+) -> Result<(), ModelError> {
+    let what = describe(n);
+    let Some(kind) = n.attribute("type") else {
+        return Err(err(Some(line), &what, "missing attribute `type`".into()));
+    };
+    match kind {
+        "revolute" | "continuous" | "prismatic" | "fixed" => {}
+        "floating" | "planar" | "spherical" => {
+            return Err(err(
+                Some(line),
+                &what,
+                format!("joint type `{kind}` is not supported: expected revolute, continuous, prismatic or fixed"),
+            ))
+        }
+        other => {
+            return Err(err(
+                Some(line),
+                &what,
+                format!("unknown joint type `{other}`: expected revolute, continuous, prismatic or fixed"),
+            ))
+        }
+    }
+    for child in ["parent", "child"] {
+        let found = n
+            .children()
+            .any(|c| c.has_tag_name(child) && c.attribute("link").is_some());
+        if !found {
+            return Err(err(
+                Some(line),
+                &what,
+                format!("missing <{child} link=\"...\"/>"),
+            ));
+        }
+    }
+    if matches!(kind, "revolute" | "prismatic") && !n.children().any(|c| c.has_tag_name("limit")) {
+        return Err(err(
+            Some(line),
+            &what,
+            format!("a {kind} joint needs <limit lower upper effort velocity/>"),
+        ));
+    }
+    Ok(())
+}
