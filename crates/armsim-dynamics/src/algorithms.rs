@@ -4,6 +4,8 @@
 //! with `v` the velocity of the body origin; the base is the world frame; gravity enters as a base
 //! acceleration `−g` (Featherstone).
 
+#![allow(clippy::needless_range_loop)] // body-index loops follow Featherstone's notation
+
 use nalgebra::{DMatrix, Matrix3xX, Matrix6, Vector3, Vector6};
 
 use crate::multibody::{skew, Multibody, Workspace};

@@ -1,5 +1,7 @@
 //! The Featherstone engine against closed forms, equivalences and invariants.
 
+#![allow(clippy::needless_range_loop)] // body-index loops follow Featherstone's notation
+
 use armsim_dynamics::*;
 use armsim_model::{load_urdf, parse_urdf, LoadOptions, RobotModel};
 use nalgebra::{DMatrix, DVector, Vector3};
