@@ -93,6 +93,12 @@ pub fn parse_urdf(
                 format!("child link `{}` is not defined", j.child.link),
             ));
         };
+        if p == c {
+            return Err(joint_err(
+                j,
+                format!("connects link `{}` to itself", j.child.link),
+            ));
+        }
         if let Some(other) = parent_joint[c] {
             return Err(joint_err(
                 j,
@@ -146,24 +152,23 @@ pub fn parse_urdf(
     while let Some((li, body, body_from_link, parent_link)) = stack.pop() {
         let l = &robot.links[li];
         let mass = link_mass(l, path, link_line(&l.name), &mut warnings)?;
-        let shapes = |v: &mut Vec<Shape>,
-                      items: Vec<ShapeItem>,
-                      warnings: &mut Vec<ModelWarning>| {
-            for (origin, g, color) in items {
-                v.push(Shape {
-                    link_from_shape: origin,
-                    geometry: geometry(
-                        g,
-                        path,
-                        &options.package_paths,
-                        &l.name,
-                        link_line(&l.name),
-                        warnings,
-                    ),
-                    color,
-                });
-            }
-        };
+        let shapes =
+            |v: &mut Vec<Shape>, items: Vec<ShapeItem>, warnings: &mut Vec<ModelWarning>| {
+                for (origin, g, color) in items {
+                    v.push(Shape {
+                        link_from_shape: origin,
+                        geometry: geometry(
+                            g,
+                            path,
+                            &options.package_paths,
+                            &l.name,
+                            link_line(&l.name),
+                            warnings,
+                        ),
+                        color,
+                    });
+                }
+            };
         let mut visuals = Vec::new();
         let vis_items = l
             .visual

@@ -83,7 +83,7 @@ impl MassProperties {
         let r = pose.rotation.to_rotation_matrix();
         MassProperties {
             mass: self.mass,
-            com: pose * nalgebra::Point3::from(self.com).coords,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
             inertia_com: r.matrix() * self.inertia_com * r.matrix().transpose(),
         }
     }

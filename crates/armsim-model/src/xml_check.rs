@@ -23,9 +23,14 @@ pub(crate) struct XmlFacts {
 }
 
 fn describe(node: Node) -> String {
+    let tag = node.tag_name();
+    let prefix = match tag.namespace() {
+        Some(ns) if ns.contains("xacro") => "xacro:",
+        _ => "",
+    };
     match node.attribute("name") {
-        Some(n) => format!("<{} name=\"{n}\">", node.tag_name().name()),
-        None => format!("<{}>", node.tag_name().name()),
+        Some(n) => format!("<{prefix}{} name=\"{n}\">", tag.name()),
+        None => format!("<{prefix}{}>", tag.name()),
     }
 }
 

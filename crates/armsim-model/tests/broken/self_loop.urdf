@@ -1,0 +1,4 @@
+<robot name="r">
+  <link name="base"/>
+  <joint name="j0" type="fixed"><parent link="base"/><child link="base"/></joint>
+</robot>

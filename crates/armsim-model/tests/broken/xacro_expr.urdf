@@ -1,0 +1,4 @@
+<robot name="r">
+  <link name="base"/>
+  <link name="arm"><inertial><origin xyz="0 0 ${len/2}"/><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+</robot>

@@ -1,0 +1,245 @@
+//! Loading URDFs: the bundled robots, the mesh paths, fixed-joint merging, and a corpus of broken
+//! files that must each give one line with file:line and the element, never a panic.
+
+use std::path::{Path, PathBuf};
+
+use armsim_model::{load_urdf, parse_urdf, ActuatorsFile, Geometry, LoadOptions, PackagePaths};
+
+fn repo(p: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+}
+
+#[test]
+fn bundled_robots_load_with_six_dof_and_their_actuators() {
+    for name in ["ur5", "puma560"] {
+        let urdf = repo(&format!("robots/{name}/robot.urdf"));
+        let model = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+        assert_eq!(model.dof(), 6, "{name}");
+        assert_eq!(model.default_end_effector(), "tool0");
+        let act = ActuatorsFile::load(&urdf.with_file_name("actuators.toml"), &model).unwrap();
+        assert_eq!(act.joints.len(), 6);
+        for l in &model.links {
+            for v in &l.visuals {
+                assert!(
+                    v.color.is_some(),
+                    "{name}: visual of {} without colour",
+                    l.name
+                );
+            }
+        }
+    }
+    // The PUMA's published link-3 inertia breaks the triangle inequality: a warning, kept as written.
+    let puma = load_urdf(&repo("robots/puma560/robot.urdf"), &LoadOptions::default()).unwrap();
+    assert!(puma
+        .warnings
+        .iter()
+        .any(|w| w.element.contains("link3") && w.message.contains("triangle")));
+}
+
+fn expect_error(file: &str, line: Option<u32>, element: &str, words: &[&str]) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/broken")
+        .join(file);
+    let err = load_urdf(&path, &LoadOptions::default()).unwrap_err();
+    let text = err.to_string();
+    assert!(!text.contains('\n'), "{file}: not one line: {text}");
+    assert!(text.contains(file), "{file}: no file name: {text}");
+    assert_eq!(err.location.line, line, "{file}: {text}");
+    if let Some(l) = line {
+        assert!(text.contains(&format!("{file}:{l}:")), "{text}");
+    }
+    assert!(
+        err.element.contains(element),
+        "{file}: element {element}: {text}"
+    );
+    for w in words {
+        assert!(text.contains(w), "{file}: expected `{w}` in: {text}");
+    }
+}
+
+#[test]
+fn broken_urdfs_give_one_line_errors_with_file_line_and_element() {
+    expect_error(
+        "bad_float.urdf",
+        Some(5),
+        "<origin>",
+        &["xyz", "0.1abc", "3 finite numbers"],
+    );
+    expect_error(
+        "missing_parent.urdf",
+        Some(4),
+        "<joint name=\"j\">",
+        &["nowhere", "not defined"],
+    );
+    expect_error(
+        "cycle.urdf",
+        Some(3),
+        "<link name=\"a\">",
+        &["not reachable", "cycle"],
+    );
+    expect_error(
+        "self_loop.urdf",
+        Some(3),
+        "<joint name=\"j0\">",
+        &["itself"],
+    );
+    expect_error(
+        "two_roots.urdf",
+        Some(4),
+        "<link name=\"stray\">",
+        &["several root links"],
+    );
+    expect_error("xacro_leftover.urdf", Some(2), "xacro", &["xacro"]);
+    expect_error("xacro_expr.urdf", Some(3), "xacro", &["${"]);
+    expect_error("empty.urdf", Some(1), "file", &["empty"]);
+    expect_error(
+        "unknown_joint_type.urdf",
+        Some(4),
+        "<joint name=\"j\">",
+        &["unknown joint type `hinge`"],
+    );
+    expect_error("not_xml.urdf", Some(3), "XML", &["not well-formed"]);
+    expect_error(
+        "massless_moving_link.urdf",
+        Some(3),
+        "<link name=\"arm\">",
+        &["no mass"],
+    );
+    expect_error(
+        "two_parents.urdf",
+        Some(7),
+        "<joint name=\"j3\">",
+        &["already has the parent joint", "not a tree"],
+    );
+}
+
+/// A texture without filename breaks urdf-rs; here it is a warning and the element is dropped.
+#[test]
+fn texture_without_filename_is_a_warning() {
+    let text = r#"<robot name="r"><material name="m"><color rgba="1 0 0 1"/><texture/></material>
+      <link name="base"><visual><geometry><box size="1 1 1"/></geometry><material name="m"/></visual></link></robot>"#;
+    let model = parse_urdf(text, "t.urdf".as_ref(), &LoadOptions::default()).unwrap();
+    assert!(model.warnings.iter().any(|w| w.message.contains("texture")));
+    assert_eq!(model.links[0].visuals[0].color, Some([1.0, 0.0, 0.0, 1.0]));
+}
+
+/// Fixed joints merge their child's mass into the parent body (mass and centre of mass add up), and
+/// the order of joints in the file does not change the model.
+#[test]
+fn fixed_joints_merge_and_joint_order_does_not_matter() {
+    let make = |joints: &str| {
+        format!(
+            r#"<robot name="r"><link name="base"/>
+            <link name="a"><inertial><origin xyz="0 0 0.5"/><mass value="2"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+            <link name="tool"><inertial><mass value="1"/><inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial></link>
+            <link name="b"><inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+            {joints}</robot>"#
+        )
+    };
+    let j1 = r#"<joint name="j1" type="continuous"><parent link="base"/><child link="a"/><axis xyz="0 1 0"/></joint>"#;
+    let jf = r#"<joint name="f" type="fixed"><parent link="a"/><child link="tool"/><origin xyz="0 0 1"/></joint>"#;
+    let j2 = r#"<joint name="j2" type="revolute"><parent link="a"/><child link="b"/><origin xyz="0 0 1"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="5" velocity="2"/></joint>"#;
+    let a = parse_urdf(
+        &make(&format!("{j1}{jf}{j2}")),
+        "a.urdf".as_ref(),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    let b = parse_urdf(
+        &make(&format!("{j2}{jf}{j1}")),
+        "a.urdf".as_ref(),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(a.dof(), 2);
+    assert_eq!(a.joints, b.joints);
+    assert_eq!(a.bodies, b.bodies);
+    let body = &a.bodies[0];
+    assert!((body.mass.mass - 3.0).abs() < 1e-15);
+    // Centre of mass: (2·0.5 + 1·1)/3 along z.
+    assert!(
+        (body.mass.com.z - 2.0 / 3.0).abs() < 1e-15,
+        "{:?}",
+        body.mass
+    );
+    let tool = &a.links[a.link_index("tool").unwrap()];
+    assert_eq!(tool.body, Some(0));
+    assert!((tool.body_from_link.translation.vector.z - 1.0).abs() < 1e-15);
+    assert_eq!(a.fixed_joints, ["f"]);
+}
+
+#[test]
+fn package_meshes_resolve_through_package_path_and_missing_ones_warn() {
+    let dir = tempfile::tempdir().unwrap();
+    let pkg = dir.path().join("my_robot_description");
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    std::fs::write(pkg.join("meshes/arm.stl"), "solid x\nendsolid x\n").unwrap();
+    let urdf = dir.path().join("elsewhere/robot.urdf");
+    std::fs::create_dir_all(urdf.parent().unwrap()).unwrap();
+    let text = r#"<robot name="r"><link name="base"><visual><geometry><mesh filename="package://my_robot_description/meshes/arm.stl" scale="2 2 2"/></geometry></visual>
+      <visual><geometry><mesh filename="package://my_robot_description/meshes/missing.dae"/></geometry></visual></link></robot>"#;
+    let opts = LoadOptions {
+        package_paths: PackagePaths {
+            explicit: vec![("my_robot_description".into(), pkg.clone())],
+            ros_package_path: vec![],
+        },
+    };
+    let model = parse_urdf(text, &urdf, &opts).unwrap();
+    match &model.links[0].visuals[0].geometry {
+        Geometry::Mesh { path, scale, .. } => {
+            assert_eq!(path.as_deref(), Some(pkg.join("meshes/arm.stl").as_path()));
+            assert_eq!(scale.x, 2.0);
+        }
+        g => panic!("{g:?}"),
+    }
+    assert!(model
+        .warnings
+        .iter()
+        .any(|w| w.message.contains("missing.dae") && w.message.contains("not found")));
+    // Without the flag the URDF's folders are searched: the package sits beside `elsewhere/`.
+    let model = parse_urdf(text, &urdf, &LoadOptions::default()).unwrap();
+    assert_eq!(model.warnings.len(), 1);
+    // Moved away, nothing finds it.
+    let lonely = tempfile::tempdir().unwrap();
+    let model = parse_urdf(
+        text,
+        &lonely.path().join("robot.urdf"),
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(model.warnings.len(), 2);
+}
+
+#[test]
+fn actuators_file_errors_name_the_joint_and_the_field() {
+    let urdf = repo("robots/ur5/robot.urdf");
+    let model = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+    let good = std::fs::read_to_string(urdf.with_file_name("actuators.toml")).unwrap();
+    let path = Path::new("act.toml");
+    let bad = good.replace("[joints.elbow_joint]", "[joints.elbow]");
+    let e = ActuatorsFile::parse(&bad, path, &model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("act.toml:") && e.contains("elbow") && e.contains("no moving joint"),
+        "{e}"
+    );
+    let bad = good.replacen("rotor_inertia = 0.0004", "rotor_inertia = -1", 1);
+    let e = ActuatorsFile::parse(&bad, path, &model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("shoulder_pan_joint") && e.contains("rotor_inertia"),
+        "{e}"
+    );
+    let bad = good.replacen("kp = 5", "kp = 5\nbogus = 2", 1);
+    let e = ActuatorsFile::parse(&bad, path, &model)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("bogus"), "{e}");
+    let start = good.find("[joints.wrist_3_joint]").unwrap();
+    let e = ActuatorsFile::parse(&good[..start], path, &model)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("wrist_3_joint") && e.contains("missing"), "{e}");
+}
