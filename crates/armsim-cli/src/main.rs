@@ -13,6 +13,11 @@ use armsim_sim::paper_report::write_paper_output;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
+mod bench;
+mod dynamics_cmd;
+mod inspect;
+mod robot_args;
+
 /// armsim: robot manipulator joints with harmonic drives and neuro-fuzzy friction compensation.
 #[derive(Debug, Parser)]
 #[command(version, about)]
@@ -38,6 +43,45 @@ enum Command {
         #[arg(long)]
         actuator: Option<PathBuf>,
     },
+    /// Show a URDF's tree, joints, masses and warnings.
+    Inspect {
+        /// The URDF.
+        urdf: PathBuf,
+        /// Print JSON instead of text.
+        #[arg(long)]
+        json: bool,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+    },
+    /// Rigid-body dynamics of a URDF at given states (FK, Jacobian, RNEA, CRBA, ABA, energies) as JSON.
+    Dynamics {
+        /// The URDF.
+        urdf: PathBuf,
+        /// States: {"joint_names": [...], "states": [{"q", "qd", "qdd", "tau"}]}.
+        #[arg(long)]
+        states: PathBuf,
+        /// End-effector link [default: the last link of the longest chain].
+        #[arg(long)]
+        ee: Option<String>,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// Gravity in the world frame, X,Y,Z [m/s²].
+        #[arg(long, value_parser = robot_args::parse_vec3, default_value = "0,0,-9.81", allow_hyphen_values = true)]
+        gravity: [f64; 3],
+        /// Write the JSON here (atomically) instead of standard output.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace an existing --out file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Benchmarks.
+    Bench {
+        #[command(subcommand)]
+        what: BenchCommand,
+    },
     /// Train one joint's network from an actuator file and save the weights as JSON.
     Train {
         /// The joint's actuator file (TOML: [drive], [drive.friction], [pd], optional [training], [patterns]).
@@ -52,6 +96,18 @@ enum Command {
         /// Replace an existing weights file.
         #[arg(long)]
         force: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum BenchCommand {
+    /// Nanoseconds per call of FK, RNEA, gravity, CRBA and ABA.
+    Dynamics {
+        /// The URDF [default: robots/ur5/robot.urdf].
+        urdf: Option<PathBuf>,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -77,6 +133,60 @@ fn run() -> Result<()> {
             force,
             actuator,
         } => paper(out, seed, force, actuator.as_deref(), &cancel),
+        Command::Inspect {
+            urdf,
+            json,
+            package_path,
+        } => {
+            let model = robot_args::load(&urdf, &package_path, false)?;
+            if json {
+                println!(
+                    "{}",
+                    serde_json::to_string_pretty(&inspect::inspect_json(&model))?
+                );
+            } else {
+                print!("{}", inspect::inspect_text(&model));
+            }
+            Ok(())
+        }
+        Command::Dynamics {
+            urdf,
+            states,
+            ee,
+            package_path,
+            gravity,
+            out,
+            force,
+        } => {
+            let model = robot_args::load(&urdf, &package_path, true)?;
+            let value = dynamics_cmd::dynamics_json(&model, &states, ee.as_deref(), gravity)?;
+            let text = serde_json::to_string_pretty(&value)? + "\n";
+            match out {
+                Some(path) => write_atomic(&path, text.as_bytes(), force)?,
+                None => print!("{text}"),
+            }
+            Ok(())
+        }
+        Command::Bench {
+            what: BenchCommand::Dynamics { urdf, json },
+        } => {
+            let urdf = urdf.unwrap_or_else(robot_args::default_urdf);
+            let model = robot_args::load(&urdf, &[], !json)?;
+            let value = bench::bench_dynamics(&model);
+            if json {
+                println!("{}", serde_json::to_string(&value)?);
+            } else {
+                println!(
+                    "armsim bench dynamics: {} ({} DOF), ns per call",
+                    urdf.display(),
+                    model.dof()
+                );
+                for k in ["fk_ns", "rnea_ns", "gravity_ns", "crba_ns", "aba_ns"] {
+                    println!("  {k:<11} {:>9.1}", value[k].as_f64().unwrap_or(f64::NAN));
+                }
+            }
+            Ok(())
+        }
         Command::Train {
             actuator,
             out,

@@ -1,0 +1,53 @@
+//! Shared CLI pieces for commands that load a robot.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use armsim_model::{load_urdf, LoadOptions, PackagePaths, RobotModel};
+
+/// The default robot: `robots/ur5/robot.urdf` under the current directory, else in the source tree.
+pub fn default_urdf() -> PathBuf {
+    let local = PathBuf::from("robots/ur5/robot.urdf");
+    if local.is_file() {
+        local
+    } else {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../robots/ur5/robot.urdf")
+    }
+}
+
+/// Parses `NAME=DIR`.
+pub fn parse_package_path(s: &str) -> Result<(String, PathBuf), String> {
+    match s.split_once('=') {
+        Some((name, dir)) if !name.is_empty() && !dir.is_empty() => {
+            Ok((name.to_string(), PathBuf::from(dir)))
+        }
+        _ => Err(format!("`{s}`: expected NAME=DIR")),
+    }
+}
+
+/// Parses `X,Y,Z`.
+pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    let nums: Result<Vec<f64>, _> = parts.iter().map(|p| p.trim().parse::<f64>()).collect();
+    match nums {
+        Ok(v) if v.len() == 3 && v.iter().all(|x| x.is_finite()) => Ok([v[0], v[1], v[2]]),
+        _ => Err(format!("`{s}`: expected three numbers X,Y,Z")),
+    }
+}
+
+/// Loads `urdf` with the package paths; prints warnings to stderr when `warn`.
+pub fn load(urdf: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
+    if !urdf.exists() {
+        bail!("{}: no such file", urdf.display());
+    }
+    let options = LoadOptions {
+        package_paths: PackagePaths::from_flags_and_env(package_paths),
+    };
+    let model = load_urdf(urdf, &options).with_context(|| format!("loading {}", urdf.display()))?;
+    if warn {
+        for w in &model.warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+    Ok(model)
+}
