@@ -298,19 +298,35 @@ pub fn parse_urdf(
         });
     }
     // A body is created when its parent link is visited, after that link's own body: a parent body
-    // always precedes its children. Moving bodies need mass.
+    // always precedes its children. A massless moving body is fine when its subtree has mass (a
+    // virtual link between two joints); a massless leaf would make the dynamics singular.
+    let mut subtree_mass: Vec<f64> = bodies.iter().map(|b| b.mass.mass).collect();
+    for b in (0..bodies.len()).rev() {
+        if let Some(p) = bodies[b].parent {
+            subtree_mass[p] += subtree_mass[b];
+        }
+    }
     for (b, body) in bodies.iter().enumerate() {
-        if body.mass.mass <= 0.0 {
-            let j = &joints[b];
+        if body.mass.mass > 0.0 {
+            continue;
+        }
+        let location = at(link_line(&body.name));
+        let element = format!("<link name=\"{}\">", body.name);
+        if subtree_mass[b] <= 0.0 {
             return Err(ModelError {
-                location: at(link_line(&body.name)),
-                element: format!("<link name=\"{}\">", body.name),
+                location,
+                element,
                 message: format!(
-                    "moves with joint `{}` but has no mass: expected a positive <mass value>",
-                    j.name
+                    "moves with joint `{}` but neither it nor the links it carries have mass: expected a positive <mass value>",
+                    joints[b].name
                 ),
             });
         }
+        warnings.push(ModelWarning {
+            location,
+            element,
+            message: format!("massless link moved by joint `{}`; the links it carries give the joint its inertia", joints[b].name),
+        });
     }
     let links: Vec<Link> = links
         .into_iter()

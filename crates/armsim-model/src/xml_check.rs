@@ -53,15 +53,20 @@ fn arity(element: &str, attribute: &str) -> Option<usize> {
     })
 }
 
-const REQUIRED: &[(&str, &[&str])] = &[
-    ("mass", &["value"]),
-    ("inertia", &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"]),
-    ("box", &["size"]),
-    ("cylinder", &["radius", "length"]),
-    ("sphere", &["radius"]),
-    ("mesh", &["filename"]),
-    ("parent", &["link"]),
-    ("child", &["link"]),
+/// Attributes an element must carry, by (element, its parent element).
+const REQUIRED: &[(&str, &str, &[&str])] = &[
+    ("mass", "inertial", &["value"]),
+    (
+        "inertia",
+        "inertial",
+        &["ixx", "ixy", "ixz", "iyy", "iyz", "izz"],
+    ),
+    ("box", "geometry", &["size"]),
+    ("cylinder", "geometry", &["radius", "length"]),
+    ("sphere", "geometry", &["radius"]),
+    ("mesh", "geometry", &["filename"]),
+    ("parent", "joint", &["link"]),
+    ("child", "joint", &["link"]),
 ];
 
 pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
@@ -86,13 +91,20 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     })?;
     let line_of = |n: Node| doc.text_pos_at(n.range().start).row;
     let root = doc.root_element();
-    if let Some(pos) = text.find("${") {
-        let line = text[..pos].matches('\n').count() as u32 + 1;
-        return Err(err(
-            Some(line),
-            "xacro",
-            "`${...}` found: this is a xacro file; armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
-        ));
+    // `${...}` in an attribute or text (comments do not count) is an unexpanded xacro expression.
+    for n in doc.descendants() {
+        let hit = if n.is_element() {
+            n.attributes().any(|a| a.value().contains("${"))
+        } else {
+            n.is_text() && n.text().is_some_and(|t| t.contains("${"))
+        };
+        if hit {
+            return Err(err(
+                Some(line_of(n)),
+                "xacro",
+                "`${...}` found: this is a xacro file; armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
+            ));
+        }
     }
     for n in doc.descendants().filter(|n| n.is_element()) {
         let xacro_ns = n
@@ -143,10 +155,10 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
                 }
             }
         }
-        for (el, attrs) in REQUIRED {
+        for (el, parent, attrs) in REQUIRED {
             if name == *el
                 && n.parent_element()
-                    .is_some_and(|p| p.tag_name().name() != "robot")
+                    .is_some_and(|p| p.tag_name().name() == *parent)
             {
                 for a in *attrs {
                     if n.attribute(*a).is_none() {

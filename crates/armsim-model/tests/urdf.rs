@@ -103,7 +103,7 @@ fn broken_urdfs_give_one_line_errors_with_file_line_and_element() {
         "massless_moving_link.urdf",
         Some(3),
         "<link name=\"arm\">",
-        &["no mass"],
+        &["have mass"],
     );
     expect_error(
         "two_parents.urdf",
@@ -111,6 +111,21 @@ fn broken_urdfs_give_one_line_errors_with_file_line_and_element() {
         "<joint name=\"j3\">",
         &["already has the parent joint", "not a tree"],
     );
+}
+
+/// A massless link between two joints is a warning (its subtree has mass), not an error.
+#[test]
+fn massless_virtual_link_with_a_massive_child_is_a_warning() {
+    let text = r#"<robot name="r"><link name="base"/><link name="virtual"/>
+      <link name="arm"><inertial><origin xyz="0 0 0.5"/><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial></link>
+      <joint name="jz" type="continuous"><parent link="base"/><child link="virtual"/><axis xyz="0 0 1"/></joint>
+      <joint name="jy" type="continuous"><parent link="virtual"/><child link="arm"/><axis xyz="0 1 0"/></joint></robot>"#;
+    let model = parse_urdf(text, "v.urdf".as_ref(), &LoadOptions::default()).unwrap();
+    assert_eq!(model.dof(), 2);
+    assert!(model
+        .warnings
+        .iter()
+        .any(|w| w.message.contains("massless link")));
 }
 
 /// A texture without filename breaks urdf-rs; here it is a warning and the element is dropped.
