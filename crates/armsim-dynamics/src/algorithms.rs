@@ -130,23 +130,41 @@ fn with_zeros<R>(n: usize, f: impl FnOnce(&[f64]) -> R) -> R {
 }
 
 /// The joint-space mass matrix `M(q)` (composite rigid-body algorithm), symmetric, into `m`.
+///
+/// Computed in the world frame (as Pinocchio does): body inertias are moved to the world once, the
+/// composite inertias are then plain sums over subtrees, and `M_ij = S_jᵀ (Ic_i S_i)` needs no
+/// transform along the chain.
 pub fn crba(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
-    set_positions(mb, ws, q);
-    ws.composite.copy_from_slice(&mb.inertia);
+    forward_kinematics(mb, ws, q);
+    for i in 0..mb.n {
+        ws.composite[i] = mb.inertia[i].to_parent(&ws.world[i]);
+        let w = &ws.world[i];
+        let z = w.rot * mb.axis[i];
+        ws.c[i] = if mb.prismatic[i] {
+            Motion {
+                w: Vector3::zeros(),
+                v: z,
+            }
+        } else {
+            Motion {
+                w: z,
+                v: w.pos.cross(&z),
+            }
+        };
+    }
     for i in (0..mb.n).rev() {
         if let Some(p) = mb.parent[i] {
-            let ci = ws.composite[i].to_parent(&ws.x[i]);
+            let ci = ws.composite[i];
             ws.composite[p] += ci;
         }
     }
     for i in 0..mb.n {
-        let mut f = ws.composite[i].mul_motion(&mb.subspace(i));
-        m[(i, i)] = mb.subspace(i).dot(&f);
+        let f = ws.composite[i].mul_motion(&ws.c[i]);
+        m[(i, i)] = ws.c[i].dot(&f);
         let mut j = i;
         while let Some(p) = mb.parent[j] {
-            f = ws.x[j].force_to_parent(&f);
             j = p;
-            let mij = mb.subspace(j).dot(&f);
+            let mij = ws.c[j].dot(&f);
             m[(i, j)] = mij;
             m[(j, i)] = mij;
         }

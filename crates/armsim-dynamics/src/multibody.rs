@@ -22,6 +22,8 @@ pub struct Multibody {
     pub axis: Vec<Vector3<f64>>,
     /// Whether the joint is prismatic (else it rotates).
     pub prismatic: Vec<bool>,
+    /// For a revolute joint about ±x, ±y or ±z of its frame: the axis index and sign (a fast path).
+    pub principal_axis: Vec<Option<(usize, f64)>>,
     /// Spatial inertia of each body about its origin, body frame.
     pub inertia: Vec<Inertia>,
     /// Gravity in the world (= base) frame \[m/s²\].
@@ -51,6 +53,17 @@ impl Multibody {
                 .iter()
                 .map(|j| j.kind == JointKind::Prismatic)
                 .collect(),
+            principal_axis: model
+                .joints
+                .iter()
+                .map(|j| {
+                    let a = j.axis.into_inner();
+                    (0..3).find_map(|k| {
+                        let others = (0..3).filter(|&o| o != k).all(|o| a[o] == 0.0);
+                        (others && a[k].abs() == 1.0).then_some((k, a[k]))
+                    })
+                })
+                .collect(),
             inertia: model
                 .bodies
                 .iter()
@@ -75,6 +88,15 @@ impl Multibody {
                 rot: x.rot,
                 pos: x.pos + x.rot * (a * q),
             }
+        } else if let Some((k, sign)) = self.principal_axis[i] {
+            // parent_R_joint · Rot_k(±q): only the two columns orthogonal to axis k mix.
+            let (s, c) = (sign * q).sin_cos();
+            let (u, w) = ((k + 1) % 3, (k + 2) % 3);
+            let mut rot = x.rot;
+            let (cu, cw) = (x.rot.column(u).into_owned(), x.rot.column(w).into_owned());
+            rot.set_column(u, &(cu * c + cw * s));
+            rot.set_column(w, &(cw * c - cu * s));
+            Transform { rot, pos: x.pos }
         } else {
             let r = Rotation3::from_axis_angle(&Unit::new_unchecked(a), q);
             Transform {

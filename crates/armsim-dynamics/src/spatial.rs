@@ -184,22 +184,20 @@ impl Inertia {
 
     /// This child-frame inertia expressed in the parent frame of `x`.
     pub fn to_parent(&self, x: &Transform) -> Inertia {
+        // io_p = R io Rᵀ + m [S(c + p) − S(c)] with m c = R h, S(x) = (x·x) 1 − x xᵀ:
+        // m [S(c + p) − S(c)] = (2 h·p + m p·p) 1 − (h pᵀ + p hᵀ + m p pᵀ).
         let r = &x.rot;
-        let io_rot = r * self.io * r.transpose();
-        let h_rot = r * self.h;
-        if self.m <= 0.0 {
-            return Inertia {
-                m: 0.0,
-                h: h_rot,
-                io: io_rot,
-            };
-        }
-        let c = h_rot / self.m;
-        let cp = c + x.pos;
+        let p = &x.pos;
+        let h = r * self.h;
+        let hp = h * p.transpose();
+        let shift = Matrix3::identity() * (2.0 * h.dot(p) + self.m * p.dot(p))
+            - hp
+            - hp.transpose()
+            - p * p.transpose() * self.m;
         Inertia {
             m: self.m,
-            h: h_rot + x.pos * self.m,
-            io: io_rot - skew_square(&c) * self.m + skew_square(&cp) * self.m,
+            h: h + p * self.m,
+            io: r * self.io * r.transpose() + shift,
         }
     }
 }
