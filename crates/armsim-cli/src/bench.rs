@@ -44,7 +44,8 @@ pub fn bench_dynamics(model: &RobotModel) -> serde_json::Value {
     let st = states(n, 64);
     let mut out = vec![0.0; n];
     let mut m = DMatrix::zeros(n, n);
-    let pick = |i: usize| &st[i % st.len()];
+    // 64 states: the index is a mask, as the C++ side of the comparison does.
+    let pick = |i: usize| &st[i & 63];
     let fk = time_ns(|i| {
         forward_kinematics(&mb, &mut ws, &pick(i).0);
         std::hint::black_box(&ws.world);

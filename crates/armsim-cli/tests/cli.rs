@@ -147,3 +147,117 @@ fn paper_is_bit_identical_across_thread_counts_and_keeps_existing_results() {
         .collect();
     assert!(leftovers.is_empty());
 }
+
+fn repo(p: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)
+}
+
+#[test]
+fn inspect_prints_the_tree_and_json() {
+    let out = armsim()
+        .arg("inspect")
+        .arg(repo("robots/puma560/robot.urdf"))
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("6 DOF") && text.contains("joint6") && text.contains("triangle inequality"),
+        "{text}"
+    );
+    let out = armsim()
+        .arg("inspect")
+        .arg(repo("robots/ur5/robot.urdf"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["dof"], 6);
+    assert_eq!(v["joints"][1]["name"], "shoulder_lift_joint");
+}
+
+#[test]
+fn inspect_of_a_broken_urdf_is_one_clear_line() {
+    let out = armsim()
+        .arg("inspect")
+        .arg(repo("crates/armsim-model/tests/broken/bad_float.urdf"))
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("bad_float.urdf:5:") && err.contains("<origin>"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"));
+}
+
+/// `armsim dynamics` honours `joint_names` order: reversing the names and the vectors gives the
+/// same physics, reversed.
+#[test]
+fn dynamics_honours_joint_order_and_gravity() {
+    let dir = tempfile::tempdir().unwrap();
+    let names = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let q = [0.1, -0.8, 0.9, -0.3, 0.5, 0.2];
+    let qd = [0.2, 0.1, -0.4, 0.3, 0.0, 0.1];
+    let write = |file: &str, names: &[&str], q: &[f64], qd: &[f64]| {
+        let v = serde_json::json!({"joint_names": names, "states": [{"q": q, "qd": qd, "qdd": vec![0.0; 6], "tau": vec![1.0; 6]}]});
+        let p = dir.path().join(file);
+        std::fs::write(&p, v.to_string()).unwrap();
+        p
+    };
+    let run = |states: &Path, extra: &[&str]| {
+        let out = armsim()
+            .arg("dynamics")
+            .arg(repo("robots/ur5/robot.urdf"))
+            .arg("--states")
+            .arg(states)
+            .args(extra)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let a = run(&write("a.json", &names, &q, &qd), &[]);
+    let rev = |v: &[f64]| v.iter().rev().copied().collect::<Vec<_>>();
+    let rnames: Vec<&str> = names.iter().rev().copied().collect();
+    let b = run(&write("b.json", &rnames, &rev(&q), &rev(&qd)), &[]);
+    let ga: Vec<f64> = serde_json::from_value(a["states"][0]["rnea"].clone()).unwrap();
+    let gb: Vec<f64> = serde_json::from_value(b["states"][0]["rnea"].clone()).unwrap();
+    for i in 0..6 {
+        assert!((ga[i] - gb[5 - i]).abs() < 1e-12);
+    }
+    assert_eq!(a["ee_frame"], "tool0");
+    assert_eq!(a["states"][0]["ee_jacobian"].as_array().unwrap().len(), 6);
+    // No gravity: the gravity torques vanish.
+    let c = run(&write("c.json", &names, &q, &qd), &["--gravity", "0,0,0"]);
+    let gc: Vec<f64> = serde_json::from_value(c["states"][0]["gravity"].clone()).unwrap();
+    assert!(gc.iter().all(|x| x.abs() < 1e-15));
+    // A wrong length is a clear error.
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, r#"{"states": [{"q": [0, 0]}]}"#).unwrap();
+    let out = armsim()
+        .arg("dynamics")
+        .arg(repo("robots/ur5/robot.urdf"))
+        .arg("--states")
+        .arg(&bad)
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("states[0].q") && err.contains("expected 6"),
+        "{err}"
+    );
+}

@@ -90,7 +90,7 @@ impl Multibody {
             }
         } else if let Some((k, sign)) = self.principal_axis[i] {
             // parent_R_joint · Rot_k(±q): only the two columns orthogonal to axis k mix.
-            let (s, c) = (sign * q).sin_cos();
+            let (s, c) = libm::sincos(sign * q);
             let (u, w) = ((k + 1) % 3, (k + 2) % 3);
             let mut rot = x.rot;
             let (cu, cw) = (x.rot.column(u).into_owned(), x.rot.column(w).into_owned());

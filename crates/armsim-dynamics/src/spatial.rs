@@ -185,19 +185,29 @@ impl Inertia {
     /// This child-frame inertia expressed in the parent frame of `x`.
     pub fn to_parent(&self, x: &Transform) -> Inertia {
         // io_p = R io Rᵀ + m [S(c + p) − S(c)] with m c = R h, S(x) = (x·x) 1 − x xᵀ:
-        // m [S(c + p) − S(c)] = (2 h·p + m p·p) 1 − (h pᵀ + p hᵀ + m p pᵀ).
+        // m [S(c + p) − S(c)] = (2 h·p + m p·p) 1 − (h pᵀ + p hᵀ + m p pᵀ). Only the upper
+        // triangle is computed; the result is symmetric.
         let r = &x.rot;
         let p = &x.pos;
         let h = r * self.h;
-        let hp = h * p.transpose();
-        let shift = Matrix3::identity() * (2.0 * h.dot(p) + self.m * p.dot(p))
-            - hp
-            - hp.transpose()
-            - p * p.transpose() * self.m;
+        let a = r * self.io;
+        let diag = 2.0 * h.dot(p) + self.m * p.dot(p);
+        let mut io = Matrix3::zeros();
+        for row in 0..3 {
+            for col in row..3 {
+                let rot = a[(row, 0)] * r[(col, 0)]
+                    + a[(row, 1)] * r[(col, 1)]
+                    + a[(row, 2)] * r[(col, 2)];
+                let shift = -(h[row] * p[col] + p[row] * h[col] + self.m * p[row] * p[col]);
+                let v = rot + shift + if row == col { diag } else { 0.0 };
+                io[(row, col)] = v;
+                io[(col, row)] = v;
+            }
+        }
         Inertia {
             m: self.m,
             h: h + p * self.m,
-            io: r * self.io * r.transpose() + shift,
+            io,
         }
     }
 }
