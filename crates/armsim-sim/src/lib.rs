@@ -6,6 +6,8 @@
 //! It is **not** the place for physics: plants live in `armsim-actuator`, control laws in
 //! `armsim-control`; this crate composes them into runs and writes what they produce.
 
+pub mod arm;
+pub mod engine;
 pub mod io;
 pub mod paper;
 pub mod paper_report;

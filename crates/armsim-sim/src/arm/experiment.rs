@@ -1,0 +1,213 @@
+//! A whole experiment: every mode (in parallel), every repetition, the fuzzy adaptation between
+//! repetitions, and the summary.
+
+use std::collections::BTreeMap;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use armsim_actuator::Sense;
+use armsim_control::{BlowUp, CompensationMode, FuzzyGain, FuzzyTable};
+use rayon::prelude::*;
+use serde::Serialize;
+
+use crate::arm::run::{run_repetition, Repetition};
+use crate::arm::setup::Arm;
+use crate::engine::LinkEngine;
+
+/// e_ss per repetition in each sense \[deg\] (`null` where the joint did not move that way).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct SenseSeries {
+    /// Moves toward larger angles.
+    pub pos: Vec<Option<f64>>,
+    /// Moves toward smaller angles.
+    pub neg: Vec<Option<f64>>,
+}
+
+/// Gains per sense: before each repetition and after the last.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct GainSeries {
+    /// "+" sense.
+    pub pos: Vec<f64>,
+    /// "−" sense.
+    pub neg: Vec<f64>,
+}
+
+/// One joint in `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct JointSummary {
+    /// Joint name.
+    pub name: String,
+    /// The experiment's friction variation on this joint (1 = nominal).
+    pub friction_scale: f64,
+    /// e_ss per mode.
+    pub e_ss_deg: BTreeMap<String, SenseSeries>,
+    /// The nn_fuzzy gains per sense.
+    pub gain: GainSeries,
+    /// RMS tracking error over the last repetition, per mode \[deg\].
+    pub rms_error_deg: BTreeMap<String, f64>,
+    /// Max |e| over the last repetition, per mode \[deg\].
+    pub max_abs_error_deg: BTreeMap<String, f64>,
+    /// Physics steps with the rotor beyond the friction fit, all modes and repetitions.
+    pub friction_envelope_violations: usize,
+}
+
+/// `summary.json`.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    /// Robot name.
+    pub robot: String,
+    /// Engine.
+    pub engine: String,
+    /// Physics step \[s\].
+    pub dt: f64,
+    /// Control period \[s\].
+    pub control_period: f64,
+    /// Modes run.
+    pub modes: Vec<String>,
+    /// Per joint.
+    pub joints: Vec<JointSummary>,
+    /// Simulated time, all modes and repetitions \[s\].
+    pub sim_time_s: f64,
+    /// Wall time \[s\] (not part of the determinism guarantee).
+    pub wall_time_s: f64,
+    /// sim_time / wall_time.
+    pub real_time_factor: f64,
+    /// False when interrupted before every repetition finished.
+    pub complete: bool,
+}
+
+/// The runs of one mode.
+#[derive(Debug, Clone)]
+pub struct ModeRuns {
+    /// The mode.
+    pub mode: CompensationMode,
+    /// Finished repetitions.
+    pub repetitions: Vec<Repetition>,
+    /// nn_fuzzy gains [joint][sense] before each repetition and after the last.
+    pub gains: Vec<Vec<[f64; 2]>>,
+}
+
+/// Runs every mode of `arm.spec`. `make_engine` builds a fresh engine at home for each repetition;
+/// `progress()` is called after each repetition; `cancel` stops between repetitions.
+pub fn run_experiment(
+    arm: &Arm,
+    make_engine: &(dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync),
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Result<Vec<ModeRuns>, BlowUp> {
+    let spec = &arm.spec;
+    let n = arm.joints.len();
+    let total = spec.modes.len() * spec.repetitions;
+    let done = AtomicUsize::new(0);
+    let table = FuzzyTable::default();
+    spec.modes
+        .par_iter()
+        .map(|&mode| {
+            let mut gains = vec![vec![[1.0f64; 2]; n]];
+            let mut reps = Vec::new();
+            for _ in 0..spec.repetitions {
+                if cancel.load(Ordering::Relaxed) {
+                    break;
+                }
+                let current = gains.last().expect("initial gains").clone();
+                let mut engine = make_engine(arm);
+                let rep = run_repetition(
+                    arm,
+                    engine.as_mut(),
+                    mode,
+                    &current,
+                    spec.outputs.csv_every.max(1),
+                )?;
+                let mut next = current.clone();
+                if mode == CompensationMode::NnFuzzy {
+                    for j in 0..n {
+                        for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
+                            if let Some(e) = rep.steady_state_error[j][si] {
+                                let mut g = FuzzyGain::new(current[j][si]);
+                                next[j][si] = g.update(&table, e.to_degrees(), sense.signum());
+                            }
+                        }
+                    }
+                }
+                gains.push(next);
+                reps.push(rep);
+                progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            }
+            Ok(ModeRuns {
+                mode,
+                repetitions: reps,
+                gains,
+            })
+        })
+        .collect()
+}
+
+/// The summary of finished runs.
+pub fn summarize(arm: &Arm, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
+    let spec = &arm.spec;
+    let complete = runs.iter().all(|r| r.repetitions.len() == spec.repetitions);
+    let mut joints = Vec::new();
+    for (j, jt) in arm.joints.iter().enumerate() {
+        let mut e_ss = BTreeMap::new();
+        let mut rms = BTreeMap::new();
+        let mut max = BTreeMap::new();
+        let mut gain = GainSeries::default();
+        let mut violations = 0;
+        for r in runs {
+            let name = r.mode.name().to_string();
+            let series = SenseSeries {
+                pos: r
+                    .repetitions
+                    .iter()
+                    .map(|x| x.steady_state_error[j][0].map(f64::to_degrees))
+                    .collect(),
+                neg: r
+                    .repetitions
+                    .iter()
+                    .map(|x| x.steady_state_error[j][1].map(f64::to_degrees))
+                    .collect(),
+            };
+            e_ss.insert(name.clone(), series);
+            if let Some(last) = r.repetitions.last() {
+                rms.insert(name.clone(), last.rms_error[j].to_degrees());
+                max.insert(name.clone(), last.max_abs_error[j].to_degrees());
+            }
+            violations += r
+                .repetitions
+                .iter()
+                .map(|x| x.envelope_violations[j])
+                .sum::<usize>();
+            if r.mode == CompensationMode::NnFuzzy {
+                let kept = r.repetitions.len() + 1;
+                gain.pos = r.gains.iter().take(kept).map(|g| g[j][0]).collect();
+                gain.neg = r.gains.iter().take(kept).map(|g| g[j][1]).collect();
+            }
+        }
+        joints.push(JointSummary {
+            name: jt.name.clone(),
+            friction_scale: jt.friction_variation,
+            e_ss_deg: e_ss,
+            gain,
+            rms_error_deg: rms,
+            max_abs_error_deg: max,
+            friction_envelope_violations: violations,
+        });
+    }
+    let reps: usize = runs.iter().map(|r| r.repetitions.len()).sum();
+    let sim_time = reps as f64 * arm.total_time;
+    Summary {
+        robot: arm.model.name.clone(),
+        engine: spec.engine.name().to_string(),
+        dt: spec.physics_dt,
+        control_period: spec.control_period,
+        modes: spec.modes.iter().map(|m| m.name().to_string()).collect(),
+        joints,
+        sim_time_s: sim_time,
+        wall_time_s,
+        real_time_factor: if wall_time_s > 0.0 {
+            sim_time / wall_time_s
+        } else {
+            0.0
+        },
+        complete,
+    }
+}

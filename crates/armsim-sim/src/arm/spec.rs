@@ -1,0 +1,190 @@
+//! The experiment spec (TOML). Every field has a documented default; unknown keys are refused.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use armsim_control::{CompensationMode, PatternProtocol, TrainConfig};
+use serde::{Deserialize, Serialize};
+
+use crate::engine::EngineKind;
+
+/// What the network sees as its torque input on a loaded joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NetworkInput {
+    /// The resulting torque `T_m − g_j(q)/n` (DESIGN §5): the friction-relevant torque. The default.
+    Resulting,
+    /// The motor torque `T_m` (ignores the gravity load; for comparison).
+    Motor,
+}
+
+fn d_robot() -> PathBuf {
+    PathBuf::from("robots/ur5")
+}
+fn d_engine() -> EngineKind {
+    EngineKind::Featherstone
+}
+fn d_dt() -> f64 {
+    1e-3
+}
+fn d_gravity() -> [f64; 3] {
+    [0.0, 0.0, -9.81]
+}
+fn d_true() -> bool {
+    true
+}
+fn d_input() -> NetworkInput {
+    NetworkInput::Resulting
+}
+fn d_modes() -> Vec<CompensationMode> {
+    vec![
+        CompensationMode::None,
+        CompensationMode::Nn,
+        CompensationMode::NnFuzzy,
+    ]
+}
+fn d_reps() -> usize {
+    10
+}
+fn d_seed() -> u64 {
+    1
+}
+fn d_window() -> f64 {
+    0.2
+}
+fn d_rest() -> f64 {
+    0.2
+}
+fn d_csv_every() -> usize {
+    10
+}
+
+/// One segment: every listed joint moves by a minimum-jerk profile to its target, then all hold.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Segment {
+    /// Duration of the move \[s\]. Required.
+    pub duration: f64,
+    /// Hold after the move \[s\]; e_ss is measured over the end of it. Required.
+    pub hold: f64,
+    /// Absolute joint targets \[rad\]; joints not listed stay where they are.
+    #[serde(default)]
+    pub targets: BTreeMap<String, f64>,
+}
+
+/// The trajectory: a home pose, a rest, then segments.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TrajectorySpec {
+    /// Start pose \[rad\] per joint; unlisted joints start at 0. Default: all 0.
+    #[serde(default)]
+    pub home: BTreeMap<String, f64>,
+    /// Rest at home before the first segment \[s\]. Default 0.2.
+    #[serde(default = "d_rest")]
+    pub rest: f64,
+    /// The segments, in order. Required (at least one).
+    pub segments: Vec<Segment>,
+}
+
+/// What is written.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OutputSpec {
+    /// One CSV per mode and repetition. Default true.
+    #[serde(default = "d_true")]
+    pub csv: bool,
+    /// Keep every this many control instants in the CSVs. Default 10 (10 ms rows at 1 ms).
+    #[serde(default = "d_csv_every")]
+    pub csv_every: usize,
+    /// PNG plots and report.md. Default true.
+    #[serde(default = "d_true")]
+    pub plots: bool,
+    /// An MP4 of the last nn_fuzzy repetition (needs the renderer). Default false.
+    #[serde(default)]
+    pub video: bool,
+}
+
+impl Default for OutputSpec {
+    fn default() -> Self {
+        OutputSpec {
+            csv: true,
+            csv_every: 10,
+            plots: true,
+            video: false,
+        }
+    }
+}
+
+/// An arm experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentSpec {
+    /// Folder with `robot.urdf` and `actuators.toml`, relative to the current directory.
+    /// Default `robots/ur5`.
+    #[serde(default = "d_robot")]
+    pub robot: PathBuf,
+    /// `rapier` or `featherstone`. Default featherstone.
+    #[serde(default = "d_engine")]
+    pub engine: EngineKind,
+    /// Physics step \[s\]. Default 1e-3.
+    #[serde(default = "d_dt")]
+    pub physics_dt: f64,
+    /// Control period \[s\], a multiple of the physics step. Default 1e-3.
+    #[serde(default = "d_dt")]
+    pub control_period: f64,
+    /// Gravity in the world frame \[m/s²\]. Default [0, 0, −9.81].
+    #[serde(default = "d_gravity")]
+    pub gravity: [f64; 3],
+    /// PD + G: add the model's gravity torque g_j(q)/n to the PD torque. Default true.
+    #[serde(default = "d_true")]
+    pub gravity_feedforward: bool,
+    /// The network's torque input: `resulting` (T_m − g_j/n) or `motor` (T_m). Default resulting.
+    #[serde(default = "d_input")]
+    pub network_input: NetworkInput,
+    /// Compensation modes to compare. Default ["none", "nn", "nn_fuzzy"].
+    #[serde(default = "d_modes")]
+    pub modes: Vec<CompensationMode>,
+    /// Repetitions of the trajectory per mode. Default 10.
+    #[serde(default = "d_reps")]
+    pub repetitions: usize,
+    /// Seed of the networks' patterns and weights. Default 1.
+    #[serde(default = "d_seed")]
+    pub seed: u64,
+    /// Window at the end of each hold over which e_ss is averaged \[s\]. Default 0.2.
+    #[serde(default = "d_window")]
+    pub steady_state_window: f64,
+    /// Friction variation per joint (1.2 = +20%) on top of the actuator's own friction; the networks
+    /// are trained on the nominal friction. Default: none.
+    #[serde(default)]
+    pub friction_variation: BTreeMap<String, f64>,
+    /// Overrides every drive's damping ratio ζ (e.g. 0 for the undamped drive). Default: none.
+    #[serde(default)]
+    pub damping_ratio: Option<f64>,
+    /// The trajectory.
+    pub trajectory: TrajectorySpec,
+    /// Outputs.
+    #[serde(default)]
+    pub outputs: OutputSpec,
+    /// Network training. Default: [`TrainConfig::default`].
+    #[serde(default)]
+    pub training: TrainConfig,
+    /// Training patterns. Default: [`PatternProtocol::default`].
+    #[serde(default)]
+    pub patterns: PatternProtocol,
+}
+
+/// The bundled default experiment (`armsim run` without a spec).
+pub const DEFAULT_SPEC: &str = include_str!("../../../../assets/experiments/default.toml");
+
+impl ExperimentSpec {
+    /// Parses TOML, naming `source` and the line in errors.
+    pub fn parse(text: &str, source: &str) -> Result<Self, String> {
+        toml::from_str(text)
+            .map_err(|e| format!("{source}: {}", armsim_control::toml_message(text, &e)))
+    }
+
+    /// The spec with every default filled in, as TOML.
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).unwrap_or_default()
+    }
+}
