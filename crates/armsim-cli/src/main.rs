@@ -17,6 +17,7 @@ mod bench;
 mod dynamics_cmd;
 mod inspect;
 mod robot_args;
+mod run_cmd;
 
 /// armsim: robot manipulator joints with harmonic drives and neuro-fuzzy friction compensation.
 #[derive(Debug, Parser)]
@@ -42,6 +43,20 @@ enum Command {
         /// Run the scenario on this joint instead of the paper's (same format as `train --actuator`).
         #[arg(long)]
         actuator: Option<PathBuf>,
+    },
+    /// Run an arm experiment (default: the bundled one on the UR5): CSV, summary.json, plots, report.md.
+    Run {
+        /// The experiment spec (TOML) [default: assets/experiments/default.toml, built in].
+        spec: Option<PathBuf>,
+        /// Output directory [default: runs/run-<timestamp>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Override the spec's engine.
+        #[arg(long, value_parser = ["rapier", "featherstone"])]
+        engine: Option<String>,
+        /// Replace an existing output directory.
+        #[arg(long)]
+        force: bool,
     },
     /// Show a URDF's tree, joints, masses and warnings.
     Inspect {
@@ -133,6 +148,12 @@ fn run() -> Result<()> {
             force,
             actuator,
         } => paper(out, seed, force, actuator.as_deref(), &cancel),
+        Command::Run {
+            spec,
+            out,
+            engine,
+            force,
+        } => run_cmd::run(spec.as_deref(), out, engine.as_deref(), force, &cancel),
         Command::Inspect {
             urdf,
             json,
@@ -196,7 +217,7 @@ fn run() -> Result<()> {
     }
 }
 
-fn bar(len: u64, message: &str) -> ProgressBar {
+pub(crate) fn bar(len: u64, message: &str) -> ProgressBar {
     let pb = ProgressBar::new(len);
     pb.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
@@ -321,7 +342,7 @@ fn train_cmd(
 }
 
 /// UTC `YYYYmmdd-HHMMSS` from the system clock.
-fn timestamp() -> String {
+pub(crate) fn timestamp() -> String {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs() as i64)

@@ -1,1 +1,272 @@
-//! placeholder
+//! Writes an arm experiment: `spec.toml`, CSV per mode and repetition, `summary.json`, plots and
+//! `report.md`.
+
+use std::fmt::Write as _;
+
+use armsim_plot::{draw_png, Panel, Series, Style};
+
+use crate::arm::experiment::{ModeRuns, Summary};
+use crate::arm::setup::Arm;
+use crate::io::StagedDir;
+use crate::paper_report::ReportError;
+
+fn csv_header(arm: &Arm) -> String {
+    let mut h = String::from("t_s");
+    for j in &arm.joints {
+        for c in [
+            "q_ref_rad",
+            "q_rad",
+            "e_rad",
+            "theta_r_rad",
+            "rotor_velocity_rad_s",
+            "T_m_Nm",
+            "T_c_Nm",
+            "T_in_Nm",
+            "T_hat_at_Nm",
+            "T_at_Nm",
+            "g",
+            "friction_branch",
+        ] {
+            let _ = write!(h, ",{}.{c}", j.name);
+        }
+    }
+    h
+}
+
+fn csv(arm: &Arm, rep: &crate::arm::run::Repetition) -> String {
+    let mut s = csv_header(arm);
+    s.push('\n');
+    for (t, row) in &rep.samples {
+        let _ = write!(s, "{t:.4}");
+        for x in row {
+            let _ = write!(
+                s,
+                ",{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7},{}",
+                x.q_ref,
+                x.q,
+                x.e,
+                x.rotor_angle,
+                x.rotor_velocity,
+                x.motor_torque,
+                x.control_torque,
+                x.network_input,
+                x.estimated_friction,
+                x.friction,
+                x.gain,
+                x.branch
+            );
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// Writes every output the spec asks for into `dir`.
+pub fn write_experiment(
+    arm: &Arm,
+    runs: &[ModeRuns],
+    summary: &Summary,
+    dir: &StagedDir,
+) -> Result<(), ReportError> {
+    dir.write("spec.toml", arm.spec.to_toml().as_bytes())?;
+    dir.write(
+        "summary.json",
+        (serde_json::to_string_pretty(summary).expect("summary serialises") + "\n").as_bytes(),
+    )?;
+    if arm.spec.outputs.csv {
+        for r in runs {
+            for (i, rep) in r.repetitions.iter().enumerate() {
+                dir.write(
+                    &format!("csv/{}/rep{:02}.csv", r.mode.name(), i + 1),
+                    csv(arm, rep).as_bytes(),
+                )?;
+            }
+        }
+    }
+    if arm.spec.outputs.plots {
+        plot_tracking(arm, runs, dir)?;
+        plot_adaptation(arm, summary, dir)?;
+        plot_torques(arm, runs, dir)?;
+        dir.write("report.md", report_markdown(arm, summary).as_bytes())?;
+    }
+    Ok(())
+}
+
+fn plot_tracking(arm: &Arm, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
+    let mut panels = Vec::new();
+    for (j, jt) in arm.joints.iter().enumerate() {
+        let mut p = Panel::new(
+            format!(
+                "{} (friction x{}): tracking error, last repetition",
+                jt.name, jt.friction_variation
+            ),
+            "t [s]",
+            "e [deg]",
+        )
+        .hline(0.0);
+        for (c, r) in runs.iter().enumerate() {
+            if let Some(rep) = r.repetitions.last() {
+                let pts = rep
+                    .samples
+                    .iter()
+                    .map(|(t, row)| (*t, row[j].e.to_degrees()))
+                    .collect();
+                p = p.with(Series::line(r.mode.name(), pts, c));
+            }
+        }
+        panels.push(p);
+    }
+    draw_png(&dir.file("tracking_error.png")?, 1000, 260, &panels)?;
+    Ok(())
+}
+
+fn plot_adaptation(arm: &Arm, summary: &Summary, dir: &StagedDir) -> Result<(), ReportError> {
+    let mut panels = Vec::new();
+    for js in &summary.joints {
+        let mut p = Panel::new(
+            format!(
+                "{} (friction x{}): e_ss per repetition",
+                js.name, js.friction_scale
+            ),
+            "repetition",
+            "e_ss [deg]",
+        )
+        .hline(0.0);
+        for (c, (mode, series)) in js.e_ss_deg.iter().enumerate() {
+            for (sense, v) in [("+", &series.pos), ("-", &series.neg)] {
+                let pts: Vec<(f64, f64)> = v
+                    .iter()
+                    .enumerate()
+                    .filter_map(|(i, e)| e.map(|e| (i as f64 + 1.0, e)))
+                    .collect();
+                p = p.with(
+                    Series::line(format!("{mode} {sense}"), pts, c).styled(Style::LinePoints),
+                );
+            }
+        }
+        panels.push(p);
+        let gains = |v: &Vec<f64>| {
+            v.iter()
+                .enumerate()
+                .map(|(i, g)| (i as f64, *g))
+                .collect::<Vec<_>>()
+        };
+        panels.push(
+            Panel::new(
+                format!("{}: fuzzy gain before repetition k", js.name),
+                "repetition",
+                "g",
+            )
+            .with(Series::line("g +", gains(&js.gain.pos), 0).styled(Style::LinePoints))
+            .with(Series::line("g -", gains(&js.gain.neg), 1).styled(Style::LinePoints))
+            .hline(1.0),
+        );
+    }
+    let _ = arm;
+    draw_png(&dir.file("ess_and_gain.png")?, 1000, 220, &panels)?;
+    Ok(())
+}
+
+fn plot_torques(arm: &Arm, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
+    let Some(r) = runs.iter().rev().find(|r| !r.repetitions.is_empty()) else {
+        return Ok(());
+    };
+    let rep = r.repetitions.last().expect("non-empty");
+    let mut panels = Vec::new();
+    for (j, jt) in arm.joints.iter().enumerate() {
+        let s = |f: &dyn Fn(&crate::arm::run::JointSample) -> f64| {
+            rep.samples
+                .iter()
+                .map(|(t, row)| (*t, f(&row[j])))
+                .collect::<Vec<_>>()
+        };
+        panels.push(
+            Panel::new(
+                format!("{}: torques, {} last repetition", jt.name, r.mode.name()),
+                "t [s]",
+                "[N m] rotor side",
+            )
+            .with(Series::line("T_m", s(&|x| x.motor_torque), 0))
+            .with(Series::line("T_c", s(&|x| x.control_torque), 2))
+            .with(Series::line(
+                "g * T_hat_at",
+                s(&|x| x.gain * x.estimated_friction),
+                1,
+            ))
+            .with(Series::line("T_at", s(&|x| x.friction), 3)),
+        );
+    }
+    draw_png(&dir.file("torques.png")?, 1000, 260, &panels)?;
+    Ok(())
+}
+
+fn last(v: &[Option<f64>]) -> Option<f64> {
+    v.last().copied().flatten()
+}
+
+fn fmt(x: Option<f64>) -> String {
+    x.map_or("–".into(), |v| format!("{v:.4}"))
+}
+
+/// The markdown report.
+pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
+    let spec = &arm.spec;
+    let mut r = String::new();
+    let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
+    let _ = writeln!(
+        r,
+        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, gravity feed-forward {}, \
+         network torque input `{}`. Simulated {:.0} s in {:.1} s (real-time factor {:.0}){}.\n",
+        s.dt,
+        s.control_period,
+        spec.repetitions,
+        arm.total_time,
+        if spec.gravity_feedforward { "on (PD+G)" } else { "off (PD)" },
+        match spec.network_input {
+            crate::arm::spec::NetworkInput::Resulting => "resulting (T_m − g_j/n)",
+            crate::arm::spec::NetworkInput::Motor => "motor (T_m)",
+        },
+        s.sim_time_s,
+        s.wall_time_s,
+        s.real_time_factor,
+        if s.complete { "" } else { " — **incomplete: interrupted**" }
+    );
+    let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
+    let _ = writeln!(r, "| joint | friction | none + | none − | nn + | nn − | nn×fuzzy + | nn×fuzzy − | g + | g − |\n|---|---|---|---|---|---|---|---|---|---|");
+    for j in &s.joints {
+        let get = |m: &str| {
+            j.e_ss_deg
+                .get(m)
+                .map(|x| (last(&x.pos), last(&x.neg)))
+                .unwrap_or((None, None))
+        };
+        let (a, b) = get("none");
+        let (c, d) = get("nn");
+        let (e, f) = get("nn_fuzzy");
+        let _ = writeln!(
+            r,
+            "| {} | ×{} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            j.name,
+            j.friction_scale,
+            fmt(a),
+            fmt(b),
+            fmt(c),
+            fmt(d),
+            fmt(e),
+            fmt(f),
+            fmt(j.gain.pos.last().copied()),
+            fmt(j.gain.neg.last().copied())
+        );
+    }
+    let _ = writeln!(r, "\n![tracking error](tracking_error.png)\n\n![e_ss and gain](ess_and_gain.png)\n\n![torques](torques.png)\n");
+    let violations: usize = s
+        .joints
+        .iter()
+        .map(|j| j.friction_envelope_violations)
+        .sum();
+    let _ = writeln!(
+        r,
+        "Rotor beyond the friction fit's range: {violations} physics steps in all."
+    );
+    r
+}

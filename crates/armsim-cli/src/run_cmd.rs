@@ -1,0 +1,136 @@
+//! `armsim run [SPEC] [--out DIR] [--engine E] [--force]`.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use anyhow::{anyhow, Context, Result};
+use armsim_sim::arm::experiment::{run_experiment, summarize};
+use armsim_sim::arm::report::write_experiment;
+use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, Arm};
+use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+use armsim_sim::engine::{EngineKind, LinkEngine};
+use armsim_sim::io::StagedDir;
+
+/// Builds an engine of `kind` for `arm` at home.
+pub fn engine_factory(kind: EngineKind) -> Result<Box<dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync>> {
+    match kind {
+        EngineKind::Featherstone => Ok(Box::new(|arm: &Arm| {
+            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
+                arm.multibody.clone(),
+                &arm.home,
+            )) as Box<dyn LinkEngine>
+        })),
+        EngineKind::Rapier => Err(anyhow!(
+            "engine `rapier` is not built into this armsim yet: use --engine featherstone"
+        )),
+    }
+}
+
+/// Loads and resolves a spec (the built-in default when `path` is None).
+pub fn load_spec(path: Option<&Path>, engine: Option<&str>) -> Result<(ExperimentSpec, String)> {
+    let (text, source) = match path {
+        Some(p) => (
+            std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?,
+            p.display().to_string(),
+        ),
+        None => (
+            DEFAULT_SPEC.to_string(),
+            "assets/experiments/default.toml (built in)".to_string(),
+        ),
+    };
+    let mut spec = ExperimentSpec::parse(&text, &source).map_err(|e| anyhow!(e))?;
+    match engine {
+        Some("rapier") => spec.engine = EngineKind::Rapier,
+        Some("featherstone") => spec.engine = EngineKind::Featherstone,
+        _ => {}
+    }
+    Ok((spec, source))
+}
+
+pub fn run(
+    spec_path: Option<&Path>,
+    out: Option<PathBuf>,
+    engine: Option<&str>,
+    force: bool,
+    cancel: &AtomicBool,
+) -> Result<()> {
+    let (spec, source) = load_spec(spec_path, engine)?;
+    let factory = engine_factory(spec.engine)?;
+    let mut arm = prepare(&spec, &source)?;
+    let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/run-{}", crate::timestamp())));
+    let staged = StagedDir::create(&out, force)?;
+    let start = Instant::now();
+    let spinner = crate::bar(
+        arm.joints.len() as u64,
+        "training the joints' networks (cached after the first run)",
+    );
+    spinner.tick();
+    let cache = default_cache_dir();
+    let cached = train_networks(&mut arm, cache.as_deref())?;
+    spinner.finish_and_clear();
+    let total = (spec.modes.len() * spec.repetitions) as u64;
+    let pb = crate::bar(total, "repetitions");
+    let runs = run_experiment(&arm, factory.as_ref(), cancel, &|done, _| {
+        pb.set_position(done as u64)
+    });
+    pb.finish_and_clear();
+    let runs = runs.map_err(|e| {
+        anyhow!(
+            "the run blew up: {e}; nothing was written to {}",
+            out.display()
+        )
+    })?;
+    let summary = summarize(&arm, &runs, start.elapsed().as_secs_f64());
+    write_experiment(&arm, &runs, &summary, &staged)?;
+    let dir = staged.commit()?;
+    println!(
+        "armsim run: {} on {}, {} ({} networks from the cache) -> {}{}",
+        summary.robot,
+        summary.engine,
+        source,
+        cached.iter().filter(|c| **c).count(),
+        dir.display(),
+        if summary.complete {
+            ""
+        } else {
+            " (INCOMPLETE: interrupted)"
+        }
+    );
+    println!("  e_ss [deg] at the last repetition        none +/-            nn +/-         nn_fuzzy +/-       g +/-");
+    for j in &summary.joints {
+        let get = |m: &str| {
+            j.e_ss_deg
+                .get(m)
+                .map(|x| {
+                    (
+                        x.pos.last().copied().flatten(),
+                        x.neg.last().copied().flatten(),
+                    )
+                })
+                .unwrap_or((None, None))
+        };
+        let f = |x: Option<f64>| x.map_or("    –   ".into(), |v| format!("{v:>8.4}"));
+        let (a, b) = get("none");
+        let (c, d) = get("nn");
+        let (e, g) = get("nn_fuzzy");
+        println!(
+            "  {:<22} x{:<4} {} {}  {} {}  {} {}  {} {}",
+            j.name,
+            j.friction_scale,
+            f(a),
+            f(b),
+            f(c),
+            f(d),
+            f(e),
+            f(g),
+            f(j.gain.pos.last().copied()),
+            f(j.gain.neg.last().copied())
+        );
+    }
+    println!(
+        "  simulated {:.0} s in {:.1} s (real-time factor {:.0})",
+        summary.sim_time_s, summary.wall_time_s, summary.real_time_factor
+    );
+    Ok(())
+}
