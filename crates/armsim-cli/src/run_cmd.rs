@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
-use armsim_sim::arm::experiment::{run_experiment, summarize};
+use armsim_sim::arm::experiment::{run_experiment, summarize, EngineFactory};
 use armsim_sim::arm::report::write_experiment;
 use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, Arm};
 use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
@@ -13,7 +13,7 @@ use armsim_sim::engine::{EngineKind, LinkEngine};
 use armsim_sim::io::StagedDir;
 
 /// Builds an engine of `kind` for `arm` at home.
-pub fn engine_factory(kind: EngineKind) -> Result<Box<dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync>> {
+pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
     match kind {
         EngineKind::Featherstone => Ok(Box::new(|arm: &Arm| {
             Box::new(armsim_sim::engine::FeatherstoneEngine::new(
@@ -81,8 +81,13 @@ pub fn run(
             out.display()
         )
     })?;
+    let studies = if spec.studies {
+        Some(armsim_sim::arm::studies::run_studies(&arm, &source)?)
+    } else {
+        None
+    };
     let summary = summarize(&arm, &runs, start.elapsed().as_secs_f64());
-    write_experiment(&arm, &runs, &summary, &staged)?;
+    write_experiment(&arm, &runs, &summary, studies.as_ref(), &staged)?;
     let dir = staged.commit()?;
     println!(
         "armsim run: {} on {}, {} ({} networks from the cache) -> {}{}",

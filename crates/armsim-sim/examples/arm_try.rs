@@ -7,6 +7,18 @@ fn main() {
         spec.repetitions = r.parse().unwrap();
     }
     let t0 = std::time::Instant::now();
+    if std::env::var("MOTOR").is_ok() {
+        spec.network_input = NetworkInput::Motor;
+    }
+    if let Ok(z) = std::env::var("ZETA") {
+        spec.damping_ratio = Some(z.parse().unwrap());
+    }
+    if let Ok(d) = std::env::var("DT") {
+        spec.physics_dt = d.parse().unwrap();
+    }
+    if std::env::var("NOFF").is_ok() {
+        spec.gravity_feedforward = false;
+    }
     let mut arm = prepare(&spec, "default").unwrap();
     let cached = train_networks(&mut arm, Some("/tmp/armcache".as_ref())).unwrap();
     eprintln!("setup {:?} cached {:?}", t0.elapsed(), cached);

@@ -75,6 +75,9 @@ pub struct Summary {
     pub complete: bool,
 }
 
+/// Builds a fresh engine at the arm's home pose.
+pub type EngineFactory = dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync;
+
 /// The runs of one mode.
 #[derive(Debug, Clone)]
 pub struct ModeRuns {
@@ -90,7 +93,7 @@ pub struct ModeRuns {
 /// `progress()` is called after each repetition; `cancel` stops between repetitions.
 pub fn run_experiment(
     arm: &Arm,
-    make_engine: &(dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync),
+    make_engine: &EngineFactory,
     cancel: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<ModeRuns>, BlowUp> {

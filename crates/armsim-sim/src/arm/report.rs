@@ -66,9 +66,16 @@ pub fn write_experiment(
     arm: &Arm,
     runs: &[ModeRuns],
     summary: &Summary,
+    studies: Option<&crate::arm::studies::Studies>,
     dir: &StagedDir,
 ) -> Result<(), ReportError> {
     dir.write("spec.toml", arm.spec.to_toml().as_bytes())?;
+    if let Some(st) = studies {
+        dir.write(
+            "studies.json",
+            (serde_json::to_string_pretty(st).expect("studies serialise") + "\n").as_bytes(),
+        )?;
+    }
     dir.write(
         "summary.json",
         (serde_json::to_string_pretty(summary).expect("summary serialises") + "\n").as_bytes(),
@@ -87,7 +94,11 @@ pub fn write_experiment(
         plot_tracking(arm, runs, dir)?;
         plot_adaptation(arm, summary, dir)?;
         plot_torques(arm, runs, dir)?;
-        dir.write("report.md", report_markdown(arm, summary).as_bytes())?;
+        let mut md = report_markdown(arm, summary);
+        if let Some(st) = studies {
+            md.push_str(&studies_markdown(st));
+        }
+        dir.write("report.md", md.as_bytes())?;
     }
     Ok(())
 }
@@ -267,6 +278,48 @@ pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
     let _ = writeln!(
         r,
         "Rotor beyond the friction fit's range: {violations} physics steps in all."
+    );
+    r
+}
+
+/// The side studies as markdown.
+pub fn studies_markdown(st: &crate::arm::studies::Studies) -> String {
+    let mut r = String::new();
+    let _ = writeln!(
+        r,
+        "\n## Side studies (one repetition each, Featherstone engine, friction as above)\n"
+    );
+    let Some(first) = st.variants.iter().find(|v| !v.e_ss_deg.is_empty()) else {
+        return r;
+    };
+    let _ = write!(r, "| variant | mode |");
+    for (name, _, _) in &first.e_ss_deg {
+        let _ = write!(r, " {name} + / − |");
+    }
+    let _ = writeln!(r, "\n|---|---|{}", "---|".repeat(first.e_ss_deg.len()));
+    for v in &st.variants {
+        let _ = write!(r, "| {} | {} |", v.label, v.mode);
+        if let Some(b) = &v.blow_up {
+            let _ = writeln!(r, " blew up: {b} |");
+            continue;
+        }
+        for (_, p, n) in &v.e_ss_deg {
+            let _ = write!(r, " {} / {} |", fmt(*p), fmt(*n));
+        }
+        r.push('\n');
+    }
+    let _ = writeln!(
+        r,
+        "\n- **Gravity matters.** Fed the motor torque instead of the resulting torque, the network reads the \
+         gravity load of the shoulder and the elbow as friction: their e_ss grows by an order of magnitude, while \
+         the unloaded joints hardly change.\n\
+         - **The undamped drive.** With ζ = 0 nothing damps the drive's torsion mode (√(K/M_jj), about 170 rad/s \
+         on the pan joint, ~10⁴ rad/s on the light wrists) except friction while the rotor slides; once it sticks \
+         the link rings on the spring and the PD and the network, which act on the link angle and the rotor velocity, \
+         feed that ringing back. At a 1 ms step the implicit drive springs damp the mode numerically and hide it, \
+         so the study uses 0.1 ms: compare its row with the damped one at the same step.\n\
+         - **PD without G.** Without the gravity feed-forward the PD must build the gravity torque from the error: \
+         the loaded joints sag, and the network, which estimates friction and not load, cannot remove that."
     );
     r
 }

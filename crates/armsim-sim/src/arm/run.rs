@@ -1,5 +1,7 @@
 //! One repetition of the trajectory in one compensation mode: control -> actuators -> engine.
 
+#![allow(clippy::needless_range_loop)] // per-joint loops index several parallel arrays
+
 use armsim_actuator::{rotor_velocity_step, FrictionIntegrator, Sense};
 use armsim_control::{BlowUp, CompensationMode};
 use armsim_dynamics::gravity;

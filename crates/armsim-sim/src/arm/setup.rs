@@ -112,7 +112,7 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<Arm, SetupError> {
             "{source}: `modes` is empty: expected some of \"none\", \"nn\", \"nn_fuzzy\""
         ));
     }
-    if !(s.steady_state_window > 0.0) {
+    if !(s.steady_state_window.is_finite() && s.steady_state_window > 0.0) {
         return err(format!("{source}: `steady_state_window` must be positive"));
     }
     let urdf = s.robot.join("robot.urdf");
@@ -251,7 +251,7 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<Arm, SetupError> {
                 seg.duration
             ));
         }
-        if !(seg.hold >= s.steady_state_window) {
+        if seg.hold.is_nan() || seg.hold < s.steady_state_window {
             return err(format!("{source}: `trajectory.segments[{k}].hold` = {}: expected at least the steady_state_window ({})", seg.hold, s.steady_state_window));
         }
         let mut to = at.clone();

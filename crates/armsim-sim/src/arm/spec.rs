@@ -160,6 +160,11 @@ pub struct ExperimentSpec {
     /// Overrides every drive's damping ratio ζ (e.g. 0 for the undamped drive). Default: none.
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// Also run the side studies of the report (one repetition each): the network fed T_m instead of
+    /// the resulting torque, the undamped drive (ζ = 0) at a 0.1 ms step, and PD without gravity
+    /// feed-forward. Written to `studies.json` and report.md. Default false.
+    #[serde(default)]
+    pub studies: bool,
     /// The trajectory.
     pub trajectory: TrajectorySpec,
     /// Outputs.

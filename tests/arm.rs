@@ -1,0 +1,275 @@
+//! The arm (issue 4): the paper's story on every joint of the default experiment, gravity, bad specs,
+//! blow-ups, another robot, and determinism across thread counts.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use std::sync::OnceLock;
+
+use armsim_sim::arm::experiment::{run_experiment, summarize, ModeRuns, Summary};
+use armsim_sim::arm::setup::{prepare, train_networks, Arm};
+use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, DEFAULT_SPEC};
+use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
+
+fn cache() -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache")
+}
+
+fn featherstone(arm: &Arm) -> Box<dyn LinkEngine> {
+    Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
+}
+
+fn ready(spec: &ExperimentSpec) -> Arm {
+    let mut arm = prepare(spec, "test").unwrap();
+    train_networks(&mut arm, Some(&cache())).unwrap();
+    arm
+}
+
+fn run(arm: &Arm) -> (Vec<ModeRuns>, Summary) {
+    let runs = run_experiment(arm, &featherstone, &AtomicBool::new(false), &|_, _| {}).unwrap();
+    let s = summarize(arm, &runs, 1.0);
+    (runs, s)
+}
+
+fn default_run() -> &'static (Arm, Summary) {
+    static RUN: OnceLock<(Arm, Summary)> = OnceLock::new();
+    RUN.get_or_init(|| {
+        let spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+        let arm = ready(&spec);
+        let (_, s) = run(&arm);
+        (arm, s)
+    })
+}
+
+fn last(v: &[Option<f64>]) -> f64 {
+    v.last().copied().flatten().expect("a move in that sense")
+}
+
+#[test]
+fn the_papers_story_holds_on_every_joint() {
+    let (_, s) = default_run();
+    assert!(s.complete);
+    for j in &s.joints {
+        let none = &j.e_ss_deg["none"];
+        let nn = &j.e_ss_deg["nn"];
+        let fz = &j.e_ss_deg["nn_fuzzy"];
+        for (a, b, sign) in [
+            (last(&none.pos), last(&nn.pos), 1.0),
+            (last(&none.neg), last(&nn.neg), -1.0),
+        ] {
+            assert!(
+                a * sign > 1.0,
+                "{}: no-compensation e_ss {a} is not large",
+                j.name
+            );
+            if j.friction_scale == 1.0 {
+                assert!(
+                    b.abs() * 10.0 <= a.abs(),
+                    "{}: nn {b} not 10x below none {a}",
+                    j.name
+                );
+            }
+        }
+        if j.friction_scale > 1.0 {
+            assert_eq!(fz.pos.len(), 10);
+            assert!(
+                last(&fz.pos).abs() <= 0.06 && last(&fz.neg).abs() <= 0.06,
+                "{}: {:?}",
+                j.name,
+                fz
+            );
+            assert!(
+                *j.gain.pos.last().unwrap() > 1.0 && *j.gain.neg.last().unwrap() > 1.0,
+                "{}: {:?}",
+                j.name,
+                j.gain
+            );
+            // Without the fuzzy gain the +20% joint keeps a residual of the move's sign.
+            assert!(
+                last(&nn.pos) > 0.06 && last(&nn.neg) < -0.06,
+                "{}: {:?}",
+                j.name,
+                nn
+            );
+        } else {
+            for g in j.gain.pos.iter().chain(&j.gain.neg) {
+                assert!((g - 1.0).abs() <= 0.02, "{}: gain {g}", j.name);
+            }
+        }
+        assert_eq!(j.friction_envelope_violations, 0, "{}", j.name);
+    }
+}
+
+/// Feeding the network T_m instead of the resulting torque degrades the loaded joints at least 5x.
+#[test]
+fn gravity_must_reach_the_network_as_resulting_torque() {
+    let (arm, s) = default_run();
+    let mut spec = arm.spec.clone();
+    spec.network_input = NetworkInput::Motor;
+    spec.modes = vec![armsim_control::CompensationMode::Nn];
+    spec.repetitions = 1;
+    let motor = ready(&spec);
+    let (_, m) = run(&motor);
+    for name in ["shoulder_lift_joint", "elbow_joint"] {
+        let a = s.joints.iter().find(|j| j.name == name).unwrap();
+        let b = m.joints.iter().find(|j| j.name == name).unwrap();
+        let ea = last(&a.e_ss_deg["nn"].pos)
+            .abs()
+            .max(last(&a.e_ss_deg["nn"].neg).abs());
+        let eb = last(&b.e_ss_deg["nn"].pos)
+            .abs()
+            .max(last(&b.e_ss_deg["nn"].neg).abs());
+        assert!(eb > 5.0 * ea, "{name}: with T_m {eb}, with T_res {ea}");
+    }
+}
+
+/// The same spec and seed give a bit-identical summary whatever the thread count.
+#[test]
+fn summary_is_bit_identical_across_thread_counts() {
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    spec.repetitions = 2;
+    let arm = ready(&spec);
+    let json = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| serde_json::to_string(&run(&arm).1).unwrap())
+    };
+    assert_eq!(json(1), json(3));
+}
+
+fn bad(edit: &dyn Fn(&str) -> String) -> String {
+    let text = edit(DEFAULT_SPEC);
+    match ExperimentSpec::parse(&text, "bad.toml") {
+        Err(e) => e,
+        Ok(spec) => match prepare(&spec, "bad.toml") {
+            Err(e) => e.to_string(),
+            Ok(_) => panic!("accepted a bad spec"),
+        },
+    }
+}
+
+#[test]
+fn bad_specs_are_refused_before_the_run_with_a_clear_error() {
+    let e = bad(&|s| s.replace("seed = 1", "seed = 1\nbogus = 3"));
+    assert!(
+        e.contains("bad.toml") && e.contains("bogus") && e.contains("line"),
+        "{e}"
+    );
+    let e = bad(&|s| {
+        s.replace(
+            "elbow_joint = 1.2\n\n[trajectory]",
+            "elbo = 1.2\n\n[trajectory]",
+        )
+    });
+    assert!(e.contains("elbo") && e.contains("no moving joint"), "{e}");
+    let e = bad(&|s| s.replacen("wrist_3_joint = 0.069813", "wrist_3_joint = 9.0", 1));
+    assert!(
+        e.contains("outside the limits") && e.contains("wrist_3_joint"),
+        "{e}"
+    );
+    let e = bad(&|s| s.replacen("duration = 8.0", "duration = 1.0", 1));
+    assert!(
+        e.contains("rotor speed") && e.contains("friction fit"),
+        "{e}"
+    );
+    let e = bad(&|s| s.replace("robots/ur5", "robots/nothing"));
+    assert!(e.contains("robots/nothing"), "{e}");
+}
+
+#[test]
+fn a_torque_limit_below_the_gravity_load_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let robot = dir.path().join("ur5");
+    std::fs::create_dir_all(&robot).unwrap();
+    std::fs::copy("robots/ur5/robot.urdf", robot.join("robot.urdf")).unwrap();
+    let act = std::fs::read_to_string("robots/ur5/actuators.toml")
+        .unwrap()
+        .replace("torque_limit = 1.3", "torque_limit = 0.2");
+    std::fs::write(robot.join("actuators.toml"), act).unwrap();
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    spec.robot = robot;
+    let e = prepare(&spec, "spec.toml")
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("shoulder_lift_joint")
+            && e.contains("gravity load")
+            && e.contains("torque_limit"),
+        "{e}"
+    );
+}
+
+/// An engine that goes bad: the run stops with the time, the joint and the quantity.
+struct Broken(FeatherstoneEngine, usize);
+impl LinkEngine for Broken {
+    fn q(&self) -> &[f64] {
+        self.0.q()
+    }
+    fn qd(&self) -> &[f64] {
+        self.0.qd()
+    }
+    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.0.set_state(q, qd)
+    }
+    fn step(&mut self, s: &armsim_sim::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
+        self.1 += 1;
+        if self.1 == 1500 {
+            let mut q = self.0.q().to_vec();
+            q[2] = f64::NAN;
+            let qd = self.0.qd().to_vec();
+            self.0.set_state(&q, &qd);
+        } else {
+            self.0.step(s, tq, tqd, dt);
+        }
+    }
+}
+
+#[test]
+fn a_blow_up_names_the_time_the_joint_and_the_quantity() {
+    let (arm, _) = default_run();
+    let mut e = Broken(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home), 0);
+    let err = armsim_sim::arm::run::run_repetition(
+        arm,
+        &mut e,
+        armsim_control::CompensationMode::Nn,
+        &[[1.0; 2]; 6],
+        0,
+    )
+    .unwrap_err();
+    assert_eq!(err.joint, "elbow_joint");
+    assert!((err.time - 1.5).abs() < 1e-9, "{}", err.time);
+    assert!(err.to_string().contains("link angle"), "{err}");
+}
+
+/// Any URDF with an actuators.toml works without code changes: the PUMA 560.
+#[test]
+fn the_second_robot_runs_a_short_experiment() {
+    let spec_text = r#"
+robot = "robots/puma560"
+engine = "featherstone"
+repetitions = 2
+modes = ["none", "nn_fuzzy"]
+[friction_variation]
+joint2 = 1.2
+[trajectory]
+home = { joint2 = 0.5, joint3 = -1.0 }
+[[trajectory.segments]]
+duration = 8.0
+hold = 4.0
+targets = { joint1 = 0.0698, joint2 = 0.5698, joint3 = -0.9302 }
+[[trajectory.segments]]
+duration = 8.0
+hold = 4.0
+targets = { joint1 = 0.0, joint2 = 0.5, joint3 = -1.0 }
+"#;
+    let spec = ExperimentSpec::parse(spec_text, "puma.toml").unwrap();
+    let arm = ready(&spec);
+    let (_, s) = run(&arm);
+    assert_eq!(s.robot, "puma560");
+    let j2 = &s.joints[1];
+    assert!(last(&j2.e_ss_deg["none"].pos) > 1.0);
+    assert!(last(&j2.e_ss_deg["nn_fuzzy"].pos).abs() < last(&j2.e_ss_deg["none"].pos) / 5.0);
+    assert!(j2.gain.pos[1] > 1.0);
+}
