@@ -273,3 +273,52 @@ targets = { joint1 = 0.0, joint2 = 0.5, joint3 = -1.0 }
     assert!(last(&j2.e_ss_deg["nn_fuzzy"].pos).abs() < last(&j2.e_ss_deg["none"].pos) / 5.0);
     assert!(j2.gain.pos[1] > 1.0);
 }
+
+/// The two engines agree on the default experiment. Both are first-order (semi-implicit Euler with
+/// implicit drive springs) but rapier treats the gyroscopic terms differently, so trajectories
+/// differ by O(dt): halving dt must about halve the difference (ratio > 1.6), and at 1 ms it stays
+/// below 0.1° on every joint; the steady-state errors agree within 0.01°.
+#[test]
+fn rapier_and_featherstone_agree_on_the_default_experiment() {
+    let compare = |dt: f64| {
+        let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+        spec.physics_dt = dt;
+        let arm = ready(&spec);
+        let n = arm.joints.len();
+        let mode = armsim_control::CompensationMode::Nn;
+        let mut f = FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
+        let a = armsim_sim::arm::run::run_repetition(&arm, &mut f, mode, &vec![[1.0; 2]; n], 1)
+            .unwrap();
+        let mut r = armsim_sim::engine::RapierEngine::new(
+            &arm.model,
+            spec.gravity,
+            &arm.springs,
+            &arm.home,
+        )
+        .unwrap();
+        let b = armsim_sim::arm::run::run_repetition(&arm, &mut r, mode, &vec![[1.0; 2]; n], 1)
+            .unwrap();
+        let mut dq = 0.0f64;
+        for ((_, x), (_, y)) in a.samples.iter().zip(&b.samples) {
+            for j in 0..n {
+                dq = dq.max((x[j].q - y[j].q).abs().to_degrees());
+            }
+        }
+        let mut de = 0.0f64;
+        for j in 0..n {
+            for s in 0..2 {
+                de = de.max(
+                    (a.steady_state_error[j][s].unwrap() - b.steady_state_error[j][s].unwrap())
+                        .abs()
+                        .to_degrees(),
+                );
+            }
+        }
+        (dq, de)
+    };
+    let (dq1, de1) = compare(1e-3);
+    let (dq2, _) = compare(5e-4);
+    assert!(dq1 < 0.1, "trajectories differ by {dq1} deg");
+    assert!(dq1 / dq2 > 1.6, "difference not O(dt): {dq1} vs {dq2}");
+    assert!(de1 < 0.01, "e_ss differ by {de1} deg");
+}

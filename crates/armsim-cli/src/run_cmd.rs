@@ -21,10 +21,32 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
                 &arm.home,
             )) as Box<dyn LinkEngine>
         })),
-        EngineKind::Rapier => Err(anyhow!(
-            "engine `rapier` is not built into this armsim yet: use --engine featherstone"
-        )),
+        EngineKind::Rapier => Ok(Box::new(|arm: &Arm| {
+            Box::new(
+                armsim_sim::engine::RapierEngine::new(
+                    &arm.model,
+                    arm.spec.gravity,
+                    &arm.springs,
+                    &arm.home,
+                )
+                .expect("checked by check_engine before the run"),
+            ) as Box<dyn LinkEngine>
+        })),
     }
+}
+
+/// Refuses a model the chosen engine cannot build, before any output.
+pub fn check_engine(arm: &Arm) -> Result<()> {
+    if arm.spec.engine == EngineKind::Rapier {
+        armsim_sim::engine::RapierEngine::new(
+            &arm.model,
+            arm.spec.gravity,
+            &arm.springs,
+            &arm.home,
+        )
+        .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
+    }
+    Ok(())
 }
 
 /// Loads and resolves a spec (the built-in default when `path` is None).
@@ -58,6 +80,7 @@ pub fn run(
     let (spec, source) = load_spec(spec_path, engine)?;
     let factory = engine_factory(spec.engine)?;
     let mut arm = prepare(&spec, &source)?;
+    check_engine(&arm)?;
     let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/run-{}", crate::timestamp())));
     let staged = StagedDir::create(&out, force)?;
     let start = Instant::now();

@@ -261,3 +261,70 @@ fn dynamics_honours_joint_order_and_gravity() {
         "{err}"
     );
 }
+
+/// The README's main command: `armsim run` on the default experiment (rapier engine), end to end.
+#[test]
+fn run_writes_the_default_experiment_and_keeps_existing_results() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let cache = Path::new(env!("CARGO_TARGET_TMPDIR")).join("armsim-cli-cache");
+    let go = |force: bool| {
+        let mut c = armsim();
+        c.current_dir(repo(""))
+            .env("ARMSIM_CACHE", &cache)
+            .arg("run")
+            .arg("--out")
+            .arg(&out);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    let a = go(false);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    for f in [
+        "spec.toml",
+        "summary.json",
+        "studies.json",
+        "report.md",
+        "tracking_error.png",
+        "ess_and_gain.png",
+        "torques.png",
+        "csv/nn_fuzzy/rep10.csv",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["engine"], "rapier");
+    assert_eq!(s["complete"], true);
+    for j in s["joints"].as_array().unwrap() {
+        let last = |m: &str, sense: &str| {
+            j["e_ss_deg"][m][sense]
+                .as_array()
+                .unwrap()
+                .last()
+                .unwrap()
+                .as_f64()
+                .unwrap()
+        };
+        assert!(last("none", "pos") > 1.0 && last("none", "neg") < -1.0);
+        if j["friction_scale"].as_f64().unwrap() > 1.0 {
+            assert!(
+                last("nn_fuzzy", "pos").abs() <= 0.06 && last("nn_fuzzy", "neg").abs() <= 0.06,
+                "{j}"
+            );
+        } else {
+            assert!(
+                last("nn", "pos").abs() * 10.0 <= last("none", "pos").abs(),
+                "{j}"
+            );
+        }
+    }
+    // The resolved spec parses back to the same experiment.
+    let spec = std::fs::read_to_string(out.join("spec.toml")).unwrap();
+    armsim_sim::arm::spec::ExperimentSpec::parse(&spec, "spec.toml").unwrap();
+    // Not overwritten without --force.
+    let b = go(false);
+    assert!(!b.status.success() && String::from_utf8_lossy(&b.stderr).contains("--force"));
+}

@@ -21,3 +21,6 @@ pub use build::{load_urdf, parse_urdf, LoadOptions};
 pub use error::{Location, ModelError, ModelWarning};
 pub use model::{Body, Geometry, Joint, JointKind, Link, MassProperties, RobotModel, Shape};
 pub use paths::PackagePaths;
+
+/// The pose type of the model (nalgebra's, f64).
+pub type IsometryF64 = nalgebra::Isometry3<f64>;

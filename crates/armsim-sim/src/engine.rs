@@ -115,3 +115,45 @@ impl LinkEngine for FeatherstoneEngine {
         }
     }
 }
+
+/// rapier3d-f64 behind the same trait (armsim-rapier).
+pub struct RapierEngine {
+    arm: armsim_rapier::RapierArm,
+    extra: Vec<f64>,
+}
+
+impl RapierEngine {
+    /// An engine for `model` at rest at `q0`, with the drives' damping implicit in rapier.
+    pub fn new(
+        model: &armsim_model::RobotModel,
+        gravity: [f64; 3],
+        springs: &DriveSprings,
+        q0: &[f64],
+    ) -> Result<Self, armsim_rapier::RapierError> {
+        Ok(RapierEngine {
+            arm: armsim_rapier::RapierArm::new(model, gravity, &springs.damping, q0)?,
+            extra: vec![0.0; q0.len()],
+        })
+    }
+}
+
+impl LinkEngine for RapierEngine {
+    fn q(&self) -> &[f64] {
+        self.arm.q()
+    }
+
+    fn qd(&self) -> &[f64] {
+        self.arm.qd()
+    }
+
+    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.arm.set_state(q, qd);
+    }
+
+    fn step(&mut self, springs: &DriveSprings, target_q: &[f64], target_qd: &[f64], dt: f64) {
+        for (j, e) in self.extra.iter_mut().enumerate() {
+            *e = springs.damping[j] * target_qd[j];
+        }
+        self.arm.step(&springs.stiffness, target_q, &self.extra, dt);
+    }
+}

@@ -22,7 +22,7 @@ fn d_robot() -> PathBuf {
     PathBuf::from("robots/ur5")
 }
 fn d_engine() -> EngineKind {
-    EngineKind::Featherstone
+    EngineKind::Rapier
 }
 fn d_dt() -> f64 {
     1e-3
@@ -123,7 +123,7 @@ pub struct ExperimentSpec {
     /// Default `robots/ur5`.
     #[serde(default = "d_robot")]
     pub robot: PathBuf,
-    /// `rapier` or `featherstone`. Default featherstone.
+    /// `rapier` or `featherstone`. Default rapier.
     #[serde(default = "d_engine")]
     pub engine: EngineKind,
     /// Physics step \[s\]. Default 1e-3.

@@ -1,0 +1,242 @@
+//! # armsim-rapier
+//!
+//! A [`RobotModel`] as a rapier3d-f64 multibody: reduced coordinates, the root link fixed to the world,
+//! one dynamic rigid body per moving joint with the merged mass properties of its links, no colliders
+//! (self-collision is off; contacts are not modelled). Joint torques and the drives' springs go in; joint
+//! positions and velocities come out. glam stays inside this crate: the interface is `f64` slices.
+//!
+//! The settings that would falsify the dynamics are turned off (DESIGN §9): the default joint damping
+//! (0.1) is replaced by the drives' own damping, bodies never sleep, fast rotations are allowed and the
+//! linear speed cap is lifted. Each drive acts through rapier's implicit joint spring
+//! (`K (θ_r/n − q)`, stiffness on the mass-matrix diagonal) plus the multibody's implicit per-DOF
+//! damping (`−D q̇`) and an applied torque `D θ̇_r/n`, so it integrates
+//! `(M + dt·D + dt²·K) q̇⁺ = M q̇ + dt (τ − C q̇ − g + K (θ_r/n − q) + D θ̇_r/n)` like armsim's reference.
+//!
+//! Not supported: prismatic joints (refused), contacts.
+
+use armsim_model::{JointKind, RobotModel};
+use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
+use rapier3d_f64::prelude::*;
+use thiserror::Error;
+
+/// The model cannot be built in rapier.
+#[derive(Debug, Error)]
+#[error("rapier: {0}")]
+pub struct RapierError(pub String);
+
+/// Index of a revolute joint's angle in rapier's 6-DOF spatial layout (angular X).
+const ANG_X: usize = 3;
+
+fn pose(iso: &nalgebra_iso::Iso) -> DPose3 {
+    let t = &iso.translation.vector;
+    let q = iso.rotation.quaternion();
+    DPose3::from_parts(
+        DVec3::new(t.x, t.y, t.z),
+        DQuat::from_xyzw(q.i, q.j, q.k, q.w),
+    )
+}
+
+mod nalgebra_iso {
+    /// The model's pose type (nalgebra 0.35, as armsim-model uses it).
+    pub type Iso = armsim_model::IsometryF64;
+}
+
+/// An arm in rapier.
+pub struct RapierArm {
+    world: PhysicsWorld,
+    base: RigidBodyHandle,
+    bodies: Vec<RigidBodyHandle>,
+    joints: Vec<MultibodyJointHandle>,
+    parents: Vec<Option<usize>>,
+    axes: Vec<DVec3>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    torque: Vec<f64>,
+}
+
+impl RapierArm {
+    /// Builds the multibody of `model` at rest at `q0`, with `gravity` \[m/s²\] and per-joint
+    /// implicit damping `damping` \[N·m·s/rad\] (link side).
+    pub fn new(
+        model: &RobotModel,
+        gravity: [f64; 3],
+        damping: &[f64],
+        q0: &[f64],
+    ) -> Result<Self, RapierError> {
+        let mut world = PhysicsWorld {
+            gravity: DVec3::new(gravity[0], gravity[1], gravity[2]),
+            ..Default::default()
+        };
+        world.integration_parameters.normalized_max_linear_velocity = f64::MAX / 4.0;
+        let base = world.insert_body(RigidBodyBuilder::fixed().can_sleep(false));
+        let mut bodies = Vec::with_capacity(model.dof());
+        let mut joints = Vec::with_capacity(model.dof());
+        let mut axes = Vec::with_capacity(model.dof());
+        for (body, joint) in model.bodies.iter().zip(&model.joints) {
+            if joint.kind == JointKind::Prismatic {
+                return Err(RapierError(format!(
+                    "joint `{}`: prismatic joints are not supported by the rapier engine",
+                    joint.name
+                )));
+            }
+            let m = &body.mass;
+            let c = DVec3::new(m.com.x, m.com.y, m.com.z);
+            let ic = &m.inertia_com;
+            let inertia = rapier3d_f64::glamx::DMat3::from_cols(
+                DVec3::new(ic[(0, 0)], ic[(1, 0)], ic[(2, 0)]),
+                DVec3::new(ic[(0, 1)], ic[(1, 1)], ic[(2, 1)]),
+                DVec3::new(ic[(0, 2)], ic[(1, 2)], ic[(2, 2)]),
+            );
+            let mprops = MassProperties::with_inertia_matrix(c, m.mass, inertia);
+            let rb = RigidBodyBuilder::dynamic()
+                .additional_mass_properties(mprops)
+                .can_sleep(false)
+                .allow_fast_rotation(true)
+                .angular_damping(0.0)
+                .linear_damping(0.0);
+            let handle = world.insert_body(rb);
+            let parent = body.parent.map_or(base, |p| bodies[p]);
+            let a = joint.axis.into_inner();
+            let axis = DVec3::new(a.x, a.y, a.z);
+            let align = DQuat::from_rotation_arc(DVec3::X, axis);
+            let frame1 = pose(&body.parent_from_joint) * DPose3::from_rotation(align);
+            let frame2 = DPose3::from_rotation(align);
+            let mut data = GenericJoint::new(JointAxesMask::LOCKED_REVOLUTE_AXES);
+            data.set_local_frame1(frame1);
+            data.set_local_frame2(frame2);
+            let Some(jh) = world.insert_multibody_joint(parent, handle, data) else {
+                return Err(RapierError(format!(
+                    "joint `{}`: rapier refused the multibody joint",
+                    joint.name
+                )));
+            };
+            bodies.push(handle);
+            joints.push(jh);
+            axes.push(axis);
+        }
+        let n = model.dof();
+        let mut arm = RapierArm {
+            world,
+            base,
+            bodies,
+            joints,
+            parents: model.bodies.iter().map(|b| b.parent).collect(),
+            axes,
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            torque: vec![0.0; n],
+        };
+        if let Some((mb, _)) = arm
+            .joints
+            .first()
+            .and_then(|h| arm.world.multibody_joints.get_mut(*h))
+        {
+            mb.damping_mut().fill(0.0);
+        }
+        for (j, d) in damping.iter().enumerate() {
+            if let Some((mb, link)) = arm.world.multibody_joints.get_mut(arm.joints[j]) {
+                let idx = mb.link(link).map(|l| l.assembly_id());
+                if let Some(idx) = idx {
+                    mb.damping_mut()[idx] = *d;
+                }
+            }
+        }
+        arm.set_state(q0, &vec![0.0; n]);
+        Ok(arm)
+    }
+
+    /// Joint positions \[rad\].
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Joint velocities \[rad/s\].
+    pub fn qd(&self) -> &[f64] {
+        &self.qd
+    }
+
+    /// Sets the joint state and updates the bodies.
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        // (assembly index, current angle) of each joint's link.
+        let ids: Vec<Option<(usize, f64)>> = self
+            .joints
+            .iter()
+            .map(|&h| {
+                self.world.multibody_joints.get(h).and_then(|(m, l)| {
+                    m.link(l)
+                        .map(|x| (x.assembly_id(), x.joint().coords()[ANG_X]))
+                })
+            })
+            .collect();
+        let Some(first) = self.joints.first() else {
+            return;
+        };
+        let Some((mb, _)) = self.world.multibody_joints.get_mut(*first) else {
+            return;
+        };
+        let mut disp = vec![0.0; mb.ndofs()];
+        for (j, id) in ids.iter().enumerate() {
+            if let Some((idx, current)) = id {
+                disp[*idx] = q[j] - current;
+            }
+        }
+        mb.apply_displacements(&disp);
+        {
+            let mut v = mb.generalized_velocity_mut();
+            for (j, id) in ids.iter().enumerate() {
+                if let Some((idx, _)) = id {
+                    v[*idx] = qd[j];
+                }
+            }
+        }
+        mb.forward_kinematics(&self.world.bodies, true);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+        self.read_state();
+    }
+
+    fn read_state(&mut self) {
+        for (j, &h) in self.joints.iter().enumerate() {
+            if let Some((mb, l)) = self.world.multibody_joints.get(h) {
+                if let Some(link) = mb.link(l) {
+                    self.q[j] = link.joint().coords()[ANG_X];
+                    self.qd[j] = mb.joint_velocity(link)[0];
+                }
+            }
+        }
+    }
+
+    /// Sets joint torques \[N·m\] for the next step: `+axis·τ` on the child body, `−axis·τ` on the parent.
+    pub fn set_joint_torques(&mut self, tau: &[f64]) {
+        self.torque.copy_from_slice(tau);
+    }
+
+    /// One step of `dt`: drive springs with stiffness `stiffness` toward `target_q` (implicit), plus
+    /// `extra_torque` (the drive damping's `D θ̇_r/n` part) and the torques set before \[N·m\].
+    pub fn step(&mut self, stiffness: &[f64], target_q: &[f64], extra_torque: &[f64], dt: f64) {
+        self.world.integration_parameters.dt = dt;
+        for h in &self.bodies {
+            if let Some(rb) = self.world.bodies.get_mut(*h) {
+                rb.reset_torques(false);
+            }
+        }
+        for (j, &h) in self.joints.iter().enumerate() {
+            if let Some((mb, l)) = self.world.multibody_joints.get_mut(h) {
+                if let Some(link) = mb.link_mut(l) {
+                    link.joint.set_spring(ANG_X, stiffness[j], target_q[j]);
+                }
+            }
+            let tau = self.torque[j] + extra_torque[j];
+            if tau != 0.0 {
+                let rot = self.world.bodies[self.bodies[j]].position().rotation;
+                let axis = rot * self.axes[j];
+                self.world.bodies[self.bodies[j]].add_torque(axis * tau, false);
+                let parent = self.parents[j].map_or(self.base, |p| self.bodies[p]);
+                if parent != self.base {
+                    self.world.bodies[parent].add_torque(-axis * tau, false);
+                }
+            }
+        }
+        self.world.step();
+        self.read_state();
+    }
+}
