@@ -322,3 +322,16 @@ fn rapier_and_featherstone_agree_on_the_default_experiment() {
     assert!(dq1 / dq2 > 1.6, "difference not O(dt): {dq1} vs {dq2}");
     assert!(de1 < 0.01, "e_ss differ by {de1} deg");
 }
+
+/// Every bundled spec parses and passes validation.
+#[test]
+fn bundled_specs_are_valid() {
+    for entry in std::fs::read_dir("assets/experiments").unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let spec = ExperimentSpec::parse(&text, &path.display().to_string()).unwrap();
+        prepare(&spec, &path.display().to_string()).unwrap();
+    }
+    let e = bad(&|s| s.replace("studies = true", "studies = true\n[outputs]\nvideo = true"));
+    assert!(e.contains("video") && e.contains("renderer"), "{e}");
+}

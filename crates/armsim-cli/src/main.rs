@@ -116,6 +116,15 @@ enum Command {
 
 #[derive(Debug, Subcommand)]
 enum BenchCommand {
+    /// Physics steps per second and real-time factor of an experiment's robot, both engines, with and
+    /// without compensation (one repetition each).
+    Sim {
+        /// The experiment spec [default: the built-in default experiment].
+        spec: Option<PathBuf>,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
     /// Nanoseconds per call of FK, RNEA, gravity, CRBA and ABA.
     Dynamics {
         /// The URDF [default: robots/ur5/robot.urdf].
@@ -185,6 +194,31 @@ fn run() -> Result<()> {
             match out {
                 Some(path) => write_atomic(&path, text.as_bytes(), force)?,
                 None => print!("{text}"),
+            }
+            Ok(())
+        }
+        Command::Bench {
+            what: BenchCommand::Sim { spec, json },
+        } => {
+            let value = run_cmd::bench_sim(spec.as_deref())?;
+            if json {
+                println!("{}", serde_json::to_string(&value)?);
+            } else {
+                println!("armsim bench sim (one repetition of the trajectory per case):");
+                for engine in ["rapier", "featherstone"] {
+                    for case in ["", "_no_compensation"] {
+                        let v = &value[format!("{engine}{case}")];
+                        println!(
+                            "  {:<30} {:>10.0} steps/s   real-time factor {:>7.1}",
+                            format!(
+                                "{engine}{}",
+                                if case.is_empty() { " (nn)" } else { " (none)" }
+                            ),
+                            v["steps_per_s"].as_f64().unwrap_or(f64::NAN),
+                            v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
+                        );
+                    }
+                }
             }
             Ok(())
         }

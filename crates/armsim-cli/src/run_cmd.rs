@@ -162,3 +162,51 @@ pub fn run(
     );
     Ok(())
 }
+
+/// `armsim bench sim`: steps/s and real-time factor, both engines, nn and no compensation.
+pub fn bench_sim(spec_path: Option<&Path>) -> Result<serde_json::Value> {
+    let (spec, source) = load_spec(spec_path, None)?;
+    let mut arm = prepare(&spec, &source)?;
+    let cache = default_cache_dir();
+    train_networks(&mut arm, cache.as_deref())?;
+    let n = arm.joints.len();
+    let mut out = serde_json::Map::new();
+    for kind in [EngineKind::Rapier, EngineKind::Featherstone] {
+        let mut a = prepare(
+            &ExperimentSpec {
+                engine: kind,
+                ..spec.clone()
+            },
+            &source,
+        )?;
+        for (j, joint) in a.joints.iter_mut().enumerate() {
+            joint.net = arm.joints[j].net.clone();
+        }
+        check_engine(&a)?;
+        let factory = engine_factory(kind)?;
+        for (mode, suffix) in [
+            (armsim_control::CompensationMode::Nn, ""),
+            (armsim_control::CompensationMode::None, "_no_compensation"),
+        ] {
+            let mut engine = factory(&a);
+            let t = Instant::now();
+            let rep = armsim_sim::arm::run::run_repetition(
+                &a,
+                engine.as_mut(),
+                mode,
+                &vec![[1.0; 2]; n],
+                0,
+            )
+            .map_err(|e| anyhow!("{e}"))?;
+            let wall = t.elapsed().as_secs_f64();
+            out.insert(
+                format!("{}{suffix}", kind.name()),
+                serde_json::json!({
+                    "steps_per_s": rep.physics_steps as f64 / wall,
+                    "real_time_factor": a.total_time / wall,
+                }),
+            );
+        }
+    }
+    Ok(serde_json::Value::Object(out))
+}

@@ -115,6 +115,11 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<Arm, SetupError> {
     if !(s.steady_state_window.is_finite() && s.steady_state_window > 0.0) {
         return err(format!("{source}: `steady_state_window` must be positive"));
     }
+    if s.outputs.video {
+        return err(format!(
+            "{source}: `outputs.video = true`: video needs the headless renderer, which this armsim does not have yet; set it to false"
+        ));
+    }
     let urdf = s.robot.join("robot.urdf");
     let act_path = s.robot.join("actuators.toml");
     if !urdf.is_file() {

@@ -1,3 +1,5 @@
+//! Trajectory and e_ss differences between the rapier and Featherstone engines on the default
+//! experiment (one nn repetition) at four physics steps: `cargo run --release -p armsim-sim --example engine_convergence`.
 use armsim_sim::arm::{run::*, setup::*, spec::*};
 use armsim_sim::engine::*;
 fn main() {
