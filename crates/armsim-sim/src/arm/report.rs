@@ -314,7 +314,7 @@ pub fn studies_markdown(st: &crate::arm::studies::Studies) -> String {
          gravity load of the shoulder and the elbow as friction: their e_ss grows by an order of magnitude, while \
          the unloaded joints hardly change.\n\
          - **The undamped drive.** With ζ = 0 nothing damps the drive's torsion mode (√(K/M_jj), about 170 rad/s \
-         on the pan joint, ~10⁴ rad/s on the light wrists) except friction while the rotor slides; once it sticks \
+         on the pan joint, 400 on the elbow, ~600 on the wrists) except friction while the rotor slides; once it sticks \
          the link rings on the spring and the PD and the network, which act on the link angle and the rotor velocity, \
          feed that ringing back. At a 1 ms step the implicit drive springs damp the mode numerically and hide it, \
          so the study uses 0.1 ms: compare its row with the damped one at the same step.\n\
