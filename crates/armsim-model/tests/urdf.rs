@@ -247,7 +247,7 @@ fn actuators_file_errors_name_the_joint_and_the_field() {
         e.contains("shoulder_pan_joint") && e.contains("rotor_inertia"),
         "{e}"
     );
-    let bad = good.replacen("kp = 5", "kp = 5\nbogus = 2", 1);
+    let bad = good.replacen("\nkp = 5\n", "\nkp = 5\nbogus = 2\n", 1);
     let e = ActuatorsFile::parse(&bad, path, &model)
         .unwrap_err()
         .to_string();
