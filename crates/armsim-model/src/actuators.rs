@@ -86,14 +86,7 @@ fn line_of(text: &str, offset: usize) -> u32 {
 impl ActuatorsFile {
     /// Reads `path` and matches it against `model`'s joints.
     pub fn load(path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
-        let text = std::fs::read_to_string(path).map_err(|e| ModelError {
-            location: Location {
-                file: path.to_path_buf(),
-                line: None,
-            },
-            element: "file".into(),
-            message: format!("cannot read: {e}"),
-        })?;
+        let text = crate::error::read_text(path)?;
         Self::parse(&text, path, model)
     }
 

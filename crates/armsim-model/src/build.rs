@@ -29,14 +29,7 @@ fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
 
 /// Reads and builds the model of the URDF at `path`.
 pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, ModelError> {
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError {
-        location: Location {
-            file: path.to_path_buf(),
-            line: None,
-        },
-        element: "file".into(),
-        message: format!("cannot read: {e}"),
-    })?;
+    let text = crate::error::read_text(path)?;
     parse_urdf(&text, path, options)
 }
 

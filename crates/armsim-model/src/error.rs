@@ -1,7 +1,7 @@
 //! Errors and warnings of model loading; each names the file and, where the XML gives it, the line.
 
 use std::fmt;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use thiserror::Error;
 
@@ -50,4 +50,16 @@ impl fmt::Display for ModelWarning {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "{}: {}: {}", self.location, self.element, self.message)
     }
+}
+
+/// Reads a whole text file; a failure names the file.
+pub(crate) fn read_text(path: &Path) -> Result<String, ModelError> {
+    std::fs::read_to_string(path).map_err(|e| ModelError {
+        location: Location {
+            file: path.to_path_buf(),
+            line: None,
+        },
+        element: "file".into(),
+        message: format!("cannot read: {e}"),
+    })
 }
