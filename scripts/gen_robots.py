@@ -29,6 +29,15 @@ def cyl_inertia(m, r, l, axis):
     return d
 
 
+def collision_of(visual):
+    """A collision cylinder for a link segment: 20% thinner, 30 mm shorter at each end (at most half
+    its length); None for the joint housings (the cylinders centred on the joint)."""
+    (o, rpy, r, l) = visual
+    if abs(o[0]) < 1e-9 and abs(o[1]) < 1e-9 and abs(o[2]) < 1e-9:
+        return None
+    return (o, rpy, 0.8 * r, max(l - 0.06, 0.5 * l))
+
+
 def link(name, mass, com, inertia, visuals, color):
     ixx, iyy, izz = inertia[:3]
     ixy, iyz, ixz = (inertia[3:] + (0, 0, 0))[:3] if len(inertia) > 3 else (0, 0, 0)
@@ -40,6 +49,13 @@ def link(name, mass, com, inertia, visuals, color):
       <material name="{color}"/>
     </visual>"""
         for (o, rpy, r, l) in visuals
+    ) + "".join(
+        f"""
+    <collision>
+      <origin xyz="{fmt(o)}" rpy="{fmt(rpy)}"/>
+      <geometry><cylinder radius="{r:.4g}" length="{l:.4g}"/></geometry>
+    </collision>"""
+        for (o, rpy, r, l) in [c for c in map(collision_of, visuals) if c]
     )
     return f"""
   <link name="{name}">

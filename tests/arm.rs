@@ -294,6 +294,7 @@ fn rapier_and_featherstone_agree_on_the_default_experiment() {
             spec.gravity,
             &arm.springs,
             &arm.home,
+            false,
         )
         .unwrap();
         let b = armsim_sim::arm::run::run_repetition(&arm, &mut r, mode, &vec![[1.0; 2]; n], 1)
@@ -334,4 +335,41 @@ fn bundled_specs_are_valid() {
     }
     let e = bad(&|s| s.replace("studies = true", "studies = true\n[outputs]\nvideo = true"));
     assert!(e.contains("video") && e.contains("renderer"), "{e}");
+}
+
+/// The self-collision switch: along the default trajectory no collision shapes touch, so one
+/// repetition with colliders gives the e_ss of one without, up to the round-off of rapier recomputing
+/// the bodies' mass properties with (massless) colliders attached (1e-16 relative; 1e-12 rad allowed);
+/// the reference engine refuses the switch.
+#[test]
+fn self_collision_changes_nothing_where_nothing_touches() {
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let arm = ready(&spec);
+    let n = arm.joints.len();
+    let mode = armsim_control::CompensationMode::Nn;
+    let run_with = |collide: bool| {
+        let mut e = armsim_sim::engine::RapierEngine::new(
+            &arm.model,
+            arm.spec.gravity,
+            &arm.springs,
+            &arm.home,
+            collide,
+        )
+        .unwrap();
+        armsim_sim::arm::run::run_repetition(&arm, &mut e, mode, &vec![[1.0; 2]; n], 0)
+            .unwrap()
+            .steady_state_error
+    };
+    for (a, b) in run_with(true).iter().zip(run_with(false)) {
+        for s in 0..2 {
+            assert!(
+                (a[s].unwrap() - b[s].unwrap()).abs() < 1e-12,
+                "{a:?} vs {b:?}"
+            );
+        }
+    }
+    spec.self_collision = true;
+    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    let e = prepare(&spec, "s.toml").err().expect("refused").to_string();
+    assert!(e.contains("self_collision") && e.contains("rapier"), "{e}");
 }

@@ -18,6 +18,10 @@
       <geometry><cylinder radius="0.1" length="0.6"/></geometry>
       <material name="dark"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 -0.3" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.08" length="0.54"/></geometry>
+    </collision>
   </link>
 
   <link name="link1">
@@ -36,6 +40,10 @@
       <geometry><cylinder radius="0.05" length="0.2435"/></geometry>
       <material name="grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0.12175 7.45503739e-18" rpy="0 1.57079633 1.57079633"/>
+      <geometry><cylinder radius="0.04" length="0.1835"/></geometry>
+    </collision>
   </link>
 
   <link name="link2">
@@ -59,6 +67,14 @@
       <geometry><cylinder radius="0.05" length="0.0934"/></geometry>
       <material name="orange"/>
     </visual>
+    <collision>
+      <origin xyz="0.2159 0 0" rpy="0 1.57079633 0"/>
+      <geometry><cylinder radius="0.04" length="0.3718"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0.4318 0 -0.0467" rpy="0 3.14159265 0"/>
+      <geometry><cylinder radius="0.04" length="0.0467"/></geometry>
+    </collision>
   </link>
 
   <link name="link3">
@@ -82,6 +98,14 @@
       <geometry><cylinder radius="0.05" length="0.4331"/></geometry>
       <material name="orange"/>
     </visual>
+    <collision>
+      <origin xyz="-0.01015 0 0" rpy="0 1.57079633 3.14159265"/>
+      <geometry><cylinder radius="0.04" length="0.01015"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="-0.0203 -0.21655 1.32598632e-17" rpy="0 1.57079633 -1.57079633"/>
+      <geometry><cylinder radius="0.04" length="0.3731"/></geometry>
+    </collision>
   </link>
 
   <link name="link4">

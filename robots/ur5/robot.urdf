@@ -18,6 +18,10 @@
       <geometry><cylinder radius="0.075" length="0.06"/></geometry>
       <material name="dark"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.03" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.06" length="0.03"/></geometry>
+    </collision>
   </link>
 
   <link name="shoulder_link">
@@ -36,6 +40,10 @@
       <geometry><cylinder radius="0.055" length="0.12"/></geometry>
       <material name="grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.0445795" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.036" length="0.04458"/></geometry>
+    </collision>
   </link>
 
   <link name="upper_arm_link">
@@ -54,6 +62,10 @@
       <geometry><cylinder radius="0.055" length="0.12"/></geometry>
       <material name="grey"/>
     </visual>
+    <collision>
+      <origin xyz="-0.2125 0 0" rpy="0 1.57079633 3.14159265"/>
+      <geometry><cylinder radius="0.036" length="0.365"/></geometry>
+    </collision>
   </link>
 
   <link name="forearm_link">
@@ -72,6 +84,10 @@
       <geometry><cylinder radius="0.055" length="0.12"/></geometry>
       <material name="blue"/>
     </visual>
+    <collision>
+      <origin xyz="-0.196125 0 0" rpy="0 1.57079633 3.14159265"/>
+      <geometry><cylinder radius="0.036" length="0.3322"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_1_link">
@@ -90,6 +106,10 @@
       <geometry><cylinder radius="0.042" length="0.09"/></geometry>
       <material name="grey"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.054575" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.028" length="0.05457"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_2_link">
@@ -108,6 +128,10 @@
       <geometry><cylinder radius="0.042" length="0.09"/></geometry>
       <material name="blue"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.047325" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.028" length="0.04732"/></geometry>
+    </collision>
   </link>
 
   <link name="wrist_3_link">
@@ -126,6 +150,10 @@
       <geometry><cylinder radius="0.042" length="0.09"/></geometry>
       <material name="dark"/>
     </visual>
+    <collision>
+      <origin xyz="0 0 0.04115" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.028" length="0.04115"/></geometry>
+    </collision>
   </link>
 
   <joint name="shoulder_pan_joint" type="revolute">

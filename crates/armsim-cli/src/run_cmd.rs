@@ -28,6 +28,7 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
                     arm.spec.gravity,
                     &arm.springs,
                     &arm.home,
+                    arm.spec.self_collision,
                 )
                 .expect("checked by check_engine before the run"),
             ) as Box<dyn LinkEngine>
@@ -43,6 +44,7 @@ pub fn check_engine(arm: &Arm) -> Result<()> {
             arm.spec.gravity,
             &arm.springs,
             &arm.home,
+            arm.spec.self_collision,
         )
         .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
     }

@@ -12,9 +12,12 @@
 //! damping (`−D q̇`) and an applied torque `D θ̇_r/n`, so it integrates
 //! `(M + dt·D + dt²·K) q̇⁺ = M q̇ + dt (τ − C q̇ − g + K (θ_r/n − q) + D θ̇_r/n)` like armsim's reference.
 //!
-//! Not supported: prismatic joints (refused), contacts.
+//! Collision shapes (box, cylinder, sphere, capsule) come from the URDF's `<collision>` elements when
+//! self-collision is switched on (off by default: then there are no colliders at all); jointed
+//! neighbours never collide, mesh collision shapes are skipped, and there is no ground or environment.
+//! Not supported: prismatic joints (refused).
 
-use armsim_model::{JointKind, RobotModel};
+use armsim_model::{Geometry, JointKind, RobotModel};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::*;
 use thiserror::Error;
@@ -63,6 +66,18 @@ impl RapierArm {
         damping: &[f64],
         q0: &[f64],
     ) -> Result<Self, RapierError> {
+        Self::with_self_collision(model, gravity, damping, q0, false)
+    }
+
+    /// As [`RapierArm::new`]; with `self_collision` the links' collision shapes collide with each other
+    /// (jointed neighbours excepted).
+    pub fn with_self_collision(
+        model: &RobotModel,
+        gravity: [f64; 3],
+        damping: &[f64],
+        q0: &[f64],
+        self_collision: bool,
+    ) -> Result<Self, RapierError> {
         let mut world = PhysicsWorld {
             gravity: DVec3::new(gravity[0], gravity[1], gravity[2]),
             ..Default::default()
@@ -102,6 +117,7 @@ impl RapierArm {
             let frame1 = pose(&body.parent_from_joint) * DPose3::from_rotation(align);
             let frame2 = DPose3::from_rotation(align);
             let mut data = GenericJoint::new(JointAxesMask::LOCKED_REVOLUTE_AXES);
+            data.set_contacts_enabled(false);
             data.set_local_frame1(frame1);
             data.set_local_frame2(frame2);
             let Some(jh) = world.insert_multibody_joint(parent, handle, data) else {
@@ -113,6 +129,35 @@ impl RapierArm {
             bodies.push(handle);
             joints.push(jh);
             axes.push(axis);
+        }
+        if self_collision {
+            for link in &model.links {
+                let body = link.body.map_or(base, |b| bodies[b]);
+                for shape in &link.collisions {
+                    let builder = match &shape.geometry {
+                        Geometry::Box { size } => {
+                            ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
+                        }
+                        // URDF cylinders lie along z, rapier's along y.
+                        Geometry::Cylinder { radius, length } => ColliderBuilder::cylinder(
+                            length / 2.0,
+                            *radius,
+                        )
+                        .rotation(DVec3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+                        Geometry::Capsule { radius, length } => {
+                            ColliderBuilder::capsule_z(length / 2.0, *radius)
+                        }
+                        Geometry::Sphere { radius } => ColliderBuilder::ball(*radius),
+                        Geometry::Mesh { .. } => continue,
+                    };
+                    let mut collider = builder.density(0.0).build();
+                    let local = pose(&(link.body_from_link * shape.link_from_shape));
+                    let combined =
+                        local * *collider.position_wrt_parent().unwrap_or(&DPose3::IDENTITY);
+                    collider.set_position_wrt_parent(combined);
+                    world.insert_collider(collider, Some(body));
+                }
+            }
         }
         let n = model.dof();
         let mut arm = RapierArm {
@@ -132,6 +177,7 @@ impl RapierArm {
             .and_then(|h| arm.world.multibody_joints.get_mut(*h))
         {
             mb.damping_mut().fill(0.0);
+            mb.set_self_contacts_enabled(self_collision);
         }
         for (j, d) in damping.iter().enumerate() {
             if let Some((mb, link)) = arm.world.multibody_joints.get_mut(arm.joints[j]) {
@@ -143,6 +189,20 @@ impl RapierArm {
         }
         arm.set_state(q0, &vec![0.0; n]);
         Ok(arm)
+    }
+
+    /// Collider pairs touching after the last step, as (body index or `None` for the base) pairs.
+    pub fn contact_pairs(&self) -> Vec<(Option<usize>, Option<usize>)> {
+        let body_of = |c: ColliderHandle| {
+            let parent = self.world.colliders.get(c).and_then(|c| c.parent());
+            parent.and_then(|h| self.bodies.iter().position(|b| *b == h))
+        };
+        self.world
+            .narrow_phase
+            .contact_pairs()
+            .filter(|p| p.has_any_active_contact())
+            .map(|p| (body_of(p.collider1), body_of(p.collider2)))
+            .collect()
     }
 
     /// Joint positions \[rad\].

@@ -28,7 +28,8 @@ fn main() {
         .unwrap();
         let tf = t0.elapsed();
         let t0 = std::time::Instant::now();
-        let mut r = RapierEngine::new(&arm.model, spec.gravity, &arm.springs, &arm.home).unwrap();
+        let mut r =
+            RapierEngine::new(&arm.model, spec.gravity, &arm.springs, &arm.home, false).unwrap();
         let b = run_repetition(
             &arm,
             &mut r,

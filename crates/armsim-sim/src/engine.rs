@@ -123,15 +123,23 @@ pub struct RapierEngine {
 }
 
 impl RapierEngine {
-    /// An engine for `model` at rest at `q0`, with the drives' damping implicit in rapier.
+    /// An engine for `model` at rest at `q0`, with the drives' damping implicit in rapier and, when
+    /// `self_collision`, colliders from the URDF's collision shapes.
     pub fn new(
         model: &armsim_model::RobotModel,
         gravity: [f64; 3],
         springs: &DriveSprings,
         q0: &[f64],
+        self_collision: bool,
     ) -> Result<Self, armsim_rapier::RapierError> {
         Ok(RapierEngine {
-            arm: armsim_rapier::RapierArm::new(model, gravity, &springs.damping, q0)?,
+            arm: armsim_rapier::RapierArm::with_self_collision(
+                model,
+                gravity,
+                &springs.damping,
+                q0,
+                self_collision,
+            )?,
             extra: vec![0.0; q0.len()],
         })
     }

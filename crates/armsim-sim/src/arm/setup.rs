@@ -120,6 +120,9 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<Arm, SetupError> {
             "{source}: `outputs.video = true`: video needs the headless renderer, which this armsim does not have yet; set it to false"
         ));
     }
+    if s.self_collision && s.engine != crate::engine::EngineKind::Rapier {
+        return err(format!("{source}: `self_collision = true` needs `engine = \"rapier\"` (the reference engine has no contacts)"));
+    }
     let urdf = s.robot.join("robot.urdf");
     let act_path = s.robot.join("actuators.toml");
     if !urdf.is_file() {

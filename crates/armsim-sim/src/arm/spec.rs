@@ -160,6 +160,10 @@ pub struct ExperimentSpec {
     /// Overrides every drive's damping ratio ζ (e.g. 0 for the undamped drive). Default: none.
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
+    /// never collide). Default false: no colliders at all.
+    #[serde(default)]
+    pub self_collision: bool,
     /// Also run the side studies of the report (one repetition each): the network fed T_m instead of
     /// the resulting torque, the undamped drive (ζ = 0) at a 0.1 ms step, and PD without gravity
     /// feed-forward. Written to `studies.json` and report.md. Default false.
