@@ -23,14 +23,8 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
         })),
         EngineKind::Rapier => Ok(Box::new(|arm: &Arm| {
             Box::new(
-                armsim_sim::engine::RapierEngine::new(
-                    &arm.model,
-                    arm.spec.gravity,
-                    &arm.springs,
-                    &arm.home,
-                    arm.spec.self_collision,
-                )
-                .expect("checked by check_engine before the run"),
+                armsim_sim::arm::setup::rapier_engine(arm)
+                    .expect("checked by check_engine before the run"),
             ) as Box<dyn LinkEngine>
         })),
     }
@@ -39,14 +33,8 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
 /// Refuses a model the chosen engine cannot build, before any output.
 pub fn check_engine(arm: &Arm) -> Result<()> {
     if arm.spec.engine == EngineKind::Rapier {
-        armsim_sim::engine::RapierEngine::new(
-            &arm.model,
-            arm.spec.gravity,
-            &arm.springs,
-            &arm.home,
-            arm.spec.self_collision,
-        )
-        .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
+        armsim_sim::arm::setup::rapier_engine(arm)
+            .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
     }
     Ok(())
 }

@@ -403,3 +403,14 @@ pub fn train_networks(arm: &mut Arm, cache: Option<&Path>) -> Result<Vec<bool>, 
     }
     Ok(cached)
 }
+
+/// A rapier engine for `arm` at home, with the spec's self-collision setting.
+pub fn rapier_engine(arm: &Arm) -> Result<crate::engine::RapierEngine, armsim_rapier::RapierError> {
+    crate::engine::RapierEngine::new(
+        &arm.model,
+        arm.spec.gravity,
+        &arm.springs,
+        &arm.home,
+        arm.spec.self_collision,
+    )
+}
