@@ -103,6 +103,10 @@ pub fn run_repetition(
     let mut samples = Vec::new();
     let mut current_sense = vec![Sense::Pos; n];
     let mut row = vec![JointSample::default(); n];
+    // Per-period buffers, reused: nothing is allocated inside the loop but recorded samples.
+    let (mut q, mut qd) = (vec![0.0; n], vec![0.0; n]);
+    let mut next = vec![0.0; n];
+    let mut friction_sum = vec![0.0; n];
     for (j, s) in current_sense.iter_mut().enumerate() {
         if let Some(first) = arm.segments.iter().find_map(|seg| seg.senses[j]) {
             *s = first;
@@ -116,11 +120,10 @@ pub fn run_repetition(
             .position(|s| t < s.end)
             .unwrap_or(arm.segments.len() - 1);
         let seg = &arm.segments[seg_index];
-        let q: Vec<f64> = engine.q().to_vec();
-        let qd: Vec<f64> = engine.qd().to_vec();
+        q.copy_from_slice(engine.q());
+        qd.copy_from_slice(engine.qd());
         gravity(mb, &mut ws, &q, &mut g);
         let in_window = t >= seg.end - spec.steady_state_window - 1e-12;
-        let mut next = vec![0.0; n];
         for j in 0..n {
             let jt = &arm.joints[j];
             let r = seg.moves[j].sample(t);
@@ -173,7 +176,7 @@ pub fn run_repetition(
                 branch: friction_eval[j].branch.code(),
             };
         }
-        let mut friction_sum = vec![0.0; n];
+        friction_sum.fill(0.0);
         for _ in 0..substeps {
             for j in 0..n {
                 let ng = arm.joints[j].gear_ratio;
