@@ -106,6 +106,7 @@ fn gravity_must_reach_the_network_as_resulting_torque() {
     let mut spec = arm.spec.clone();
     spec.network_input = NetworkInput::Motor;
     spec.modes = vec![armsim_control::CompensationMode::Nn];
+    spec.outputs.video = false;
     spec.repetitions = 1;
     let motor = ready(&spec);
     let (_, m) = run(&motor);
@@ -333,8 +334,27 @@ fn bundled_specs_are_valid() {
         let spec = ExperimentSpec::parse(&text, &path.display().to_string()).unwrap();
         prepare(&spec, &path.display().to_string()).unwrap();
     }
-    let e = bad(&|s| s.replace("studies = true", "studies = true\n[outputs]\nvideo = true"));
-    assert!(e.contains("video") && e.contains("renderer"), "{e}");
+    // The default asks for a video; its settings are checked before any run.
+    let video = |extra: &str| {
+        let extra = extra.to_string();
+        bad(&move |s: &str| s.replace("video = true", &format!("video = true\n{extra}")))
+    };
+    let e = video("video_size = [641, 480]");
+    assert!(
+        e.contains("outputs.video_size") && e.contains("even"),
+        "{e}"
+    );
+    let e = video("video_fps = 0");
+    assert!(e.contains("outputs.video_fps"), "{e}");
+    let e = video("csv = false");
+    assert!(e.contains("outputs.csv"), "{e}");
+    let e = bad(&|s| {
+        s.replace(
+            "modes = [\"none\", \"nn\", \"nn_fuzzy\"]",
+            "modes = [\"none\", \"nn\"]",
+        )
+    });
+    assert!(e.contains("outputs.video_mode"), "{e}");
 }
 
 /// The self-collision switch: along the default trajectory no collision shapes touch, so one

@@ -71,3 +71,95 @@ pub fn bench_dynamics(model: &RobotModel) -> serde_json::Value {
     });
     json!({"fk_ns": fk, "rnea_ns": rnea_ns, "gravity_ns": gravity_ns, "crba_ns": crba_ns, "aba_ns": aba_ns})
 }
+
+/// `armsim bench render`: frames per second of the default robot, render only (posed, drawn and
+/// read back) and render + encode (openh264 + muxide through the threaded pipeline), per size and
+/// look.
+pub fn bench_render(
+    model: &RobotModel,
+    sizes: &[(u32, u32)],
+    frames: usize,
+    looks: &[(&str, bool, bool, u32)],
+) -> anyhow::Result<serde_json::Value> {
+    use armsim_render::video::{EncoderKind, VideoConfig, VideoWriter};
+    use armsim_render::{CameraSpec, RenderOptions, Renderer, RobotScene};
+    let gpu = std::sync::Arc::new(armsim_render::open()?);
+    let scene = RobotScene::new(model)?;
+    let mut ws = scene.workspace();
+    let n = model.dof();
+    let home: Vec<f64> = (0..n)
+        .map(|i| [0.0, -0.8, 1.2, -1.0, -std::f64::consts::FRAC_PI_2, 0.0][i % 6])
+        .collect();
+    let mut poses = Vec::new();
+    scene.pose(&mut ws, &home, &mut poses);
+    let stage = Renderer::stage_for(&scene, &poses);
+    let mut cases = Vec::new();
+    for &(w, h) in sizes {
+        for &(look, shadows, grid, msaa) in looks {
+            let options = RenderOptions {
+                width: w,
+                height: h,
+                shadows,
+                grid,
+                msaa,
+                ..Default::default()
+            };
+            let camera =
+                CameraSpec::default().resolve(stage.centre, stage.radius, w as f64 / h as f64);
+            let mut r = Renderer::new(gpu.clone(), &scene, options, stage)?;
+            let mut q = home.clone();
+            let mut frame =
+                |r: &mut Renderer, k: usize| -> anyhow::Result<Option<armsim_render::Image>> {
+                    q[0] = home[0] + 0.5 * (k as f64 * 0.05).sin();
+                    scene.pose(&mut ws, &q, &mut poses);
+                    Ok(r.submit(&camera, &poses)?)
+                };
+            // Warm-up (pipelines compile on first use).
+            for k in 0..5 {
+                frame(&mut r, k)?;
+            }
+            r.flush()?;
+            let t = Instant::now();
+            for k in 0..frames {
+                frame(&mut r, k)?;
+            }
+            r.flush()?;
+            let render_fps = frames as f64 / t.elapsed().as_secs_f64();
+            let dir = tempfile::tempdir()?;
+            let mp4 = dir.path().join("bench.mp4");
+            let cfg = VideoConfig {
+                width: w,
+                height: h,
+                fps: 30.0,
+                encoder: EncoderKind::OpenH264,
+                bitrate: None,
+            };
+            let mut writer = VideoWriter::create(Some(&mp4), None, cfg)?;
+            let t = Instant::now();
+            for k in 0..frames {
+                if let Some(img) = frame(&mut r, k)? {
+                    writer.push(img)?;
+                }
+            }
+            for img in r.flush()? {
+                writer.push(img)?;
+            }
+            let stats = writer.finish()?;
+            let wall = t.elapsed().as_secs_f64();
+            cases.push(json!({
+                "size": format!("{w}x{h}"),
+                "look": look,
+                "samples": r.samples(),
+                "render_fps": render_fps,
+                "render_encode_fps": frames as f64 / wall,
+                "convert_fps": frames as f64 / stats.convert_s.max(1e-9),
+                "encode_fps": frames as f64 / stats.encode_s.max(1e-9),
+            }));
+        }
+    }
+    Ok(json!({
+        "adapter": armsim_render::describe(&gpu.info),
+        "frames": frames,
+        "cases": cases,
+    }))
+}

@@ -16,6 +16,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 mod bench;
 mod dynamics_cmd;
 mod inspect;
+mod render_cmd;
 mod robot_args;
 mod run_cmd;
 
@@ -55,6 +56,68 @@ enum Command {
         #[arg(long, value_parser = ["rapier", "featherstone"])]
         engine: Option<String>,
         /// Replace an existing output directory.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Render a robot at one pose to PNG, headless (no window, no GPU needed).
+    Snapshot {
+        /// The URDF [default: robots/ur5/robot.urdf].
+        urdf: Option<PathBuf>,
+        /// A joint angle, NAME=RAD (repeatable; other joints at 0).
+        #[arg(long = "q", value_parser = render_cmd::parse_joint_value, allow_hyphen_values = true)]
+        q: Vec<(String, f64)>,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// Image size, WIDTHxHEIGHT [px].
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        #[command(flatten)]
+        camera: render_cmd::CameraArgs,
+        /// The PNG to write.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace an existing file.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Render a recorded run (a directory `armsim run` wrote) to an MP4 video, headless.
+    Render {
+        /// The run directory.
+        run_dir: PathBuf,
+        /// The MP4 to write [default: RUN_DIR/video.mp4; none with only --frames].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Frames per second.
+        #[arg(long, default_value_t = 30.0)]
+        fps: f64,
+        /// Frame size, WIDTHxHEIGHT [px], even sides.
+        #[arg(long, default_value = "1280x720")]
+        size: String,
+        /// The compensation mode whose repetition is shown.
+        #[arg(long, default_value = "nn_fuzzy")]
+        mode: String,
+        /// The repetition (1-based) [default: the last].
+        #[arg(long)]
+        repetition: Option<usize>,
+        /// openh264 (built in) or ffmpeg (from PATH).
+        #[arg(long, default_value = "openh264")]
+        encoder: String,
+        /// Also write every frame as PNG into this folder.
+        #[arg(long)]
+        frames: Option<PathBuf>,
+        /// Playback speed (2: twice as fast).
+        #[arg(long, default_value_t = 1.0)]
+        speed: f64,
+        /// The robot's URDF [default: the `robot` of RUN_DIR/spec.toml].
+        #[arg(long)]
+        urdf: Option<PathBuf>,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        #[command(flatten)]
+        camera: render_cmd::CameraArgs,
+        /// Replace an existing video.
         #[arg(long)]
         force: bool,
     },
@@ -125,6 +188,18 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Frames per second of the headless renderer (render only; render + H.264 encode) at
+    /// 640x480 and 1280x720, for the default look and cheaper ones.
+    Render {
+        /// The URDF [default: robots/ur5/robot.urdf].
+        urdf: Option<PathBuf>,
+        /// Frames per case.
+        #[arg(long, default_value_t = 150)]
+        frames: usize,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
     /// Nanoseconds per call of FK, RNEA, gravity, CRBA and ABA.
     Dynamics {
         /// The URDF [default: robots/ur5/robot.urdf].
@@ -163,6 +238,55 @@ fn run() -> Result<()> {
             engine,
             force,
         } => run_cmd::run(spec.as_deref(), out, engine.as_deref(), force, &cancel),
+        Command::Snapshot {
+            urdf,
+            q,
+            package_path,
+            size,
+            camera,
+            out,
+            force,
+        } => render_cmd::snapshot(
+            &urdf.unwrap_or_else(robot_args::default_urdf),
+            &package_path,
+            &q,
+            &size,
+            &camera,
+            &out,
+            force,
+        ),
+        Command::Render {
+            run_dir,
+            out,
+            fps,
+            size,
+            mode,
+            repetition,
+            encoder,
+            frames,
+            speed,
+            urdf,
+            package_path,
+            camera,
+            force,
+        } => render_cmd::render(
+            render_cmd::RenderArgs {
+                run_dir: &run_dir,
+                out,
+                fps,
+                size: &size,
+                mode: &mode,
+                repetition,
+                encoder: &encoder,
+                frames,
+                speed,
+                urdf,
+                package_path: &package_path,
+                camera: &camera,
+                force,
+            },
+            &cancel,
+        ),
         Command::Inspect {
             urdf,
             json,
@@ -218,6 +342,46 @@ fn run() -> Result<()> {
                             v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
                         );
                     }
+                }
+            }
+            Ok(())
+        }
+        Command::Bench {
+            what: BenchCommand::Render { urdf, frames, json },
+        } => {
+            let urdf = urdf.unwrap_or_else(robot_args::default_urdf);
+            let model = robot_args::load(&urdf, &[], !json)?;
+            let value = bench::bench_render(
+                &model,
+                &[(640, 480), (1280, 720)],
+                frames.max(1),
+                &[
+                    ("default (shadows, grid, 4x MSAA)", true, true, 4),
+                    ("no shadows, 4x MSAA", false, true, 4),
+                    ("no shadows, 1 sample", false, true, 1),
+                    ("no shadows, no grid, 1 sample", false, false, 1),
+                ],
+            )?;
+            if json {
+                println!("{}", serde_json::to_string(&value)?);
+            } else {
+                println!(
+                    "armsim bench render: {} on {}, {} frames per case",
+                    urdf.display(),
+                    value["adapter"].as_str().unwrap_or(""),
+                    frames
+                );
+                println!("  size      look                          render fps   render+encode fps   (convert, encode alone)");
+                for c in value["cases"].as_array().into_iter().flatten() {
+                    println!(
+                        "  {:<9} {:<29} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
+                        c["size"].as_str().unwrap_or(""),
+                        c["look"].as_str().unwrap_or(""),
+                        c["render_fps"].as_f64().unwrap_or(f64::NAN),
+                        c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
+                        c["convert_fps"].as_f64().unwrap_or(f64::NAN),
+                        c["encode_fps"].as_f64().unwrap_or(f64::NAN)
+                    );
                 }
             }
             Ok(())

@@ -101,6 +101,13 @@ pub fn run(
     };
     let summary = summarize(&arm, &runs, start.elapsed().as_secs_f64());
     write_experiment(&arm, &runs, &summary, studies.as_ref(), &staged)?;
+    // The video is rendered into the staging folder, so it lands with the rest; a failed or
+    // interrupted video does not cost the results.
+    let video = if spec.outputs.video && summary.complete {
+        Some(run_video(&arm, staged.path(), cancel))
+    } else {
+        None
+    };
     let dir = staged.commit()?;
     println!(
         "armsim run: {} on {}, {} ({} networks from the cache) -> {}{}",
@@ -150,7 +157,40 @@ pub fn run(
         "  simulated {:.0} s in {:.1} s (real-time factor {:.0})",
         summary.sim_time_s, summary.wall_time_s, summary.real_time_factor
     );
-    Ok(())
+    match video {
+        None => Ok(()),
+        Some(Ok(stats)) => {
+            println!("  video: {}", dir.join("video.mp4").display());
+            crate::render_cmd::print_stats(&stats);
+            Ok(())
+        }
+        Some(Err(e)) => Err(e.context(format!(
+            "the results are in {}, but the video failed",
+            dir.display()
+        ))),
+    }
+}
+
+/// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode.
+fn run_video(arm: &Arm, dir: &Path, cancel: &AtomicBool) -> Result<armsim_render::MovieStats> {
+    let o = &arm.spec.outputs;
+    let csv = armsim_render::Recording::csv_path(dir, o.video_mode.name(), None)?;
+    let recording = armsim_render::Recording::read(&csv)?;
+    let job = armsim_render::MovieJob {
+        options: armsim_render::RenderOptions {
+            width: o.video_size[0],
+            height: o.video_size[1],
+            ..Default::default()
+        },
+        camera: Default::default(),
+        fps: o.video_fps,
+        speed: 1.0,
+        encoder: armsim_render::video::EncoderKind::OpenH264,
+        mp4: Some(dir.join("video.mp4")),
+        frames_dir: None,
+    };
+    let gpu = crate::render_cmd::open_gpu(false, job.options.msaa)?;
+    crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
 }
 
 /// `armsim bench sim`: steps/s and real-time factor, both engines, nn and no compensation.

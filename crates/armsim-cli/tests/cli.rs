@@ -291,6 +291,7 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
         "ess_and_gain.png",
         "torques.png",
         "csv/nn_fuzzy/rep10.csv",
+        "video.mp4",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
@@ -327,4 +328,145 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
     // Not overwritten without --force.
     let b = go(false);
     assert!(!b.status.success() && String::from_utf8_lossy(&b.stderr).contains("--force"));
+}
+
+fn snapshot_err(args: &[&str], env: Option<(&str, &str)>) -> String {
+    let dir = tempfile::tempdir().unwrap();
+    let mut c = armsim();
+    c.current_dir(repo("")).arg("snapshot").args(args);
+    c.arg("--out").arg(dir.path().join("p.png"));
+    if let Some((k, v)) = env {
+        c.env(k, v);
+    }
+    let out = c.output().unwrap();
+    assert!(!out.status.success(), "accepted {args:?}");
+    assert!(!dir.path().join("p.png").exists());
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+#[test]
+fn snapshot_refuses_bad_options_before_any_work_and_names_them() {
+    for (args, want) in [
+        (&["--size", "640"][..], "--size"),
+        (&["--size", "8x8"][..], "--size"),
+        (&["--size", "axb"][..], "--size"),
+        (&["--fov", "0"][..], "--fov"),
+        (&["--elevation", "120"][..], "--elevation"),
+        (&["--distance", "-2"][..], "--distance"),
+        (&["--eye", "0,0,1", "--azimuth", "10"][..], "--eye"),
+        (&["--q", "elbow=0.3"][..], "no joint `elbow`"),
+        (&["--q", "elbow_joint=abc"][..], "NAME=RADIANS"),
+    ] {
+        let e = snapshot_err(args, None);
+        assert!(e.contains(want), "{args:?}: {e}");
+    }
+    // No adapter on the asked backend: the error lists what was tried and the fix.
+    let e = snapshot_err(&[], Some(("WGPU_BACKEND", "dx12")));
+    assert!(
+        e.contains("no graphics adapter")
+            && e.contains("DX12")
+            && e.contains("mesa-vulkan-drivers"),
+        "{e}"
+    );
+    let e = snapshot_err(&[], Some(("WGPU_BACKEND", "opengl2")));
+    assert!(e.contains("WGPU_BACKEND") && e.contains("opengl2"), "{e}");
+}
+
+#[test]
+fn snapshot_writes_a_png_and_keeps_it_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("pose.png");
+    let go = |force: bool| {
+        let mut c = armsim();
+        c.current_dir(repo(""))
+            .args(["snapshot", "robots/puma560/robot.urdf", "--size", "200x150"])
+            .args(["--q", "joint2=-0.5", "--azimuth", "-30", "--out"])
+            .arg(&png);
+        if force {
+            c.arg("--force");
+        }
+        c.output().unwrap()
+    };
+    let a = go(false);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let bytes = std::fs::read(&png).unwrap();
+    assert_eq!(&bytes[1..4], b"PNG");
+    // Width and height from the IHDR chunk.
+    assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 200);
+    assert_eq!(u32::from_be_bytes(bytes[20..24].try_into().unwrap()), 150);
+    let b = go(false);
+    assert!(!b.status.success() && String::from_utf8_lossy(&b.stderr).contains("--force"));
+    assert_eq!(std::fs::read(&png).unwrap(), bytes);
+    assert!(go(true).status.success());
+}
+
+#[test]
+fn render_refuses_bad_options_and_renders_a_recorded_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let run = dir.path().join("run");
+    let csv = run.join("csv/nn/rep01.csv");
+    std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+    let joints = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let mut text = String::from("t_s");
+    for j in joints {
+        text += &format!(",{j}.q_rad");
+    }
+    text.push('\n');
+    for k in 0..=100 {
+        text += &format!("{}", k as f64 * 0.01);
+        for (i, _) in joints.iter().enumerate() {
+            text += &format!(",{}", if i == 0 { k as f64 * 0.01 } else { -0.5 });
+        }
+        text.push('\n');
+    }
+    std::fs::write(&csv, text).unwrap();
+    let render = |extra: &[&str]| {
+        armsim()
+            .current_dir(repo(""))
+            .arg("render")
+            .arg(&run)
+            .args(["--urdf", "robots/ur5/robot.urdf"])
+            .args(if extra.contains(&"--mode") {
+                &[][..]
+            } else {
+                &["--mode", "nn"][..]
+            })
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    for (args, want) in [
+        (&["--fps", "0"][..], "--fps"),
+        (&["--fps", "nan"][..], "--fps"),
+        (&["--size", "641x480"][..], "even"),
+        (&["--fov", "200"][..], "--fov"),
+        (&["--encoder", "x264"][..], "--encoder"),
+        (&["--repetition", "4"][..], "no repetition 4"),
+        (&["--mode", "none"][..], "no mode `none`"),
+    ] {
+        let out = render(args);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && e.contains(want), "{args:?}: {e}");
+        assert!(!run.join("video.mp4").exists());
+    }
+    let out = render(&["--size", "128x96", "--fps", "20"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mp4 = std::fs::read(run.join("video.mp4")).unwrap();
+    assert_eq!(&mp4[4..8], b"ftyp");
+    // 1 s at 20 fps.
+    assert!(String::from_utf8_lossy(&out.stdout).contains("20 frames"));
+    let again = render(&["--size", "128x96"]);
+    assert!(!again.status.success());
+    assert_eq!(std::fs::read(run.join("video.mp4")).unwrap(), mp4);
 }

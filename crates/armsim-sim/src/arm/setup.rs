@@ -116,9 +116,30 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<Arm, SetupError> {
         return err(format!("{source}: `steady_state_window` must be positive"));
     }
     if s.outputs.video {
-        return err(format!(
-            "{source}: `outputs.video = true`: video needs the headless renderer, which this armsim does not have yet; set it to false"
-        ));
+        let o = &s.outputs;
+        let [w, h] = o.video_size;
+        if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) || w % 2 != 0 || h % 2 != 0 {
+            return err(format!(
+                "{source}: `outputs.video_size` = [{w}, {h}]: expected an even width and height, 16 to 8192 pixels"
+            ));
+        }
+        if !(o.video_fps.is_finite() && o.video_fps > 0.0 && o.video_fps <= 240.0) {
+            return err(format!(
+                "{source}: `outputs.video_fps` = {}: expected frames per second, 0 < fps <= 240",
+                o.video_fps
+            ));
+        }
+        if !s.modes.contains(&o.video_mode) {
+            return err(format!(
+                "{source}: `outputs.video_mode` = \"{}\" is not one of `modes`",
+                o.video_mode.name()
+            ));
+        }
+        if !o.csv {
+            return err(format!(
+                "{source}: `outputs.video = true` needs `outputs.csv = true` (the video is rendered from the CSVs)"
+            ));
+        }
     }
     if s.self_collision && s.engine != crate::engine::EngineKind::Rapier {
         return err(format!("{source}: `self_collision = true` needs `engine = \"rapier\"` (the reference engine has no contacts)"));

@@ -99,9 +99,29 @@ pub struct OutputSpec {
     /// PNG plots and report.md. Default true.
     #[serde(default = "d_true")]
     pub plots: bool,
-    /// An MP4 of the last nn_fuzzy repetition (needs the renderer). Default false.
+    /// An MP4 (`video.mp4`) of the last repetition of `video_mode`, rendered headless from the
+    /// CSVs (so `csv` must be on). Default false.
     #[serde(default)]
     pub video: bool,
+    /// Video frame size \[px\], [width, height], even, 16 to 8192. Default [1280, 720].
+    #[serde(default = "d_video_size")]
+    pub video_size: [u32; 2],
+    /// Video frames per second, in (0, 240]. Default 30.
+    #[serde(default = "d_video_fps")]
+    pub video_fps: f64,
+    /// The mode whose last repetition the video shows; one of `modes`. Default nn_fuzzy.
+    #[serde(default = "d_video_mode")]
+    pub video_mode: CompensationMode,
+}
+
+fn d_video_size() -> [u32; 2] {
+    [1280, 720]
+}
+fn d_video_fps() -> f64 {
+    30.0
+}
+fn d_video_mode() -> CompensationMode {
+    CompensationMode::NnFuzzy
 }
 
 impl Default for OutputSpec {
@@ -111,6 +131,9 @@ impl Default for OutputSpec {
             csv_every: 10,
             plots: true,
             video: false,
+            video_size: d_video_size(),
+            video_fps: d_video_fps(),
+            video_mode: d_video_mode(),
         }
     }
 }

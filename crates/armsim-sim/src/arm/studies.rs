@@ -64,6 +64,7 @@ fn one(arm: &Arm, label: &str, mode: CompensationMode) -> Variant {
 pub fn run_studies(arm: &Arm, source: &str) -> Result<Studies, SetupError> {
     let variant = |f: &dyn Fn(&mut ExperimentSpec)| -> Result<Arm, SetupError> {
         let mut spec = arm.spec.clone();
+        spec.outputs.video = false; // a study is not rendered
         f(&mut spec);
         let mut a = prepare(&spec, source)?;
         for (j, joint) in a.joints.iter_mut().enumerate() {

@@ -1,0 +1,313 @@
+//! `armsim snapshot` and `armsim render`: headless images and videos of a robot.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
+use std::sync::Arc;
+
+use anyhow::{anyhow, bail, Context, Result};
+use armsim_model::RobotModel;
+use armsim_render::video::EncoderKind;
+use armsim_render::{
+    describe, parse_size, render_recording, CameraSpec, Gpu, MovieJob, MovieStats, Recording,
+    RenderOptions,
+};
+use clap::Args;
+
+/// Camera options shared by `snapshot` and `render`: an orbit by default, a look-at with --eye.
+#[derive(Debug, Clone, Args)]
+pub struct CameraArgs {
+    /// Orbit azimuth around the target, from +x towards +y [deg; default 45].
+    #[arg(long, allow_hyphen_values = true)]
+    pub azimuth: Option<f64>,
+    /// Orbit elevation above the target [deg, -90 to 90; default 25].
+    #[arg(long, allow_hyphen_values = true)]
+    pub elevation: Option<f64>,
+    /// Eye to target [m; default: the whole robot in view].
+    #[arg(long, allow_hyphen_values = true)]
+    pub distance: Option<f64>,
+    /// The point looked at, X,Y,Z [m; default: the centre of the robot].
+    #[arg(long, value_parser = crate::robot_args::parse_vec3, allow_hyphen_values = true)]
+    pub target: Option<[f64; 3]>,
+    /// Look-at camera from this eye, X,Y,Z [m] (instead of the orbit).
+    #[arg(long, value_parser = crate::robot_args::parse_vec3, allow_hyphen_values = true)]
+    pub eye: Option<[f64; 3]>,
+    /// Vertical field of view [deg; default 40].
+    #[arg(long, allow_hyphen_values = true)]
+    pub fov: Option<f64>,
+    /// No shadows.
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// No ground grid.
+    #[arg(long)]
+    pub no_grid: bool,
+    /// Samples per pixel (4: anti-aliased; 1: faster).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4))]
+    pub msaa: u32,
+}
+
+impl CameraArgs {
+    pub fn spec(&self) -> Result<CameraSpec> {
+        let spec = CameraSpec {
+            azimuth_deg: self.azimuth,
+            elevation_deg: self.elevation,
+            distance: self.distance,
+            target: self.target,
+            eye: self.eye,
+            fov_deg: self.fov,
+        };
+        spec.validate()?;
+        Ok(spec)
+    }
+
+    pub fn options(&self, size: (u32, u32)) -> RenderOptions {
+        RenderOptions {
+            width: size.0,
+            height: size.1,
+            msaa: self.msaa,
+            shadows: !self.no_shadows,
+            grid: !self.no_grid,
+            ..Default::default()
+        }
+    }
+}
+
+/// Parses `NAME=RAD`.
+pub fn parse_joint_value(s: &str) -> Result<(String, f64), String> {
+    match s.split_once('=') {
+        Some((name, v)) if !name.is_empty() => match v.trim().parse::<f64>() {
+            Ok(x) if x.is_finite() => Ok((name.to_string(), x)),
+            _ => Err(format!("`{s}`: expected NAME=RADIANS with a finite angle")),
+        },
+        _ => Err(format!("`{s}`: expected NAME=RADIANS")),
+    }
+}
+
+/// Opens the GPU (software or real), naming it on stderr.
+pub fn open_gpu(quiet: bool, msaa: u32) -> Result<Arc<Gpu>> {
+    let gpu = armsim_render::open()?;
+    if !quiet {
+        eprintln!("rendering on {}", describe(&gpu.info));
+        if msaa > 1 && gpu.info.backend == wgpu_backend_gl() {
+            eprintln!(
+                "note: the GL backend renders without MSAA; Vulkan has it (install \
+                 mesa-vulkan-drivers for lavapipe, or unset WGPU_BACKEND)"
+            );
+        }
+    }
+    Ok(Arc::new(gpu))
+}
+
+/// The configuration of `model` from `NAME=RAD` pairs, every other joint at 0.
+pub fn configuration(model: &RobotModel, values: &[(String, f64)]) -> Result<Vec<f64>> {
+    let mut q = vec![0.0; model.dof()];
+    for (name, v) in values {
+        let Some(i) = model.joint_index(name) else {
+            let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+            bail!(
+                "--q {name}={v}: no joint `{name}` in {}; its joints: {}",
+                model.source.display(),
+                names.join(", ")
+            );
+        };
+        let j = &model.joints[i];
+        if j.lower < j.upper && (*v < j.lower || *v > j.upper) {
+            eprintln!(
+                "warning: --q {name}={v} is outside the joint's limits [{}, {}]",
+                j.lower, j.upper
+            );
+        }
+        q[i] = *v;
+    }
+    Ok(q)
+}
+
+fn refuse_existing(path: &Path, force: bool) -> Result<()> {
+    if path.exists() && !force {
+        bail!("{} exists; pass --force to replace it", path.display());
+    }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn snapshot(
+    urdf: &Path,
+    package_path: &[(String, PathBuf)],
+    q: &[(String, f64)],
+    size: &str,
+    camera: &CameraArgs,
+    out: &Path,
+    force: bool,
+) -> Result<()> {
+    // Every option is checked before the GPU is opened or the mesh files are read.
+    let size = parse_size(size)?;
+    let spec = camera.spec()?;
+    refuse_existing(out, force)?;
+    let model = crate::robot_args::load(urdf, package_path, true)?;
+    let q = configuration(&model, q)?;
+    let gpu = open_gpu(false, camera.msaa)?;
+    let img = armsim_render::snapshot(gpu, &model, &q, &spec, camera.options(size))
+        .with_context(|| format!("rendering {}", urdf.display()))?;
+    img.write_png(out)?;
+    println!(
+        "armsim snapshot: {} ({}x{}) -> {}",
+        model.name,
+        size.0,
+        size.1,
+        out.display()
+    );
+    Ok(())
+}
+
+/// Options of `armsim render`.
+pub struct RenderArgs<'a> {
+    pub run_dir: &'a Path,
+    pub out: Option<PathBuf>,
+    pub fps: f64,
+    pub size: &'a str,
+    pub mode: &'a str,
+    pub repetition: Option<usize>,
+    pub encoder: &'a str,
+    pub frames: Option<PathBuf>,
+    pub speed: f64,
+    pub urdf: Option<PathBuf>,
+    pub package_path: &'a [(String, PathBuf)],
+    pub camera: &'a CameraArgs,
+    pub force: bool,
+}
+
+/// The robot of a run directory: `--urdf`, else the spec's `robot` folder (as written, then
+/// beside the run directory's parent).
+fn run_robot(run_dir: &Path, urdf: Option<PathBuf>) -> Result<PathBuf> {
+    if let Some(u) = urdf {
+        return Ok(u);
+    }
+    let spec_path = run_dir.join("spec.toml");
+    let text = std::fs::read_to_string(&spec_path).with_context(|| {
+        format!(
+            "{}: cannot read (is {} a directory that `armsim run` wrote?)",
+            spec_path.display(),
+            run_dir.display()
+        )
+    })?;
+    let spec =
+        armsim_sim::arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())
+            .map_err(|e| anyhow!(e))?;
+    let candidates = [
+        spec.robot.join("robot.urdf"),
+        crate::robot_args::default_urdf()
+            .parent()
+            .and_then(Path::parent)
+            .and_then(Path::parent)
+            .map(|root| root.join(&spec.robot).join("robot.urdf"))
+            .unwrap_or_default(),
+    ];
+    candidates
+        .iter()
+        .find(|p| p.is_file())
+        .cloned()
+        .ok_or_else(|| {
+            anyhow!(
+                "{}: robot `{}` not found from here (looked for {}); give the URDF with --urdf",
+                spec_path.display(),
+                spec.robot.display(),
+                candidates[0].display()
+            )
+        })
+}
+
+pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
+    let size = parse_size(a.size)?;
+    let spec = a.camera.spec()?;
+    let encoder: EncoderKind = a.encoder.parse()?;
+    armsim_render::video::validate_fps(a.fps)?;
+    let out = match (&a.out, &a.frames) {
+        (Some(o), _) => Some(o.clone()),
+        (None, Some(_)) => None,
+        (None, None) => Some(a.run_dir.join("video.mp4")),
+    };
+    if let Some(o) = &out {
+        refuse_existing(o, a.force)?;
+    }
+    if let Some(f) = &a.frames {
+        if f.exists()
+            && std::fs::read_dir(f)
+                .map(|mut d| d.next().is_some())
+                .unwrap_or(true)
+            && !a.force
+        {
+            bail!(
+                "{} exists and is not empty; pass --force to write into it",
+                f.display()
+            );
+        }
+    }
+    let csv = Recording::csv_path(a.run_dir, a.mode, a.repetition)?;
+    let recording = Recording::read(&csv)?;
+    let urdf = run_robot(a.run_dir, a.urdf.clone())?;
+    let model = crate::robot_args::load(&urdf, a.package_path, true)?;
+    let job = MovieJob {
+        options: a.camera.options(size),
+        camera: spec,
+        fps: a.fps,
+        speed: a.speed,
+        encoder,
+        mp4: out.clone(),
+        frames_dir: a.frames.clone(),
+    };
+    let gpu = open_gpu(false, a.camera.msaa)?;
+    let stats = movie(gpu, &model, &recording, &job, cancel)?;
+    println!(
+        "armsim render: {} of {} ({} frames, {}x{} at {} fps) -> {}",
+        a.mode,
+        csv.display(),
+        stats.video.frames,
+        size.0,
+        size.1,
+        a.fps,
+        out.as_ref()
+            .or(a.frames.as_ref())
+            .map(|p| p.display().to_string())
+            .unwrap_or_default()
+    );
+    print_stats(&stats);
+    Ok(())
+}
+
+/// Renders with a progress bar; an interrupt is reported as such.
+pub fn movie(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    recording: &Recording,
+    job: &MovieJob,
+    cancel: &AtomicBool,
+) -> Result<MovieStats> {
+    let total = armsim_render::frame_count(recording.duration(), job.fps, job.speed);
+    let pb = crate::bar(total as u64, "frames");
+    let result = render_recording(gpu, model, recording, job, cancel, &|done, _| {
+        pb.set_position(done as u64)
+    });
+    pb.finish_and_clear();
+    Ok(result?)
+}
+
+pub fn print_stats(s: &MovieStats) {
+    let fps = |secs: f64| {
+        if secs > 0.0 {
+            format!("{:.0} fps", s.video.frames as f64 / secs)
+        } else {
+            "–".into()
+        }
+    };
+    println!(
+        "  {:.1} s: render {} , colour conversion {}, encoding {} (each stage's own rate); {:.1} MB",
+        s.wall_s,
+        fps(s.render_s),
+        fps(s.video.convert_s),
+        fps(s.video.encode_s),
+        s.video.bytes as f64 / 1e6
+    );
+}
+
+fn wgpu_backend_gl() -> armsim_render::Backend {
+    armsim_render::Backend::Gl
+}

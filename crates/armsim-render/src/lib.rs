@@ -1,0 +1,66 @@
+//! # armsim-render
+//!
+//! Headless rendering of URDF robots with wgpu: no window, no surface, no GPU needed (Mesa's
+//! llvmpipe through GL, or lavapipe through Vulkan, serve on machines without one; a real GPU is
+//! used when present). A [`RobotScene`] holds the robot's visuals (tessellated primitives and
+//! meshes read once from STL, COLLADA and OBJ files); a [`Renderer`] draws it at a joint
+//! configuration with depth, 4× MSAA, a directional light with ambient, shadows and a ground
+//! grid, and reads the frame back as RGBA8. [`video`] turns a sequence of frames into H.264 in
+//! MP4 (openh264 + muxide, no system packages), through `ffmpeg` on request, or into PNG files,
+//! with rendering, colour conversion and encoding on separate threads.
+//!
+//! It is not an interactive viewer and has no textures, transparency or reflections: colours
+//! come from URDF materials and from mesh files' diffuse colours.
+
+mod camera;
+mod error;
+mod geometry;
+mod gpu;
+mod image;
+mod movie;
+mod recording;
+mod renderer;
+mod scene;
+pub mod video;
+
+pub use camera::{Camera, CameraSpec, DEFAULT_AZIMUTH_DEG, DEFAULT_ELEVATION_DEG, DEFAULT_FOV_DEG};
+pub use error::RenderError;
+pub use geometry::{
+    box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh, MeshCache, SubMesh, TriMesh, Vertex,
+};
+pub use gpu::{backends_from_env, describe, open, open_with, Gpu};
+pub use image::{temp_path, write_atomic, Image};
+pub use movie::{frame_count, render_recording, MovieJob, MovieStats};
+pub use recording::Recording;
+pub use renderer::{parse_size, RenderOptions, Renderer, Stage, MAX_SIZE, MIN_SIZE};
+pub use scene::{Bounds, Drawable, RobotScene, DEFAULT_COLOR};
+
+use std::sync::Arc;
+
+/// wgpu's backend names, for callers that report the adapter.
+pub use wgpu::{Backend, Backends};
+
+/// Renders `model` at `q` (one angle per joint, in the model's order) with `camera`: the whole
+/// snapshot path in one call.
+pub fn snapshot(
+    gpu: Arc<Gpu>,
+    model: &armsim_model::RobotModel,
+    q: &[f64],
+    camera: &CameraSpec,
+    options: RenderOptions,
+) -> Result<Image, RenderError> {
+    camera.validate()?;
+    options.validate("--size")?;
+    let scene = RobotScene::new(model)?;
+    let mut ws = scene.workspace();
+    let mut poses = Vec::new();
+    scene.pose(&mut ws, q, &mut poses);
+    let stage = Renderer::stage_for(&scene, &poses);
+    let cam = camera.resolve(
+        stage.centre,
+        stage.radius,
+        options.width as f64 / options.height as f64,
+    );
+    let mut r = Renderer::new(gpu, &scene, options, stage)?;
+    r.render(&cam, &poses)
+}

@@ -1,0 +1,168 @@
+//! A recorded run to video: sample the joint angles at the frame times, render each frame and
+//! push it down the [`crate::video`] pipeline; stop cleanly on a cancel flag.
+
+use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+use armsim_model::RobotModel;
+
+use crate::camera::CameraSpec;
+use crate::error::RenderError;
+use crate::gpu::Gpu;
+use crate::recording::Recording;
+use crate::renderer::{RenderOptions, Renderer, Stage};
+use crate::scene::RobotScene;
+use crate::video::{EncoderKind, VideoConfig, VideoStats, VideoWriter};
+
+/// What to make of a recording.
+#[derive(Debug, Clone)]
+pub struct MovieJob {
+    /// Frame look and size.
+    pub options: RenderOptions,
+    /// The camera (default: framing every sampled pose).
+    pub camera: CameraSpec,
+    /// Frames per second.
+    pub fps: f64,
+    /// Playback speed: 2 plays the run twice as fast (half the frames). Default 1.
+    pub speed: f64,
+    /// The encoder.
+    pub encoder: EncoderKind,
+    /// The MP4 to write (atomically).
+    pub mp4: Option<PathBuf>,
+    /// A folder for PNG frames.
+    pub frames_dir: Option<PathBuf>,
+}
+
+/// What a movie took.
+#[derive(Debug, Clone, Default)]
+pub struct MovieStats {
+    /// The writer's figures.
+    pub video: VideoStats,
+    /// Seconds on the rendering thread (posing, drawing, reading back, queueing).
+    pub render_s: f64,
+    /// Seconds in all.
+    pub wall_s: f64,
+}
+
+/// Frames for a recording of `duration` seconds: `round(duration · fps / speed)`, at least 1.
+pub fn frame_count(duration: f64, fps: f64, speed: f64) -> usize {
+    ((duration * fps / speed).round() as usize).max(1)
+}
+
+/// Renders `recording` of `model` as `job` asks. `progress(done, total)` after each frame;
+/// `cancel` stops at the next frame with [`RenderError::Interrupted`] and no partial MP4.
+pub fn render_recording(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    recording: &Recording,
+    job: &MovieJob,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, usize),
+) -> Result<MovieStats, RenderError> {
+    let start = Instant::now();
+    job.camera.validate()?;
+    job.options.validate("--size")?;
+    if !(job.speed.is_finite() && job.speed > 0.0) {
+        return Err(RenderError::invalid(
+            "--speed",
+            format!("{}: expected a positive playback speed", job.speed),
+        ));
+    }
+    let config = VideoConfig {
+        width: job.options.width,
+        height: job.options.height,
+        fps: job.fps,
+        encoder: job.encoder,
+        bitrate: None,
+    };
+    config.validate()?;
+    let scene = RobotScene::new(model)?;
+    let columns = recording.columns_for(scene.joint_names())?;
+    let total = frame_count(recording.duration(), job.fps, job.speed);
+    let t0 = recording.times[0];
+    let time_of = |k: usize| t0 + k as f64 * job.speed / job.fps;
+
+    // Frame the union of the poses at 32 instants so that the whole motion stays in view.
+    let mut ws = scene.workspace();
+    let (mut q, mut poses) = (Vec::new(), Vec::new());
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut radius: f64 = 0.0;
+    let mut centres = Vec::new();
+    for s in 0..32 {
+        recording.sample(time_of(s * (total - 1).max(1) / 31), &columns, &mut q);
+        scene.pose(&mut ws, &q, &mut poses);
+        if let Some(b) = scene.bounds(&poses) {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b.lo[k]);
+                hi[k] = hi[k].max(b.hi[k]);
+            }
+            centres.push((b.centre, b.radius));
+        }
+    }
+    let stage = if centres.is_empty() {
+        Stage {
+            centre: [0.0; 3],
+            radius: 0.5,
+            ground_z: 0.0,
+        }
+    } else {
+        let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        for (bc, br) in &centres {
+            let d =
+                ((bc[0] - c[0]).powi(2) + (bc[1] - c[1]).powi(2) + (bc[2] - c[2]).powi(2)).sqrt();
+            radius = radius.max(d + br);
+        }
+        Stage {
+            centre: c,
+            radius: radius.max(0.05),
+            ground_z: lo[2],
+        }
+    };
+    let camera = job.camera.resolve(
+        stage.centre,
+        stage.radius,
+        job.options.width as f64 / job.options.height as f64,
+    );
+    let mut renderer = Renderer::new(gpu, &scene, job.options, stage)?;
+    let mut writer = VideoWriter::create(job.mp4.as_deref(), job.frames_dir.as_deref(), config)?;
+    let mut render_s = 0.0;
+    for k in 0..total {
+        if cancel.load(Ordering::SeqCst) {
+            return Err(RenderError::Interrupted {
+                frames: writer.frames(),
+                total,
+            });
+        }
+        let t = Instant::now();
+        recording.sample(time_of(k), &columns, &mut q);
+        scene.pose(&mut ws, &q, &mut poses);
+        let done = renderer.submit(&camera, &poses)?;
+        render_s += t.elapsed().as_secs_f64();
+        if let Some(frame) = done {
+            writer.push(frame)?;
+            progress(writer.frames(), total);
+        }
+    }
+    let t = Instant::now();
+    let rest = renderer.flush()?;
+    render_s += t.elapsed().as_secs_f64();
+    for frame in rest {
+        writer.push(frame)?;
+        progress(writer.frames(), total);
+    }
+    if cancel.load(Ordering::SeqCst) {
+        return Err(RenderError::Interrupted {
+            frames: writer.frames(),
+            total,
+        });
+    }
+    let video = writer.finish()?;
+    Ok(MovieStats {
+        video,
+        render_s,
+        wall_s: start.elapsed().as_secs_f64(),
+    })
+}

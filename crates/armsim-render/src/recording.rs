@@ -1,0 +1,237 @@
+//! A recorded run read back for rendering: `csv/MODE/repNN.csv` of an `armsim run` directory,
+//! the joint angles over time (`t_s` and `JOINT.q_rad` columns).
+
+use std::path::{Path, PathBuf};
+
+use crate::error::RenderError;
+
+/// Joint angles over time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Recording {
+    /// The CSV it came from.
+    pub source: PathBuf,
+    /// Sample times \[s\], strictly increasing.
+    pub times: Vec<f64>,
+    /// Joint names, in column order.
+    pub joints: Vec<String>,
+    /// Per sample, the angle of each joint \[rad\].
+    pub q: Vec<Vec<f64>>,
+}
+
+impl Recording {
+    /// The CSV of `mode`'s repetition `repetition` (1-based; `None`: the last one) under `run_dir`.
+    pub fn csv_path(
+        run_dir: &Path,
+        mode: &str,
+        repetition: Option<usize>,
+    ) -> Result<PathBuf, RenderError> {
+        let dir = run_dir.join("csv").join(mode);
+        if !dir.is_dir() {
+            let mut modes: Vec<String> = std::fs::read_dir(run_dir.join("csv"))
+                .map(|rd| {
+                    rd.filter_map(|e| e.ok())
+                        .filter(|e| e.path().is_dir())
+                        .map(|e| e.file_name().to_string_lossy().into_owned())
+                        .collect()
+                })
+                .unwrap_or_default();
+            modes.sort();
+            return Err(RenderError::Recording {
+                path: dir,
+                message: if modes.is_empty() {
+                    "no recorded run here (expected the csv/ folder that `armsim run` writes)"
+                        .into()
+                } else {
+                    format!("no mode `{mode}` recorded; recorded: {}", modes.join(", "))
+                },
+            });
+        }
+        let mut reps: Vec<usize> = std::fs::read_dir(&dir)
+            .map_err(|e| RenderError::io(&dir, e))?
+            .filter_map(|e| e.ok())
+            .filter_map(|e| {
+                let n = e.file_name().to_string_lossy().into_owned();
+                n.strip_prefix("rep")?.strip_suffix(".csv")?.parse().ok()
+            })
+            .collect();
+        reps.sort_unstable();
+        let Some(&last) = reps.last() else {
+            return Err(RenderError::Recording {
+                path: dir,
+                message: "no repNN.csv files".into(),
+            });
+        };
+        let n = repetition.unwrap_or(last);
+        if !reps.contains(&n) {
+            return Err(RenderError::Recording {
+                path: dir,
+                message: format!("no repetition {n}; recorded: 1 to {last}"),
+            });
+        }
+        Ok(dir.join(format!("rep{n:02}.csv")))
+    }
+
+    /// Reads one CSV; errors name the line.
+    pub fn read(path: &Path) -> Result<Recording, RenderError> {
+        let text = std::fs::read_to_string(path).map_err(|e| RenderError::io(path, e))?;
+        let bad = |line: usize, m: String| RenderError::Recording {
+            path: path.to_path_buf(),
+            message: format!("line {line}: {m}"),
+        };
+        let mut lines = text.lines();
+        let header: Vec<&str> = lines
+            .next()
+            .ok_or_else(|| bad(1, "empty file".into()))?
+            .split(',')
+            .collect();
+        if header.first() != Some(&"t_s") {
+            return Err(bad(1, "expected the first column `t_s`".into()));
+        }
+        let cols: Vec<(usize, String)> = header
+            .iter()
+            .enumerate()
+            .filter_map(|(i, h)| Some((i, h.strip_suffix(".q_rad")?.to_string())))
+            .collect();
+        if cols.is_empty() {
+            return Err(bad(1, "no `JOINT.q_rad` column".into()));
+        }
+        let mut times = Vec::new();
+        let mut q = Vec::new();
+        for (k, line) in lines.enumerate() {
+            let ln = k + 2;
+            if line.trim().is_empty() {
+                continue;
+            }
+            let fields: Vec<&str> = line.split(',').collect();
+            if fields.len() != header.len() {
+                return Err(bad(
+                    ln,
+                    format!("{} fields; the header has {}", fields.len(), header.len()),
+                ));
+            }
+            let num = |i: usize| -> Result<f64, RenderError> {
+                fields[i]
+                    .trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|x| x.is_finite())
+                    .ok_or_else(|| {
+                        bad(
+                            ln,
+                            format!(
+                                "`{}`: expected a finite number in column `{}`",
+                                fields[i], header[i]
+                            ),
+                        )
+                    })
+            };
+            let t = num(0)?;
+            if let Some(&prev) = times.last() {
+                if t <= prev {
+                    return Err(bad(ln, format!("time {t} does not follow {prev}")));
+                }
+            }
+            times.push(t);
+            q.push(
+                cols.iter()
+                    .map(|(i, _)| num(*i))
+                    .collect::<Result<_, _>>()?,
+            );
+        }
+        if times.is_empty() {
+            return Err(bad(2, "no samples".into()));
+        }
+        Ok(Recording {
+            source: path.to_path_buf(),
+            times,
+            joints: cols.into_iter().map(|(_, n)| n).collect(),
+            q,
+        })
+    }
+
+    /// Last time minus first \[s\].
+    pub fn duration(&self) -> f64 {
+        self.times.last().unwrap_or(&0.0) - self.times.first().unwrap_or(&0.0)
+    }
+
+    /// For each of `joint_order`, the column holding it; errors name a joint not recorded.
+    pub fn columns_for(&self, joint_order: &[String]) -> Result<Vec<usize>, RenderError> {
+        joint_order
+            .iter()
+            .map(|j| {
+                self.joints
+                    .iter()
+                    .position(|c| c == j)
+                    .ok_or_else(|| RenderError::Recording {
+                        path: self.source.clone(),
+                        message: format!(
+                            "joint `{j}` of the robot is not recorded (columns: {})",
+                            self.joints.join(", ")
+                        ),
+                    })
+            })
+            .collect()
+    }
+
+    /// The angles at time `t` (clamped to the recording), linearly interpolated, in the order of
+    /// `columns` (from [`Recording::columns_for`]).
+    pub fn sample(&self, t: f64, columns: &[usize], out: &mut Vec<f64>) {
+        out.clear();
+        let n = self.times.len();
+        let k = self.times.partition_point(|&s| s <= t);
+        let (a, b, w) = if k == 0 {
+            (0, 0, 0.0)
+        } else if k >= n {
+            (n - 1, n - 1, 0.0)
+        } else {
+            let (t0, t1) = (self.times[k - 1], self.times[k]);
+            (k - 1, k, (t - t0) / (t1 - t0))
+        };
+        for &c in columns {
+            out.push(self.q[a][c] + w * (self.q[b][c] - self.q[a][c]));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_interpolates_and_names_bad_lines() {
+        let dir = tempfile::tempdir().unwrap();
+        let csv = dir.path().join("csv/nn/rep01.csv");
+        std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+        std::fs::write(
+            &csv,
+            "t_s,a.q_rad,a.e_rad,b.q_rad\n0.0,0.0,9,1.0\n0.5,1.0,9,3.0\n",
+        )
+        .unwrap();
+        std::fs::write(dir.path().join("csv/nn/rep02.csv"), "t_s,a.q_rad\n0,0\n").unwrap();
+        assert_eq!(
+            Recording::csv_path(dir.path(), "nn", None).unwrap(),
+            dir.path().join("csv/nn/rep02.csv")
+        );
+        let e = Recording::csv_path(dir.path(), "nn", Some(3))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no repetition 3; recorded: 1 to 2"), "{e}");
+        let e = Recording::csv_path(dir.path(), "none", None)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("recorded: nn"), "{e}");
+        let r = Recording::read(&csv).unwrap();
+        let cols = r.columns_for(&["b".into(), "a".into()]).unwrap();
+        let mut q = Vec::new();
+        r.sample(0.25, &cols, &mut q);
+        assert_eq!(q, vec![2.0, 0.5]);
+        r.sample(9.0, &cols, &mut q);
+        assert_eq!(q, vec![3.0, 1.0]);
+        r.sample(-1.0, &cols, &mut q);
+        assert_eq!(q, vec![1.0, 0.0]);
+        assert!(r.columns_for(&["c".into()]).is_err());
+        std::fs::write(&csv, "t_s,a.q_rad\n0.0,0.0\n0.1,nan\n").unwrap();
+        let e = Recording::read(&csv).unwrap_err().to_string();
+        assert!(e.contains("line 3") && e.contains("a.q_rad"), "{e}");
+    }
+}

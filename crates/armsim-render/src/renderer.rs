@@ -1,0 +1,900 @@
+//! The offscreen renderer: a shadow pass, then the lit robot and the ground grid into a
+//! multisampled sRGB target with depth, resolved and read back as RGBA8. No window, no surface.
+
+use std::collections::VecDeque;
+use std::sync::{Arc, Mutex};
+
+use bytemuck::{Pod, Zeroable};
+use nalgebra::{Matrix4, Vector3};
+use wgpu::util::DeviceExt;
+
+use crate::camera::{orthographic, Camera};
+use crate::error::RenderError;
+use crate::geometry::Vertex;
+use crate::gpu::Gpu;
+use crate::image::Image;
+use crate::scene::{srgb_to_linear, RobotScene};
+
+/// Largest side of a frame \[px\].
+pub const MAX_SIZE: u32 = 8192;
+/// Smallest side of a frame \[px\].
+pub const MIN_SIZE: u32 = 16;
+
+/// How frames look.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RenderOptions {
+    /// Width \[px\].
+    pub width: u32,
+    /// Height \[px\].
+    pub height: u32,
+    /// Samples per pixel: 4 (default) or 1. Falls back to 1 where the adapter has no 4× MSAA.
+    pub msaa: u32,
+    /// Shadows from the directional light. Default true.
+    pub shadows: bool,
+    /// The ground grid. Default true.
+    pub grid: bool,
+    /// Background colour, sRGB. Default a light blue-grey.
+    pub background: [f32; 3],
+    /// Side of the shadow map \[texels\]. Default 1024.
+    pub shadow_map_size: u32,
+}
+
+impl Default for RenderOptions {
+    fn default() -> Self {
+        RenderOptions {
+            width: 1280,
+            height: 720,
+            msaa: 4,
+            shadows: true,
+            grid: true,
+            background: [0.86, 0.89, 0.93],
+            shadow_map_size: 1024,
+        }
+    }
+}
+
+impl RenderOptions {
+    /// Checks the size; `field` names the option in the error (`--size`).
+    pub fn validate(&self, field: &str) -> Result<(), RenderError> {
+        for (name, v) in [("width", self.width), ("height", self.height)] {
+            if !(MIN_SIZE..=MAX_SIZE).contains(&v) {
+                return Err(RenderError::invalid(
+                    field,
+                    format!(
+                        "{}x{}: {name} {v} is out of range; expected {MIN_SIZE} to {MAX_SIZE} pixels",
+                        self.width, self.height
+                    ),
+                ));
+            }
+        }
+        if self.msaa != 1 && self.msaa != 4 {
+            return Err(RenderError::invalid(
+                "msaa",
+                format!("{}: expected 1 or 4 samples", self.msaa),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Parses `WxH` (e.g. `1280x720`) and checks the range.
+pub fn parse_size(s: &str) -> Result<(u32, u32), RenderError> {
+    let bad = || {
+        RenderError::invalid(
+            "--size",
+            format!("`{s}`: expected WIDTHxHEIGHT in pixels, e.g. 1280x720"),
+        )
+    };
+    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
+    let w: u32 = w.trim().parse().map_err(|_| bad())?;
+    let h: u32 = h.trim().parse().map_err(|_| bad())?;
+    RenderOptions {
+        width: w,
+        height: h,
+        ..Default::default()
+    }
+    .validate("--size")?;
+    Ok((w, h))
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Globals {
+    view_proj: [[f32; 4]; 4],
+    light_view_proj: [[f32; 4]; 4],
+    light_dir: [f32; 4],
+    camera_pos: [f32; 4],
+    background: [f32; 4],
+    params: [f32; 4],
+    grid: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct DrawUniform {
+    model: [[f32; 4]; 4],
+    normal_matrix: [[f32; 4]; 4],
+    color: [f32; 4],
+}
+
+fn to_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
+    // Column-major, as WGSL's mat4x4 expects.
+    let mut out = [[0.0f32; 4]; 4];
+    for c in 0..4 {
+        for r in 0..4 {
+            out[c][r] = m[(r, c)] as f32;
+        }
+    }
+    out
+}
+
+struct MeshRange {
+    first_index: u32,
+    index_count: u32,
+}
+
+struct Readback {
+    buffer: wgpu::Buffer,
+    submission: wgpu::SubmissionIndex,
+}
+
+/// Where the ground and the light sit for a scene: fixed for a renderer's life so that a video
+/// does not shimmer.
+#[derive(Debug, Clone, Copy)]
+pub struct Stage {
+    /// Centre of the scene's bounding sphere \[m\].
+    pub centre: [f64; 3],
+    /// Its radius \[m\].
+    pub radius: f64,
+    /// Height of the ground \[m\] (the lowest point of the robot at framing time).
+    pub ground_z: f64,
+}
+
+/// A renderer for one robot scene at one size.
+pub struct Renderer {
+    gpu: Arc<Gpu>,
+    options: RenderOptions,
+    samples: u32,
+    stage: Stage,
+    main_pipeline: wgpu::RenderPipeline,
+    grid_pipeline: wgpu::RenderPipeline,
+    shadow_pipeline: wgpu::RenderPipeline,
+    globals_buffer: wgpu::Buffer,
+    globals_group: wgpu::BindGroup,
+    draw_buffer: wgpu::Buffer,
+    draw_group: wgpu::BindGroup,
+    draw_stride: u64,
+    shadow_group: wgpu::BindGroup,
+    shadow_view: wgpu::TextureView,
+    vertex_buffer: wgpu::Buffer,
+    index_buffer: wgpu::Buffer,
+    meshes: Vec<MeshRange>,
+    drawables: Vec<(usize, [f32; 4])>,
+    color_view: wgpu::TextureView,
+    resolve_texture: wgpu::Texture,
+    resolve_view: wgpu::TextureView,
+    depth_view: wgpu::TextureView,
+    padded_row: u32,
+    in_flight: VecDeque<Readback>,
+    spare: Vec<wgpu::Buffer>,
+    error: Arc<Mutex<Option<String>>>,
+    draw_scratch: Vec<u8>,
+}
+
+const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+/// Frames that may be in flight before [`Renderer::submit`] waits for the oldest.
+const PIPELINE_DEPTH: usize = 2;
+
+impl Renderer {
+    /// Uploads `scene`'s meshes and builds the pipelines for `options`; `stage` fixes ground and
+    /// light (see [`Renderer::stage_for`]).
+    pub fn new(
+        gpu: Arc<Gpu>,
+        scene: &RobotScene,
+        options: RenderOptions,
+        stage: Stage,
+    ) -> Result<Self, RenderError> {
+        options.validate("--size")?;
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if options.width > max || options.height > max {
+            return Err(RenderError::invalid(
+                "--size",
+                format!(
+                    "{}x{}: the adapter's largest texture is {max} pixels a side",
+                    options.width, options.height
+                ),
+            ));
+        }
+        let error = Arc::new(Mutex::new(None::<String>));
+        {
+            let error = error.clone();
+            gpu.device
+                .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
+                    let mut slot = error.lock().unwrap_or_else(|p| p.into_inner());
+                    if slot.is_none() {
+                        *slot = Some(e.to_string());
+                    }
+                }));
+        }
+        let device = &gpu.device;
+        let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
+        let depth_features = gpu.adapter.get_texture_format_features(DEPTH_FORMAT);
+        // wgpu 30's GL backend reads back zeros from a resolved 4× target on Mesa's llvmpipe
+        // (the resolve blit), so GL renders with one sample; Vulkan (lavapipe or a GPU) has MSAA.
+        let samples = if options.msaa == 4
+            && gpu.info.backend != wgpu::Backend::Gl
+            && features.flags.sample_count_supported(4)
+            && depth_features.flags.sample_count_supported(4)
+        {
+            4
+        } else {
+            1
+        };
+
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("armsim scene"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
+        });
+
+        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("globals"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Globals>() as u64),
+                },
+                count: None,
+            }],
+        });
+        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("draw"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<DrawUniform>() as u64
+                    ),
+                },
+                count: None,
+            }],
+        });
+        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("shadow map"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: 0,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                    count: None,
+                },
+            ],
+        });
+
+        let globals_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("globals"),
+            size: std::mem::size_of::<Globals>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("globals"),
+            layout: &globals_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: globals_buffer.as_entire_binding(),
+            }],
+        });
+        let align = device.limits().min_uniform_buffer_offset_alignment as u64;
+        let draw_stride = (std::mem::size_of::<DrawUniform>() as u64).div_ceil(align) * align;
+        let n_draws = scene.drawables.len().max(1) as u64;
+        let draw_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("draws"),
+            size: draw_stride * n_draws,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("draws"),
+            layout: &draw_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &draw_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<DrawUniform>() as u64),
+                }),
+            }],
+        });
+
+        let shadow_size = if options.shadows {
+            options.shadow_map_size.clamp(256, max)
+        } else {
+            1
+        };
+        let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("shadow map"),
+            size: wgpu::Extent3d {
+                width: shadow_size,
+                height: shadow_size,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: DEPTH_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let shadow_view = shadow_texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("shadow"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            compare: Some(wgpu::CompareFunction::LessEqual),
+            ..Default::default()
+        });
+        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("shadow map"),
+            layout: &shadow_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&shadow_view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
+                },
+            ],
+        });
+
+        let lit_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("lit"),
+            bind_group_layouts: &[
+                Some(&globals_layout),
+                Some(&draw_layout),
+                Some(&shadow_layout),
+            ],
+            immediate_size: 0,
+        });
+        let shadow_pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("shadow"),
+                bind_group_layouts: &[Some(&globals_layout), Some(&draw_layout)],
+                immediate_size: 0,
+            });
+        let vertex_layout = wgpu::VertexBufferLayout {
+            array_stride: std::mem::size_of::<Vertex>() as u64,
+            step_mode: wgpu::VertexStepMode::Vertex,
+            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+        };
+        let ms = wgpu::MultisampleState {
+            count: samples,
+            mask: !0,
+            alpha_to_coverage_enabled: false,
+        };
+        let depth_state = |compare| wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(compare),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        };
+        let target = [Some(wgpu::ColorTargetState {
+            format: COLOR_FORMAT,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let main_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("robot"),
+            layout: Some(&lit_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout.clone())],
+            },
+            primitive: wgpu::PrimitiveState {
+                cull_mode: None,
+                ..Default::default()
+            },
+            depth_stencil: Some(depth_state(wgpu::CompareFunction::Less)),
+            multisample: ms,
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let grid_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("grid"),
+            layout: Some(&lit_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_grid"),
+                compilation_options: Default::default(),
+                buffers: &[],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(depth_state(wgpu::CompareFunction::LessEqual)),
+            multisample: ms,
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_grid"),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("shadow"),
+            layout: Some(&shadow_pipeline_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_shadow"),
+                compilation_options: Default::default(),
+                buffers: &[Some(vertex_layout)],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                bias: wgpu::DepthBiasState {
+                    constant: 2,
+                    slope_scale: 2.0,
+                    clamp: 0.0,
+                },
+                ..depth_state(wgpu::CompareFunction::LessEqual)
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: None,
+            multiview_mask: None,
+            cache: None,
+        });
+
+        // One vertex and one index buffer for every mesh; indices absolute (no base vertex).
+        let mut vertices: Vec<Vertex> = Vec::new();
+        let mut indices: Vec<u32> = Vec::new();
+        let mut meshes = Vec::new();
+        for m in &scene.meshes {
+            let base = vertices.len() as u32;
+            meshes.push(MeshRange {
+                first_index: indices.len() as u32,
+                index_count: m.indices.len() as u32,
+            });
+            vertices.extend_from_slice(&m.vertices);
+            indices.extend(m.indices.iter().map(|i| i + base));
+        }
+        if vertices.is_empty() {
+            vertices.push(Vertex {
+                position: [0.0; 3],
+                normal: [0.0, 0.0, 1.0],
+            });
+            indices.extend_from_slice(&[0, 0, 0]);
+        }
+        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("vertices"),
+            contents: bytemuck::cast_slice(&vertices),
+            usage: wgpu::BufferUsages::VERTEX,
+        });
+        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("indices"),
+            contents: bytemuck::cast_slice(&indices),
+            usage: wgpu::BufferUsages::INDEX,
+        });
+
+        let size = wgpu::Extent3d {
+            width: options.width,
+            height: options.height,
+            depth_or_array_layers: 1,
+        };
+        let target_texture = |label, format, samples, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = target_texture(
+            "colour",
+            COLOR_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let resolve_texture = target_texture(
+            "resolved",
+            COLOR_FORMAT,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = target_texture(
+            "depth",
+            DEPTH_FORMAT,
+            samples,
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
+        );
+        let padded_row = (options.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+        let renderer = Renderer {
+            options,
+            samples,
+            stage,
+            main_pipeline,
+            grid_pipeline,
+            shadow_pipeline,
+            globals_buffer,
+            globals_group,
+            draw_buffer,
+            draw_group,
+            draw_stride,
+            shadow_group,
+            shadow_view,
+            vertex_buffer,
+            index_buffer,
+            meshes,
+            drawables: scene.drawables.iter().map(|d| (d.mesh, d.color)).collect(),
+            color_view: color.create_view(&Default::default()),
+            resolve_view: resolve_texture.create_view(&Default::default()),
+            resolve_texture,
+            depth_view: depth.create_view(&Default::default()),
+            padded_row,
+            in_flight: VecDeque::new(),
+            spare: Vec::new(),
+            error,
+            draw_scratch: vec![0u8; (draw_stride * n_draws) as usize],
+            gpu,
+        };
+        renderer.check()?;
+        Ok(renderer)
+    }
+
+    /// Ground and light for a scene whose drawables are posed by `world_from_mesh`.
+    pub fn stage_for(scene: &RobotScene, world_from_mesh: &[Matrix4<f64>]) -> Stage {
+        let (centre, radius, lo) = match scene.bounds(world_from_mesh) {
+            Some(b) => (b.centre, b.radius, b.lo[2]),
+            None => ([0.0; 3], 0.5, 0.0),
+        };
+        Stage {
+            centre,
+            radius: radius.max(0.05),
+            ground_z: lo,
+        }
+    }
+
+    /// The stage.
+    pub fn stage(&self) -> Stage {
+        self.stage
+    }
+
+    /// Samples per pixel in use (4, or 1 where the adapter has no 4× MSAA).
+    pub fn samples(&self) -> u32 {
+        self.samples
+    }
+
+    /// The options.
+    pub fn options(&self) -> &RenderOptions {
+        &self.options
+    }
+
+    /// The GPU it renders on.
+    pub fn gpu(&self) -> &Gpu {
+        &self.gpu
+    }
+
+    fn check(&self) -> Result<(), RenderError> {
+        let mut slot = self.error.lock().unwrap_or_else(|p| p.into_inner());
+        match slot.take() {
+            Some(e) => Err(RenderError::Gpu(e)),
+            None => Ok(()),
+        }
+    }
+
+    fn globals(&self, camera: &Camera) -> Globals {
+        let o = &self.options;
+        let aspect = o.width as f64 / o.height as f64;
+        let s = &self.stage;
+        let centre = Vector3::from(s.centre);
+        let dist = (camera.eye.coords - centre).norm();
+        let near = (dist - 3.0 * s.radius).max(dist * 0.01).max(1e-3);
+        let grid_extent = (3.0 * s.radius).max(1.0);
+        let far = dist + 2.0 * grid_extent + 2.0 * s.radius;
+        let view_proj = camera.projection(aspect, near, far) * camera.view();
+        // The light: behind the camera's shoulder, high (about 55° up), fixed in the camera's
+        // horizontal frame so that any view is lit from the front-left.
+        let back = camera.eye.coords - camera.target.coords;
+        let mut back_h = Vector3::new(back.x, back.y, 0.0);
+        if back_h.norm() < 1e-9 {
+            back_h = Vector3::new(-camera.up.x, -camera.up.y, 0.0);
+        }
+        let back_h = back_h.try_normalize(1e-12).unwrap_or(Vector3::x());
+        let left: Vector3<f64> = Vector3::z().cross(&back_h);
+        let light_dir: Vector3<f64> =
+            (back_h * 0.55 + left * 0.45 + Vector3::z() * 1.2).normalize();
+        let reach = 1.6 * s.radius + 0.2;
+        let light_eye = centre + light_dir * 4.0 * reach;
+        let light_up = if light_dir.cross(&Vector3::z()).norm() < 1e-6 {
+            Vector3::y()
+        } else {
+            Vector3::z()
+        };
+        let light_view = Matrix4::look_at_rh(&light_eye.into(), &centre.into(), &light_up);
+        let light_proj = orthographic(-reach, reach, -reach, reach, 0.01, 8.0 * reach);
+        let lin = |c: f32| srgb_to_linear(c);
+        Globals {
+            view_proj: to_f32(&view_proj),
+            light_view_proj: to_f32(&(light_proj * light_view)),
+            light_dir: [
+                light_dir.x as f32,
+                light_dir.y as f32,
+                light_dir.z as f32,
+                0.0,
+            ],
+            camera_pos: [
+                camera.eye.x as f32,
+                camera.eye.y as f32,
+                camera.eye.z as f32,
+                1.0,
+            ],
+            background: [
+                lin(o.background[0]),
+                lin(o.background[1]),
+                lin(o.background[2]),
+                1.0,
+            ],
+            params: [
+                0.28,
+                if o.shadows { 1.0 } else { 0.0 },
+                grid_extent as f32,
+                1.0 / o.shadow_map_size.max(1) as f32,
+            ],
+            grid: [
+                s.centre[0] as f32,
+                s.centre[1] as f32,
+                s.ground_z as f32,
+                0.0,
+            ],
+        }
+    }
+
+    /// Starts rendering a frame (camera, world_from_mesh per drawable as from
+    /// [`RobotScene::pose`]). Frames come back in order: when [`PIPELINE_DEPTH`] are in flight,
+    /// this first waits for the oldest and returns it.
+    pub fn submit(
+        &mut self,
+        camera: &Camera,
+        world_from_mesh: &[Matrix4<f64>],
+    ) -> Result<Option<Image>, RenderError> {
+        if world_from_mesh.len() != self.drawables.len() {
+            return Err(RenderError::Gpu(format!(
+                "{} poses for {} drawables",
+                world_from_mesh.len(),
+                self.drawables.len()
+            )));
+        }
+        let done = if self.in_flight.len() >= PIPELINE_DEPTH {
+            self.finish_oldest()?
+        } else {
+            None
+        };
+        let globals = self.globals(camera);
+        let queue = &self.gpu.queue;
+        queue.write_buffer(&self.globals_buffer, 0, bytemuck::bytes_of(&globals));
+        for (i, ((_, color), m)) in self.drawables.iter().zip(world_from_mesh).enumerate() {
+            let m3 = m.fixed_view::<3, 3>(0, 0).into_owned();
+            let normal3 = m3.try_inverse().map(|inv| inv.transpose()).unwrap_or(m3);
+            let mut normal = Matrix4::identity();
+            normal.fixed_view_mut::<3, 3>(0, 0).copy_from(&normal3);
+            let u = DrawUniform {
+                model: to_f32(m),
+                normal_matrix: to_f32(&normal),
+                color: *color,
+            };
+            let off = i * self.draw_stride as usize;
+            self.draw_scratch[off..off + std::mem::size_of::<DrawUniform>()]
+                .copy_from_slice(bytemuck::bytes_of(&u));
+        }
+        queue.write_buffer(&self.draw_buffer, 0, &self.draw_scratch);
+
+        let device = &self.gpu.device;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.shadow_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            if self.options.shadows {
+                pass.set_pipeline(&self.shadow_pipeline);
+                pass.set_bind_group(0, &self.globals_group, &[]);
+                pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
+                pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+                self.draw_all(&mut pass);
+            }
+        }
+        {
+            let bg = globals.background;
+            let (view, resolve) = if self.samples > 1 {
+                (&self.color_view, Some(&self.resolve_view))
+            } else {
+                (&self.resolve_view, None)
+            };
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("scene"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view,
+                    depth_slice: None,
+                    resolve_target: resolve,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color {
+                            r: bg[0] as f64,
+                            g: bg[1] as f64,
+                            b: bg[2] as f64,
+                            a: 1.0,
+                        }),
+                        // Store even when a resolve target takes the result: wgpu's GL backend
+                        // resolves by a blit that reads the stored samples.
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: &self.depth_view,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Discard,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.globals_group, &[]);
+            pass.set_bind_group(2, &self.shadow_group, &[]);
+            pass.set_pipeline(&self.main_pipeline);
+            pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
+            pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+            self.draw_all(&mut pass);
+            if self.options.grid {
+                pass.set_pipeline(&self.grid_pipeline);
+                pass.set_bind_group(1, &self.draw_group, &[0]);
+                pass.draw(0..6, 0..1);
+            }
+        }
+        let buffer = self.spare.pop().unwrap_or_else(|| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("readback"),
+                size: self.padded_row as u64 * self.options.height as u64,
+                usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+                mapped_at_creation: false,
+            })
+        });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.resolve_texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &buffer,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.padded_row),
+                    rows_per_image: Some(self.options.height),
+                },
+            },
+            wgpu::Extent3d {
+                width: self.options.width,
+                height: self.options.height,
+                depth_or_array_layers: 1,
+            },
+        );
+        let submission = queue.submit([encoder.finish()]);
+        buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        self.in_flight.push_back(Readback { buffer, submission });
+        self.check()?;
+        Ok(done)
+    }
+
+    fn draw_all(&self, pass: &mut wgpu::RenderPass<'_>) {
+        for (i, (mesh, _)) in self.drawables.iter().enumerate() {
+            let r = &self.meshes[*mesh];
+            pass.set_bind_group(1, &self.draw_group, &[(i as u64 * self.draw_stride) as u32]);
+            pass.draw_indexed(r.first_index..r.first_index + r.index_count, 0, 0..1);
+        }
+    }
+
+    fn finish_oldest(&mut self) -> Result<Option<Image>, RenderError> {
+        let Some(rb) = self.in_flight.pop_front() else {
+            return Ok(None);
+        };
+        self.gpu
+            .device
+            .poll(wgpu::PollType::Wait {
+                submission_index: Some(rb.submission),
+                timeout: None,
+            })
+            .map_err(|e| RenderError::Gpu(format!("waiting for a frame: {e}")))?;
+        let (w, h) = (self.options.width as usize, self.options.height as usize);
+        let mut rgba = vec![0u8; w * h * 4];
+        {
+            let view = rb
+                .buffer
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Gpu(format!("reading a frame back: {e}")))?;
+            let row = self.padded_row as usize;
+            for y in 0..h {
+                rgba[y * w * 4..(y + 1) * w * 4].copy_from_slice(&view[y * row..y * row + w * 4]);
+            }
+        }
+        rb.buffer.unmap();
+        self.spare.push(rb.buffer);
+        self.check()?;
+        Ok(Some(Image {
+            width: self.options.width,
+            height: self.options.height,
+            rgba,
+        }))
+    }
+
+    /// Waits for every frame in flight and returns them in order.
+    pub fn flush(&mut self) -> Result<Vec<Image>, RenderError> {
+        let mut out = Vec::new();
+        while let Some(img) = self.finish_oldest()? {
+            out.push(img);
+        }
+        Ok(out)
+    }
+
+    /// Renders one frame and waits for it.
+    pub fn render(
+        &mut self,
+        camera: &Camera,
+        world_from_mesh: &[Matrix4<f64>],
+    ) -> Result<Image, RenderError> {
+        let mut frames = self.flush()?;
+        frames.extend(self.submit(camera, world_from_mesh)?);
+        frames.extend(self.flush()?);
+        frames
+            .pop()
+            .ok_or_else(|| RenderError::Gpu("no frame came back".into()))
+    }
+}

@@ -1,0 +1,213 @@
+//! What is drawn: every visual of every link, as a mesh (tessellated primitive or mesh-file part)
+//! fixed in its link, with its colour; and the link poses of a joint configuration.
+
+use std::collections::HashMap;
+
+use armsim_dynamics::{forward_kinematics, link_pose, Multibody, Workspace};
+use armsim_model::{Geometry, RobotModel};
+use nalgebra::{Matrix4, Vector3};
+
+use crate::error::RenderError;
+use crate::geometry::{box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh, MeshCache, TriMesh};
+
+/// The colour of a visual with no material colour (sRGB).
+pub const DEFAULT_COLOR: [f32; 4] = [0.72, 0.74, 0.76, 1.0];
+
+/// One thing to draw.
+#[derive(Debug, Clone)]
+pub struct Drawable {
+    /// Index into [`RobotScene::meshes`].
+    pub mesh: usize,
+    /// The link it is fixed in (index into the model's links).
+    pub link: usize,
+    /// link_from_shape, with the mesh's scale applied last (shape-frame scaling).
+    pub link_from_mesh: Matrix4<f64>,
+    /// Colour, linear RGB (alpha is ignored: everything is drawn opaque).
+    pub color: [f32; 4],
+}
+
+/// A robot ready to draw: the immutable part (meshes, drawables) of the scene.
+pub struct RobotScene {
+    /// Distinct meshes (primitives and mesh-file parts; a file used twice is stored once).
+    pub meshes: Vec<TriMesh>,
+    /// Everything drawn.
+    pub drawables: Vec<Drawable>,
+    multibody: Multibody,
+    joint_names: Vec<String>,
+}
+
+/// sRGB to linear, per channel.
+pub fn srgb_to_linear(c: f32) -> f32 {
+    if c <= 0.04045 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
+    }
+}
+
+fn linear_color(c: [f32; 4]) -> [f32; 4] {
+    [
+        srgb_to_linear(c[0].clamp(0.0, 1.0)),
+        srgb_to_linear(c[1].clamp(0.0, 1.0)),
+        srgb_to_linear(c[2].clamp(0.0, 1.0)),
+        1.0,
+    ]
+}
+
+fn iso_matrix(iso: &nalgebra::Isometry3<f64>) -> Matrix4<f64> {
+    iso.to_homogeneous()
+}
+
+impl RobotScene {
+    /// Tessellates the primitives and reads the mesh files of `model`'s visuals (each file once).
+    /// Colours: a mesh file's own material where it has one, else the URDF material, else
+    /// [`DEFAULT_COLOR`]. A mesh the URDF names that was not found is an error naming the link.
+    pub fn new(model: &RobotModel) -> Result<Self, RenderError> {
+        let mut meshes = Vec::new();
+        let mut drawables = Vec::new();
+        let mut cache = MeshCache::default();
+        let mut file_meshes: HashMap<std::path::PathBuf, Vec<usize>> = HashMap::new();
+        for (li, link) in model.links.iter().enumerate() {
+            for shape in &link.visuals {
+                let urdf_color = shape
+                    .color
+                    .map(|c| [c[0] as f32, c[1] as f32, c[2] as f32, c[3] as f32])
+                    .unwrap_or(DEFAULT_COLOR);
+                let base = iso_matrix(&shape.link_from_shape);
+                let mut push = |mesh: usize, color: [f32; 4], scale: Vector3<f64>| {
+                    drawables.push(Drawable {
+                        mesh,
+                        link: li,
+                        link_from_mesh: base * Matrix4::new_nonuniform_scaling(&scale),
+                        color: linear_color(color),
+                    });
+                };
+                let one = Vector3::repeat(1.0);
+                match &shape.geometry {
+                    Geometry::Box { size } => {
+                        meshes.push(box_mesh([size.x as f32, size.y as f32, size.z as f32]));
+                        push(meshes.len() - 1, urdf_color, one);
+                    }
+                    Geometry::Cylinder { radius, length } => {
+                        meshes.push(cylinder_mesh(*radius as f32, *length as f32));
+                        push(meshes.len() - 1, urdf_color, one);
+                    }
+                    Geometry::Capsule { radius, length } => {
+                        meshes.push(capsule_mesh(*radius as f32, *length as f32));
+                        push(meshes.len() - 1, urdf_color, one);
+                    }
+                    Geometry::Sphere { radius } => {
+                        meshes.push(sphere_mesh(*radius as f32));
+                        push(meshes.len() - 1, urdf_color, one);
+                    }
+                    Geometry::Mesh { uri, path, scale } => {
+                        let Some(path) = path else {
+                            return Err(RenderError::MissingMesh {
+                                link: link.name.clone(),
+                                uri: uri.clone(),
+                            });
+                        };
+                        let parts = cache.load(path)?;
+                        let ids = file_meshes.entry(path.clone()).or_insert_with(|| {
+                            parts
+                                .iter()
+                                .map(|p| {
+                                    meshes.push(p.mesh.clone());
+                                    meshes.len() - 1
+                                })
+                                .collect()
+                        });
+                        for (part, &id) in parts.iter().zip(ids.iter()) {
+                            push(id, part.color.unwrap_or(urdf_color), *scale);
+                        }
+                    }
+                }
+            }
+        }
+        let multibody = Multibody::new(model, Vector3::zeros());
+        Ok(RobotScene {
+            meshes,
+            drawables,
+            multibody,
+            joint_names: model.joints.iter().map(|j| j.name.clone()).collect(),
+        })
+    }
+
+    /// The joints, in the order of a configuration vector.
+    pub fn joint_names(&self) -> &[String] {
+        &self.joint_names
+    }
+
+    /// A fresh workspace for [`RobotScene::pose`].
+    pub fn workspace(&self) -> Workspace {
+        self.multibody.workspace()
+    }
+
+    /// world_from_mesh of every drawable at configuration `q` (one entry per joint) into `out`.
+    pub fn pose(&self, ws: &mut Workspace, q: &[f64], out: &mut Vec<Matrix4<f64>>) {
+        forward_kinematics(&self.multibody, ws, q);
+        let mut link_cache: Vec<Option<Matrix4<f64>>> = vec![None; self.multibody.links.len()];
+        out.clear();
+        for d in &self.drawables {
+            let world_from_link = *link_cache[d.link].get_or_insert_with(|| {
+                let t = link_pose(&self.multibody, ws, d.link);
+                let mut m = Matrix4::identity();
+                m.fixed_view_mut::<3, 3>(0, 0).copy_from(&t.rot);
+                m.fixed_view_mut::<3, 1>(0, 3).copy_from(&t.pos);
+                m
+            });
+            out.push(world_from_link * d.link_from_mesh);
+        }
+    }
+
+    /// Bounds of the drawables posed by `world_from_mesh`, from the corners of each mesh's box;
+    /// `None` when there is nothing to draw.
+    pub fn bounds(&self, world_from_mesh: &[Matrix4<f64>]) -> Option<Bounds> {
+        let mut lo = Vector3::repeat(f64::INFINITY);
+        let mut hi = Vector3::repeat(f64::NEG_INFINITY);
+        let mut corners = Vec::new();
+        for (d, m) in self.drawables.iter().zip(world_from_mesh) {
+            let Some((a, b)) = self.meshes[d.mesh].bounds() else {
+                continue;
+            };
+            for k in 0..8 {
+                let c = Vector3::new(
+                    if k & 1 == 0 { a[0] } else { b[0] } as f64,
+                    if k & 2 == 0 { a[1] } else { b[1] } as f64,
+                    if k & 4 == 0 { a[2] } else { b[2] } as f64,
+                );
+                let w = m.transform_point(&c.into()).coords;
+                lo = lo.inf(&w);
+                hi = hi.sup(&w);
+                corners.push(w);
+            }
+        }
+        if corners.is_empty() {
+            return None;
+        }
+        let centre = (lo + hi) * 0.5;
+        let radius = corners
+            .iter()
+            .map(|c| (c - centre).norm())
+            .fold(0.0, f64::max);
+        Some(Bounds {
+            lo: lo.into(),
+            hi: hi.into(),
+            centre: centre.into(),
+            radius,
+        })
+    }
+}
+
+/// Axis-aligned bounds and the sphere around them \[m\].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Lowest corner.
+    pub lo: [f64; 3],
+    /// Highest corner.
+    pub hi: [f64; 3],
+    /// Centre of the box (and of the sphere).
+    pub centre: [f64; 3],
+    /// Radius of the sphere through the farthest mesh-box corner.
+    pub radius: f64,
+}

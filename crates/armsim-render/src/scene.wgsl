@@ -1,0 +1,138 @@
+// armsim-render: one scene shader module. Three pipelines use it: the shadow pass (vs_shadow),
+// the lit robot (vs_main/fs_main) and the ground grid (vs_grid/fs_grid). World frame: URDF's, z up.
+// Colours are linear; the target is sRGB, so the hardware encodes on store.
+
+struct Globals {
+    view_proj: mat4x4<f32>,
+    light_view_proj: mat4x4<f32>,
+    // Unit vector from the scene towards the light (xyz), w unused.
+    light_dir: vec4<f32>,
+    // Camera position (xyz), w unused.
+    camera_pos: vec4<f32>,
+    // Background colour (rgb), w unused.
+    background: vec4<f32>,
+    // x: ambient fraction, y: shadows on (1) or off (0), z: grid half extent [m],
+    // w: shadow-map texel size in NDC units (PCF offsets).
+    params: vec4<f32>,
+    // Grid centre (xy) [m]; z: ground height [m]; w unused.
+    grid: vec4<f32>,
+};
+
+struct Draw {
+    model: mat4x4<f32>,
+    // Inverse transpose of the model's 3x3 (columns in xyz), for normals under scaling.
+    normal_matrix: mat4x4<f32>,
+    color: vec4<f32>,
+};
+
+@group(0) @binding(0) var<uniform> globals: Globals;
+@group(1) @binding(0) var<uniform> draw: Draw;
+@group(2) @binding(0) var shadow_map: texture_depth_2d;
+@group(2) @binding(1) var shadow_sampler: sampler_comparison;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+@vertex
+fn vs_shadow(v: VertexIn) -> @builtin(position) vec4<f32> {
+    return globals.light_view_proj * draw.model * vec4<f32>(v.position, 1.0);
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+};
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    var out: VertexOut;
+    let world = draw.model * vec4<f32>(v.position, 1.0);
+    out.world = world.xyz;
+    out.clip = globals.view_proj * world;
+    out.normal = (draw.normal_matrix * vec4<f32>(v.normal, 0.0)).xyz;
+    return out;
+}
+
+// Fraction of light reaching `world` (1 lit, 0 shadowed): one lookup of the comparison sampler,
+// whose linear filter blends the four nearest depth tests (2x2 PCF).
+fn light_visibility(world: vec3<f32>, normal: vec3<f32>) -> f32 {
+    if (globals.params.y < 0.5) {
+        return 1.0;
+    }
+    let cos_l = clamp(dot(normal, globals.light_dir.xyz), 0.0, 1.0);
+    // Normal offset against acne: push the lookup point along the normal.
+    let offset_world = world + normal * (0.004 * (1.0 - cos_l) + 0.001);
+    let p = globals.light_view_proj * vec4<f32>(offset_world, 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
+        return 1.0;
+    }
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, ndc.z - 0.0015);
+}
+
+@fragment
+fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    var n = normalize(in.normal);
+    let view = normalize(globals.camera_pos.xyz - in.world);
+    // Two-sided: meshes with inward or inconsistent winding still shade.
+    if (dot(n, view) < 0.0) {
+        n = -n;
+    }
+    let l = globals.light_dir.xyz;
+    let diffuse = max(dot(n, l), 0.0);
+    let h = normalize(l + view);
+    let specular = pow(max(dot(n, h), 0.0), 48.0) * 0.25;
+    let ambient = globals.params.x;
+    // A soft fill from the camera side so faces turned from the light keep their shape.
+    let fill = 0.15 * max(dot(n, view), 0.0);
+    let vis = light_visibility(in.world, n);
+    let base = draw.color.rgb;
+    let rgb = base * (ambient + fill + (1.0 - ambient) * diffuse * vis) + vec3<f32>(specular * vis);
+    return vec4<f32>(rgb, 1.0);
+}
+
+struct GridOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world: vec3<f32>,
+};
+
+@vertex
+fn vs_grid(@builtin(vertex_index) i: u32) -> GridOut {
+    var corners = array<vec2<f32>, 6>(
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, -1.0), vec2<f32>(1.0, 1.0),
+        vec2<f32>(-1.0, -1.0), vec2<f32>(1.0, 1.0), vec2<f32>(-1.0, 1.0),
+    );
+    let c = corners[i];
+    let world = vec3<f32>(globals.grid.xy + c * globals.params.z, globals.grid.z);
+    var out: GridOut;
+    out.world = world;
+    out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    return out;
+}
+
+// Anti-aliased grid lines: minor every 0.1 m, major every 1 m, about one pixel wide.
+@fragment
+fn fs_grid(in: GridOut) -> @location(0) vec4<f32> {
+    let p = in.world.xy;
+    let r = length(p - globals.grid.xy) / globals.params.z;
+    let fade = clamp((r - 0.6) / 0.4, 0.0, 1.0);
+    let minor_c = p * 10.0;
+    let d = max(fwidth(minor_c), vec2<f32>(1e-6));
+    let gm = abs(fract(minor_c - 0.5) - 0.5) / d;
+    let minor = 1.0 - clamp(min(gm.x, gm.y), 0.0, 1.0);
+    let major_c = p;
+    let gM = abs(fract(major_c - 0.5) - 0.5) / (d * 0.1);
+    let major = 1.0 - clamp(min(gM.x, gM.y) / 1.5, 0.0, 1.0);
+    var rgb = mix(vec3<f32>(0.62, 0.64, 0.67), vec3<f32>(0.45, 0.47, 0.50), minor * 0.6);
+    rgb = mix(rgb, vec3<f32>(0.30, 0.32, 0.35), major);
+    let vis = light_visibility(in.world, vec3<f32>(0.0, 0.0, 1.0));
+    let ambient = globals.params.x;
+    let diffuse = max(globals.light_dir.z, 0.0);
+    rgb = rgb * (ambient + (1.0 - ambient) * diffuse * (0.35 + 0.65 * vis));
+    // Fade into the background towards the edge of the grid.
+    return vec4<f32>(mix(rgb, globals.background.rgb, fade), 1.0);
+}

@@ -1,0 +1,585 @@
+//! The headless renderer: golden images, a silhouette that turns with joint 1, meshes in three
+//! formats behind `package://`, a 300-frame MP4 read back box by box, and no partial MP4 on an
+//! interrupt. Needs a wgpu adapter: Mesa's lavapipe/llvmpipe on machines without a GPU (CI
+//! installs them).
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+
+use armsim_model::{load_urdf, LoadOptions, PackagePaths, RobotModel};
+use armsim_render::video::EncoderKind;
+use armsim_render::{
+    render_recording, snapshot, CameraSpec, Gpu, Image, MovieJob, Recording, RenderError,
+    RenderOptions,
+};
+
+fn gpu() -> Arc<Gpu> {
+    Arc::new(armsim_render::open().expect("a wgpu adapter (install Mesa's drivers)"))
+}
+
+fn ur5() -> RobotModel {
+    load_urdf(Path::new("robots/ur5/robot.urdf"), &LoadOptions::default()).unwrap()
+}
+
+const HOME: [f64; 6] = [0.0, -0.8, 1.2, -1.0, -std::f64::consts::FRAC_PI_2, 0.0];
+const FOLDED: [f64; 6] = [0.9, -1.6, 2.2, -2.0, 1.0, 0.6];
+
+fn small(shadows: bool, grid: bool) -> RenderOptions {
+    RenderOptions {
+        width: 256,
+        height: 192,
+        shadows,
+        grid,
+        ..Default::default()
+    }
+}
+
+/// Golden images: rendered by this renderer on Mesa's lavapipe (Vulkan, 4× MSAA) and committed;
+/// `ARMSIM_BLESS=1` rewrites them. Tolerance: a mean absolute error of 1.5 levels of 255 per
+/// channel. A lavapipe of another Mesa version moves anti-aliased edge pixels and shadow-map
+/// texels by a level or two on a few percent of the image (≈ 0.1-0.5 mean); a joint off by 2°
+/// already gives ≈ 2 (checked below), and the other golden pose gives > 10.
+#[test]
+fn golden_images_of_two_poses() {
+    let gpu = gpu();
+    let model = ur5();
+    let poses = [("ur5_home", HOME), ("ur5_folded", FOLDED)];
+    let mut renders = Vec::new();
+    for (name, q) in &poses {
+        let img = snapshot(
+            gpu.clone(),
+            &model,
+            q,
+            &CameraSpec::default(),
+            small(true, true),
+        )
+        .unwrap();
+        let path = PathBuf::from(format!("tests/golden/{name}.png"));
+        if std::env::var("ARMSIM_BLESS").is_ok() {
+            img.write_png(&path).unwrap();
+        }
+        let golden = Image::read_png(&path).unwrap();
+        let err = img.mean_abs_error(&golden).unwrap();
+        eprintln!(
+            "{name}: mean abs error {err:.3} on {}",
+            armsim_render::describe(&gpu.info)
+        );
+        assert!(err <= 1.5, "{name}: mean abs error {err:.3} > 1.5 levels");
+        renders.push((img, golden));
+    }
+    // The tolerance discriminates: the other pose, and a 2° nudge of the shoulder, fail it.
+    let cross = renders[0].0.mean_abs_error(&renders[1].1).unwrap();
+    assert!(cross > 10.0, "home vs folded golden: {cross}");
+    let mut nudged = HOME;
+    nudged[1] += 2f64.to_radians();
+    let img = snapshot(
+        gpu,
+        &model,
+        &nudged,
+        &CameraSpec::default(),
+        small(true, true),
+    )
+    .unwrap();
+    let off = img.mean_abs_error(&renders[0].1).unwrap();
+    eprintln!("home vs folded golden {cross:.2}; shoulder +2 deg vs home golden {off:.2}");
+    assert!(off > 1.5, "2 degrees off still within tolerance: {off}");
+}
+
+/// The same scene through wgpu's GL backend (llvmpipe, one sample): within 3 levels of the
+/// Vulkan golden (edges are not anti-aliased there, which alone moves the mean by ≈ 1).
+#[test]
+fn gl_backend_renders_the_same_scene() {
+    let gl = match armsim_render::open_with(armsim_render::Backends::GL) {
+        Ok(g) => Arc::new(g),
+        Err(e) => panic!("no GL adapter: {e}"),
+    };
+    let img = snapshot(gl, &ur5(), &HOME, &CameraSpec::default(), small(true, true)).unwrap();
+    let golden = Image::read_png(Path::new("tests/golden/ur5_home.png")).unwrap();
+    let err = img.mean_abs_error(&golden).unwrap();
+    eprintln!("GL vs golden: {err:.3}");
+    assert!(err <= 3.0, "GL vs golden: {err:.3}");
+}
+
+fn mask(img: &Image, background: [u8; 4]) -> Vec<bool> {
+    img.rgba
+        .chunks(4)
+        .map(|p| {
+            (0..3)
+                .map(|k| (p[k] as i32 - background[k] as i32).abs())
+                .sum::<i32>()
+                > 24
+        })
+        .collect()
+}
+
+fn iou(a: &[bool], b: &[bool]) -> f64 {
+    let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count() as f64;
+    let union = a.iter().zip(b).filter(|(x, y)| **x || **y).count() as f64;
+    inter / union
+}
+
+/// Seen from straight above along joint 1's axis (the world z through the base origin), turning
+/// joint 1 by +90° turns the silhouette by +90° about the image centre: with the camera on the
+/// axis the perspective projection commutes with that rotation, so the masks agree up to edge
+/// pixels (IoU > 0.93), while the unturned silhouettes do not (IoU < 0.6).
+#[test]
+fn turning_joint_1_by_90_degrees_turns_the_silhouette() {
+    let gpu = gpu();
+    let model = ur5();
+    let n = 240u32;
+    let camera = CameraSpec {
+        eye: Some([0.0, 0.0, 2.2]),
+        target: Some([0.0, 0.0, 0.0]),
+        fov_deg: Some(50.0),
+        ..Default::default()
+    };
+    let opts = RenderOptions {
+        width: n,
+        height: n,
+        ..small(false, false)
+    };
+    let q_a = [0.0, -0.4, 0.9, -1.0, -std::f64::consts::FRAC_PI_2, 0.0];
+    let mut q_b = q_a;
+    q_b[0] += std::f64::consts::FRAC_PI_2;
+    let a = snapshot(gpu.clone(), &model, &q_a, &camera, opts).unwrap();
+    let b = snapshot(gpu, &model, &q_b, &camera, opts).unwrap();
+    let bg = a.pixel(0, 0);
+    let (ma, mb) = (mask(&a, bg), mask(&b, bg));
+    let filled = ma.iter().filter(|x| **x).count();
+    assert!(filled > 1500, "the arm covers only {filled} pixels");
+    // Image right = world +x, image up = world +y; rotating the world by +90° about z maps
+    // pixel (row, col) of B to (col, n-1-row) of A.
+    let n = n as usize;
+    let rotated: Vec<bool> = (0..n * n)
+        .map(|i| {
+            let (row, col) = (i / n, i % n);
+            ma[col * n + (n - 1 - row)]
+        })
+        .collect();
+    let turned = iou(&rotated, &mb);
+    let unturned = iou(&ma, &mb);
+    eprintln!("silhouette IoU turned {turned:.4}, unturned {unturned:.4}, {filled} px");
+    assert!(turned > 0.93, "IoU after turning the mask: {turned}");
+    assert!(unturned < 0.6, "IoU of the unturned masks: {unturned}");
+}
+
+// A 0.2 m cube, 12 outward triangles, in each format.
+fn cube_triangles() -> Vec<[[f32; 3]; 3]> {
+    let h = 0.1f32;
+    let c = |i: u32| {
+        [
+            if i & 1 == 0 { -h } else { h },
+            if i & 2 == 0 { -h } else { h },
+            if i & 4 == 0 { -h } else { h },
+        ]
+    };
+    // Faces as corner indices, counter-clockwise seen from outside.
+    let quads = [
+        [1, 3, 7, 5],
+        [0, 4, 6, 2],
+        [2, 6, 7, 3],
+        [0, 1, 5, 4],
+        [4, 5, 7, 6],
+        [0, 2, 3, 1],
+    ];
+    quads
+        .iter()
+        .flat_map(|q| [[c(q[0]), c(q[1]), c(q[2])], [c(q[0]), c(q[2]), c(q[3])]])
+        .collect()
+}
+
+fn normal(t: &[[f32; 3]; 3]) -> [f32; 3] {
+    let u = [t[1][0] - t[0][0], t[1][1] - t[0][1], t[1][2] - t[0][2]];
+    let v = [t[2][0] - t[0][0], t[2][1] - t[0][1], t[2][2] - t[0][2]];
+    let n = [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ];
+    let l = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    [n[0] / l, n[1] / l, n[2] / l]
+}
+
+fn write_stl(path: &Path) {
+    let tris = cube_triangles();
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&(tris.len() as u32).to_le_bytes());
+    for t in &tris {
+        for x in normal(t).iter().chain(t.iter().flatten()) {
+            b.extend_from_slice(&x.to_le_bytes());
+        }
+        b.extend_from_slice(&[0, 0]);
+    }
+    std::fs::write(path, b).unwrap();
+}
+
+fn write_obj(path: &Path) {
+    let mut s = String::from("# cube\n");
+    let tris = cube_triangles();
+    for t in &tris {
+        for v in t {
+            s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+    }
+    for i in 0..tris.len() {
+        s += &format!("f {} {} {}\n", 3 * i + 1, 3 * i + 2, 3 * i + 3);
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// COLLADA with one material whose diffuse colour is `rgb` (the mesh's own colour wins over the
+/// URDF's).
+fn write_dae(path: &Path, rgb: [f32; 3]) {
+    let tris = cube_triangles();
+    let pos: Vec<String> = tris
+        .iter()
+        .flatten()
+        .flatten()
+        .map(|x| x.to_string())
+        .collect();
+    let idx: Vec<String> = (0..tris.len() * 3).map(|i| i.to_string()).collect();
+    let s = format!(
+        r##"<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><unit name="meter" meter="1"/><up_axis>Z_UP</up_axis></asset>
+  <library_effects><effect id="red-fx"><profile_COMMON><technique sid="common"><phong>
+    <diffuse><color>{r} {g} {b} 1</color></diffuse>
+  </phong></technique></profile_COMMON></effect></library_effects>
+  <library_materials><material id="red" name="red"><instance_effect url="#red-fx"/></material></library_materials>
+  <library_geometries><geometry id="cube" name="cube"><mesh>
+    <source id="cube-pos"><float_array id="cube-pos-array" count="{np}">{pos}</float_array>
+      <technique_common><accessor source="#cube-pos-array" count="{nv}" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="cube-vtx"><input semantic="POSITION" source="#cube-pos"/></vertices>
+    <triangles material="mat" count="{nt}"><input semantic="VERTEX" source="#cube-vtx" offset="0"/><p>{idx}</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="scene"><node id="n" name="n">
+    <instance_geometry url="#cube"><bind_material><technique_common>
+      <instance_material symbol="mat" target="#red"/>
+    </technique_common></bind_material></instance_geometry>
+  </node></visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+"##,
+        r = rgb[0],
+        g = rgb[1],
+        b = rgb[2],
+        np = pos.len(),
+        pos = pos.join(" "),
+        nv = tris.len() * 3,
+        nt = tris.len(),
+        idx = idx.join(" ")
+    );
+    std::fs::write(path, s).unwrap();
+}
+
+/// A two-link robot whose base shows `geometry` (with `rgba` as its URDF colour), and a small
+/// sphere on a revolute joint.
+fn urdf(geometry: &str, rgba: &str) -> String {
+    format!(
+        r#"<?xml version="1.0"?>
+<robot name="cube">
+  <link name="base">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0 0 0.1" rpy="0 0 0.3"/><geometry>{geometry}</geometry>
+      <material name="m"><color rgba="{rgba}"/></material></visual>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="tip">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><geometry><sphere radius="0.05"/></geometry></visual>
+  </link>
+</robot>
+"#
+    )
+}
+
+/// Meshes behind `package://` in STL, OBJ and COLLADA, loaded through mesh-loader with a scale,
+/// render like the `<box>` primitive of the same size (mean error < 1 level: the same triangles,
+/// the same normals); the COLLADA file's own red material shows instead of the URDF's grey.
+#[test]
+fn stl_obj_and_dae_meshes_behind_package_uris_render_like_the_box() {
+    let dir = tempfile::tempdir().unwrap();
+    let pkg = dir.path().join("cubepkg");
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    write_stl(&pkg.join("meshes/cube.stl"));
+    write_obj(&pkg.join("meshes/cube.obj"));
+    write_dae(&pkg.join("meshes/cube.dae"), [0.8, 0.1, 0.1]);
+    let gpu = gpu();
+    let camera = CameraSpec {
+        eye: Some([0.7, -0.5, 0.6]),
+        target: Some([0.0, 0.0, 0.15]),
+        ..Default::default()
+    };
+    let grey = "0.6 0.6 0.62 1";
+    let red = "0.8 0.1 0.1 1";
+    let render = |name: &str, text: String| {
+        let path = dir.path().join(format!("{name}.urdf"));
+        std::fs::write(&path, text).unwrap();
+        let options = LoadOptions {
+            package_paths: PackagePaths::from_flags_and_env(&[(
+                "cubepkg".to_string(),
+                pkg.clone(),
+            )]),
+        };
+        let model = load_urdf(&path, &options).unwrap();
+        snapshot(gpu.clone(), &model, &[0.4], &camera, small(true, true)).unwrap()
+    };
+    let box_grey = render("box", urdf(r#"<box size="0.2 0.2 0.2"/>"#, grey));
+    let box_red = render("boxr", urdf(r#"<box size="0.2 0.2 0.2"/>"#, red));
+    // Scaled meshes: the files hold a 0.2 m cube; scale 1.5 x 1 x 0.5 against the same box.
+    let scaled_box = render("boxs", urdf(r#"<box size="0.3 0.2 0.1"/>"#, grey));
+    for (file, reference) in [
+        ("cube.stl", &box_grey),
+        ("cube.obj", &box_grey),
+        ("cube.dae", &box_red),
+    ] {
+        let img = render(
+            file,
+            urdf(
+                &format!(r#"<mesh filename="package://cubepkg/meshes/{file}"/>"#),
+                grey,
+            ),
+        );
+        let err = img.mean_abs_error(reference).unwrap();
+        assert!(err < 1.0, "{file}: {err:.3} from the box");
+        let other = img.mean_abs_error(&scaled_box).unwrap();
+        eprintln!("{file}: {err:.3} from its box, {other:.3} from the other box");
+        assert!(
+            other > 2.0,
+            "{file}: the test cannot tell a different box ({other:.3})"
+        );
+    }
+    let scaled = render(
+        "stl_scaled",
+        urdf(
+            r#"<mesh filename="package://cubepkg/meshes/cube.stl" scale="1.5 1 0.5"/>"#,
+            grey,
+        ),
+    );
+    let err = scaled.mean_abs_error(&scaled_box).unwrap();
+    assert!(
+        err < 1.0,
+        "scaled STL: {err:.3} from the 0.3 x 0.2 x 0.1 box"
+    );
+    // A mesh the URDF names that does not exist stops with the link named.
+    let path = dir.path().join("missing.urdf");
+    std::fs::write(
+        &path,
+        urdf(
+            r#"<mesh filename="package://cubepkg/meshes/gone.stl"/>"#,
+            grey,
+        ),
+    )
+    .unwrap();
+    let model = load_urdf(
+        &path,
+        &LoadOptions {
+            package_paths: PackagePaths::from_flags_and_env(&[(
+                "cubepkg".to_string(),
+                pkg.clone(),
+            )]),
+        },
+    );
+    if let Ok(model) = model {
+        let e = snapshot(gpu, &model, &[0.0], &camera, small(true, true)).unwrap_err();
+        assert!(e.to_string().contains("base"), "{e}");
+    }
+}
+
+/// Reads MP4 boxes: (type, payload) at one level.
+fn boxes(data: &[u8]) -> Vec<(String, &[u8])> {
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i + 8 <= data.len() {
+        let size = u32::from_be_bytes(data[i..i + 4].try_into().unwrap()) as usize;
+        let kind = String::from_utf8_lossy(&data[i + 4..i + 8]).into_owned();
+        assert!(
+            size >= 8 && i + size <= data.len(),
+            "box {kind} of size {size} overruns"
+        );
+        out.push((kind, &data[i + 8..i + size]));
+        i += size;
+    }
+    assert_eq!(i, data.len(), "trailing bytes after the last box");
+    out
+}
+
+fn child<'a>(data: &'a [u8], path: &[&str]) -> &'a [u8] {
+    let mut cur = data;
+    for name in path {
+        cur = boxes(cur)
+            .into_iter()
+            .find(|(k, _)| k == name)
+            .unwrap_or_else(|| panic!("no {name} box"))
+            .1;
+    }
+    cur
+}
+
+fn recording_10s(dir: &Path) -> PathBuf {
+    // 10 s at 100 Hz, joint 1 swinging: what `armsim run` writes (t_s and JOINT.q_rad columns).
+    let names = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let mut s = String::from("t_s");
+    for n in names {
+        s += &format!(",{n}.q_rad,{n}.e_rad");
+    }
+    s.push('\n');
+    for k in 0..1000 {
+        let t = k as f64 * 0.01;
+        s += &format!("{t:.4}");
+        for (j, h) in HOME.iter().enumerate() {
+            let q = if j == 0 { 0.6 * (0.6 * t).sin() } else { *h };
+            s += &format!(",{q:.7e},0");
+        }
+        s.push('\n');
+    }
+    let csv = dir.join("csv/nn_fuzzy/rep01.csv");
+    std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+    std::fs::write(&csv, s).unwrap();
+    csv
+}
+
+/// A 10 s recording at 30 fps gives an MP4 of 300 H.264 frames at the asked size: ftyp, then
+/// moov (before mdat: fast start) with one avc1 track whose sample table lists 300 samples and a
+/// 10 s duration; ffprobe, when present, agrees.
+#[test]
+fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
+    let dir = tempfile::tempdir().unwrap();
+    let recording = Recording::read(&recording_10s(dir.path())).unwrap();
+    let mp4 = dir.path().join("video.mp4");
+    let frames = dir.path().join("frames");
+    let job = MovieJob {
+        options: RenderOptions {
+            width: 160,
+            height: 120,
+            ..Default::default()
+        },
+        camera: CameraSpec::default(),
+        fps: 30.0,
+        speed: 1.0,
+        encoder: EncoderKind::OpenH264,
+        mp4: Some(mp4.clone()),
+        frames_dir: Some(frames.clone()),
+    };
+    let stats = render_recording(
+        gpu(),
+        &ur5(),
+        &recording,
+        &job,
+        &AtomicBool::new(false),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(stats.video.frames, 300);
+    let data = std::fs::read(&mp4).unwrap();
+    let top: Vec<String> = boxes(&data).into_iter().map(|(k, _)| k).collect();
+    assert_eq!(top.first().map(String::as_str), Some("ftyp"), "{top:?}");
+    let moov = top.iter().position(|k| k == "moov").expect("moov");
+    let mdat = top.iter().position(|k| k == "mdat").expect("mdat");
+    assert!(moov < mdat, "moov after mdat: {top:?}");
+    let moov_box = child(&data, &["moov"]);
+    let traks: Vec<_> = boxes(moov_box)
+        .into_iter()
+        .filter(|(k, _)| k == "trak")
+        .collect();
+    assert_eq!(traks.len(), 1);
+    let trak = traks[0].1;
+    // tkhd (version 0): width and height are the last two 16.16 fields.
+    let tkhd = child(trak, &["tkhd"]);
+    let w = u32::from_be_bytes(tkhd[tkhd.len() - 8..tkhd.len() - 4].try_into().unwrap()) >> 16;
+    let h = u32::from_be_bytes(tkhd[tkhd.len() - 4..].try_into().unwrap()) >> 16;
+    assert_eq!((w, h), (160, 120));
+    let mdhd = child(trak, &["mdia", "mdhd"]);
+    let (timescale, duration) = if mdhd[0] == 0 {
+        (
+            u32::from_be_bytes(mdhd[12..16].try_into().unwrap()) as f64,
+            u32::from_be_bytes(mdhd[16..20].try_into().unwrap()) as f64,
+        )
+    } else {
+        (
+            u32::from_be_bytes(mdhd[20..24].try_into().unwrap()) as f64,
+            u64::from_be_bytes(mdhd[24..32].try_into().unwrap()) as f64,
+        )
+    };
+    assert!(
+        (duration / timescale - 10.0).abs() < 0.05,
+        "duration {}",
+        duration / timescale
+    );
+    let stbl = child(trak, &["mdia", "minf", "stbl"]);
+    let stsd = child(stbl, &["stsd"]);
+    assert_eq!(&stsd[12..16], b"avc1", "sample entry");
+    // stsz: version/flags, sample_size, sample_count.
+    let stsz = child(stbl, &["stsz"]);
+    let count = u32::from_be_bytes(stsz[8..12].try_into().unwrap());
+    assert_eq!(count, 300);
+    // PNG frames on request: 300 of them, the asked size.
+    let pngs = std::fs::read_dir(&frames).unwrap().count();
+    assert_eq!(pngs, 300);
+    let last = Image::read_png(&frames.join("frame_00300.png")).unwrap();
+    assert_eq!((last.width, last.height), (160, 120));
+    if armsim_render::video::ffmpeg_available() {
+        let out = std::process::Command::new("ffprobe")
+            .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+            .args([
+                "-show_entries",
+                "stream=nb_read_frames,width,height,codec_name",
+            ])
+            .args(["-of", "csv=p=0"])
+            .arg(&mp4)
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        assert_eq!(text, "h264,160,120,300", "ffprobe: {text}");
+    }
+}
+
+/// An interrupt mid-video (the flag set from the progress callback at frame 40) stops with
+/// `Interrupted`, leaves an older video under the final name untouched and no partial file.
+#[test]
+fn an_interrupted_render_leaves_no_partial_mp4() {
+    let dir = tempfile::tempdir().unwrap();
+    let recording = Recording::read(&recording_10s(dir.path())).unwrap();
+    let mp4 = dir.path().join("video.mp4");
+    std::fs::write(&mp4, b"an earlier video").unwrap();
+    let job = MovieJob {
+        options: RenderOptions {
+            width: 96,
+            height: 64,
+            ..Default::default()
+        },
+        camera: CameraSpec::default(),
+        fps: 30.0,
+        speed: 1.0,
+        encoder: EncoderKind::OpenH264,
+        mp4: Some(mp4.clone()),
+        frames_dir: None,
+    };
+    let cancel = AtomicBool::new(false);
+    let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {
+        if done >= 40 {
+            cancel.store(true, Ordering::SeqCst);
+        }
+    })
+    .unwrap_err();
+    assert!(matches!(e, RenderError::Interrupted { .. }), "{e}");
+    assert_eq!(std::fs::read(&mp4).unwrap(), b"an earlier video");
+    let leftovers: Vec<_> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.contains("partial"))
+        .collect();
+    assert!(leftovers.is_empty(), "{leftovers:?}");
+}
