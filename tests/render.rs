@@ -471,6 +471,7 @@ fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
         encoder: EncoderKind::OpenH264,
         mp4: Some(mp4.clone()),
         frames_dir: Some(frames.clone()),
+        caption: Some("nn_fuzzy   repetition 1".into()),
     };
     let stats = render_recording(
         gpu(),
@@ -565,6 +566,7 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
         encoder: EncoderKind::OpenH264,
         mp4: Some(mp4.clone()),
         frames_dir: None,
+        caption: None,
     };
     let cancel = AtomicBool::new(false);
     let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {

@@ -104,8 +104,7 @@ pub fn bench_render(
                 msaa,
                 ..Default::default()
             };
-            let camera =
-                CameraSpec::default().resolve(stage.centre, stage.radius, w as f64 / h as f64);
+            let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, w as f64 / h as f64);
             let mut r = Renderer::new(gpu.clone(), &scene, options, stage)?;
             let mut q = home.clone();
             let mut frame =

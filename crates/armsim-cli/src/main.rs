@@ -117,6 +117,9 @@ enum Command {
         package_path: Vec<(String, PathBuf)>,
         #[command(flatten)]
         camera: render_cmd::CameraArgs,
+        /// No caption (time, mode, repetition) in the frames.
+        #[arg(long)]
+        no_overlay: bool,
         /// Replace an existing video.
         #[arg(long)]
         force: bool,
@@ -268,6 +271,7 @@ fn run() -> Result<()> {
             urdf,
             package_path,
             camera,
+            no_overlay,
             force,
         } => render_cmd::render(
             render_cmd::RenderArgs {
@@ -283,6 +287,7 @@ fn run() -> Result<()> {
                 urdf,
                 package_path: &package_path,
                 camera: &camera,
+                overlay: !no_overlay,
                 force,
             },
             &cancel,

@@ -172,6 +172,7 @@ pub struct RenderArgs<'a> {
     pub urdf: Option<PathBuf>,
     pub package_path: &'a [(String, PathBuf)],
     pub camera: &'a CameraArgs,
+    pub overlay: bool,
     pub force: bool,
 }
 
@@ -253,6 +254,15 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
         encoder,
         mp4: out.clone(),
         frames_dir: a.frames.clone(),
+        caption: a.overlay.then(|| {
+            let rep = csv
+                .file_stem()
+                .and_then(|s| s.to_str())
+                .and_then(|s| s.strip_prefix("rep"))
+                .and_then(|s| s.parse::<usize>().ok())
+                .unwrap_or(0);
+            format!("{}   repetition {rep}   {}", a.mode, model.name)
+        }),
     };
     let gpu = open_gpu(false, a.camera.msaa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;

@@ -188,6 +188,13 @@ fn run_video(arm: &Arm, dir: &Path, cancel: &AtomicBool) -> Result<armsim_render
         encoder: armsim_render::video::EncoderKind::OpenH264,
         mp4: Some(dir.join("video.mp4")),
         frames_dir: None,
+        caption: Some(format!(
+            "{}   repetition {} of {}   {}",
+            o.video_mode.name(),
+            arm.spec.repetitions,
+            arm.spec.repetitions,
+            arm.model.name
+        )),
     };
     let gpu = crate::render_cmd::open_gpu(false, job.options.msaa)?;
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)

@@ -162,6 +162,41 @@ impl CameraSpec {
     }
 }
 
+impl CameraSpec {
+    /// As [`CameraSpec::resolve`] for the box `lo`..`hi`, but with the default distance fitted to
+    /// the box's eight corners (10% margin on the tighter side) instead of its bounding sphere:
+    /// the robot fills the frame.
+    pub fn resolve_box(&self, lo: [f64; 3], hi: [f64; 3], aspect: f64) -> Camera {
+        let lo_v = Vector3::from(lo);
+        let hi_v = Vector3::from(hi);
+        let centre = (lo_v + hi_v) * 0.5;
+        let radius = ((hi_v - lo_v) * 0.5).norm();
+        let mut cam = self.resolve([centre.x, centre.y, centre.z], radius, aspect);
+        if self.distance.is_some() || self.eye.is_some() {
+            return cam;
+        }
+        let dir = (cam.eye - cam.target).normalize();
+        let right = cam.up.cross(&dir);
+        let tan_y = (cam.fov_y * 0.5).tan() * 0.9;
+        let tan_x = tan_y * aspect;
+        let mut d: f64 = 1e-3;
+        for k in 0..8 {
+            let c = Vector3::new(
+                if k & 1 == 0 { lo[0] } else { hi[0] },
+                if k & 2 == 0 { lo[1] } else { hi[1] },
+                if k & 4 == 0 { lo[2] } else { hi[2] },
+            );
+            let p = c - cam.target.coords;
+            let along = p.dot(&dir);
+            d = d
+                .max(along + p.dot(&right).abs() / tan_x)
+                .max(along + p.dot(&cam.up).abs() / tan_y);
+        }
+        cam.eye = cam.target + dir * d;
+        cam
+    }
+}
+
 impl Camera {
     /// World to view (right-handed, looking down −z).
     pub fn view(&self) -> Matrix4<f64> {
@@ -244,6 +279,36 @@ mod tests {
             // Fits (< 1), and not absurdly small (> 0.8: the 10% margin and the sphere's
             // perspective silhouette being a little smaller than its radius suggests).
             assert!(worst < 1.0 && worst > 0.8, "aspect {aspect}: {worst}");
+        }
+    }
+
+    #[test]
+    fn box_framing_is_tight_and_holds_every_corner() {
+        let (lo, hi) = ([-0.3, -0.1, 0.0], [0.4, 0.2, 0.9]);
+        for aspect in [0.6, 1.0, 16.0 / 9.0] {
+            for az in [0.0, 45.0, 200.0] {
+                let spec = CameraSpec {
+                    azimuth_deg: Some(az),
+                    ..Default::default()
+                };
+                let cam = spec.resolve_box(lo, hi, aspect);
+                let vp = cam.projection(aspect, 0.01, 100.0) * cam.view();
+                let mut worst: f64 = 0.0;
+                for k in 0..8 {
+                    let c = [
+                        if k & 1 == 0 { lo[0] } else { hi[0] },
+                        if k & 2 == 0 { lo[1] } else { hi[1] },
+                        if k & 4 == 0 { lo[2] } else { hi[2] },
+                    ];
+                    let n = project(&vp, c);
+                    worst = worst.max(n[0].abs()).max(n[1].abs());
+                }
+                // Inside the 10% margin, and touching it on the tighter side.
+                assert!(
+                    worst <= 0.9 + 1e-9 && worst > 0.89,
+                    "aspect {aspect}, az {az}: {worst}"
+                );
+            }
         }
     }
 

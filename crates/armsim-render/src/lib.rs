@@ -18,6 +18,7 @@ mod geometry;
 mod gpu;
 mod image;
 mod movie;
+mod overlay;
 mod recording;
 mod renderer;
 mod scene;
@@ -31,6 +32,7 @@ pub use geometry::{
 pub use gpu::{backends_from_env, describe, open, open_with, Gpu};
 pub use image::{temp_path, write_atomic, Image};
 pub use movie::{frame_count, render_recording, MovieJob, MovieStats};
+pub use overlay::Caption;
 pub use recording::Recording;
 pub use renderer::{parse_size, RenderOptions, Renderer, Stage, MAX_SIZE, MIN_SIZE};
 pub use scene::{Bounds, Drawable, RobotScene, DEFAULT_COLOR};
@@ -56,9 +58,9 @@ pub fn snapshot(
     let mut poses = Vec::new();
     scene.pose(&mut ws, q, &mut poses);
     let stage = Renderer::stage_for(&scene, &poses);
-    let cam = camera.resolve(
-        stage.centre,
-        stage.radius,
+    let cam = camera.resolve_box(
+        stage.lo,
+        stage.hi,
         options.width as f64 / options.height as f64,
     );
     let mut r = Renderer::new(gpu, &scene, options, stage)?;

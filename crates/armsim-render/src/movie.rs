@@ -33,6 +33,9 @@ pub struct MovieJob {
     pub mp4: Option<PathBuf>,
     /// A folder for PNG frames.
     pub frames_dir: Option<PathBuf>,
+    /// A caption burnt into each frame after the time (`t = 12.34 s   CAPTION`), e.g. the mode
+    /// and repetition; `None`: no overlay.
+    pub caption: Option<String>,
 }
 
 /// What a movie took.
@@ -107,6 +110,8 @@ pub fn render_recording(
             centre: [0.0; 3],
             radius: 0.5,
             ground_z: 0.0,
+            lo: [-0.25; 3],
+            hi: [0.25; 3],
         }
     } else {
         let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
@@ -119,15 +124,27 @@ pub fn render_recording(
             centre: c,
             radius: radius.max(0.05),
             ground_z: lo[2],
+            lo,
+            hi,
         }
     };
-    let camera = job.camera.resolve(
-        stage.centre,
-        stage.radius,
+    let camera = job.camera.resolve_box(
+        stage.lo,
+        stage.hi,
         job.options.width as f64 / job.options.height as f64,
     );
     let mut renderer = Renderer::new(gpu, &scene, job.options, stage)?;
     let mut writer = VideoWriter::create(job.mp4.as_deref(), job.frames_dir.as_deref(), config)?;
+    let mut caption = job
+        .caption
+        .as_ref()
+        .map(|_| crate::overlay::Caption::for_height(job.options.height));
+    let mut label = |frame: &mut crate::image::Image, k: usize| {
+        if let (Some(c), Some(text)) = (caption.as_mut(), job.caption.as_ref()) {
+            let t = time_of(k) - t0;
+            c.draw(frame, &format!("t = {t:6.2} s   {text}"));
+        }
+    };
     let mut render_s = 0.0;
     for k in 0..total {
         if cancel.load(Ordering::SeqCst) {
@@ -141,7 +158,8 @@ pub fn render_recording(
         scene.pose(&mut ws, &q, &mut poses);
         let done = renderer.submit(&camera, &poses)?;
         render_s += t.elapsed().as_secs_f64();
-        if let Some(frame) = done {
+        if let Some(mut frame) = done {
+            label(&mut frame, writer.frames());
             writer.push(frame)?;
             progress(writer.frames(), total);
         }
@@ -149,7 +167,8 @@ pub fn render_recording(
     let t = Instant::now();
     let rest = renderer.flush()?;
     render_s += t.elapsed().as_secs_f64();
-    for frame in rest {
+    for mut frame in rest {
+        label(&mut frame, writer.frames());
         writer.push(frame)?;
         progress(writer.frames(), total);
     }

@@ -148,6 +148,10 @@ pub struct Stage {
     pub radius: f64,
     /// Height of the ground \[m\] (the lowest point of the robot at framing time).
     pub ground_z: f64,
+    /// Lowest corner of the robot's bounds \[m\] (for framing).
+    pub lo: [f64; 3],
+    /// Highest corner \[m\].
+    pub hi: [f64; 3],
 }
 
 /// A renderer for one robot scene at one size.
@@ -576,14 +580,21 @@ impl Renderer {
 
     /// Ground and light for a scene whose drawables are posed by `world_from_mesh`.
     pub fn stage_for(scene: &RobotScene, world_from_mesh: &[Matrix4<f64>]) -> Stage {
-        let (centre, radius, lo) = match scene.bounds(world_from_mesh) {
-            Some(b) => (b.centre, b.radius, b.lo[2]),
-            None => ([0.0; 3], 0.5, 0.0),
-        };
-        Stage {
-            centre,
-            radius: radius.max(0.05),
-            ground_z: lo,
+        match scene.bounds(world_from_mesh) {
+            Some(b) => Stage {
+                centre: b.centre,
+                radius: b.radius.max(0.05),
+                ground_z: b.lo[2],
+                lo: b.lo,
+                hi: b.hi,
+            },
+            None => Stage {
+                centre: [0.0; 3],
+                radius: 0.5,
+                ground_z: 0.0,
+                lo: [-0.25; 3],
+                hi: [0.25; 3],
+            },
         }
     }
 
@@ -769,9 +780,12 @@ impl Renderer {
                             b: bg[2] as f64,
                             a: 1.0,
                         }),
-                        // Store even when a resolve target takes the result: wgpu's GL backend
-                        // resolves by a blit that reads the stored samples.
-                        store: wgpu::StoreOp::Store,
+                        // The samples themselves are not needed once resolved.
+                        store: if resolve.is_some() {
+                            wgpu::StoreOp::Discard
+                        } else {
+                            wgpu::StoreOp::Store
+                        },
                     },
                 })],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {

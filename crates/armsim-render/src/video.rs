@@ -410,7 +410,7 @@ fn encode_openh264(
     let config = EncoderConfig::new()
         .bitrate(BitRate::from_bps(cfg.bitrate_bps()))
         .max_frame_rate(FrameRate::from_hz(cfg.fps as f32))
-        .rate_control_mode(RateControlMode::Bitrate)
+        .rate_control_mode(RateControlMode::Bufferbased)
         .skip_frames(false)
         .intra_frame_period(IntraFramePeriod::from_num_frames(
             (2.0 * cfg.fps).round().max(1.0) as u32,
