@@ -585,3 +585,55 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
 }
+
+/// `--encoder ffmpeg`: raw frames piped to the ffmpeg on PATH give the same frame count and size
+/// (skipped where no ffmpeg is installed; CI installs one).
+#[test]
+fn the_ffmpeg_encoder_writes_every_frame() {
+    if !armsim_render::video::ffmpeg_available() {
+        eprintln!("no ffmpeg on PATH: skipped");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let recording = Recording::read(&recording_10s(dir.path())).unwrap();
+    let mp4 = dir.path().join("ff.mp4");
+    let job = MovieJob {
+        options: RenderOptions {
+            width: 128,
+            height: 96,
+            ..Default::default()
+        },
+        camera: CameraSpec::default(),
+        fps: 24.0,
+        speed: 5.0,
+        encoder: EncoderKind::Ffmpeg,
+        mp4: Some(mp4.clone()),
+        frames_dir: None,
+        caption: Some("nn".into()),
+    };
+    let stats = render_recording(
+        gpu(),
+        &ur5(),
+        &recording,
+        &job,
+        &AtomicBool::new(false),
+        &|_, _| {},
+    )
+    .unwrap();
+    // 9.99 s at 5x and 24 fps: round(47.95) = 48 frames.
+    assert_eq!(stats.video.frames, 48);
+    let out = std::process::Command::new("ffprobe")
+        .args(["-v", "error", "-count_frames", "-select_streams", "v:0"])
+        .args([
+            "-show_entries",
+            "stream=nb_read_frames,width,height,codec_name",
+        ])
+        .args(["-of", "csv=p=0"])
+        .arg(&mp4)
+        .output()
+        .unwrap();
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).trim(),
+        "h264,128,96,48"
+    );
+}

@@ -302,7 +302,8 @@ pub fn movie(
 
 pub fn print_stats(s: &MovieStats) {
     let fps = |secs: f64| {
-        if secs > 0.0 {
+        // Under a millisecond of work in all (ffmpeg's RGBA pass-through): no rate to speak of.
+        if secs > 1e-3 {
             format!("{:.0} fps", s.video.frames as f64 / secs)
         } else {
             "–".into()
