@@ -71,6 +71,18 @@ pub fn run(
     let factory = engine_factory(spec.engine)?;
     let mut arm = prepare(&spec, &source)?;
     check_engine(&arm)?;
+    // The adapter is opened before any work, so that a machine that cannot render says so now
+    // rather than after the simulation.
+    let gpu = if spec.outputs.video {
+        Some(
+            crate::render_cmd::open_gpu(false, armsim_render::RenderOptions::default().msaa)
+                .with_context(|| {
+                    format!("{source}: `outputs.video = true` needs a graphics adapter (set it to false to run without a video)")
+                })?,
+        )
+    } else {
+        None
+    };
     let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/run-{}", crate::timestamp())));
     let staged = StagedDir::create(&out, force)?;
     let start = Instant::now();
@@ -103,10 +115,9 @@ pub fn run(
     write_experiment(&arm, &runs, &summary, studies.as_ref(), &staged)?;
     // The video is rendered into the staging folder, so it lands with the rest; a failed or
     // interrupted video does not cost the results.
-    let video = if spec.outputs.video && summary.complete {
-        Some(run_video(&arm, staged.path(), cancel))
-    } else {
-        None
+    let video = match gpu {
+        Some(gpu) if summary.complete => Some(run_video(gpu, &arm, staged.path(), cancel)),
+        _ => None,
     };
     let dir = staged.commit()?;
     println!(
@@ -172,7 +183,12 @@ pub fn run(
 }
 
 /// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode.
-fn run_video(arm: &Arm, dir: &Path, cancel: &AtomicBool) -> Result<armsim_render::MovieStats> {
+fn run_video(
+    gpu: std::sync::Arc<armsim_render::Gpu>,
+    arm: &Arm,
+    dir: &Path,
+    cancel: &AtomicBool,
+) -> Result<armsim_render::MovieStats> {
     let o = &arm.spec.outputs;
     let csv = armsim_render::Recording::csv_path(dir, o.video_mode.name(), None)?;
     let recording = armsim_render::Recording::read(&csv)?;
@@ -196,7 +212,6 @@ fn run_video(arm: &Arm, dir: &Path, cancel: &AtomicBool) -> Result<armsim_render
             arm.model.name
         )),
     };
-    let gpu = crate::render_cmd::open_gpu(false, job.options.msaa)?;
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
 }
 

@@ -470,3 +470,25 @@ fn render_refuses_bad_options_and_renders_a_recorded_run() {
     assert!(!again.status.success());
     assert_eq!(std::fs::read(run.join("video.mp4")).unwrap(), mp4);
 }
+
+/// A run that asks for a video on a machine with no adapter stops before any work and writes
+/// nothing.
+#[test]
+fn run_without_an_adapter_stops_before_any_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let o = armsim()
+        .current_dir(repo(""))
+        .env("WGPU_BACKEND", "dx12")
+        .args(["run", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        e.contains("outputs.video = true") && e.contains("no graphics adapter"),
+        "{e}"
+    );
+    assert!(!out.exists());
+}
