@@ -86,19 +86,44 @@ fn golden_images_of_two_poses() {
     assert!(off > 1.5, "2 degrees off still within tolerance: {off}");
 }
 
-/// The same scene through wgpu's GL backend (llvmpipe, one sample): within 3 levels of the
-/// Vulkan golden (edges are not anti-aliased there, which alone moves the mean by ≈ 1).
+/// The same scene through wgpu's GL backend (llvmpipe; one sample, edges smoothed by the
+/// post-process pass that stands in for 4× MSAA there): within 3 levels of the Vulkan golden
+/// (different anti-aliasing alone moves the mean by ≈ 0.5). The smoothing pass changes edge pixels
+/// only: between 0.5% and 15% of the frame differs from the one-sample frame, flat sky does not.
 #[test]
 fn gl_backend_renders_the_same_scene() {
     let gl = match armsim_render::open_with(armsim_render::Backends::GL) {
         Ok(g) => Arc::new(g),
         Err(e) => panic!("no GL adapter: {e}"),
     };
-    let img = snapshot(gl, &ur5(), &HOME, &CameraSpec::default(), small(true, true)).unwrap();
+    let model = ur5();
+    let img = snapshot(
+        gl.clone(),
+        &model,
+        &HOME,
+        &CameraSpec::default(),
+        small(true, true),
+    )
+    .unwrap();
     let golden = Image::read_png(Path::new("tests/golden/ur5_home.png")).unwrap();
     let err = img.mean_abs_error(&golden).unwrap();
     eprintln!("GL vs golden: {err:.3}");
     assert!(err <= 3.0, "GL vs golden: {err:.3}");
+    let one = RenderOptions {
+        msaa: 1,
+        ..small(true, true)
+    };
+    let raw = snapshot(gl, &model, &HOME, &CameraSpec::default(), one).unwrap();
+    let changed = img
+        .rgba
+        .chunks(4)
+        .zip(raw.rgba.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count() as f64
+        / (img.width * img.height) as f64;
+    eprintln!("GL smoothing changed {:.2}% of the pixels", 100.0 * changed);
+    assert!(changed > 0.005 && changed < 0.15, "{changed}");
+    assert_eq!(img.pixel(2, 2), raw.pixel(2, 2));
 }
 
 fn mask(img: &Image, background: [u8; 4]) -> Vec<bool> {

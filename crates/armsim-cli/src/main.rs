@@ -192,7 +192,8 @@ enum BenchCommand {
         json: bool,
     },
     /// Frames per second of the headless renderer (render only; render + H.264 encode) at
-    /// 640x480 and 1280x720, for the default look and cheaper ones.
+    /// 640x480 and 1280x720, for the default look and cheaper ones. "4x MSAA" is the post-process
+    /// smoothing pass on adapters without MSAA (wgpu's GL).
     Render {
         /// The URDF [default: robots/ur5/robot.urdf].
         urdf: Option<PathBuf>,
@@ -362,6 +363,7 @@ fn run() -> Result<()> {
                 frames.max(1),
                 &[
                     ("default (shadows, grid, 4x MSAA)", true, true, 4),
+                    ("shadows, grid, 1 sample", true, true, 1),
                     ("no shadows, 4x MSAA", false, true, 4),
                     ("no shadows, 1 sample", false, true, 1),
                     ("no shadows, no grid, 1 sample", false, false, 1),

@@ -89,8 +89,8 @@ pub fn open_gpu(quiet: bool, msaa: u32) -> Result<Arc<Gpu>> {
         eprintln!("rendering on {}", describe(&gpu.info));
         if msaa > 1 && gpu.info.backend == wgpu_backend_gl() {
             eprintln!(
-                "note: the GL backend renders without MSAA; Vulkan has it (install \
-                 mesa-vulkan-drivers for lavapipe, or unset WGPU_BACKEND)"
+                "note: on the GL backend edges are smoothed by a post-process pass instead of 4x \
+                 MSAA (Vulkan has MSAA: install mesa-vulkan-drivers for lavapipe; --msaa 1 is faster)"
             );
         }
     }

@@ -27,7 +27,8 @@ pub struct RenderOptions {
     pub width: u32,
     /// Height \[px\].
     pub height: u32,
-    /// Samples per pixel: 4 (default) or 1. Falls back to 1 where the adapter has no 4× MSAA.
+    /// Samples per pixel: 4 (default) or 1. Where the adapter has no working 4× MSAA (wgpu's GL
+    /// here) 4 means one sample and a post-process edge-smoothing pass.
     pub msaa: u32,
     /// Shadows from the directional light. Default true.
     pub shadows: bool,
@@ -183,6 +184,8 @@ pub struct Renderer {
     spare: Vec<wgpu::Buffer>,
     error: Arc<Mutex<Option<String>>>,
     draw_scratch: Vec<u8>,
+    /// The edge-smoothing pass (pipeline, bind group of the frame) where 4× MSAA is missing.
+    fxaa: Option<(wgpu::RenderPipeline, wgpu::BindGroup)>,
 }
 
 const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -224,8 +227,9 @@ impl Renderer {
         let device = &gpu.device;
         let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
         let depth_features = gpu.adapter.get_texture_format_features(DEPTH_FORMAT);
-        // wgpu 30's GL backend reads back zeros from a resolved 4× target on Mesa's llvmpipe
-        // (the resolve blit), so GL renders with one sample; Vulkan (lavapipe or a GPU) has MSAA.
+        // wgpu 30's GL backend reads back zeros from a 4× target on Mesa's llvmpipe (its resolve
+        // blit and a shader resolve alike), so GL renders one sample and, when 4× was asked, the
+        // smoothing pass below; Vulkan (lavapipe or a GPU) has MSAA.
         let samples = if options.msaa == 4
             && gpu.info.backend != wgpu::Backend::Gl
             && features.flags.sample_count_supported(4)
@@ -525,12 +529,97 @@ impl Renderer {
                 view_formats: &[],
             })
         };
+        // Asked for 4x but the adapter has none: a post-process edge smoothing pass instead.
+        let fxaa = options.msaa == 4 && samples == 1;
         let color = target_texture(
             "colour",
             COLOR_FORMAT,
             samples,
-            wgpu::TextureUsages::RENDER_ATTACHMENT,
+            if fxaa {
+                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING
+            } else {
+                wgpu::TextureUsages::RENDER_ATTACHMENT
+            },
         );
+        let color_view = color.create_view(&Default::default());
+        let fxaa = if fxaa {
+            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                label: Some("fxaa"),
+                source: wgpu::ShaderSource::Wgsl(include_str!("fxaa.wgsl").into()),
+            });
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("fxaa"),
+                entries: &[
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 0,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Texture {
+                            sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                            view_dimension: wgpu::TextureViewDimension::D2,
+                            multisampled: false,
+                        },
+                        count: None,
+                    },
+                    wgpu::BindGroupLayoutEntry {
+                        binding: 1,
+                        visibility: wgpu::ShaderStages::FRAGMENT,
+                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                        count: None,
+                    },
+                ],
+            });
+            let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("fxaa"),
+                address_mode_u: wgpu::AddressMode::ClampToEdge,
+                address_mode_v: wgpu::AddressMode::ClampToEdge,
+                mag_filter: wgpu::FilterMode::Linear,
+                min_filter: wgpu::FilterMode::Linear,
+                ..Default::default()
+            });
+            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                label: Some("fxaa"),
+                layout: &layout,
+                entries: &[
+                    wgpu::BindGroupEntry {
+                        binding: 0,
+                        resource: wgpu::BindingResource::TextureView(&color_view),
+                    },
+                    wgpu::BindGroupEntry {
+                        binding: 1,
+                        resource: wgpu::BindingResource::Sampler(&sampler),
+                    },
+                ],
+            });
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("fxaa"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
+            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("fxaa"),
+                layout: Some(&pl),
+                vertex: wgpu::VertexState {
+                    module: &module,
+                    entry_point: Some("vs_fullscreen"),
+                    compilation_options: Default::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: None,
+                multisample: wgpu::MultisampleState::default(),
+                fragment: Some(wgpu::FragmentState {
+                    module: &module,
+                    entry_point: Some("fs_fxaa"),
+                    compilation_options: Default::default(),
+                    targets: &target,
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+            Some((pipeline, group))
+        } else {
+            None
+        };
         let resolve_texture = target_texture(
             "resolved",
             COLOR_FORMAT,
@@ -563,7 +652,8 @@ impl Renderer {
             index_buffer,
             meshes,
             drawables: scene.drawables.iter().map(|d| (d.mesh, d.color)).collect(),
-            color_view: color.create_view(&Default::default()),
+            color_view,
+            fxaa,
             resolve_view: resolve_texture.create_view(&Default::default()),
             resolve_texture,
             depth_view: depth.create_view(&Default::default()),
@@ -603,7 +693,7 @@ impl Renderer {
         self.stage
     }
 
-    /// Samples per pixel in use (4, or 1 where the adapter has no 4× MSAA).
+    /// Samples per pixel in use (4, or 1 where the adapter has no working 4× MSAA).
     pub fn samples(&self) -> u32 {
         self.samples
     }
@@ -764,6 +854,8 @@ impl Renderer {
             let bg = globals.background;
             let (view, resolve) = if self.samples > 1 {
                 (&self.color_view, Some(&self.resolve_view))
+            } else if self.fxaa.is_some() {
+                (&self.color_view, None)
             } else {
                 (&self.resolve_view, None)
             };
@@ -811,6 +903,27 @@ impl Renderer {
                 pass.set_bind_group(1, &self.draw_group, &[0]);
                 pass.draw(0..6, 0..1);
             }
+        }
+        if let Some((pipeline, group)) = &self.fxaa {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("fxaa"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &self.resolve_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(pipeline);
+            pass.set_bind_group(0, group, &[]);
+            pass.draw(0..3, 0..1);
         }
         let buffer = self.spare.pop().unwrap_or_else(|| {
             device.create_buffer(&wgpu::BufferDescriptor {
