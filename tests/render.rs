@@ -390,7 +390,8 @@ fn stl_obj_and_dae_meshes_behind_package_uris_render_like_the_box() {
         err < 1.0,
         "scaled STL: {err:.3} from the 0.3 x 0.2 x 0.1 box"
     );
-    // A mesh the URDF names that does not exist stops with the link named.
+    // A mesh the URDF names that does not exist: the model loads (with a warning), the render
+    // stops with the link and the URI named.
     let path = dir.path().join("missing.urdf");
     std::fs::write(
         &path,
@@ -408,11 +409,12 @@ fn stl_obj_and_dae_meshes_behind_package_uris_render_like_the_box() {
                 pkg.clone(),
             )]),
         },
-    );
-    if let Ok(model) = model {
-        let e = snapshot(gpu, &model, &[0.0], &camera, small(true, true)).unwrap_err();
-        assert!(e.to_string().contains("base"), "{e}");
-    }
+    )
+    .unwrap();
+    let e = snapshot(gpu, &model, &[0.0], &camera, small(true, true))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("`base`") && e.contains("gone.stl"), "{e}");
 }
 
 /// Reads MP4 boxes: (type, payload) at one level.
