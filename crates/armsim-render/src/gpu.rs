@@ -12,6 +12,8 @@ pub struct Gpu {
     /// The adapter's description (name, backend, type, driver).
     pub info: wgpu::AdapterInfo,
     pub(crate) adapter: wgpu::Adapter,
+    /// The first uncaptured device error (validation, out of memory), taken by the renderers.
+    pub(crate) errors: std::sync::Arc<std::sync::Mutex<Option<String>>>,
 }
 
 impl std::fmt::Debug for Gpu {
@@ -131,12 +133,21 @@ pub fn open_with(backends: wgpu::Backends) -> Result<Gpu, RenderError> {
             };
             match pollster::block_on(adapter.request_device(&request)) {
                 Ok((device, queue)) => {
+                    let errors = std::sync::Arc::new(std::sync::Mutex::new(None::<String>));
+                    let slot = errors.clone();
+                    device.on_uncaptured_error(std::sync::Arc::new(move |e: wgpu::Error| {
+                        let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
+                        if slot.is_none() {
+                            *slot = Some(e.to_string());
+                        }
+                    }));
                     return Ok(Gpu {
                         device,
                         queue,
                         info,
                         adapter,
-                    })
+                        errors,
+                    });
                 }
                 Err(e) => tried.push(format!("{} (refused a device: {e})", describe(&info))),
             }

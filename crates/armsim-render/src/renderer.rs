@@ -213,17 +213,7 @@ impl Renderer {
                 ),
             ));
         }
-        let error = Arc::new(Mutex::new(None::<String>));
-        {
-            let error = error.clone();
-            gpu.device
-                .on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-                    let mut slot = error.lock().unwrap_or_else(|p| p.into_inner());
-                    if slot.is_none() {
-                        *slot = Some(e.to_string());
-                    }
-                }));
-        }
+        let error = gpu.errors.clone();
         let device = &gpu.device;
         let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
         let depth_features = gpu.adapter.get_texture_format_features(DEPTH_FORMAT);
