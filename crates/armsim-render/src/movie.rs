@@ -90,44 +90,14 @@ pub fn render_recording(
     // Frame the union of the poses at 32 instants so that the whole motion stays in view.
     let mut ws = scene.workspace();
     let (mut q, mut poses) = (Vec::new(), Vec::new());
-    let mut lo = [f64::INFINITY; 3];
-    let mut hi = [f64::NEG_INFINITY; 3];
-    let mut radius: f64 = 0.0;
-    let mut centres = Vec::new();
-    for s in 0..32 {
-        recording.sample(time_of(s * (total - 1).max(1) / 31), &columns, &mut q);
-        scene.pose(&mut ws, &q, &mut poses);
-        if let Some(b) = scene.bounds(&poses) {
-            for k in 0..3 {
-                lo[k] = lo[k].min(b.lo[k]);
-                hi[k] = hi[k].max(b.hi[k]);
-            }
-            centres.push((b.centre, b.radius));
-        }
-    }
-    let stage = if centres.is_empty() {
-        Stage {
-            centre: [0.0; 3],
-            radius: 0.5,
-            ground_z: 0.0,
-            lo: [-0.25; 3],
-            hi: [0.25; 3],
-        }
-    } else {
-        let c = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
-        for (bc, br) in &centres {
-            let d =
-                ((bc[0] - c[0]).powi(2) + (bc[1] - c[1]).powi(2) + (bc[2] - c[2]).powi(2)).sqrt();
-            radius = radius.max(d + br);
-        }
-        Stage {
-            centre: c,
-            radius: radius.max(0.05),
-            ground_z: lo[2],
-            lo,
-            hi,
-        }
-    };
+    let bounds: Vec<_> = (0..32)
+        .filter_map(|s| {
+            recording.sample(time_of(s * (total - 1).max(1) / 31), &columns, &mut q);
+            scene.pose(&mut ws, &q, &mut poses);
+            scene.bounds(&poses)
+        })
+        .collect();
+    let stage = Stage::covering(&bounds);
     let camera = job.camera.resolve_box(
         stage.lo,
         stage.hi,

@@ -155,6 +155,36 @@ pub struct Stage {
     pub hi: [f64; 3],
 }
 
+impl Stage {
+    /// The stage around the union of `bounds` (several poses of a motion, say): the box's centre,
+    /// its half diagonal, the ground at its bottom; a half-metre box at the origin when empty.
+    pub fn covering(bounds: &[crate::scene::Bounds]) -> Stage {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for b in bounds {
+            for k in 0..3 {
+                lo[k] = lo[k].min(b.lo[k]);
+                hi[k] = hi[k].max(b.hi[k]);
+            }
+        }
+        if bounds.is_empty() {
+            (lo, hi) = ([-0.25; 3], [0.25; 3]);
+        }
+        let centre = [0, 1, 2].map(|k| 0.5 * (lo[k] + hi[k]));
+        let radius = (0..3)
+            .map(|k| (0.5 * (hi[k] - lo[k])).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        Stage {
+            centre,
+            radius: radius.max(0.05),
+            ground_z: lo[2],
+            lo,
+            hi,
+        }
+    }
+}
+
 /// A renderer for one robot scene at one size.
 pub struct Renderer {
     gpu: Arc<Gpu>,
@@ -660,22 +690,7 @@ impl Renderer {
 
     /// Ground and light for a scene whose drawables are posed by `world_from_mesh`.
     pub fn stage_for(scene: &RobotScene, world_from_mesh: &[Matrix4<f64>]) -> Stage {
-        match scene.bounds(world_from_mesh) {
-            Some(b) => Stage {
-                centre: b.centre,
-                radius: b.radius.max(0.05),
-                ground_z: b.lo[2],
-                lo: b.lo,
-                hi: b.hi,
-            },
-            None => Stage {
-                centre: [0.0; 3],
-                radius: 0.5,
-                ground_z: 0.0,
-                lo: [-0.25; 3],
-                hi: [0.25; 3],
-            },
-        }
+        Stage::covering(scene.bounds(world_from_mesh).as_slice())
     }
 
     /// The stage.
