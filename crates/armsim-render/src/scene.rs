@@ -32,6 +32,8 @@ pub struct RobotScene {
     pub meshes: Vec<TriMesh>,
     /// Everything drawn.
     pub drawables: Vec<Drawable>,
+    /// Per mesh, its box in its own frame (`None`: no vertices).
+    mesh_bounds: Vec<Option<([f32; 3], [f32; 3])>>,
     multibody: Multibody,
     joint_names: Vec<String>,
 }
@@ -126,6 +128,7 @@ impl RobotScene {
         }
         let multibody = Multibody::new(model, Vector3::zeros());
         Ok(RobotScene {
+            mesh_bounds: meshes.iter().map(TriMesh::bounds).collect(),
             meshes,
             drawables,
             multibody,
@@ -165,11 +168,12 @@ impl RobotScene {
     pub fn bounds(&self, world_from_mesh: &[Matrix4<f64>]) -> Option<Bounds> {
         let mut lo = Vector3::repeat(f64::INFINITY);
         let mut hi = Vector3::repeat(f64::NEG_INFINITY);
-        let mut corners = Vec::new();
+        let mut any = false;
         for (d, m) in self.drawables.iter().zip(world_from_mesh) {
-            let Some((a, b)) = self.meshes[d.mesh].bounds() else {
+            let Some((a, b)) = self.mesh_bounds[d.mesh] else {
                 continue;
             };
+            any = true;
             for k in 0..8 {
                 let c = Vector3::new(
                     if k & 1 == 0 { a[0] } else { b[0] } as f64,
@@ -179,35 +183,20 @@ impl RobotScene {
                 let w = m.transform_point(&c.into()).coords;
                 lo = lo.inf(&w);
                 hi = hi.sup(&w);
-                corners.push(w);
             }
         }
-        if corners.is_empty() {
-            return None;
-        }
-        let centre = (lo + hi) * 0.5;
-        let radius = corners
-            .iter()
-            .map(|c| (c - centre).norm())
-            .fold(0.0, f64::max);
-        Some(Bounds {
+        any.then(|| Bounds {
             lo: lo.into(),
             hi: hi.into(),
-            centre: centre.into(),
-            radius,
         })
     }
 }
 
-/// Axis-aligned bounds and the sphere around them \[m\].
+/// World axis-aligned bounds \[m\].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Bounds {
     /// Lowest corner.
     pub lo: [f64; 3],
     /// Highest corner.
     pub hi: [f64; 3],
-    /// Centre of the box (and of the sphere).
-    pub centre: [f64; 3],
-    /// Radius of the sphere through the farthest mesh-box corner.
-    pub radius: f64,
 }
