@@ -44,7 +44,17 @@ struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
     @location(1) normal: vec3<f32>,
+    // The point in the light's clip space (orthographic: affine in the world, so interpolating it
+    // is exact), pushed along the normal against shadow acne.
+    @location(2) light: vec3<f32>,
 };
+
+// `world` offset along the unit `normal` (more at grazing light), in the light's clip space.
+fn light_space(world: vec3<f32>, normal: vec3<f32>) -> vec3<f32> {
+    let cos_l = clamp(dot(normal, globals.light_dir.xyz), 0.0, 1.0);
+    let offset_world = world + normal * (0.004 * (1.0 - cos_l) + 0.001);
+    return (globals.light_view_proj * vec4<f32>(offset_world, 1.0)).xyz;
+}
 
 @vertex
 fn vs_main(v: VertexIn) -> VertexOut {
@@ -53,25 +63,22 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.world = world.xyz;
     out.clip = globals.view_proj * world;
     out.normal = (draw.normal_matrix * vec4<f32>(v.normal, 0.0)).xyz;
+    out.light = light_space(world.xyz, normalize(out.normal));
     return out;
 }
 
-// Fraction of light reaching `world` (1 lit, 0 shadowed): one lookup of the comparison sampler,
-// whose linear filter blends the four nearest depth tests (2x2 PCF).
-fn light_visibility(world: vec3<f32>, normal: vec3<f32>) -> f32 {
+// Fraction of light reaching a point at `light` (its light clip-space position; 1 lit, 0
+// shadowed): one lookup of the comparison sampler, whose linear filter blends the four nearest
+// depth tests (2x2 PCF).
+fn light_visibility(light: vec3<f32>) -> f32 {
     if (globals.params.y < 0.5) {
         return 1.0;
     }
-    let cos_l = clamp(dot(normal, globals.light_dir.xyz), 0.0, 1.0);
-    // Normal offset against acne: push the lookup point along the normal.
-    let offset_world = world + normal * (0.004 * (1.0 - cos_l) + 0.001);
-    let p = globals.light_view_proj * vec4<f32>(offset_world, 1.0);
-    let ndc = p.xyz / p.w;
-    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
-    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || ndc.z > 1.0) {
+    let uv = vec2<f32>(light.x * 0.5 + 0.5, 0.5 - light.y * 0.5);
+    if (uv.x < 0.0 || uv.x > 1.0 || uv.y < 0.0 || uv.y > 1.0 || light.z > 1.0) {
         return 1.0;
     }
-    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, ndc.z - 0.0015);
+    return textureSampleCompareLevel(shadow_map, shadow_sampler, uv, light.z - 0.0015);
 }
 
 @fragment
@@ -89,7 +96,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let ambient = globals.params.x;
     // A soft fill from the camera side so faces turned from the light keep their shape.
     let fill = 0.15 * max(dot(n, view), 0.0);
-    let vis = light_visibility(in.world, n);
+    let vis = light_visibility(in.light);
     let base = draw.color.rgb;
     let rgb = base * (ambient + fill + (1.0 - ambient) * diffuse * vis) + vec3<f32>(specular * vis);
     return vec4<f32>(rgb, 1.0);
@@ -98,6 +105,7 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
 struct GridOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
+    @location(1) light: vec3<f32>,
 };
 
 @vertex
@@ -111,6 +119,7 @@ fn vs_grid(@builtin(vertex_index) i: u32) -> GridOut {
     var out: GridOut;
     out.world = world;
     out.clip = globals.view_proj * vec4<f32>(world, 1.0);
+    out.light = light_space(world, vec3<f32>(0.0, 0.0, 1.0));
     return out;
 }
 
@@ -129,7 +138,7 @@ fn fs_grid(in: GridOut) -> @location(0) vec4<f32> {
     let major = 1.0 - clamp(min(gM.x, gM.y) / 1.5, 0.0, 1.0);
     var rgb = mix(vec3<f32>(0.62, 0.64, 0.67), vec3<f32>(0.45, 0.47, 0.50), minor * 0.6);
     rgb = mix(rgb, vec3<f32>(0.30, 0.32, 0.35), major);
-    let vis = light_visibility(in.world, vec3<f32>(0.0, 0.0, 1.0));
+    let vis = light_visibility(in.light);
     let ambient = globals.params.x;
     let diffuse = max(globals.light_dir.z, 0.0);
     rgb = rgb * (ambient + (1.0 - ambient) * diffuse * (0.35 + 0.65 * vis));
