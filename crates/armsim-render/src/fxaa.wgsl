@@ -31,16 +31,24 @@ fn at(uv: vec2<f32>) -> vec3<f32> {
     return textureSampleLevel(frame, frame_sampler, uv, 0.0).rgb;
 }
 
+fn texel(p: vec2<i32>, size: vec2<i32>) -> vec3<f32> {
+    return textureLoad(frame, clamp(p, vec2<i32>(0), size - vec2<i32>(1)), 0).rgb;
+}
+
 @fragment
 fn fs_fxaa(in: FullscreenOut) -> @location(0) vec4<f32> {
-    let px = 1.0 / vec2<f32>(textureDimensions(frame));
+    let size = vec2<i32>(textureDimensions(frame));
+    let px = 1.0 / vec2<f32>(size);
     let uv = in.uv;
-    let c = at(uv);
+    // The neighbourhood by unfiltered loads (cheap on a software rasteriser); filtered samples
+    // only along an edge.
+    let p = vec2<i32>(in.clip.xy);
+    let c = texel(p, size);
     let l_m = luma(c);
-    let l_nw = luma(at(uv + vec2<f32>(-1.0, -1.0) * px));
-    let l_ne = luma(at(uv + vec2<f32>(1.0, -1.0) * px));
-    let l_sw = luma(at(uv + vec2<f32>(-1.0, 1.0) * px));
-    let l_se = luma(at(uv + vec2<f32>(1.0, 1.0) * px));
+    let l_nw = luma(texel(p + vec2<i32>(-1, -1), size));
+    let l_ne = luma(texel(p + vec2<i32>(1, -1), size));
+    let l_sw = luma(texel(p + vec2<i32>(-1, 1), size));
+    let l_se = luma(texel(p + vec2<i32>(1, 1), size));
     let l_min = min(l_m, min(min(l_nw, l_ne), min(l_sw, l_se)));
     let l_max = max(l_m, max(max(l_nw, l_ne), max(l_sw, l_se)));
     // Flat neighbourhood: nothing to smooth.
