@@ -68,6 +68,16 @@ fn golden_images_of_two_poses() {
         assert!(err <= 1.5, "{name}: mean abs error {err:.3} > 1.5 levels");
         renders.push((img, golden));
     }
+    // The same inputs give the same bytes (a second renderer, the same device).
+    let again = snapshot(
+        gpu.clone(),
+        &model,
+        &HOME,
+        &CameraSpec::default(),
+        small(true, true),
+    )
+    .unwrap();
+    assert!(again == renders[0].0, "two renders of one pose differ");
     // The tolerance discriminates: the other pose, and a 2° nudge of the shoulder, fail it.
     let cross = renders[0].0.mean_abs_error(&renders[1].1).unwrap();
     assert!(cross > 10.0, "home vs folded golden: {cross}");
