@@ -149,16 +149,17 @@ impl RobotScene {
     /// world_from_mesh of every drawable at configuration `q` (one entry per joint) into `out`.
     pub fn pose(&self, ws: &mut Workspace, q: &[f64], out: &mut Vec<Matrix4<f64>>) {
         forward_kinematics(&self.multibody, ws, q);
-        let mut link_cache: Vec<Option<Matrix4<f64>>> = vec![None; self.multibody.links.len()];
         out.clear();
+        // No per-frame cache of link poses: one compose per drawable is cheaper than allocating.
         for d in &self.drawables {
-            let world_from_link = *link_cache[d.link].get_or_insert_with(|| {
-                let t = link_pose(&self.multibody, ws, d.link);
-                let mut m = Matrix4::identity();
-                m.fixed_view_mut::<3, 3>(0, 0).copy_from(&t.rot);
-                m.fixed_view_mut::<3, 1>(0, 3).copy_from(&t.pos);
-                m
-            });
+            let t = link_pose(&self.multibody, ws, d.link);
+            let mut world_from_link = Matrix4::identity();
+            world_from_link
+                .fixed_view_mut::<3, 3>(0, 0)
+                .copy_from(&t.rot);
+            world_from_link
+                .fixed_view_mut::<3, 1>(0, 3)
+                .copy_from(&t.pos);
             out.push(world_from_link * d.link_from_mesh);
         }
     }
