@@ -10,6 +10,9 @@ use armsim_sim::arm::setup::{prepare, train_networks, Arm};
 use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, DEFAULT_SPEC};
 use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
 
+mod common;
+use common::pin::{check_pinned, digest};
+
 fn cache() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache")
 }
@@ -392,4 +395,71 @@ fn self_collision_changes_nothing_where_nothing_touches() {
     spec.engine = armsim_sim::engine::EngineKind::Featherstone;
     let e = prepare(&spec, "s.toml").err().expect("refused").to_string();
     assert!(e.contains("self_collision") && e.contains("rapier"), "{e}");
+}
+
+/// The default experiment's numbers are pinned (tests/common/pin.rs says how to refresh them): every
+/// value of summary.json (wall time aside) on the Featherstone engine, all modes and repetitions.
+#[test]
+fn pinned_default_summary_featherstone() {
+    let (_, s) = default_run();
+    let mut v = serde_json::to_value(s).unwrap();
+    let o = v.as_object_mut().unwrap();
+    o.remove("wall_time_s");
+    o.remove("real_time_factor");
+    check_pinned("default_summary_featherstone", &v, &[]);
+}
+
+/// One repetition of every mode of the default experiment on rapier, pinned: e_ss, RMS, max |e|,
+/// the fit counter and a digest of every recorded sample (every field, every 10 ms).
+#[test]
+fn pinned_default_repetitions_rapier() {
+    let spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let arm = ready(&spec);
+    let n = arm.joints.len();
+    let mut out = serde_json::Map::new();
+    for (mode, gains) in [
+        (armsim_control::CompensationMode::None, [1.0, 1.0]),
+        (armsim_control::CompensationMode::Nn, [1.0, 1.0]),
+        (armsim_control::CompensationMode::NnFuzzy, [1.1, 0.95]),
+    ] {
+        let mut engine = armsim_sim::arm::setup::rapier_engine(&arm).unwrap();
+        let rep =
+            armsim_sim::arm::run::run_repetition(&arm, &mut engine, mode, &vec![gains; n], 10)
+                .unwrap();
+        let samples = digest(rep.samples.iter().flat_map(|(t, row)| {
+            std::iter::once(*t).chain(row.iter().flat_map(|x| {
+                [
+                    x.q_ref,
+                    x.q,
+                    x.e,
+                    x.rotor_angle,
+                    x.rotor_velocity,
+                    x.motor_torque,
+                    x.control_torque,
+                    x.network_input,
+                    x.estimated_friction,
+                    x.friction,
+                    x.gain,
+                    f64::from(x.branch),
+                ]
+            }))
+        }));
+        out.insert(
+            mode.name().into(),
+            serde_json::json!({
+                "steady_state_error": rep.steady_state_error,
+                "rms_error": rep.rms_error,
+                "max_abs_error": rep.max_abs_error,
+                "envelope_violations": rep.envelope_violations,
+                "physics_steps": rep.physics_steps,
+                "samples": rep.samples.len(),
+                "samples_digest": samples,
+            }),
+        );
+    }
+    check_pinned(
+        "default_repetitions_rapier",
+        &serde_json::Value::Object(out),
+        &[],
+    );
 }

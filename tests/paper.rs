@@ -7,6 +7,9 @@ use std::sync::OnceLock;
 use armsim_actuator::{FrictionModel, Sense};
 use armsim_sim::paper::{run_paper, PaperOutput, PaperScenario, PosNeg};
 
+mod common;
+use common::pin::{check_pinned, digest};
+
 fn output() -> &'static PaperOutput {
     static OUT: OnceLock<PaperOutput> = OnceLock::new();
     OUT.get_or_init(|| {
@@ -220,4 +223,35 @@ fn results_json_has_exactly_the_schema() {
     );
     assert_eq!(keys(&v["fuzzy"]["pos"]), ["error_deg", "gain"]);
     assert_eq!(keys(&v["gain_sweep"][0]), ["g", "neg", "pos"]);
+}
+
+/// `armsim paper --seed 1`'s numbers are pinned (tests/common/pin.rs says how to refresh them):
+/// every value of results.json, the network's weights, and a digest of every recorded series.
+#[test]
+fn pinned_paper_results() {
+    let out = output();
+    let series = digest(out.series.iter().flat_map(|c| {
+        c.samples.iter().flat_map(|s| {
+            [
+                s.t,
+                s.reference,
+                s.link_angle,
+                s.error,
+                s.rotor_velocity,
+                s.motor_torque,
+                s.control_torque,
+                s.estimated_friction,
+                s.friction,
+                s.gain,
+                f64::from(s.branch.code()),
+            ]
+        })
+    }));
+    let v = serde_json::json!({
+        "results": out.results,
+        "network": out.weights.network,
+        "series_digest": series,
+        "series": out.series.len(),
+    });
+    check_pinned("paper_seed1", &v, &[]);
 }
