@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
 
 use armsim_sim::arm::experiment::{run_experiment, summarize, ModeRuns, Summary};
-use armsim_sim::arm::setup::{prepare, train_networks, Arm};
+use armsim_sim::arm::setup::{prepare, train_networks, ArmModel};
 use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, DEFAULT_SPEC};
 use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
 
@@ -17,24 +17,24 @@ fn cache() -> PathBuf {
     PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache")
 }
 
-fn featherstone(arm: &Arm) -> Box<dyn LinkEngine> {
+fn featherstone(arm: &ArmModel) -> Box<dyn LinkEngine> {
     Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
 }
 
-fn ready(spec: &ExperimentSpec) -> Arm {
+fn ready(spec: &ExperimentSpec) -> ArmModel {
     let mut arm = prepare(spec, "test").unwrap();
     train_networks(&mut arm, Some(&cache())).unwrap();
     arm
 }
 
-fn run(arm: &Arm) -> (Vec<ModeRuns>, Summary) {
+fn run(arm: &ArmModel) -> (Vec<ModeRuns>, Summary) {
     let runs = run_experiment(arm, &featherstone, &AtomicBool::new(false), &|_, _| {}).unwrap();
     let s = summarize(arm, &runs, 1.0);
     (runs, s)
 }
 
-fn default_run() -> &'static (Arm, Summary) {
-    static RUN: OnceLock<(Arm, Summary)> = OnceLock::new();
+fn default_run() -> &'static (ArmModel, Summary) {
+    static RUN: OnceLock<(ArmModel, Summary)> = OnceLock::new();
     RUN.get_or_init(|| {
         let spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
         let arm = ready(&spec);
@@ -64,7 +64,7 @@ fn the_papers_story_holds_on_every_joint() {
                 "{}: no-compensation e_ss {a} is not large",
                 j.name
             );
-            if j.friction_scale == 1.0 {
+            if j.friction_variation == 1.0 {
                 assert!(
                     b.abs() * 10.0 <= a.abs(),
                     "{}: nn {b} not 10x below none {a}",
@@ -72,7 +72,7 @@ fn the_papers_story_holds_on_every_joint() {
                 );
             }
         }
-        if j.friction_scale > 1.0 {
+        if j.friction_variation > 1.0 {
             assert_eq!(fz.pos.len(), 10);
             assert!(
                 last(&fz.pos).abs() <= 0.06 && last(&fz.neg).abs() <= 0.06,
@@ -145,7 +145,7 @@ fn summary_is_bit_identical_across_thread_counts() {
 fn bad(edit: &dyn Fn(&str) -> String) -> String {
     let text = edit(DEFAULT_SPEC);
     match ExperimentSpec::parse(&text, "bad.toml") {
-        Err(e) => e,
+        Err(e) => e.to_string(),
         Ok(spec) => match prepare(&spec, "bad.toml") {
             Err(e) => e.to_string(),
             Ok(_) => panic!("accepted a bad spec"),
@@ -406,7 +406,11 @@ fn pinned_default_summary_featherstone() {
     let o = v.as_object_mut().unwrap();
     o.remove("wall_time_s");
     o.remove("real_time_factor");
-    check_pinned("default_summary_featherstone", &v, &[]);
+    check_pinned(
+        "default_summary_featherstone",
+        &v,
+        &[("friction_scale", "friction_variation")],
+    );
 }
 
 /// One repetition of every mode of the default experiment on rapier, pinned: e_ss, RMS, max |e|,

@@ -2,12 +2,19 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::coupling::ElasticDrive;
 use crate::error::ParamError;
 use crate::friction::{FrictionModel, FrictionParams};
 
 fn default_damping_ratio() -> f64 {
     0.0
 }
+
+/// The friction-relevant torque envelope of the paper scenario \[N·m\], rotor side: its torque limit,
+/// just below the Gomes-Rosa fit's peak (0.453 N·m at +2.150 rad/s). On a loaded arm joint the
+/// friction-relevant part of the motor torque, `|T_m − g_j/n|`, is bounded by this times the joint's
+/// friction size factor (DESIGN §7), and the joint's network is trained over that range.
+pub const PAPER_FRICTION_ENVELOPE: f64 = 0.44;
 
 /// The harmonic drive of one joint: motor rotor, gear, internal elasticity and friction.
 ///
@@ -44,7 +51,7 @@ impl DriveParams {
             link_inertia: 50.0,
             stiffness: 1e5,
             damping_ratio: 0.0,
-            torque_limit: 0.44,
+            torque_limit: PAPER_FRICTION_ENVELOPE,
             friction: FrictionParams::paper(),
         }
     }
@@ -85,6 +92,16 @@ impl DriveParams {
     /// The drive's damping `D = 2 ζ √(K · I_s)` \[N·m·s/rad\], link side.
     pub fn damping(&self) -> f64 {
         2.0 * self.damping_ratio * (self.stiffness * self.link_inertia).sqrt()
+    }
+
+    /// The elastic coupling of this drive: its gear, rotor, `K` and `D` ([`DriveParams::damping`]).
+    pub fn elastic(&self) -> ElasticDrive {
+        ElasticDrive {
+            gear_ratio: self.gear_ratio,
+            rotor_inertia: self.rotor_inertia,
+            stiffness: self.stiffness,
+            damping: self.damping(),
+        }
     }
 
     /// The friction model of this drive, validated.

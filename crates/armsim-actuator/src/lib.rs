@@ -15,13 +15,15 @@
 //! assert_eq!(eval.branch, FrictionBranch::FinalStick);
 //! ```
 
+mod coupling;
 mod drive;
 mod error;
 mod friction;
 mod plant;
 mod rotor;
 
-pub use drive::DriveParams;
+pub use coupling::{ElasticDrive, RotorState};
+pub use drive::{DriveParams, PAPER_FRICTION_ENVELOPE};
 pub use error::ParamError;
 pub use friction::{FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense};
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};

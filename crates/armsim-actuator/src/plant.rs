@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::coupling::{ElasticDrive, RotorState};
 use crate::drive::DriveParams;
 use crate::error::ParamError;
 use crate::friction::{FrictionEval, FrictionModel};
@@ -119,7 +120,7 @@ impl JointPlant for RigidJoint {
 pub struct ElasticJoint {
     drive: DriveParams,
     friction: FrictionModel,
-    damping: f64,
+    elastic: ElasticDrive,
 }
 
 impl ElasticJoint {
@@ -128,16 +129,19 @@ impl ElasticJoint {
         drive.validate("drive.")?;
         Ok(ElasticJoint {
             friction: drive.friction_model()?,
-            damping: drive.damping(),
+            elastic: drive.elastic(),
             drive,
         })
     }
 
     /// The link torque `τ_s` transmitted by the drive in `state` \[N·m\], link side.
     pub fn link_torque(&self, state: &JointState) -> f64 {
-        let n = self.drive.gear_ratio;
-        self.drive.stiffness * (state.rotor_angle / n - state.link_angle)
-            + self.damping * (state.rotor_velocity / n - state.link_velocity)
+        self.elastic.link_torque(
+            state.rotor_angle,
+            state.rotor_velocity,
+            state.link_angle,
+            state.link_velocity,
+        )
     }
 
     /// The highest natural frequency of the drive with the link \[rad/s\].
@@ -158,22 +162,17 @@ impl JointPlant for ElasticJoint {
     }
 
     fn step(&self, state: &mut JointState, motor_torque: f64, link_load_torque: f64, dt: f64) {
-        let n = self.drive.gear_ratio;
         let link_torque = self.link_torque(state);
-        let rotor_load = link_torque / n;
-        let resulting = motor_torque - rotor_load;
-        let (velocity, eval) = rotor_velocity_step(
-            &self.friction,
-            FrictionIntegrator::SemiImplicit,
-            self.drive.rotor_inertia,
-            state.rotor_velocity,
-            resulting,
-            resulting,
-            dt,
-        );
-        state.rotor_velocity = velocity;
+        let mut rotor = RotorState {
+            angle: state.rotor_angle,
+            velocity: state.rotor_velocity,
+        };
+        let (eval, resulting) =
+            self.elastic
+                .rotor_step(&self.friction, &mut rotor, motor_torque, link_torque, dt);
+        state.rotor_velocity = rotor.velocity;
+        state.rotor_angle = rotor.angle;
         state.link_velocity += dt * (link_torque - link_load_torque) / self.drive.link_inertia;
-        state.rotor_angle += dt * state.rotor_velocity;
         state.link_angle += dt * state.link_velocity;
         state.friction = eval;
         state.resulting_torque = resulting;

@@ -6,9 +6,10 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{bail, Context, Result};
+use armsim_control::train_network;
 use armsim_control::ActuatorFile;
 use armsim_sim::io::{write_atomic, StagedDir};
-use armsim_sim::paper::{run_paper, train_network, PaperError, PaperScenario};
+use armsim_sim::paper::{run_paper, PaperError, PaperScenario};
 use armsim_sim::paper_report::write_paper_output;
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};

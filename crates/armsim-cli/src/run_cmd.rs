@@ -7,7 +7,7 @@ use std::time::Instant;
 use anyhow::{anyhow, Context, Result};
 use armsim_sim::arm::experiment::{run_experiment, summarize, EngineFactory};
 use armsim_sim::arm::report::write_experiment;
-use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, Arm};
+use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
 use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
 use armsim_sim::engine::{EngineKind, LinkEngine};
 use armsim_sim::io::StagedDir;
@@ -15,13 +15,13 @@ use armsim_sim::io::StagedDir;
 /// Builds an engine of `kind` for `arm` at home.
 pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
     match kind {
-        EngineKind::Featherstone => Ok(Box::new(|arm: &Arm| {
+        EngineKind::Featherstone => Ok(Box::new(|arm: &ArmModel| {
             Box::new(armsim_sim::engine::FeatherstoneEngine::new(
                 arm.multibody.clone(),
                 &arm.home,
             )) as Box<dyn LinkEngine>
         })),
-        EngineKind::Rapier => Ok(Box::new(|arm: &Arm| {
+        EngineKind::Rapier => Ok(Box::new(|arm: &ArmModel| {
             Box::new(
                 armsim_sim::arm::setup::rapier_engine(arm)
                     .expect("checked by check_engine before the run"),
@@ -31,7 +31,7 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
 }
 
 /// Refuses a model the chosen engine cannot build, before any output.
-pub fn check_engine(arm: &Arm) -> Result<()> {
+pub fn check_engine(arm: &ArmModel) -> Result<()> {
     if arm.spec.engine == EngineKind::Rapier {
         armsim_sim::arm::setup::rapier_engine(arm)
             .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
@@ -153,7 +153,7 @@ pub fn run(
         println!(
             "  {:<22} x{:<4} {} {}  {} {}  {} {}  {} {}",
             j.name,
-            j.friction_scale,
+            j.friction_variation,
             f(a),
             f(b),
             f(c),
@@ -185,7 +185,7 @@ pub fn run(
 /// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode.
 fn run_video(
     gpu: std::sync::Arc<armsim_render::Gpu>,
-    arm: &Arm,
+    arm: &ArmModel,
     dir: &Path,
     cancel: &AtomicBool,
 ) -> Result<armsim_render::MovieStats> {
@@ -255,7 +255,7 @@ pub fn bench_sim(spec_path: Option<&Path>) -> Result<serde_json::Value> {
                 format!("{}{suffix}", kind.name()),
                 serde_json::json!({
                     "steps_per_s": rep.physics_steps as f64 / wall,
-                    "real_time_factor": a.total_time / wall,
+                    "real_time_factor": a.total_time() / wall,
                 }),
             );
         }

@@ -5,7 +5,7 @@ use armsim_actuator::{FrictionBranch, JointPlant};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::compensation::{Compensator, TorqueBounds};
+use crate::compensation::{Compensator, NetworkInput, TorqueBounds};
 use crate::network::FrictionNet;
 use crate::pd::PdGains;
 use crate::trajectory::{MinimumJerkMove, Reference};
@@ -107,7 +107,15 @@ pub fn run_move(
         let error = position - state.link_angle;
         let control = config.pd.torque(error, velocity - state.link_velocity);
         let applied = comp.motor_torque;
-        let next = comp.next_motor_torque(net, gain, control, state.rotor_velocity, 0.0, &bounds);
+        let next = comp.next_motor_torque(
+            net,
+            gain,
+            control,
+            state.rotor_velocity,
+            0.0,
+            NetworkInput::Resulting,
+            &bounds,
+        );
         let rotor_velocity = state.rotor_velocity;
         let mut friction_sum = 0.0;
         for _ in 0..config.substeps {

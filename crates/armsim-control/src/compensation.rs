@@ -33,6 +33,17 @@ impl CompensationMode {
     }
 }
 
+/// What the network sees as its torque input on a loaded joint.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum NetworkInput {
+    /// The resulting torque `T_m − g_j(q)/n` (DESIGN §5): the friction-relevant torque. The default.
+    #[default]
+    Resulting,
+    /// The motor torque `T_m` (ignores the gravity load; for comparison).
+    Motor,
+}
+
 /// Saturation and envelope of one joint's motor torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorqueBounds {
@@ -64,7 +75,9 @@ pub struct Compensator {
 impl Compensator {
     /// One control instant: from the control torque `T_c(k)`, the rotor velocity `θ̇_r(k)` and the
     /// rotor-side load `g_j/n` (0 for a free joint), returns `T_m(k+1)` and keeps the estimate.
+    /// The network's torque input is `T_m(k) − g_j/n` ([`NetworkInput::Resulting`]) or `T_m(k)`.
     /// With `net = None` it is PD alone (still saturated and delayed by one period).
+    #[allow(clippy::too_many_arguments)] // the law's own inputs; a struct would only rename them
     pub fn next_motor_torque(
         &mut self,
         net: Option<&FrictionNet>,
@@ -72,9 +85,13 @@ impl Compensator {
         control_torque: f64,
         rotor_velocity: f64,
         rotor_load: f64,
+        input: NetworkInput,
         bounds: &TorqueBounds,
     ) -> f64 {
-        let input = self.motor_torque - rotor_load;
+        let input = match input {
+            NetworkInput::Resulting => self.motor_torque - rotor_load,
+            NetworkInput::Motor => self.motor_torque,
+        };
         self.network_torque_input = input;
         self.estimated_friction = match net {
             Some(net) => net.predict(input, rotor_velocity),

@@ -14,11 +14,12 @@ mod network;
 mod patterns;
 mod pd;
 mod rng;
+mod training;
 mod trajectory;
 mod weights;
 
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
-pub use compensation::{CompensationMode, Compensator, TorqueBounds};
+pub use compensation::{CompensationMode, Compensator, NetworkInput, TorqueBounds};
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use network::{
     accuracy, train, Accuracy, FrictionNet, NetScaling, Pattern, TrainConfig, HIDDEN,
@@ -26,7 +27,9 @@ pub use network::{
 pub use patterns::{all_patterns, generate_patterns, PatternProtocol, PatternSet};
 pub use pd::PdGains;
 pub use rng::SplitMix64;
+pub use training::train_network;
 pub use trajectory::{MinimumJerkMove, Reference};
 pub use weights::{
-    toml_message, ActuatorFile, ActuatorFileError, PdSpec, TrainedWeights, WEIGHTS_FORMAT,
+    toml_message, ActuatorFile, ActuatorFileError, PdSpec, TrainedWeights, NETWORK_CODE_VERSION,
+    WEIGHTS_FORMAT,
 };

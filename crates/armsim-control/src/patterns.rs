@@ -11,7 +11,7 @@ use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compensation::{Compensator, TorqueBounds};
+use crate::compensation::{Compensator, NetworkInput, TorqueBounds};
 use crate::network::Pattern;
 use crate::pd::PdGains;
 use crate::rng::SplitMix64;
@@ -271,11 +271,7 @@ fn simulate(
                 duration,
                 hold: 2.0,
             };
-            let gains = PdGains::critically_damped(
-                pd.kp * kp_factor,
-                drive.equivalent_inertia(),
-                drive.gear_ratio,
-            );
+            let gains = PdGains::for_drive(pd.kp * kp_factor, None, &drive);
             let bounds = TorqueBounds {
                 torque_limit: limit,
                 friction_envelope: f64::INFINITY,
@@ -291,8 +287,15 @@ fn simulate(
                     r.velocity - state.link_velocity,
                 );
                 let applied = comp.motor_torque;
-                comp.motor_torque =
-                    comp.next_motor_torque(None, 0.0, control, state.rotor_velocity, 0.0, &bounds);
+                comp.motor_torque = comp.next_motor_torque(
+                    None,
+                    0.0,
+                    control,
+                    state.rotor_velocity,
+                    0.0,
+                    NetworkInput::Resulting,
+                    &bounds,
+                );
                 let velocity = state.rotor_velocity;
                 plant.step(&mut state, applied, 0.0, period);
                 rec.push(

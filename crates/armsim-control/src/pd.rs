@@ -1,5 +1,6 @@
 //! Proportional-derivative control on the link angle, in rotor torque units.
 
+use armsim_actuator::DriveParams;
 use serde::{Deserialize, Serialize};
 
 /// PD gains: `T_c = Kp (θ_ref − θ_s) + Kd (θ̇_ref − θ̇_s)` (rotor N·m from link rad and rad/s).
@@ -18,6 +19,17 @@ impl PdGains {
         PdGains {
             kp,
             kd: 2.0 * (kp * equivalent_inertia * gear_ratio).sqrt(),
+        }
+    }
+
+    /// The gains for `drive`: `kp`, and `kd` when given, else critically damped for the rigid joint
+    /// with the drive's `I_eq = I_r + I_s/n²` ([`DriveParams::equivalent_inertia`]). The one place the
+    /// default Kd is computed.
+    pub fn for_drive(kp: f64, kd: Option<f64>, drive: &DriveParams) -> Self {
+        let critical = PdGains::critically_damped(kp, drive.equivalent_inertia(), drive.gear_ratio);
+        PdGains {
+            kp,
+            kd: kd.unwrap_or(critical.kd),
         }
     }
 

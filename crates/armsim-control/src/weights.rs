@@ -13,6 +13,12 @@ use crate::pd::PdGains;
 /// Version tag written into every weights file.
 pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 
+/// The version of everything that determines a trained network besides its inputs: the friction law
+/// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
+/// random numbers. It is part of every network cache key, so **bump it with any change to that code
+/// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
+pub const NETWORK_CODE_VERSION: u32 = 2;
+
 /// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -138,15 +144,7 @@ impl ActuatorFile {
 
     /// The PD gains with `kd` filled in.
     pub fn pd_gains(&self) -> PdGains {
-        let critical = PdGains::critically_damped(
-            self.pd.kp,
-            self.drive.equivalent_inertia(),
-            self.drive.gear_ratio,
-        );
-        PdGains {
-            kp: self.pd.kp,
-            kd: self.pd.kd.unwrap_or(critical.kd),
-        }
+        PdGains::for_drive(self.pd.kp, self.pd.kd, &self.drive)
     }
 }
 

@@ -16,7 +16,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use armsim_actuator::FrictionParams;
+use armsim_actuator::{FrictionParams, PAPER_FRICTION_ENVELOPE};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Location, ModelError};
@@ -61,6 +61,12 @@ impl JointActuator {
     /// The friction parameters with the size factor applied.
     pub fn scaled_friction(&self) -> FrictionParams {
         self.friction.scaled(self.friction_scale)
+    }
+
+    /// The bound on the friction-relevant motor torque `|T_m − g_j/n|` \[N·m\], rotor side:
+    /// [`PAPER_FRICTION_ENVELOPE`] (0.44 N·m) × `friction_scale` (DESIGN §7).
+    pub fn friction_envelope(&self) -> f64 {
+        PAPER_FRICTION_ENVELOPE * self.friction_scale
     }
 }
 

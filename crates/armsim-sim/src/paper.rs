@@ -13,9 +13,8 @@ use armsim_actuator::{
     RigidJoint, Sense,
 };
 use armsim_control::{
-    accuracy, all_patterns, generate_patterns, run_move, train, BlowUp, FrictionNet, FuzzyGain,
-    FuzzyTable, LoopConfig, LoopSample, MinimumJerkMove, PatternProtocol, PatternSet, PdGains,
-    TrainConfig, TrainedWeights, WEIGHTS_FORMAT,
+    run_move, train_network, BlowUp, FrictionNet, FuzzyGain, FuzzyTable, LoopConfig, LoopSample,
+    MinimumJerkMove, PatternProtocol, PatternSet, PdGains, TrainConfig, TrainedWeights,
 };
 use rayon::prelude::*;
 use serde::Serialize;
@@ -91,15 +90,7 @@ impl Default for PaperScenario {
 impl PaperScenario {
     /// The PD gains.
     pub fn pd(&self) -> PdGains {
-        let critical = PdGains::critically_damped(
-            self.kp,
-            self.drive.equivalent_inertia(),
-            self.drive.gear_ratio,
-        );
-        PdGains {
-            kp: self.kp,
-            kd: self.kd.unwrap_or(critical.kd),
-        }
+        PdGains::for_drive(self.kp, self.kd, &self.drive)
     }
 
     /// The scenario on another joint: drive, gains, training and patterns from an actuator file.
@@ -348,35 +339,6 @@ enum JobOut {
     Case(f64, CaseSeries),
     Fuzzy(FuzzyTrace, Vec<CaseSeries>),
     Value(f64),
-}
-
-/// Trains the scenario's network on its simulated patterns.
-pub fn train_network(
-    drive: &DriveParams,
-    pd: &PdGains,
-    training: &TrainConfig,
-    protocol: &PatternProtocol,
-    seed: u64,
-    on_epoch: impl FnMut(usize) -> bool,
-) -> Result<(TrainedWeights, Vec<PatternSet>), ParamError> {
-    let sets = generate_patterns(drive, pd, protocol, seed)?;
-    let patterns = all_patterns(&sets);
-    let mut config = *training;
-    config.seed = training.seed ^ seed.rotate_left(17);
-    let net = train(&patterns, &config, on_epoch);
-    let acc = accuracy(&net, &patterns);
-    let weights = TrainedWeights {
-        format: WEIGHTS_FORMAT.into(),
-        dnn_dtorque_at_rest: net.torque_derivative(0.0, 0.0),
-        network: net,
-        drive: *drive,
-        pd: *pd,
-        training: config,
-        patterns: *protocol,
-        pattern_seed: seed,
-        accuracy: acc,
-    };
-    Ok((weights, sets))
 }
 
 /// Runs the whole reproduction. `progress(done, total, what)` is called after each finished job;

@@ -10,7 +10,7 @@ use rayon::prelude::*;
 use serde::Serialize;
 
 use crate::arm::run::{run_repetition, Repetition};
-use crate::arm::setup::Arm;
+use crate::arm::setup::ArmModel;
 use crate::engine::LinkEngine;
 
 /// e_ss per repetition in each sense \[deg\] (`null` where the joint did not move that way).
@@ -36,8 +36,13 @@ pub struct GainSeries {
 pub struct JointSummary {
     /// Joint name.
     pub name: String,
-    /// The experiment's friction variation on this joint (1 = nominal).
+    /// The experiment's friction variation on this joint (1 = nominal, 1.2 = +20%), on top of the
+    /// actuator's friction.
+    pub friction_variation: f64,
+    /// The actuator's friction size factor (`friction_scale` in actuators.toml).
     pub friction_scale: f64,
+    /// How well the joint's network fits its training patterns (`null` if it was not trained).
+    pub network: Option<crate::arm::model::NetworkQuality>,
     /// e_ss per mode.
     pub e_ss_deg: BTreeMap<String, SenseSeries>,
     /// The nn_fuzzy gains per sense.
@@ -76,7 +81,7 @@ pub struct Summary {
 }
 
 /// Builds a fresh engine at the arm's home pose.
-pub type EngineFactory = dyn Fn(&Arm) -> Box<dyn LinkEngine> + Sync;
+pub type EngineFactory = dyn Fn(&ArmModel) -> Box<dyn LinkEngine> + Sync;
 
 /// The runs of one mode.
 #[derive(Debug, Clone)]
@@ -92,7 +97,7 @@ pub struct ModeRuns {
 /// Runs every mode of `arm.spec`. `make_engine` builds a fresh engine at home for each repetition;
 /// `progress()` is called after each repetition; `cancel` stops between repetitions.
 pub fn run_experiment(
-    arm: &Arm,
+    arm: &ArmModel,
     make_engine: &EngineFactory,
     cancel: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
@@ -145,7 +150,7 @@ pub fn run_experiment(
 }
 
 /// The summary of finished runs.
-pub fn summarize(arm: &Arm, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
+pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
     let spec = &arm.spec;
     let complete = runs.iter().all(|r| r.repetitions.len() == spec.repetitions);
     let mut joints = Vec::new();
@@ -187,7 +192,9 @@ pub fn summarize(arm: &Arm, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
         }
         joints.push(JointSummary {
             name: jt.name.clone(),
-            friction_scale: jt.friction_variation,
+            friction_variation: jt.friction_variation,
+            friction_scale: jt.friction_scale,
+            network: jt.network_quality,
             e_ss_deg: e_ss,
             gain,
             rms_error_deg: rms,
@@ -196,7 +203,7 @@ pub fn summarize(arm: &Arm, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
         });
     }
     let reps: usize = runs.iter().map(|r| r.repetitions.len()).sum();
-    let sim_time = reps as f64 * arm.total_time;
+    let sim_time = reps as f64 * arm.total_time();
     Summary {
         robot: arm.model.name.clone(),
         engine: spec.engine.name().to_string(),

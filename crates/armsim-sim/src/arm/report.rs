@@ -6,11 +6,11 @@ use std::fmt::Write as _;
 use armsim_plot::{draw_png, Panel, Series, Style};
 
 use crate::arm::experiment::{ModeRuns, Summary};
-use crate::arm::setup::Arm;
+use crate::arm::setup::ArmModel;
 use crate::io::StagedDir;
 use crate::paper_report::ReportError;
 
-fn csv_header(arm: &Arm) -> String {
+fn csv_header(arm: &ArmModel) -> String {
     let mut h = String::from("t_s");
     for j in &arm.joints {
         for c in [
@@ -33,7 +33,7 @@ fn csv_header(arm: &Arm) -> String {
     h
 }
 
-fn csv(arm: &Arm, rep: &crate::arm::run::Repetition) -> String {
+fn csv(arm: &ArmModel, rep: &crate::arm::run::Repetition) -> String {
     let mut s = csv_header(arm);
     s.push('\n');
     for (t, row) in &rep.samples {
@@ -63,7 +63,7 @@ fn csv(arm: &Arm, rep: &crate::arm::run::Repetition) -> String {
 
 /// Writes every output the spec asks for into `dir`.
 pub fn write_experiment(
-    arm: &Arm,
+    arm: &ArmModel,
     runs: &[ModeRuns],
     summary: &Summary,
     studies: Option<&crate::arm::studies::Studies>,
@@ -103,7 +103,7 @@ pub fn write_experiment(
     Ok(())
 }
 
-fn plot_tracking(arm: &Arm, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
+fn plot_tracking(arm: &ArmModel, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
     let mut panels = Vec::new();
     for (j, jt) in arm.joints.iter().enumerate() {
         let mut p = Panel::new(
@@ -131,13 +131,13 @@ fn plot_tracking(arm: &Arm, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), Re
     Ok(())
 }
 
-fn plot_adaptation(arm: &Arm, summary: &Summary, dir: &StagedDir) -> Result<(), ReportError> {
+fn plot_adaptation(arm: &ArmModel, summary: &Summary, dir: &StagedDir) -> Result<(), ReportError> {
     let mut panels = Vec::new();
     for js in &summary.joints {
         let mut p = Panel::new(
             format!(
                 "{} (friction x{}): e_ss per repetition",
-                js.name, js.friction_scale
+                js.name, js.friction_variation
             ),
             "repetition",
             "e_ss [deg]",
@@ -178,7 +178,7 @@ fn plot_adaptation(arm: &Arm, summary: &Summary, dir: &StagedDir) -> Result<(), 
     Ok(())
 }
 
-fn plot_torques(arm: &Arm, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
+fn plot_torques(arm: &ArmModel, runs: &[ModeRuns], dir: &StagedDir) -> Result<(), ReportError> {
     let Some(r) = runs.iter().rev().find(|r| !r.repetitions.is_empty()) else {
         return Ok(());
     };
@@ -220,7 +220,7 @@ fn fmt(x: Option<f64>) -> String {
 }
 
 /// The markdown report.
-pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
+pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let spec = &arm.spec;
     let mut r = String::new();
     let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
@@ -231,7 +231,7 @@ pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
         s.dt,
         s.control_period,
         spec.repetitions,
-        arm.total_time,
+        arm.total_time(),
         if spec.gravity_feedforward { "on (PD+G)" } else { "off (PD)" },
         match spec.network_input {
             crate::arm::spec::NetworkInput::Resulting => "resulting (T_m − g_j/n)",
@@ -258,7 +258,7 @@ pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
             r,
             "| {} | ×{} | {} | {} | {} | {} | {} | {} | {} | {} |",
             j.name,
-            j.friction_scale,
+            j.friction_variation,
             fmt(a),
             fmt(b),
             fmt(c),
@@ -268,6 +268,28 @@ pub fn report_markdown(arm: &Arm, s: &Summary) -> String {
             fmt(j.gain.pos.last().copied()),
             fmt(j.gain.neg.last().copied())
         );
+    }
+    if s.joints.iter().any(|j| j.network.is_some()) {
+        let _ = writeln!(
+            r,
+            "\nEach joint's network on its own training patterns (accuracy = 1 − RMS/range, the paper's 98%; \
+             ∂NN/∂T at rest near 1 would mean it learned the identity):\n\n\
+             | joint | accuracy | R² | RMS [N·m] | patterns | ∂NN/∂T at rest |\n|---|---|---|---|---|---|"
+        );
+        for j in &s.joints {
+            if let Some(q) = &j.network {
+                let _ = writeln!(
+                    r,
+                    "| {} | {:.4} | {:.4} | {:.2e} | {} | {:.3} |",
+                    j.name,
+                    q.accuracy.accuracy,
+                    q.accuracy.r2,
+                    q.accuracy.rmse_nm,
+                    q.accuracy.patterns,
+                    q.dnn_dtorque_at_rest,
+                );
+            }
+        }
     }
     let _ = writeln!(r, "\n![tracking error](tracking_error.png)\n\n![e_ss and gain](ess_and_gain.png)\n\n![torques](torques.png)\n");
     let violations: usize = s

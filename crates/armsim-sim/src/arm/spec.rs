@@ -6,17 +6,10 @@ use std::path::PathBuf;
 use armsim_control::{CompensationMode, PatternProtocol, TrainConfig};
 use serde::{Deserialize, Serialize};
 
+use crate::arm::error::SetupError;
 use crate::engine::EngineKind;
 
-/// What the network sees as its torque input on a loaded joint.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum NetworkInput {
-    /// The resulting torque `T_m − g_j(q)/n` (DESIGN §5): the friction-relevant torque. The default.
-    Resulting,
-    /// The motor torque `T_m` (ignores the gravity load; for comparison).
-    Motor,
-}
+pub use armsim_control::NetworkInput;
 
 fn d_robot() -> PathBuf {
     PathBuf::from("robots/ur5")
@@ -210,9 +203,123 @@ pub const DEFAULT_SPEC: &str = include_str!("../../../../assets/experiments/defa
 
 impl ExperimentSpec {
     /// Parses TOML, naming `source` and the line in errors.
-    pub fn parse(text: &str, source: &str) -> Result<Self, String> {
-        toml::from_str(text)
-            .map_err(|e| format!("{source}: {}", armsim_control::toml_message(text, &e)))
+    pub fn parse(text: &str, source: &str) -> Result<Self, SetupError> {
+        toml::from_str(text).map_err(|e| SetupError::Parse {
+            spec: source.to_string(),
+            message: armsim_control::toml_message(text, &e),
+        })
+    }
+
+    /// The checks that need only the spec itself (the robot's are in
+    /// [`crate::arm::setup::prepare`]); errors name `source` and the field.
+    pub fn validate(&self, source: &str) -> Result<(), SetupError> {
+        let s = self;
+        let field =
+            |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+        if !(s.physics_dt.is_finite() && s.physics_dt > 0.0) {
+            return Err(field("physics_dt", &s.physics_dt, "a positive step"));
+        }
+        let ratio = s.control_period / s.physics_dt;
+        if !(ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6) {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "`control_period` = {} must be a whole multiple of `physics_dt` = {}",
+                    s.control_period, s.physics_dt
+                ),
+            });
+        }
+        if s.repetitions == 0 {
+            return Err(field("repetitions", &0, "at least 1"));
+        }
+        if s.modes.is_empty() {
+            return Err(field(
+                "modes",
+                &"[]",
+                "some of \"none\", \"nn\", \"nn_fuzzy\"",
+            ));
+        }
+        if !(s.steady_state_window.is_finite() && s.steady_state_window > 0.0) {
+            return Err(field(
+                "steady_state_window",
+                &s.steady_state_window,
+                "a positive time",
+            ));
+        }
+        if s.outputs.video {
+            let o = &s.outputs;
+            let [w, h] = o.video_size;
+            if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) || w % 2 != 0 || h % 2 != 0 {
+                return Err(field(
+                    "outputs.video_size",
+                    &format!("[{w}, {h}]"),
+                    "an even width and height, 16 to 8192 pixels",
+                ));
+            }
+            if !(o.video_fps.is_finite() && o.video_fps > 0.0 && o.video_fps <= 240.0) {
+                return Err(field(
+                    "outputs.video_fps",
+                    &o.video_fps,
+                    "frames per second, 0 < fps <= 240",
+                ));
+            }
+            if !s.modes.contains(&o.video_mode) {
+                return Err(field(
+                    "outputs.video_mode",
+                    &format!("\"{}\"", o.video_mode.name()),
+                    "one of `modes`",
+                ));
+            }
+            if !o.csv {
+                return Err(SetupError::Conflict {
+                    spec: source.into(),
+                    message: "`outputs.video = true` needs `outputs.csv = true` (the video is rendered from the CSVs)".into(),
+                });
+            }
+        }
+        if s.self_collision && s.engine != EngineKind::Rapier {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: "`self_collision = true` needs `engine = \"rapier\"` (the reference engine has no contacts)".into(),
+            });
+        }
+        for (name, v) in &s.friction_variation {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(field(
+                    &format!("friction_variation.{name}"),
+                    v,
+                    "a positive factor",
+                ));
+            }
+        }
+        if let Some(z) = s.damping_ratio {
+            if !(z.is_finite() && z >= 0.0) {
+                return Err(field("damping_ratio", &z, "ζ ≥ 0"));
+            }
+        }
+        if s.trajectory.segments.is_empty() {
+            return Err(field("trajectory.segments", &"[]", "at least one segment"));
+        }
+        for (k, seg) in s.trajectory.segments.iter().enumerate() {
+            if !(seg.duration.is_finite() && seg.duration > 0.0) {
+                return Err(field(
+                    &format!("trajectory.segments[{k}].duration"),
+                    &seg.duration,
+                    "a positive time",
+                ));
+            }
+            if seg.hold.is_nan() || seg.hold < s.steady_state_window {
+                return Err(field(
+                    &format!("trajectory.segments[{k}].hold"),
+                    &seg.hold,
+                    &format!(
+                        "at least the steady_state_window ({})",
+                        s.steady_state_window
+                    ),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// The spec with every default filled in, as TOML.

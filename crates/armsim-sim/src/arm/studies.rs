@@ -5,7 +5,7 @@ use armsim_control::{BlowUp, CompensationMode};
 use serde::Serialize;
 
 use crate::arm::run::run_repetition;
-use crate::arm::setup::{prepare, Arm, SetupError};
+use crate::arm::setup::{prepare, ArmModel, SetupError};
 use crate::arm::spec::{ExperimentSpec, NetworkInput};
 use crate::engine::FeatherstoneEngine;
 
@@ -29,7 +29,7 @@ pub struct Studies {
     pub variants: Vec<Variant>,
 }
 
-fn one(arm: &Arm, label: &str, mode: CompensationMode) -> Variant {
+fn one(arm: &ArmModel, label: &str, mode: CompensationMode) -> Variant {
     let n = arm.joints.len();
     let mut engine = FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
     let result: Result<_, BlowUp> = run_repetition(arm, &mut engine, mode, &vec![[1.0; 2]; n], 0);
@@ -61,8 +61,8 @@ fn one(arm: &Arm, label: &str, mode: CompensationMode) -> Variant {
 }
 
 /// Runs the studies for `arm` (whose networks are trained); variants reuse its networks.
-pub fn run_studies(arm: &Arm, source: &str) -> Result<Studies, SetupError> {
-    let variant = |f: &dyn Fn(&mut ExperimentSpec)| -> Result<Arm, SetupError> {
+pub fn run_studies(arm: &ArmModel, source: &str) -> Result<Studies, SetupError> {
+    let variant = |f: &dyn Fn(&mut ExperimentSpec)| -> Result<ArmModel, SetupError> {
         let mut spec = arm.spec.clone();
         spec.outputs.video = false; // a study is not rendered
         f(&mut spec);
@@ -79,7 +79,7 @@ pub fn run_studies(arm: &Arm, source: &str) -> Result<Studies, SetupError> {
         s.damping_ratio = Some(0.0);
     })?;
     let no_g = variant(&|s| s.gravity_feedforward = false)?;
-    let jobs: Vec<(&Arm, &str, CompensationMode)> = vec![
+    let jobs: Vec<(&ArmModel, &str, CompensationMode)> = vec![
         (arm, "as specified", CompensationMode::Nn),
         (
             &motor,

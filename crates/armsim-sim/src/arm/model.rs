@@ -1,0 +1,141 @@
+//! The immutable arm: everything a repetition reads and never writes (MuJoCo's `mjModel`). Built by
+//! [`crate::arm::setup::prepare`]; the networks are filled in by [`crate::arm::networks`].
+
+use armsim_actuator::{DriveParams, ElasticDrive, FrictionModel, Sense};
+use armsim_control::{Accuracy, FrictionNet, MinimumJerkMove, PdGains, TorqueBounds};
+use armsim_dynamics::Multibody;
+use armsim_model::{ActuatorsFile, RobotModel};
+use serde::Serialize;
+
+use crate::arm::spec::ExperimentSpec;
+use crate::engine::DriveSprings;
+
+/// How well a joint's network fits its training patterns, as trained (or loaded from the cache).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct NetworkQuality {
+    /// `1 − RMS/range`, R², RMS \[N·m\] and the number of patterns.
+    pub accuracy: Accuracy,
+    /// `∂NN/∂T` at rest (T = 0, θ̇_r = 0): near 1 means the network learned the identity (DESIGN §5).
+    pub dnn_dtorque_at_rest: f64,
+    /// Whether the weights came from the cache (not written: a rerun must give the same files).
+    #[serde(skip)]
+    pub from_cache: bool,
+}
+
+/// One joint of the arm, everything the step needs.
+#[derive(Debug, Clone)]
+pub struct ArmJoint {
+    /// Joint name.
+    pub name: String,
+    /// The elastic coupling: gear ratio n, rotor inertia I_r \[kg·m²\], K and D (link side).
+    pub elastic: ElasticDrive,
+    /// The plant's friction: the actuator's (its `friction_scale`) times the experiment's
+    /// `friction_variation`.
+    pub friction: FrictionModel,
+    /// The experiment's friction variation on this joint (1 = nominal, 1.2 = +20%).
+    pub friction_variation: f64,
+    /// The actuator's friction size factor (`friction_scale` in actuators.toml).
+    pub friction_scale: f64,
+    /// |T_m| ≤ torque limit and |T_m − g_j/n| ≤ friction envelope
+    /// ([`armsim_actuator::PAPER_FRICTION_ENVELOPE`] × `friction_scale`) \[N·m\], rotor side.
+    pub bounds: TorqueBounds,
+    /// PD gains (rotor N·m per link rad and rad/s).
+    pub pd: PdGains,
+    /// M_jj at home \[kg·m²\].
+    pub link_inertia: f64,
+    /// The network (after training).
+    pub net: Option<FrictionNet>,
+    /// How well it fits (after training).
+    pub network_quality: Option<NetworkQuality>,
+    /// The drive the network is trained for: the actuator with I_s = M_jj at home, the nominal
+    /// friction, and the friction envelope as its torque range.
+    pub training_drive: DriveParams,
+}
+
+impl ArmJoint {
+    /// Gear ratio n.
+    pub fn gear_ratio(&self) -> f64 {
+        self.elastic.gear_ratio
+    }
+}
+
+/// A resolved segment of the trajectory.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ResolvedSegment {
+    /// Per joint move (start, end, rest before it = segment start time).
+    pub moves: Vec<MinimumJerkMove>,
+    /// Start time of the move \[s\].
+    pub start: f64,
+    /// End of the hold \[s\].
+    pub end: f64,
+    /// Per joint: the sense of its move, if it moves.
+    pub senses: Vec<Option<Sense>>,
+}
+
+/// The trajectory, sampled by time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmTrajectory {
+    /// Segments in order; at least one.
+    pub segments: Vec<ResolvedSegment>,
+    /// Total time of one repetition \[s\].
+    pub total_time: f64,
+}
+
+impl ArmTrajectory {
+    /// The segment that holds time `t` (the last one past the end).
+    pub fn segment_at(&self, t: f64) -> usize {
+        self.segments
+            .iter()
+            .position(|s| t < s.end)
+            .unwrap_or(self.segments.len() - 1)
+    }
+
+    /// Per joint, the sense of its first move (+ where it never moves).
+    pub fn first_senses(&self, n: usize) -> Vec<Sense> {
+        (0..n)
+            .map(|j| {
+                self.segments
+                    .iter()
+                    .find_map(|seg| seg.senses[j])
+                    .unwrap_or(Sense::Pos)
+            })
+            .collect()
+    }
+}
+
+/// A prepared arm: immutable during a run.
+pub struct ArmModel {
+    /// The resolved spec.
+    pub spec: ExperimentSpec,
+    /// The robot.
+    pub model: RobotModel,
+    /// Its actuators.
+    pub actuators: ActuatorsFile,
+    /// Dynamics constants (for gravity and the reference engine).
+    pub multibody: Multibody,
+    /// Joints.
+    pub joints: Vec<ArmJoint>,
+    /// Drive springs (link side), as the engines take them.
+    pub springs: DriveSprings,
+    /// Home pose \[rad\].
+    pub home: Vec<f64>,
+    /// The trajectory.
+    pub trajectory: ArmTrajectory,
+}
+
+impl ArmModel {
+    /// Total time of one repetition \[s\].
+    pub fn total_time(&self) -> f64 {
+        self.trajectory.total_time
+    }
+
+    /// Physics steps per control period.
+    pub fn substeps(&self) -> usize {
+        (self.spec.control_period / self.spec.physics_dt).round() as usize
+    }
+
+    /// Control periods in one repetition.
+    pub fn control_steps(&self) -> usize {
+        (self.trajectory.total_time / self.spec.control_period).round() as usize
+    }
+}

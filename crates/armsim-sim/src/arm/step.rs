@@ -1,0 +1,215 @@
+//! One control period of the arm, as a staged pipeline:
+//!
+//! 1. **sense**: q, q̇ from the engine, the gravity torque g(q) (RNEA), the reference q_ref(t);
+//! 2. **control**: PD on the link angle, `T_c = Kp e + Kd ė`, plus `g_j(q)/n` with PD + G;
+//! 3. **compensate**: `T_m(k+1) = sat(T_c(k) + g·NN(T_in(k), θ̇_r(k)))` (Eq. 12, [`Compensator`])
+//!    with `T_in = T_m(k) − g_j/n` (or `T_m`), bounded by the friction envelope and the torque limit;
+//! 4. **drive**: per physics step, the engine moves the links under the drive springs toward θ_r/n,
+//!    then each rotor steps under `T_m(k)` against the link torque
+//!    `K(θ_r/n − q) + D(θ̇_r/n − q̇)` with the Gomes-Rosa friction ([`ElasticDrive`]);
+//! 5. **check**: after every physics step, a non-finite or runaway q, q̇ or θ̇_r stops the run with
+//!    the time, the joint and the quantity.
+//!
+//! Recording and metrics are outside: they read [`ArmState::sample`] after the step.
+//!
+//! [`Compensator`]: armsim_control::Compensator
+//! [`ElasticDrive`]: armsim_actuator::ElasticDrive
+
+#![allow(clippy::needless_range_loop)] // per-joint loops index the model's and the state's arrays
+
+use armsim_actuator::Sense;
+use armsim_control::{BlowUp, CompensationMode};
+use armsim_dynamics::gravity;
+
+use crate::arm::model::ArmModel;
+use crate::arm::state::{ArmState, JointSample};
+use crate::engine::LinkEngine;
+
+/// Link speed beyond which a joint has run away \[rad/s\].
+pub const RUNAWAY_LINK_VELOCITY: f64 = 100.0;
+/// Rotor speed beyond which a joint has run away \[rad/s\].
+pub const RUNAWAY_ROTOR_VELOCITY: f64 = 100.0;
+
+/// `gains[j][sense]`: the fuzzy gain of joint j in each rotation sense (index 0 = +, 1 = −).
+pub type Gains = [[f64; 2]];
+
+/// The index of a sense in [`Gains`].
+pub fn sense_index(s: Sense) -> usize {
+    match s {
+        Sense::Pos => 0,
+        Sense::Neg => 1,
+    }
+}
+
+/// Advances `state` by one control period in `mode`; `gains` multiply the network output in
+/// nn_fuzzy (and are ignored otherwise).
+pub fn step(
+    model: &ArmModel,
+    state: &mut ArmState,
+    engine: &mut dyn LinkEngine,
+    mode: CompensationMode,
+    gains: &Gains,
+) -> Result<(), BlowUp> {
+    let t = state.time(model);
+    sense(model, state, engine, t);
+    control_and_compensate(model, state, mode, gains, t);
+    drive(model, state, engine, t)?;
+    for (c, next) in state.compensators.iter_mut().zip(&state.next_motor_torque) {
+        c.motor_torque = *next;
+    }
+    state.period += 1;
+    Ok(())
+}
+
+/// Stage 1: q, q̇, g(q), the segment and each joint's current move sense.
+fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64) {
+    state.segment = model.trajectory.segment_at(t);
+    let seg = &model.trajectory.segments[state.segment];
+    state.q.copy_from_slice(engine.q());
+    state.qd.copy_from_slice(engine.qd());
+    gravity(
+        &model.multibody,
+        &mut state.workspace,
+        &state.q,
+        &mut state.gravity_torque,
+    );
+    for (j, s) in state.sense.iter_mut().enumerate() {
+        if let Some(move_sense) = seg.senses[j] {
+            if t >= seg.start {
+                *s = move_sense;
+            }
+        }
+    }
+}
+
+/// Stages 2 and 3: PD (+ G) and the compensation law, per joint.
+fn control_and_compensate(
+    model: &ArmModel,
+    state: &mut ArmState,
+    mode: CompensationMode,
+    gains: &Gains,
+    t: f64,
+) {
+    let spec = &model.spec;
+    let seg = &model.trajectory.segments[state.segment];
+    for j in 0..model.joints.len() {
+        let jt = &model.joints[j];
+        let r = seg.moves[j].sample(t);
+        let (q, qd) = (state.q[j], state.qd[j]);
+        let e = r.position - q;
+        let load = state.gravity_torque[j] / jt.gear_ratio();
+        let mut control = jt.pd.torque(e, r.velocity - qd);
+        if spec.gravity_feedforward {
+            control += load;
+        }
+        let (net, gain) = match mode {
+            CompensationMode::None => (None, 1.0),
+            CompensationMode::Nn => (jt.net.as_ref(), 1.0),
+            CompensationMode::NnFuzzy => (jt.net.as_ref(), gains[j][sense_index(state.sense[j])]),
+        };
+        let gain = if net.is_some() { gain } else { 1.0 };
+        let rotor = state.rotors[j];
+        let comp = &mut state.compensators[j];
+        let applied = comp.motor_torque;
+        state.next_motor_torque[j] = comp.next_motor_torque(
+            net,
+            gain,
+            control,
+            rotor.velocity,
+            load,
+            spec.network_input,
+            &jt.bounds,
+        );
+        state.sample[j] = JointSample {
+            q_ref: r.position,
+            q,
+            e,
+            rotor_angle: rotor.angle,
+            rotor_velocity: rotor.velocity,
+            motor_torque: applied,
+            control_torque: control,
+            network_input: comp.network_torque_input,
+            estimated_friction: comp.estimated_friction,
+            friction: 0.0,
+            gain,
+            branch: state.friction[j].branch.code(),
+        };
+    }
+}
+
+/// Stages 4 and 5: the physics sub-steps, links then rotors, each checked.
+fn drive(
+    model: &ArmModel,
+    state: &mut ArmState,
+    engine: &mut dyn LinkEngine,
+    t: f64,
+) -> Result<(), BlowUp> {
+    let substeps = model.substeps();
+    let dt = model.spec.physics_dt;
+    let n = model.joints.len();
+    state.friction_sum.fill(0.0);
+    for s in 0..substeps {
+        for j in 0..n {
+            let ng = model.joints[j].gear_ratio();
+            state.target_q[j] = state.rotors[j].angle / ng;
+            state.target_qd[j] = state.rotors[j].velocity / ng;
+        }
+        engine.step(&model.springs, &state.target_q, &state.target_qd, dt);
+        let (q, qd) = (engine.q(), engine.qd());
+        for j in 0..n {
+            let jt = &model.joints[j];
+            let rotor = &mut state.rotors[j];
+            let link_torque = jt
+                .elastic
+                .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
+            let (eval, _) = jt.elastic.rotor_step(
+                &jt.friction,
+                rotor,
+                state.compensators[j].motor_torque,
+                link_torque,
+                dt,
+            );
+            state.friction_sum[j] += eval.torque;
+            if eval.beyond_fit {
+                state.beyond_fit_steps[j] += 1;
+            }
+            state.friction[j] = eval;
+        }
+        check(model, state, engine, t + (s + 1) as f64 * dt)?;
+    }
+    for j in 0..n {
+        state.sample[j].friction = state.friction_sum[j] / substeps as f64;
+    }
+    Ok(())
+}
+
+/// Stage 5: non-finite or runaway q, q̇ or θ̇_r.
+fn check(
+    model: &ArmModel,
+    state: &ArmState,
+    engine: &dyn LinkEngine,
+    time: f64,
+) -> Result<(), BlowUp> {
+    for j in 0..model.joints.len() {
+        let checks = [
+            ("link angle q", engine.q()[j], f64::INFINITY),
+            ("link velocity q̇", engine.qd()[j], RUNAWAY_LINK_VELOCITY),
+            (
+                "rotor velocity θ̇_r",
+                state.rotors[j].velocity,
+                RUNAWAY_ROTOR_VELOCITY,
+            ),
+        ];
+        for (quantity, value, limit) in checks {
+            if !value.is_finite() || value.abs() > limit {
+                return Err(BlowUp {
+                    time,
+                    joint: model.joints[j].name.clone(),
+                    quantity,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}
