@@ -405,6 +405,7 @@ fn pinned_default_summary_featherstone() {
     let mut v = serde_json::to_value(s).unwrap();
     let o = v.as_object_mut().unwrap();
     o.remove("wall_time_s");
+    o.remove("loop_wall_time_s");
     o.remove("real_time_factor");
     check_pinned(
         "default_summary_featherstone",

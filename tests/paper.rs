@@ -188,6 +188,7 @@ fn results_json_has_exactly_the_schema() {
     assert_eq!(
         keys(&v),
         [
+            "beyond_fit_samples",
             "elastic_k1e5",
             "friction",
             "fuzzy",
@@ -254,4 +255,36 @@ fn pinned_paper_results() {
         "series": out.series.len(),
     });
     check_pinned("paper_seed1", &v, &[]);
+}
+
+/// The report's sentences come from the run: with another actuator (friction ×1.3, fewer epochs),
+/// report.md states that run's f_s*, sliding friction, network figures and fit counter, and none of
+/// the default drive's.
+#[test]
+fn the_report_states_the_numbers_of_its_own_run() {
+    let mut scenario = PaperScenario::default();
+    scenario.drive.friction = scenario.drive.friction.scaled(1.3);
+    scenario.training.epochs = 40;
+    scenario.sweep_gains = vec![1.0, 1.2, 1.4];
+    let out = run_paper(&scenario, 3, &AtomicBool::new(false), &|_, _, _| {}).unwrap();
+    let md = armsim_sim::paper_report::report_markdown(&out, &scenario, 3, 1.0);
+    let friction = FrictionModel::new(scenario.drive.friction).unwrap();
+    let fs = friction.stiction_torque();
+    let sliding = friction.polynomial(scenario.drive.friction.velocity_limit);
+    for needle in [
+        format!("f_s* = {fs:.3} N·m"),
+        format!("{sliding:.3} N·m"),
+        format!("∂NN/∂T = {:.3}", out.results.nn.dnn_dtorque_at_rest),
+        format!("{:.4}** (paper: 98%)", out.results.nn.accuracy),
+        format!(
+            "beyond it in {} physics steps",
+            out.results.beyond_fit_samples
+        ),
+    ] {
+        assert!(md.contains(&needle), "report lacks `{needle}`:\n{md}");
+    }
+    // The default drive's figures must not leak into another drive's report.
+    let default_fs = FrictionModel::paper().stiction_torque();
+    assert!(!md.contains(&format!("f_s* = {default_fs:.3} N·m")), "{md}");
+    assert!(!md.contains("0.195 N·m"), "{md}");
 }

@@ -215,8 +215,38 @@ enum BenchCommand {
     },
 }
 
+/// Mesa's Wayland probe prints "error: XDG_RUNTIME_DIR is invalid or not set" on a headless machine
+/// where the variable is unset. armsim never uses a display, so before any thread starts it points
+/// the variable at a private folder (0700, under the temporary directory) when it is unset; the probe
+/// then finds no display and says nothing.
+fn quiet_headless_probe() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| !v.is_empty()) {
+        return;
+    }
+    let dir = std::env::temp_dir().join(format!("armsim-runtime-{}", std::process::id()));
+    #[cfg(unix)]
+    let made = {
+        use std::os::unix::fs::DirBuilderExt;
+        std::fs::DirBuilder::new().mode(0o700).create(&dir).is_ok()
+    };
+    #[cfg(not(unix))]
+    let made = std::fs::create_dir(&dir).is_ok();
+    if made {
+        std::env::set_var("XDG_RUNTIME_DIR", &dir);
+        let _ = RUNTIME_DIR_PATH.set(dir);
+    }
+}
+
+/// The private runtime folder made by [`quiet_headless_probe`], removed at exit.
+static RUNTIME_DIR_PATH: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
+
 fn main() {
-    if let Err(e) = run() {
+    quiet_headless_probe();
+    let result = run();
+    if let Some(dir) = RUNTIME_DIR_PATH.get() {
+        let _ = std::fs::remove_dir_all(dir);
+    }
+    if let Err(e) = result {
         eprintln!("error: {e:#}");
         std::process::exit(1);
     }

@@ -92,8 +92,19 @@ pub fn run(
     );
     spinner.tick();
     let cache = default_cache_dir();
-    let cached = train_networks(&mut arm, cache.as_deref())?;
+    // Networks only where a requested mode or the side studies use them.
+    let needs_networks = spec.studies
+        || spec
+            .modes
+            .iter()
+            .any(|m| *m != armsim_control::CompensationMode::None);
+    let cached = if needs_networks {
+        train_networks(&mut arm, cache.as_deref())?
+    } else {
+        Vec::new()
+    };
     spinner.finish_and_clear();
+    let loop_start = Instant::now();
     let total = (spec.modes.len() * spec.repetitions) as u64;
     let pb = crate::bar(total, "repetitions");
     let runs = run_experiment(&arm, factory.as_ref(), cancel, &|done, _| {
@@ -106,12 +117,16 @@ pub fn run(
             out.display()
         )
     })?;
-    let studies = if spec.studies {
+    let loop_time = loop_start.elapsed().as_secs_f64();
+    let interrupted = cancel.load(std::sync::atomic::Ordering::SeqCst);
+    // After Ctrl-C nothing more is simulated: what is finished is written.
+    let studies = if spec.studies && !interrupted {
         Some(armsim_sim::arm::studies::run_studies(&arm, &source)?)
     } else {
         None
     };
-    let summary = summarize(&arm, &runs, start.elapsed().as_secs_f64());
+    let mut summary = summarize(&arm, &runs, loop_time);
+    summary.wall_time_s = start.elapsed().as_secs_f64();
     write_experiment(&arm, &runs, &summary, studies.as_ref(), &staged)?;
     // The video is rendered into the staging folder, so it lands with the rest; a failed or
     // interrupted video does not cost the results.
@@ -165,8 +180,8 @@ pub fn run(
         );
     }
     println!(
-        "  simulated {:.0} s in {:.1} s (real-time factor {:.0})",
-        summary.sim_time_s, summary.wall_time_s, summary.real_time_factor
+        "  simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}); {:.1} s in all, training and side studies included",
+        summary.sim_time_s, summary.loop_wall_time_s, summary.real_time_factor, summary.wall_time_s
     );
     match video {
         None => Ok(()),

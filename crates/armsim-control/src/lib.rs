@@ -24,7 +24,9 @@ pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use network::{
     accuracy, train, Accuracy, FrictionNet, NetScaling, Pattern, TrainConfig, HIDDEN,
 };
-pub use patterns::{all_patterns, generate_patterns, PatternProtocol, PatternSet};
+pub use patterns::{
+    all_patterns, generate_patterns, PatternProtocol, PatternSet, MAX_PATTERN_SAMPLES,
+};
 pub use pd::PdGains;
 pub use rng::SplitMix64;
 pub use training::train_network;

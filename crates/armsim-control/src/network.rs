@@ -177,6 +177,42 @@ pub struct TrainConfig {
     pub seed: u64,
 }
 
+impl TrainConfig {
+    /// Checks every field; errors name the field under `prefix` (e.g. `"training."`).
+    pub fn validate(&self, prefix: &str) -> Result<(), armsim_actuator::ParamError> {
+        let err = |f: &str, v: f64, e: &str| {
+            Err(armsim_actuator::ParamError::new(
+                format!("{prefix}{f}"),
+                v,
+                e,
+            ))
+        };
+        if !(1..=100_000).contains(&self.epochs) {
+            return err("epochs", self.epochs as f64, "from 1 to 100000 epochs");
+        }
+        if !(1..=1_000_000).contains(&self.batch_size) {
+            return err(
+                "batch_size",
+                self.batch_size as f64,
+                "from 1 to 1000000 patterns",
+            );
+        }
+        let r = self.learning_rate;
+        if !(r.is_finite() && r > 0.0 && r <= 10.0) {
+            return err("learning_rate", r, "a rate in (0, 10]");
+        }
+        let f = self.final_rate_fraction;
+        if !(f.is_finite() && f > 0.0 && f <= 1.0) {
+            return err("final_rate_fraction", f, "a fraction in (0, 1]");
+        }
+        let m = self.momentum;
+        if !(m.is_finite() && (0.0..1.0).contains(&m)) {
+            return err("momentum", m, "a value in [0, 1)");
+        }
+        Ok(())
+    }
+}
+
 impl Default for TrainConfig {
     fn default() -> Self {
         TrainConfig {

@@ -72,6 +72,114 @@ impl Default for PatternProtocol {
     }
 }
 
+/// The most open-loop pattern samples a protocol may ask for (staircases, random steps and sines
+/// together, before thinning): 2 × 10⁷, about 110 times the default (177,600). A protocol beyond it is refused
+/// with the figure, so that a typo cannot ask for hours of training.
+pub const MAX_PATTERN_SAMPLES: f64 = 2e7;
+
+impl PatternProtocol {
+    /// The open-loop samples this protocol simulates (an upper estimate: two staircases, every
+    /// random step at its longest hold, every sine).
+    pub fn open_loop_samples(&self) -> f64 {
+        let staircases = 2.0 * self.staircase_levels as f64 * self.staircase_hold;
+        let random = self.random_sequences as f64 * self.random_steps as f64 * self.random_hold[1];
+        let sines =
+            (self.sine_frequencies.len() * self.sine_amplitudes.len()) as f64 * self.sine_duration;
+        (staircases + random + sines) / self.period
+    }
+
+    /// Checks every field; errors name the field under `prefix` (e.g. `"patterns."`).
+    pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
+        let err = |f: &str, v: f64, e: &str| Err(ParamError::new(format!("{prefix}{f}"), v, e));
+        let p = self.period;
+        if !(p.is_finite() && p > 0.0 && p <= 0.1) {
+            return err("period", p, "a sampling period in (0, 0.1] s");
+        }
+        let counts = [
+            ("staircase_levels", self.staircase_levels, 1, 10_000),
+            ("random_sequences", self.random_sequences, 0, 10_000),
+            ("random_steps", self.random_steps, 1, 1_000_000),
+            ("stick_keep_every", self.stick_keep_every, 1, 1_000_000),
+        ];
+        for (f, v, lo, hi) in counts {
+            if !(lo..=hi).contains(&v) {
+                return err(f, v as f64, &format!("a count from {lo} to {hi}"));
+            }
+        }
+        let times = [
+            ("staircase_hold", self.staircase_hold),
+            ("sine_duration", self.sine_duration),
+            ("random_hold[0]", self.random_hold[0]),
+            ("random_hold[1]", self.random_hold[1]),
+        ];
+        for (f, v) in times {
+            if !(v.is_finite() && v >= p && v <= 3600.0) {
+                return err(f, v, &format!("a time from the period ({p} s) to 3600 s"));
+            }
+        }
+        if self.random_hold[0] > self.random_hold[1] {
+            return err(
+                "random_hold[0]",
+                self.random_hold[0],
+                "a shortest hold no longer than random_hold[1]",
+            );
+        }
+        for (i, f) in self.sine_frequencies.iter().enumerate() {
+            if !(f.is_finite() && *f > 0.0 && *f < 0.5 / p) {
+                return err(
+                    &format!("sine_frequencies[{i}]"),
+                    *f,
+                    &format!(
+                        "a frequency in (0, {}) Hz, below Nyquist at the period",
+                        0.5 / p
+                    ),
+                );
+            }
+        }
+        let fractions = self
+            .sine_amplitudes
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (format!("sine_amplitudes[{i}]"), *v, 1.0))
+            .chain(
+                self.move_sizes_deg
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| (format!("move_sizes_deg[{i}]"), *v, 180.0)),
+            )
+            .chain(
+                self.move_gain_factors
+                    .iter()
+                    .enumerate()
+                    .map(|(i, v)| (format!("move_gain_factors[{i}]"), *v, 100.0)),
+            );
+        for (f, v, hi) in fractions {
+            if !(v.is_finite() && v > 0.0 && v <= hi) {
+                return err(&f, v, &format!("a value in (0, {hi}]"));
+            }
+        }
+        let m = self.move_speed_fraction;
+        if !(m.is_finite() && m > 0.0 && m < 1.0) {
+            return err(
+                "move_speed_fraction",
+                m,
+                "a fraction of the fit's peak speed in (0, 1)",
+            );
+        }
+        let samples = self.open_loop_samples();
+        if samples > MAX_PATTERN_SAMPLES {
+            return err(
+                "period",
+                p,
+                &format!(
+                    "a protocol of at most {MAX_PATTERN_SAMPLES:e} open-loop samples (this one asks for {samples:.3e})"
+                ),
+            );
+        }
+        Ok(())
+    }
+}
+
 /// One simulated pattern experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Experiment {

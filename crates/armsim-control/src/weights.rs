@@ -114,31 +114,8 @@ impl ActuatorFile {
                 return Err(ParamError::new("pd.kd", kd, "a finite gain ≥ 0"));
             }
         }
-        let t = &self.training;
-        if t.epochs == 0 {
-            return Err(ParamError::new("training.epochs", 0.0, "at least 1"));
-        }
-        if !(t.learning_rate.is_finite() && t.learning_rate > 0.0) {
-            return Err(ParamError::new(
-                "training.learning_rate",
-                t.learning_rate,
-                "a finite positive rate",
-            ));
-        }
-        if !(0.0..1.0).contains(&t.momentum) {
-            return Err(ParamError::new(
-                "training.momentum",
-                t.momentum,
-                "a value in [0, 1)",
-            ));
-        }
-        if !(self.patterns.period.is_finite() && self.patterns.period > 0.0) {
-            return Err(ParamError::new(
-                "patterns.period",
-                self.patterns.period,
-                "a finite positive period",
-            ));
-        }
+        self.training.validate("training.")?;
+        self.patterns.validate("patterns.")?;
         Ok(())
     }
 

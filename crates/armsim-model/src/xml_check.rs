@@ -69,6 +69,72 @@ const REQUIRED: &[(&str, &str, &[&str])] = &[
     ("child", "joint", &["link"]),
 ];
 
+/// The deepest element nesting accepted. A URDF is at most about 6 deep (robot, link, visual,
+/// geometry, mesh); the parsers below recurse per level, so a pathological file could overflow the
+/// stack.
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// The first line at which elements nest deeper than `limit`, scanning tags without parsing
+/// (comments, CDATA, processing instructions and quoted attribute values are skipped).
+fn too_deep(text: &str, limit: usize) -> Option<u32> {
+    let b = text.as_bytes();
+    let (mut i, mut depth, mut line) = (0usize, 0usize, 1u32);
+    let skip_to = |from: usize, end: &[u8]| -> usize {
+        b[from..]
+            .windows(end.len())
+            .position(|w| w == end)
+            .map_or(b.len(), |p| from + p + end.len())
+    };
+    while i < b.len() {
+        match b[i] {
+            b'\n' => {
+                line += 1;
+                i += 1;
+            }
+            b'<' => {
+                let end = if b[i..].starts_with(b"<!--") {
+                    skip_to(i, b"-->")
+                } else if b[i..].starts_with(b"<![CDATA[") {
+                    skip_to(i, b"]]>")
+                } else if b[i..].starts_with(b"<?") {
+                    skip_to(i, b"?>")
+                } else if b[i..].starts_with(b"<!") || b[i..].starts_with(b"</") {
+                    if b[i..].starts_with(b"</") {
+                        depth = depth.saturating_sub(1);
+                    }
+                    skip_to(i, b">")
+                } else {
+                    let mut j = i + 1;
+                    let mut quote = None;
+                    while j < b.len() {
+                        match (quote, b[j]) {
+                            (None, b'"' | b'\'') => quote = Some(b[j]),
+                            (Some(q), c) if c == q => quote = None,
+                            (None, b'>') => break,
+                            _ => {}
+                        }
+                        j += 1;
+                    }
+                    if j > 0 && j < b.len() && b[j - 1] != b'/' {
+                        depth += 1;
+                        if depth > limit {
+                            return Some(line);
+                        }
+                    }
+                    j + 1
+                };
+                line += b[i..end.min(b.len())]
+                    .iter()
+                    .filter(|c| **c == b'\n')
+                    .count() as u32;
+                i = end;
+            }
+            _ => i += 1,
+        }
+    }
+    None
+}
+
 pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     let err = |line: Option<u32>, element: &str, message: String| ModelError {
         location: Location {
@@ -78,6 +144,13 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
         element: element.to_string(),
         message,
     };
+    if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
+        return Err(err(
+            Some(line),
+            "element",
+            format!("elements nested deeper than {MAX_XML_DEPTH} levels: not a URDF"),
+        ));
+    }
     if text.trim().is_empty() {
         return Err(err(
             Some(1),
@@ -213,6 +286,10 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     let mut sanitized = String::with_capacity(text.len());
     let mut at = 0;
     for r in cut {
+        // A cut nested inside one already made (a <texture/> inside a <texture/>) is gone with it.
+        if r.start < at {
+            continue;
+        }
         sanitized.push_str(&text[at..r.start]);
         at = r.end;
     }

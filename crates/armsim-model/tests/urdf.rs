@@ -258,3 +258,38 @@ fn actuators_file_errors_name_the_joint_and_the_field() {
         .to_string();
     assert!(e.contains("wrist_3_joint") && e.contains("missing"), "{e}");
 }
+
+/// Regression (issue 10, hole 4): a filename-less `<texture>` nested inside another sliced
+/// overlapping ranges and panicked; both are now cut as one.
+#[test]
+fn nested_textures_without_filename_load_with_warnings() {
+    let text = r#"<robot name="r"><link name="a"><visual><geometry><box size="1 1 1"/></geometry>
+      <material name="m"><texture><texture/></texture></material></visual>
+      <inertial><mass value="1"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>
+      </link></robot>"#;
+    let model = parse_urdf(text, "n.urdf".as_ref(), &LoadOptions::default()).unwrap();
+    assert_eq!(model.warnings.len(), 2, "{:?}", model.warnings);
+}
+
+/// Regression (issue 10, hole 4): 20,000 nested elements overflowed the stack and aborted; they are
+/// refused in one line naming the file and the line where the nesting passes the limit.
+#[test]
+fn pathologically_deep_nesting_is_refused_not_a_stack_overflow() {
+    let deep = 20_000;
+    let text = format!(
+        "<robot name=\"r\">\n<link name=\"a\"/>\n{}{}</robot>",
+        "<x>".repeat(deep),
+        "</x>".repeat(deep)
+    );
+    let e = parse_urdf(&text, "deep.urdf".as_ref(), &LoadOptions::default()).unwrap_err();
+    let msg = e.to_string();
+    assert!(
+        msg.contains("deep.urdf:3") && msg.contains("nested deeper than 256"),
+        "{msg}"
+    );
+    // A real URDF's depth (6) with comments and quoted '>' passes the scan.
+    let ok = "<robot name=\"r\"><!-- <a><b><c> --><link name=\"a\"><visual><origin xyz=\"0 0 0\" rpy=\"0 0 0\"/>\
+              <geometry><box size=\"1 1 1\"/></geometry></visual>\
+              <inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link></robot>";
+    parse_urdf(ok, "ok.urdf".as_ref(), &LoadOptions::default()).unwrap();
+}

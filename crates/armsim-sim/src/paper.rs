@@ -93,9 +93,12 @@ impl PaperScenario {
         PdGains::for_drive(self.kp, self.kd, &self.drive)
     }
 
-    /// The scenario on another joint: drive, gains, training and patterns from an actuator file.
+    /// The scenario on another joint: drive, gains, training and patterns from an actuator file. The
+    /// elastic case uses the file's `drive.damping_ratio` (its default is 0, the paper's undamped
+    /// Eq. 1), not the scenario's 0.05.
     pub fn with_actuator(mut self, file: &armsim_control::ActuatorFile) -> Self {
         self.drive = file.drive;
+        self.elastic_damping_ratio = file.drive.damping_ratio;
         self.kp = file.pd.kp;
         self.kd = file.pd.kd;
         self.training = file.training;
@@ -235,6 +238,9 @@ pub struct Numerics {
 /// `results.json`, exactly the schema of the issue.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct PaperResults {
+    /// Physics steps of the recorded cases (every case and fuzzy repetition, both models) in which
+    /// the rotor ran beyond the friction fit's range (0 in the paper scenario: it stays inside).
+    pub beyond_fit_samples: usize,
     /// Derived friction constants.
     pub friction: FrictionConstants,
     /// The network.
@@ -262,6 +268,8 @@ pub struct CaseSeries {
     pub repetition: usize,
     /// The samples.
     pub samples: Vec<LoopSample>,
+    /// Physics steps in which the rotor ran beyond the friction fit's range.
+    pub beyond_fit_samples: usize,
 }
 
 /// Everything the reproduction computed.
@@ -289,6 +297,14 @@ pub enum PaperError {
     /// Ctrl-C.
     #[error("interrupted")]
     Interrupted,
+    /// The scenario's move needs a rotor speed beyond the friction fit.
+    #[error("the move needs a rotor speed of {speed:.3} rad/s, beyond the friction fit's range ({limit:.3} rad/s): use a slower or smaller move, or a smaller gear_ratio")]
+    RotorSpeed {
+        /// Peak rotor speed of the move \[rad/s\].
+        speed: f64,
+        /// The fit's peak \[rad/s\].
+        limit: f64,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -334,6 +350,9 @@ enum Job {
     Numerics,
 }
 
+/// One recorded run's samples and its count of physics steps beyond the friction fit.
+type RecordedRun = (Vec<LoopSample>, usize);
+
 #[derive(Debug, Clone)]
 enum JobOut {
     Case(f64, CaseSeries),
@@ -350,7 +369,23 @@ pub fn run_paper(
     progress: &(dyn Fn(usize, usize, &str) + Sync),
 ) -> Result<PaperOutput, PaperError> {
     scenario.drive.validate("drive.")?;
+    scenario.training.validate("training.")?;
+    scenario.patterns.validate("patterns.")?;
     let friction = FrictionModel::new(scenario.drive.friction)?;
+    // The move must stay inside the friction fit, with the varied friction too (as `armsim run`
+    // checks every move).
+    let varied_friction =
+        FrictionModel::new(scenario.drive.friction.scaled(scenario.friction_variation))?;
+    for sense in [Sense::Pos, Sense::Neg] {
+        let speed = scenario.drive.gear_ratio * scenario.trajectory(sense).peak_velocity().abs();
+        let limit = friction
+            .peak_velocity(sense)
+            .abs()
+            .min(varied_friction.peak_velocity(sense).abs());
+        if speed >= limit {
+            return Err(PaperError::RotorSpeed { speed, limit });
+        }
+    }
     let pd = scenario.pd();
     let mut varied_drive = scenario.drive;
     varied_drive.friction = varied_drive.friction.scaled(scenario.friction_variation);
@@ -516,6 +551,7 @@ pub fn run_paper(
             explicit_euler_max_sticking_dt,
             semi_implicit_dt: scenario.control_period,
         },
+        beyond_fit_samples: series.iter().map(|c| c.beyond_fit_samples).sum(),
     };
     Ok(PaperOutput {
         results,
@@ -548,6 +584,7 @@ fn run_job(
                     name: format!("{}/{name}_{}", model.dir(), sense.name()),
                     repetition: 0,
                     samples: run.samples,
+                    beyond_fit_samples: run.beyond_fit_samples,
                 },
             )
         }
@@ -558,10 +595,11 @@ fn run_job(
                 series
                     .into_iter()
                     .enumerate()
-                    .map(|(i, samples)| CaseSeries {
+                    .map(|(i, (samples, beyond))| CaseSeries {
                         name: format!("{}/fuzzy_{}", model.dir(), sense.name()),
                         repetition: i + 1,
                         samples,
+                        beyond_fit_samples: beyond,
                     })
                     .collect(),
             )
@@ -579,7 +617,7 @@ fn fuzzy_adaptation(
     model: Model,
     net: &FrictionNet,
     sense: Sense,
-) -> Result<(FuzzyTrace, Vec<Vec<LoopSample>>), PaperError> {
+) -> Result<(FuzzyTrace, Vec<RecordedRun>), PaperError> {
     let traj = sc.trajectory(sense);
     let move_sign = (traj.end - traj.start).signum();
     let mut gain = FuzzyGain::new(1.0);
@@ -600,7 +638,7 @@ fn fuzzy_adaptation(
         let e = run.steady_state_error.to_degrees();
         trace.error_deg.push(e);
         trace.gain.push(gain.update(&sc.fuzzy, e, move_sign));
-        series.push(run.samples);
+        series.push((run.samples, run.beyond_fit_samples));
     }
     Ok((trace, series))
 }

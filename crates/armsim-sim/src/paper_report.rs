@@ -303,6 +303,139 @@ fn f4(x: f64) -> String {
     format!("{x:.4}")
 }
 
+/// "Where and why we differ": every sentence that states a result is computed from, or
+/// conditioned on, this run's numbers.
+fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
+    let r = &out.results;
+    let c = &r.steady_state_error_deg;
+    let ec = &r.elastic_k1e5.steady_state_error_deg;
+    let (fp, fnn) = (&r.fuzzy.pos, &r.fuzzy.neg);
+    let (ep, en) = (&r.elastic_k1e5.fuzzy.pos, &r.elastic_k1e5.fuzzy.neg);
+    let last = |v: &Vec<f64>| *v.last().unwrap_or(&f64::NAN);
+    let dead_band = sc.fuzzy.error_deg[0];
+    let (gp, gn) = (last(&fp.gain), last(&fnn.gain));
+    let (zp, zn) = (r.zero_error_gain.pos, r.zero_error_gain.neg);
+    let relation = |g: f64, z: f64| {
+        if !z.is_finite() {
+            "(the sweep never crosses zero)"
+        } else if g < z {
+            "short of"
+        } else if g > z {
+            "past"
+        } else {
+            "on"
+        }
+    };
+    let inside = |e: f64| e.abs() < dead_band;
+    let final_e = (last(&fp.error_deg), last(&fnn.error_deg));
+    let _ = writeln!(
+        s,
+        "- **The converged gain.** The fuzzy gain stops once |e| falls inside the dead band (Z is flat up to \
+         e1 = {dead_band}°). The last repetitions end at e_ss = {} (+, {}) and {} (−, {}), with gains {} (+) and {} (−): \
+         {} the sweep's zero-error gain {} (+), and {} its {} (−). Both depend on the network: at rest \
+         the friction equals the applied torque (static friction), so a network that fitted the stick samples perfectly \
+         would be the identity there (∂NN/∂T = 1) and Eq. 12 would integrate the PD torque. Ours has ∂NN/∂T = {:.3} at \
+         rest. A {:.0}% friction rise needs {:.1}% (+) and {:.1}% (−) more gain here (the zero-error gains); the paper's \
+         1.1991 is close to the {:.0}% of the variation itself.",
+        f4(final_e.0),
+        if inside(final_e.0) { "inside the dead band" } else { "outside the dead band" },
+        f4(final_e.1),
+        if inside(final_e.1) { "inside the dead band" } else { "outside the dead band" },
+        f4(gp),
+        f4(gn),
+        relation(gp, zp),
+        f4(zp),
+        relation(gn, zn),
+        f4(zn),
+        r.nn.dnn_dtorque_at_rest,
+        (sc.friction_variation - 1.0) * 100.0,
+        (zp - 1.0) * 100.0,
+        (zn - 1.0) * 100.0,
+        (sc.friction_variation - 1.0) * 100.0,
+    );
+    if let Ok(friction) = FrictionModel::new(sc.drive.friction) {
+        let sliding = friction.polynomial(sc.drive.friction.velocity_limit);
+        let fs = friction.stiction_torque();
+        let crossed = |a: f64, b: f64| a.signum() != b.signum();
+        let sign_change = crossed(c.no_compensation.pos, c.nn_nominal.pos)
+            || crossed(c.no_compensation.neg, c.nn_nominal.neg);
+        let _ = writeln!(
+            s,
+            "- **Nominal compensation.** Sliding slowly, the friction is the polynomial's value near θ̇_lim: \
+             {sliding:.3} N·m, {} the breakaway threshold f_s* = {fs:.3} N·m of this drive. With the network at g = 1 \
+             the nominal e_ss is {} (+) and {} (−): {}.",
+            if sliding > fs { "above" } else { "not above" },
+            f4(c.nn_nominal.pos),
+            f4(c.nn_nominal.neg),
+            if sign_change {
+                "it changes sign against the uncompensated error (the joint stops on the far side of the \
+                 reference), as a faithful estimate of a sliding friction above f_s* makes it"
+            } else {
+                "it keeps the sign of the uncompensated error"
+            }
+        );
+    }
+    let high: Vec<_> = r.gain_sweep.iter().filter(|p| p.g > 1.25).collect();
+    if !high.is_empty() {
+        let list = high
+            .iter()
+            .map(|p| format!("g = {:.2}: {} / {}", p.g, f4(p.pos), f4(p.neg)))
+            .collect::<Vec<_>>()
+            .join("; ");
+        // Monotone: e_ss falls with g in the + sense and rises in the − sense.
+        let broken = r
+            .gain_sweep
+            .windows(2)
+            .find(|w| w[1].pos > w[0].pos + 1e-9 || w[1].neg < w[0].neg - 1e-9);
+        let pole = high
+            .last()
+            .map_or(f64::NAN, |p| p.g * r.nn.dnn_dtorque_at_rest);
+        let _ = writeln!(
+            s,
+            "- **Beyond g = 1.25.** {list}. {} The loop at rest has the pole g·∂NN/∂T, {pole:.3} at the largest \
+             gain of the sweep; as it approaches 1 the compensation integrates the PD torque.",
+            match broken {
+                Some(w) => format!(
+                    "The sweep stops being monotone between g = {:.2} and {:.2}.",
+                    w[0].g, w[1].g
+                ),
+                None => "The sweep stays monotone up to its largest gain.".to_string(),
+            }
+        );
+    }
+    let diff_ess = [
+        (c.no_compensation.pos - ec.no_compensation.pos).abs(),
+        (c.no_compensation.neg - ec.no_compensation.neg).abs(),
+        (c.nn_nominal.pos - ec.nn_nominal.pos).abs(),
+        (c.nn_nominal.neg - ec.nn_nominal.neg).abs(),
+        (c.nn_friction_plus20_g1.pos - ec.nn_friction_plus20_g1.pos).abs(),
+        (c.nn_friction_plus20_g1.neg - ec.nn_friction_plus20_g1.neg).abs(),
+        (c.fuzzy_final.pos - ec.fuzzy_final.pos).abs(),
+        (c.fuzzy_final.neg - ec.fuzzy_final.neg).abs(),
+    ]
+    .iter()
+    .fold(0.0_f64, |a, b| a.max(*b));
+    let diff_gain = (gp - last(&ep.gain)).abs().max((gn - last(&en.gain)).abs());
+    let torsion = armsim_actuator::ElasticJoint::new(sc.drive)
+        .map(|j| j.natural_frequency())
+        .unwrap_or(f64::NAN);
+    let pd = sc.pd();
+    let loop_frequency = (pd.kp / (sc.drive.gear_ratio * sc.drive.equivalent_inertia())).sqrt();
+    let _ = writeln!(
+        s,
+        "- **Elastic drive.** K = {} N·m/rad with ζ = {} differs from the rigid joint by at most {diff_ess:.4}° in \
+         e_ss and {diff_gain:.4} in the final gain. Its torsion mode is at ≈ {torsion:.0} rad/s, the PD loop's \
+         √(Kp/(n·I_eq)) at ≈ {loop_frequency:.1} rad/s. The undamped drive (ζ = 0) is not run here; `armsim run`'s \
+         side studies run it on the arm.",
+        sc.drive.stiffness, sc.elastic_damping_ratio
+    );
+    let _ = writeln!(
+        s,
+        "- **The friction fit's range.** The rotor ran beyond it in {} physics steps of the recorded cases.",
+        r.beyond_fit_samples
+    );
+}
+
 /// The markdown report: our numbers beside the paper's claims.
 pub fn report_markdown(
     out: &PaperOutput,
@@ -450,61 +583,7 @@ pub fn report_markdown(
         f4(r.zero_error_gain.neg)
     );
     let _ = writeln!(s, "## Where and why we differ from the paper\n");
-    let _ = writeln!(
-        s,
-        "- **The converged gain.** The fuzzy gain stops once |e| falls inside the dead band (Z is flat up to \
-         e1 = 0.05°), so it settles just short of the zero-error gain of the sweep ({} / {}), not on it. Both depend on \
-         the network: at rest the friction really equals the applied torque (static friction), so a network that \
-         fitted the stick samples perfectly would be the identity there (∂NN/∂T = 1) and Eq. 12 would integrate the PD \
-         torque; with g > 1 it would diverge. Ours has ∂NN/∂T = {:.3} at rest, so part of the compensation is an \
-         integral-like action and a 20% friction rise needs less than 20% more gain. The paper's 1.1991 ≈ 1.2 \
-         suggests its network ignored the torque at rest (∂NN/∂T ≈ 0), which its unstated training data would explain.",
-        f4(r.zero_error_gain.pos), f4(r.zero_error_gain.neg), r.nn.dnn_dtorque_at_rest
-    );
-    let _ = writeln!(
-        s,
-        "- **Nominal over-compensation.** With nominal friction the network's estimate while sliding slowly is the \
-         polynomial's value near θ̇_lim (≈ 0.195 N·m), above the breakaway threshold f_s* = 0.163 N·m; a faithful \
-         estimate therefore keeps the joint sliding a little past the reference, and e_ss changes sign (the joint \
-         stops on the far side). That is a property of the Gomes-Rosa model (sliding friction above f_s* just outside \
-         the stick band), not of the network."
-    );
-    let beyond = r
-        .gain_sweep
-        .iter()
-        .filter(|p| p.g > 1.25)
-        .map(|p| format!("g = {:.2}: {} / {}", p.g, f4(p.pos), f4(p.neg)))
-        .collect::<Vec<_>>()
-        .join("; ");
-    let _ = writeln!(
-        s,
-        "- **Beyond g = 1.25.** {beyond}. The loop at rest has the pole g·∂NN/∂T; as it approaches 1 the \
-         compensation integrates and over-compensates, and beyond that the motor torque runs to the friction \
-         envelope and the joint hunts in stick-slip."
-    );
-    let _ = writeln!(
-        s,
-        "- **Elastic drive.** K = 1e5 N·m/rad with ζ = {} gives the rigid results to within {:.4}° in e_ss and {:.4} \
-         in the final gain: the drive's torsion mode (≈ {:.0} rad/s) is far above the loop's bandwidth. Undamped \
-         (ζ = 0, the paper's Eq. 1) the link keeps ringing on the spring once the rotor sticks, since nothing damps \
-         it then, and the 0.2 s e_ss window averages part of that ringing, which shifts the nominal-network e_ss by a few \
-         hundredths of a degree (the fuzzy gains hardly change).",
-        sc.elastic_damping_ratio,
-        [
-            (c.no_compensation.pos - ec.no_compensation.pos).abs(),
-            (c.no_compensation.neg - ec.no_compensation.neg).abs(),
-            (c.nn_nominal.pos - ec.nn_nominal.pos).abs(),
-            (c.nn_nominal.neg - ec.nn_nominal.neg).abs(),
-            (c.nn_friction_plus20_g1.pos - ec.nn_friction_plus20_g1.pos).abs(),
-            (c.nn_friction_plus20_g1.neg - ec.nn_friction_plus20_g1.neg).abs(),
-            (c.fuzzy_final.pos - ec.fuzzy_final.pos).abs(),
-            (c.fuzzy_final.neg - ec.fuzzy_final.neg).abs(),
-        ]
-        .iter()
-        .fold(0.0_f64, |a, b| a.max(*b)),
-        (fp.gain.last().unwrap_or(&0.0) - ep.gain.last().unwrap_or(&0.0)).abs().max((fnn.gain.last().unwrap_or(&0.0) - en.gain.last().unwrap_or(&0.0)).abs()),
-        armsim_actuator::ElasticJoint::new(sc.drive).map(|j| j.natural_frequency()).unwrap_or(f64::NAN)
-    );
+    differences(&mut s, out, sc);
     let bound = 2.0 * sc.drive.equivalent_inertia()
         / FrictionModel::new(sc.drive.friction)
             .map(|f| f.limit_coefficient(Sense::Pos))

@@ -72,9 +72,12 @@ pub struct Summary {
     pub joints: Vec<JointSummary>,
     /// Simulated time, all modes and repetitions \[s\].
     pub sim_time_s: f64,
-    /// Wall time \[s\] (not part of the determinism guarantee).
+    /// Wall time of the whole run \[s\]: setup, training, the repetitions and the side studies
+    /// (not part of the determinism guarantee).
     pub wall_time_s: f64,
-    /// sim_time / wall_time.
+    /// Wall time of the repetitions alone \[s\] (not part of the determinism guarantee).
+    pub loop_wall_time_s: f64,
+    /// sim_time / loop_wall_time: the simulation's own speed.
     pub real_time_factor: f64,
     /// False when interrupted before every repetition finished.
     pub complete: bool,
@@ -149,8 +152,10 @@ pub fn run_experiment(
         .collect()
 }
 
-/// The summary of finished runs.
-pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], wall_time_s: f64) -> Summary {
+/// The summary of finished runs; `loop_wall_time_s` is the wall time of the repetitions, which
+/// also fills `wall_time_s` (the caller sets that to the whole run's time where it differs).
+pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Summary {
+    let wall_time_s = loop_wall_time_s;
     let spec = &arm.spec;
     let complete = runs.iter().all(|r| r.repetitions.len() == spec.repetitions);
     let mut joints = Vec::new();
@@ -213,8 +218,9 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], wall_time_s: f64) -> Summary
         joints,
         sim_time_s: sim_time,
         wall_time_s,
-        real_time_factor: if wall_time_s > 0.0 {
-            sim_time / wall_time_s
+        loop_wall_time_s,
+        real_time_factor: if loop_wall_time_s > 0.0 {
+            sim_time / loop_wall_time_s
         } else {
             0.0
         },

@@ -96,7 +96,7 @@ pub fn write_experiment(
         plot_torques(arm, runs, dir)?;
         let mut md = report_markdown(arm, summary);
         if let Some(st) = studies {
-            md.push_str(&studies_markdown(st));
+            md.push_str(&studies_markdown(arm, st));
         }
         dir.write("report.md", md.as_bytes())?;
     }
@@ -227,7 +227,7 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let _ = writeln!(
         r,
         "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, gravity feed-forward {}, \
-         network torque input `{}`. Simulated {:.0} s in {:.1} s (real-time factor {:.0}){}.\n",
+         network torque input `{}`. Simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}; {:.1} s for the whole run, training and side studies included){}.\n",
         s.dt,
         s.control_period,
         spec.repetitions,
@@ -238,8 +238,9 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
             crate::arm::spec::NetworkInput::Motor => "motor (T_m)",
         },
         s.sim_time_s,
-        s.wall_time_s,
+        s.loop_wall_time_s,
         s.real_time_factor,
+        s.wall_time_s,
         if s.complete { "" } else { " — **incomplete: interrupted**" }
     );
     let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
@@ -304,8 +305,16 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     r
 }
 
-/// The side studies as markdown.
-pub fn studies_markdown(st: &crate::arm::studies::Studies) -> String {
+/// The largest |e_ss| of a variant over both senses, per joint \[deg\].
+fn worst(v: &crate::arm::studies::Variant) -> Vec<f64> {
+    v.e_ss_deg
+        .iter()
+        .map(|(_, p, n)| p.unwrap_or(0.0).abs().max(n.unwrap_or(0.0).abs()))
+        .collect()
+}
+
+/// The side studies as markdown; the findings are computed from the variants' numbers.
+pub fn studies_markdown(arm: &ArmModel, st: &crate::arm::studies::Studies) -> String {
     let mut r = String::new();
     let _ = writeln!(
         r,
@@ -330,18 +339,77 @@ pub fn studies_markdown(st: &crate::arm::studies::Studies) -> String {
         }
         r.push('\n');
     }
-    let _ = writeln!(
-        r,
-        "\n- **Gravity matters.** Fed the motor torque instead of the resulting torque, the network reads the \
-         gravity load of the shoulder and the elbow as friction: their e_ss grows by an order of magnitude, while \
-         the unloaded joints hardly change.\n\
-         - **The undamped drive.** With ζ = 0 nothing damps the drive's torsion mode (√(K/M_jj), about 170 rad/s \
-         on the pan joint, 400 on the elbow, ~600 on the wrists) except friction while the rotor slides; once it sticks \
-         the link rings on the spring and the PD and the network, which act on the link angle and the rotor velocity, \
-         feed that ringing back. At a 1 ms step the implicit drive springs damp the mode numerically and hide it, \
-         so the study uses 0.1 ms: compare its row with the damped one at the same step.\n\
-         - **PD without G.** Without the gravity feed-forward the PD must build the gravity torque from the error: \
-         the loaded joints sag, and the network, which estimates friction and not load, cannot remove that."
-    );
+    let find = |label: &str| {
+        st.variants
+            .iter()
+            .find(|v| v.label.starts_with(label) && v.blow_up.is_none())
+    };
+    r.push('\n');
+    if let (Some(base), Some(motor)) = (find("as specified"), find("network fed T_m")) {
+        let (b, m) = (worst(base), worst(motor));
+        let ratios: Vec<String> = arm
+            .joints
+            .iter()
+            .zip(b.iter().zip(&m))
+            .map(|(j, (b, m))| format!("{} {:.1}×", j.name, m / b.max(1e-12)))
+            .collect();
+        let _ = writeln!(
+            r,
+            "- **Gravity and the network's input.** Fed the motor torque instead of the resulting torque, the \
+             largest |e_ss| of each joint changes by: {}.",
+            ratios.join(", ")
+        );
+    }
+    if let (Some(damped), Some(undamped)) = (
+        find("drives as specified, physics step 0.1 ms"),
+        find("undamped drives"),
+    ) {
+        let (d, u) = (worst(damped), worst(undamped));
+        let modes: Vec<String> = arm
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(j, jt)| {
+                format!(
+                    "{} √(K/M_jj) = {:.0} rad/s, |e_ss| {:.4}° → {:.4}°",
+                    jt.name,
+                    (arm.springs.stiffness[j] / jt.link_inertia).sqrt(),
+                    d[j],
+                    u[j]
+                )
+            })
+            .collect();
+        let _ = writeln!(
+            r,
+            "- **The undamped drive (ζ = 0), both at a 0.1 ms step.** Damped → undamped, per joint: {}. Nothing but \
+             friction while the rotor slides damps the torsion mode; at a 1 ms step the implicit drive springs damp \
+             it numerically, so these rows use 0.1 ms.",
+            modes.join("; ")
+        );
+    } else if st
+        .variants
+        .iter()
+        .any(|v| v.label.starts_with("undamped") && v.blow_up.is_some())
+    {
+        let _ = writeln!(r, "- **The undamped drive (ζ = 0)** blew up (see its row).");
+    }
+    if let (Some(with_g), Some(no_g)) = (
+        find("PD + G, no compensation"),
+        find("PD without gravity feed-forward, no compensation"),
+    ) {
+        let (a, b) = (worst(with_g), worst(no_g));
+        let rows: Vec<String> = arm
+            .joints
+            .iter()
+            .zip(a.iter().zip(&b))
+            .map(|(j, (a, b))| format!("{} {:.4}° → {:.4}°", j.name, a, b))
+            .collect();
+        let _ = writeln!(
+            r,
+            "- **PD without G.** Without the gravity feed-forward the PD must build the gravity torque from the \
+             error; largest |e_ss| without compensation, PD + G → PD: {}.",
+            rows.join(", ")
+        );
+    }
     r
 }

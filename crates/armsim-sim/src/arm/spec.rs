@@ -198,6 +198,17 @@ pub struct ExperimentSpec {
     pub patterns: PatternProtocol,
 }
 
+/// The most physics steps one run may ask for, all modes and repetitions together: 10⁹ (about
+/// 3 hours on the Featherstone engine and 14 on rapier on one core of these machines). A spec beyond
+/// it is refused with the figure.
+pub const MAX_PHYSICS_STEPS: f64 = 1e9;
+/// The most repetitions per mode: 1000.
+pub const MAX_REPETITIONS: usize = 1000;
+/// The longest time one rest, move or hold may last \[s\]: one day.
+pub const MAX_SEGMENT_TIME: f64 = 86_400.0;
+/// The most video frames one run may render: 10⁵ (almost an hour at 30 fps).
+pub const MAX_VIDEO_FRAMES: f64 = 1e5;
+
 /// The bundled default experiment (`armsim run` without a spec).
 pub const DEFAULT_SPEC: &str = include_str!("../../../../assets/experiments/default.toml");
 
@@ -219,6 +230,13 @@ impl ExperimentSpec {
         if !(s.physics_dt.is_finite() && s.physics_dt > 0.0) {
             return Err(field("physics_dt", &s.physics_dt, "a positive step"));
         }
+        if !(s.control_period.is_finite() && s.control_period > 0.0 && s.control_period <= 0.1) {
+            return Err(field(
+                "control_period",
+                &s.control_period,
+                "a period from physics_dt to 0.1 s",
+            ));
+        }
         let ratio = s.control_period / s.physics_dt;
         if !(ratio >= 1.0 - 1e-9 && (ratio - ratio.round()).abs() < 1e-6) {
             return Err(SetupError::Conflict {
@@ -229,9 +247,46 @@ impl ExperimentSpec {
                 ),
             });
         }
-        if s.repetitions == 0 {
-            return Err(field("repetitions", &0, "at least 1"));
+        if !(s.physics_dt.is_finite() && s.physics_dt >= 1e-6 && s.physics_dt <= 0.1) {
+            return Err(field(
+                "physics_dt",
+                &s.physics_dt,
+                "a step from 1e-6 to 0.1 s",
+            ));
         }
+        if !(1..=MAX_REPETITIONS).contains(&s.repetitions) {
+            return Err(field(
+                "repetitions",
+                &s.repetitions,
+                &format!("from 1 to {MAX_REPETITIONS}"),
+            ));
+        }
+        for (i, g) in s.gravity.iter().enumerate() {
+            if !(g.is_finite() && g.abs() <= 1000.0) {
+                return Err(field(
+                    &format!("gravity[{i}]"),
+                    g,
+                    "a finite acceleration, |g| ≤ 1000 m/s²",
+                ));
+            }
+        }
+        if s.outputs.csv_every == 0 {
+            return Err(field("outputs.csv_every", &0, "at least 1"));
+        }
+        let rest = s.trajectory.rest;
+        if !(rest.is_finite() && (0.0..=MAX_SEGMENT_TIME).contains(&rest)) {
+            return Err(field(
+                "trajectory.rest",
+                &rest,
+                &format!("a time from 0 to {MAX_SEGMENT_TIME} s"),
+            ));
+        }
+        s.training
+            .validate("training.")
+            .map_err(|e| field(&e.field, &e.value, &e.expected))?;
+        s.patterns
+            .validate("patterns.")
+            .map_err(|e| field(&e.field, &e.value, &e.expected))?;
         if s.modes.is_empty() {
             return Err(field(
                 "modes",
@@ -301,20 +356,75 @@ impl ExperimentSpec {
             return Err(field("trajectory.segments", &"[]", "at least one segment"));
         }
         for (k, seg) in s.trajectory.segments.iter().enumerate() {
-            if !(seg.duration.is_finite() && seg.duration > 0.0) {
+            if !(seg.duration.is_finite() && seg.duration > 0.0 && seg.duration <= MAX_SEGMENT_TIME)
+            {
                 return Err(field(
                     &format!("trajectory.segments[{k}].duration"),
                     &seg.duration,
-                    "a positive time",
+                    &format!("a positive time up to {MAX_SEGMENT_TIME} s"),
                 ));
             }
-            if seg.hold.is_nan() || seg.hold < s.steady_state_window {
+            if !(seg.hold.is_finite()
+                && seg.hold >= s.steady_state_window
+                && seg.hold <= MAX_SEGMENT_TIME)
+            {
                 return Err(field(
                     &format!("trajectory.segments[{k}].hold"),
                     &seg.hold,
                     &format!(
-                        "at least the steady_state_window ({})",
+                        "at least the steady_state_window ({}) and at most {MAX_SEGMENT_TIME} s",
                         s.steady_state_window
+                    ),
+                ));
+            }
+            for (name, q) in &seg.targets {
+                if !q.is_finite() {
+                    return Err(field(
+                        &format!("trajectory.segments[{k}].targets.{name}"),
+                        q,
+                        "a finite angle [rad]",
+                    ));
+                }
+            }
+        }
+        self.check_work(source)
+    }
+
+    /// One repetition's duration \[s\]: the rest, then every move and hold.
+    pub fn repetition_time(&self) -> f64 {
+        self.trajectory.rest
+            + self
+                .trajectory
+                .segments
+                .iter()
+                .map(|s| s.duration + s.hold)
+                .sum::<f64>()
+    }
+
+    /// The work ceilings: physics steps of the whole run, video frames.
+    fn check_work(&self, source: &str) -> Result<(), SetupError> {
+        let time = self.repetition_time();
+        let steps = self.modes.len() as f64 * self.repetitions as f64 * time / self.physics_dt;
+        if steps > MAX_PHYSICS_STEPS {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "the run asks for {steps:.3e} physics steps ({} modes × {} repetitions × {time} s / physics_dt {} s), above the ceiling of {MAX_PHYSICS_STEPS:e}: shorten the trajectory, or use fewer repetitions or a longer step",
+                    self.modes.len(),
+                    self.repetitions,
+                    self.physics_dt
+                ),
+            });
+        }
+        if self.outputs.video {
+            let frames = time * self.outputs.video_fps;
+            if frames > MAX_VIDEO_FRAMES {
+                return Err(SetupError::field(
+                    source,
+                    "outputs.video_fps",
+                    self.outputs.video_fps,
+                    format!(
+                        "a rate that keeps one repetition ({time} s) under {MAX_VIDEO_FRAMES:e} frames (this asks for {frames:.0})"
                     ),
                 ));
             }
