@@ -162,3 +162,93 @@ pub fn bench_render(
         "cases": cases,
     }))
 }
+
+/// `armsim bench sim [SPEC] [--json]`: prints [`crate::run_cmd::bench_sim`].
+pub fn sim_cmd(spec: Option<&std::path::Path>, json: bool) -> anyhow::Result<()> {
+    let value = crate::run_cmd::bench_sim(spec)?;
+    if json {
+        println!("{}", serde_json::to_string(&value)?);
+    } else {
+        println!("armsim bench sim (one repetition of the trajectory per case):");
+        for engine in ["rapier", "featherstone"] {
+            for case in ["", "_no_compensation"] {
+                let v = &value[format!("{engine}{case}")];
+                println!(
+                    "  {:<30} {:>10.0} steps/s   real-time factor {:>7.1}",
+                    format!(
+                        "{engine}{}",
+                        if case.is_empty() { " (nn)" } else { " (none)" }
+                    ),
+                    v["steps_per_s"].as_f64().unwrap_or(f64::NAN),
+                    v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `armsim bench render [URDF] [--frames N] [--json]`.
+pub fn render_cmd(
+    urdf: Option<std::path::PathBuf>,
+    frames: usize,
+    json: bool,
+) -> anyhow::Result<()> {
+    let urdf = urdf.unwrap_or_else(crate::robot_args::default_urdf);
+    let model = crate::robot_args::load(&urdf, &[], !json)?;
+    let value = bench_render(
+        &model,
+        &[(640, 480), (1280, 720)],
+        frames.max(1),
+        &[
+            ("default (shadows, grid, 4x MSAA)", true, true, 4),
+            ("shadows, grid, 1 sample", true, true, 1),
+            ("no shadows, 4x MSAA", false, true, 4),
+            ("no shadows, 1 sample", false, true, 1),
+            ("no shadows, no grid, 1 sample", false, false, 1),
+        ],
+    )?;
+    if json {
+        println!("{}", serde_json::to_string(&value)?);
+    } else {
+        println!(
+            "armsim bench render: {} on {}, {} frames per case",
+            urdf.display(),
+            value["adapter"].as_str().unwrap_or(""),
+            frames
+        );
+        println!("  size      look                          render fps   render+encode fps   (convert, encode alone)");
+        for c in value["cases"].as_array().into_iter().flatten() {
+            println!(
+                "  {:<9} {:<29} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
+                c["size"].as_str().unwrap_or(""),
+                c["look"].as_str().unwrap_or(""),
+                c["render_fps"].as_f64().unwrap_or(f64::NAN),
+                c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
+                c["convert_fps"].as_f64().unwrap_or(f64::NAN),
+                c["encode_fps"].as_f64().unwrap_or(f64::NAN)
+            );
+        }
+    }
+    Ok(())
+}
+
+/// `armsim bench dynamics [URDF] [--json]`.
+pub fn dynamics_cmd(urdf: Option<std::path::PathBuf>, json: bool) -> anyhow::Result<()> {
+    let urdf = urdf.unwrap_or_else(crate::robot_args::default_urdf);
+    let model = crate::robot_args::load(&urdf, &[], !json)?;
+    let value = bench_dynamics(&model);
+    if json {
+        println!("{}", serde_json::to_string(&value)?);
+    } else {
+        println!(
+            "armsim bench dynamics: {} ({} DOF), ns per call",
+            urdf.display(),
+            model.dof()
+        );
+        for k in ["fk_ns", "rnea_ns", "gravity_ns", "crba_ns", "aba_ns"] {
+            println!("  {k:<11} {:>9.1}", value[k].as_f64().unwrap_or(f64::NAN));
+        }
+    }
+    Ok(())
+}

@@ -35,6 +35,9 @@ fn pose_json(t: &armsim_dynamics::spatial::Transform) -> Value {
 }
 
 /// Evaluates every state of `states_path` on `model`.
+///
+/// Long by design: it reads the states file, checks each state against the model, and writes every
+/// algorithm's output for it in one JSON object; the checks name the state and the field.
 pub fn dynamics_json(
     model: &RobotModel,
     states_path: &Path,
@@ -163,4 +166,24 @@ pub fn dynamics_json(
         "gravity_vector": gravity_vec,
         "states": states,
     }))
+}
+
+/// `armsim dynamics URDF --states FILE [--ee LINK] [--gravity X,Y,Z] [--out FILE] [--force]`.
+pub fn dynamics_cmd(
+    urdf: &std::path::Path,
+    states: &std::path::Path,
+    ee: Option<&str>,
+    package_path: &[(String, std::path::PathBuf)],
+    gravity: [f64; 3],
+    out: Option<std::path::PathBuf>,
+    force: bool,
+) -> anyhow::Result<()> {
+    let model = crate::robot_args::load(urdf, package_path, true)?;
+    let value = dynamics_json(&model, states, ee, gravity)?;
+    let text = serde_json::to_string_pretty(&value)? + "\n";
+    match out {
+        Some(path) => armsim_sim::io::write_atomic(&path, text.as_bytes(), force)?,
+        None => print!("{text}"),
+    }
+    Ok(())
 }

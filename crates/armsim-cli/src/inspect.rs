@@ -99,3 +99,18 @@ pub fn inspect_text(model: &RobotModel) -> String {
     }
     s
 }
+
+/// `armsim inspect URDF [--json] [--package-path NAME=DIR]...`.
+pub fn inspect_cmd(
+    urdf: &std::path::Path,
+    json: bool,
+    package_path: &[(String, std::path::PathBuf)],
+) -> anyhow::Result<()> {
+    let model = crate::robot_args::load(urdf, package_path, false)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&inspect_json(&model))?);
+    } else {
+        print!("{}", inspect_text(&model));
+    }
+    Ok(())
+}

@@ -328,18 +328,7 @@ fn run() -> Result<()> {
             urdf,
             json,
             package_path,
-        } => {
-            let model = robot_args::load(&urdf, &package_path, false)?;
-            if json {
-                println!(
-                    "{}",
-                    serde_json::to_string_pretty(&inspect::inspect_json(&model))?
-                );
-            } else {
-                print!("{}", inspect::inspect_text(&model));
-            }
-            Ok(())
-        }
+        } => inspect::inspect_cmd(&urdf, json, &package_path),
         Command::Dynamics {
             urdf,
             states,
@@ -348,102 +337,24 @@ fn run() -> Result<()> {
             gravity,
             out,
             force,
-        } => {
-            let model = robot_args::load(&urdf, &package_path, true)?;
-            let value = dynamics_cmd::dynamics_json(&model, &states, ee.as_deref(), gravity)?;
-            let text = serde_json::to_string_pretty(&value)? + "\n";
-            match out {
-                Some(path) => write_atomic(&path, text.as_bytes(), force)?,
-                None => print!("{text}"),
-            }
-            Ok(())
-        }
+        } => dynamics_cmd::dynamics_cmd(
+            &urdf,
+            &states,
+            ee.as_deref(),
+            &package_path,
+            gravity,
+            out,
+            force,
+        ),
         Command::Bench {
             what: BenchCommand::Sim { spec, json },
-        } => {
-            let value = run_cmd::bench_sim(spec.as_deref())?;
-            if json {
-                println!("{}", serde_json::to_string(&value)?);
-            } else {
-                println!("armsim bench sim (one repetition of the trajectory per case):");
-                for engine in ["rapier", "featherstone"] {
-                    for case in ["", "_no_compensation"] {
-                        let v = &value[format!("{engine}{case}")];
-                        println!(
-                            "  {:<30} {:>10.0} steps/s   real-time factor {:>7.1}",
-                            format!(
-                                "{engine}{}",
-                                if case.is_empty() { " (nn)" } else { " (none)" }
-                            ),
-                            v["steps_per_s"].as_f64().unwrap_or(f64::NAN),
-                            v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
-                        );
-                    }
-                }
-            }
-            Ok(())
-        }
+        } => bench::sim_cmd(spec.as_deref(), json),
         Command::Bench {
             what: BenchCommand::Render { urdf, frames, json },
-        } => {
-            let urdf = urdf.unwrap_or_else(robot_args::default_urdf);
-            let model = robot_args::load(&urdf, &[], !json)?;
-            let value = bench::bench_render(
-                &model,
-                &[(640, 480), (1280, 720)],
-                frames.max(1),
-                &[
-                    ("default (shadows, grid, 4x MSAA)", true, true, 4),
-                    ("shadows, grid, 1 sample", true, true, 1),
-                    ("no shadows, 4x MSAA", false, true, 4),
-                    ("no shadows, 1 sample", false, true, 1),
-                    ("no shadows, no grid, 1 sample", false, false, 1),
-                ],
-            )?;
-            if json {
-                println!("{}", serde_json::to_string(&value)?);
-            } else {
-                println!(
-                    "armsim bench render: {} on {}, {} frames per case",
-                    urdf.display(),
-                    value["adapter"].as_str().unwrap_or(""),
-                    frames
-                );
-                println!("  size      look                          render fps   render+encode fps   (convert, encode alone)");
-                for c in value["cases"].as_array().into_iter().flatten() {
-                    println!(
-                        "  {:<9} {:<29} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
-                        c["size"].as_str().unwrap_or(""),
-                        c["look"].as_str().unwrap_or(""),
-                        c["render_fps"].as_f64().unwrap_or(f64::NAN),
-                        c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
-                        c["convert_fps"].as_f64().unwrap_or(f64::NAN),
-                        c["encode_fps"].as_f64().unwrap_or(f64::NAN)
-                    );
-                }
-            }
-            Ok(())
-        }
+        } => bench::render_cmd(urdf, frames, json),
         Command::Bench {
             what: BenchCommand::Dynamics { urdf, json },
-        } => {
-            let urdf = urdf.unwrap_or_else(robot_args::default_urdf);
-            let model = robot_args::load(&urdf, &[], !json)?;
-            let value = bench::bench_dynamics(&model);
-            if json {
-                println!("{}", serde_json::to_string(&value)?);
-            } else {
-                println!(
-                    "armsim bench dynamics: {} ({} DOF), ns per call",
-                    urdf.display(),
-                    model.dof()
-                );
-                for k in ["fk_ns", "rnea_ns", "gravity_ns", "crba_ns", "aba_ns"] {
-                    println!("  {k:<11} {:>9.1}", value[k].as_f64().unwrap_or(f64::NAN));
-                }
-            }
-            Ok(())
-        }
+        } => bench::dynamics_cmd(urdf, json),
         Command::Train {
             actuator,
             out,
@@ -579,25 +490,5 @@ fn train_cmd(
 
 /// UTC `YYYYmmdd-HHMMSS` from the system clock.
 pub(crate) fn timestamp() -> String {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs() as i64)
-        .unwrap_or(0);
-    let (days, rem) = (secs.div_euclid(86_400), secs.rem_euclid(86_400));
-    // Civil-from-days (Howard Hinnant's algorithm).
-    let z = days + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z - era * 146_097;
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = doy - (153 * mp + 2) / 5 + 1;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 };
-    let y = yoe + era * 400 + i64::from(m <= 2);
-    format!(
-        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
-        rem / 3600,
-        (rem % 3600) / 60,
-        rem % 60
-    )
+    jiff::Timestamp::now().strftime("%Y%m%d-%H%M%S").to_string()
 }

@@ -148,6 +148,23 @@ pub fn run(
             " (INCOMPLETE: interrupted)"
         }
     );
+    print_summary(&summary);
+    match video {
+        None => Ok(()),
+        Some(Ok(stats)) => {
+            println!("  video: {}", dir.join("video.mp4").display());
+            crate::render_cmd::print_stats(&stats);
+            Ok(())
+        }
+        Some(Err(e)) => Err(e.context(format!(
+            "the results are in {}, but the video failed",
+            dir.display()
+        ))),
+    }
+}
+
+/// The e_ss table of the last repetition and the timing, on stdout.
+fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
     println!("  e_ss [deg] at the last repetition        none +/-            nn +/-         nn_fuzzy +/-       g +/-");
     for j in &summary.joints {
         let get = |m: &str| {
@@ -183,18 +200,6 @@ pub fn run(
         "  simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}); {:.1} s in all, training and side studies included",
         summary.sim_time_s, summary.loop_wall_time_s, summary.real_time_factor, summary.wall_time_s
     );
-    match video {
-        None => Ok(()),
-        Some(Ok(stats)) => {
-            println!("  video: {}", dir.join("video.mp4").display());
-            crate::render_cmd::print_stats(&stats);
-            Ok(())
-        }
-        Some(Err(e)) => Err(e.context(format!(
-            "the results are in {}, but the video failed",
-            dir.display()
-        ))),
-    }
 }
 
 /// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode.

@@ -35,6 +35,9 @@ pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, Model
 
 /// Builds the model from URDF `text`, attributing errors to `path` (also the base of relative
 /// mesh paths).
+///
+/// Long by design (about 300 lines): one pass from urdf-rs's tree to the model, whose checks all report
+/// against the same file positions and link/joint maps; split, each helper would take that context.
 pub fn parse_urdf(
     text: &str,
     path: &Path,

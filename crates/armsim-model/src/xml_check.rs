@@ -135,6 +135,9 @@ fn too_deep(text: &str, limit: usize) -> Option<u32> {
     None
 }
 
+///
+/// Long by design: a single walk over the XML tree checking each element as it passes; the per-element
+/// checks are the arms of one match and share the walk's state (lines, maps, cuts).
 pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     let err = |line: Option<u32>, element: &str, message: String| ModelError {
         location: Location {

@@ -24,8 +24,57 @@ use thiserror::Error;
 
 /// The model cannot be built in rapier.
 #[derive(Debug, Error)]
-#[error("rapier: {0}")]
-pub struct RapierError(pub String);
+#[non_exhaustive]
+pub enum RapierError {
+    /// A prismatic joint: the rapier engine takes revolute joints only.
+    #[error("rapier: joint `{joint}`: prismatic joints are not supported by the rapier engine")]
+    Prismatic {
+        /// The joint.
+        joint: String,
+    },
+    /// rapier refused to insert the multibody joint.
+    #[error("rapier: joint `{joint}`: rapier refused the multibody joint")]
+    JointRefused {
+        /// The joint.
+        joint: String,
+    },
+    /// A per-joint option with the wrong number of values.
+    #[error("rapier: `{option}` has {got} values for {dof} moving joints")]
+    Length {
+        /// The option (`damping` or `initial_pose`).
+        option: &'static str,
+        /// Values given.
+        got: usize,
+        /// Moving joints of the model.
+        dof: usize,
+    },
+}
+
+/// How [`RapierArm::new`] builds the multibody. Every field documents its default.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RapierArmOptions {
+    /// Gravity in the world frame \[m/s²\]. Default [0, 0, −9.81].
+    pub gravity: [f64; 3],
+    /// Per-joint implicit damping D \[N·m·s/rad\] (link side), one per moving joint; empty = none.
+    /// Default empty. (rapier's own default of 0.1 on every joint is always replaced.)
+    pub damping: Vec<f64>,
+    /// The pose at rest at the start \[rad\], one per moving joint; empty = all zero. Default empty.
+    pub initial_pose: Vec<f64>,
+    /// Colliders from the URDF's collision shapes, links colliding with each other (jointed
+    /// neighbours excepted). Default false: no colliders at all.
+    pub self_collision: bool,
+}
+
+impl Default for RapierArmOptions {
+    fn default() -> Self {
+        RapierArmOptions {
+            gravity: [0.0, 0.0, -9.81],
+            damping: Vec::new(),
+            initial_pose: Vec::new(),
+            self_collision: false,
+        }
+    }
+}
 
 /// Index of a revolute joint's angle in rapier's 6-DOF spatial layout (angular X).
 const ANG_X: usize = 3;
@@ -58,26 +107,28 @@ pub struct RapierArm {
 }
 
 impl RapierArm {
-    /// Builds the multibody of `model` at rest at `q0`, with `gravity` \[m/s²\] and per-joint
-    /// implicit damping `damping` \[N·m·s/rad\] (link side).
-    pub fn new(
-        model: &RobotModel,
-        gravity: [f64; 3],
-        damping: &[f64],
-        q0: &[f64],
-    ) -> Result<Self, RapierError> {
-        Self::with_self_collision(model, gravity, damping, q0, false)
-    }
-
-    /// As [`RapierArm::new`]; with `self_collision` the links' collision shapes collide with each other
-    /// (jointed neighbours excepted).
-    pub fn with_self_collision(
-        model: &RobotModel,
-        gravity: [f64; 3],
-        damping: &[f64],
-        q0: &[f64],
-        self_collision: bool,
-    ) -> Result<Self, RapierError> {
+    /// Builds the multibody of `model` at rest, as `options` say.
+    ///
+    /// Long by design (about 120 lines): bodies, joints, colliders and the multibody settings are
+    /// built in one pass over the model's joints, in rapier's insertion order.
+    pub fn new(model: &RobotModel, options: &RapierArmOptions) -> Result<Self, RapierError> {
+        let dof = model.dof();
+        for (option, got) in [
+            ("damping", options.damping.len()),
+            ("initial_pose", options.initial_pose.len()),
+        ] {
+            if got != 0 && got != dof {
+                return Err(RapierError::Length { option, got, dof });
+            }
+        }
+        let zeros = vec![0.0; dof];
+        let damping: &[f64] = &options.damping;
+        let q0: &[f64] = if options.initial_pose.is_empty() {
+            &zeros
+        } else {
+            &options.initial_pose
+        };
+        let (gravity, self_collision) = (options.gravity, options.self_collision);
         let mut world = PhysicsWorld {
             gravity: DVec3::new(gravity[0], gravity[1], gravity[2]),
             ..Default::default()
@@ -89,10 +140,9 @@ impl RapierArm {
         let mut axes = Vec::with_capacity(model.dof());
         for (body, joint) in model.bodies.iter().zip(&model.joints) {
             if joint.kind == JointKind::Prismatic {
-                return Err(RapierError(format!(
-                    "joint `{}`: prismatic joints are not supported by the rapier engine",
-                    joint.name
-                )));
+                return Err(RapierError::Prismatic {
+                    joint: joint.name.clone(),
+                });
             }
             let m = &body.mass;
             let c = DVec3::new(m.com.x, m.com.y, m.com.z);
@@ -121,10 +171,9 @@ impl RapierArm {
             data.set_local_frame1(frame1);
             data.set_local_frame2(frame2);
             let Some(jh) = world.insert_multibody_joint(parent, handle, data) else {
-                return Err(RapierError(format!(
-                    "joint `{}`: rapier refused the multibody joint",
-                    joint.name
-                )));
+                return Err(RapierError::JointRefused {
+                    joint: joint.name.clone(),
+                });
             };
             bodies.push(handle);
             joints.push(jh);

@@ -2,7 +2,7 @@
 
 use armsim_dynamics::{aba, forward_kinematics, kinetic_energy, potential_energy, Multibody};
 use armsim_model::{load_urdf, LoadOptions, RobotModel};
-use armsim_rapier::RapierArm;
+use armsim_rapier::{RapierArm, RapierArmOptions};
 use nalgebra::Vector3;
 
 fn ur5() -> RobotModel {
@@ -24,7 +24,15 @@ fn a_joint_torque_gives_the_reference_acceleration() {
     let mismatch = |dt: f64, ws: &mut armsim_dynamics::Workspace| {
         let mut worst = 0.0f64;
         for joint in 0..n {
-            let mut arm = RapierArm::new(&model, g, &[0.0; 6], &q0).unwrap();
+            let mut arm = RapierArm::new(
+                &model,
+                &RapierArmOptions {
+                    gravity: g,
+                    initial_pose: q0.to_vec(),
+                    ..Default::default()
+                },
+            )
+            .unwrap();
             for (a, b) in arm.q().iter().zip(&q0) {
                 assert!((a - b).abs() < 1e-12);
             }
@@ -63,7 +71,14 @@ fn energy_drift_of_a_passive_arm_shrinks_with_dt() {
     let model = ur5();
     let q0 = [0.0, -0.3, 0.4, -0.5, 0.6, 0.0];
     let drift = |dt: f64| {
-        let mut arm = RapierArm::new(&model, [0.0, 0.0, -9.81], &[0.0; 6], &q0).unwrap();
+        let mut arm = RapierArm::new(
+            &model,
+            &RapierArmOptions {
+                initial_pose: q0.to_vec(),
+                ..Default::default()
+            },
+        )
+        .unwrap();
         let e0 = energy(&model, arm.q(), arm.qd());
         let steps = (1.0 / dt).round() as usize;
         let mut worst = 0.0f64;

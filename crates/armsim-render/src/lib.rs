@@ -19,6 +19,7 @@ mod gpu;
 mod image;
 mod movie;
 mod overlay;
+mod pipelines;
 mod recording;
 mod renderer;
 mod scene;

@@ -6,13 +6,12 @@ use std::sync::{Arc, Mutex};
 
 use bytemuck::{Pod, Zeroable};
 use nalgebra::{Matrix4, Vector3};
-use wgpu::util::DeviceExt;
 
 use crate::camera::{orthographic, Camera};
 use crate::error::RenderError;
-use crate::geometry::Vertex;
 use crate::gpu::Gpu;
 use crate::image::Image;
+use crate::pipelines;
 use crate::scene::{srgb_to_linear, RobotScene};
 
 /// Largest side of a frame \[px\].
@@ -100,7 +99,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), RenderError> {
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct Globals {
+pub(crate) struct Globals {
     view_proj: [[f32; 4]; 4],
     light_view_proj: [[f32; 4]; 4],
     light_dir: [f32; 4],
@@ -112,7 +111,7 @@ struct Globals {
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-struct DrawUniform {
+pub(crate) struct DrawUniform {
     model: [[f32; 4]; 4],
     normal_matrix: [[f32; 4]; 4],
     color: [f32; 4],
@@ -129,9 +128,9 @@ fn to_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
     out
 }
 
-struct MeshRange {
-    first_index: u32,
-    index_count: u32,
+pub(crate) struct MeshRange {
+    pub(crate) first_index: u32,
+    pub(crate) index_count: u32,
 }
 
 struct Readback {
@@ -218,8 +217,8 @@ pub struct Renderer {
     fxaa: Option<(wgpu::RenderPipeline, wgpu::BindGroup)>,
 }
 
-const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
-const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 /// Frames that may be in flight before [`Renderer::submit`] waits for the oldest.
 const PIPELINE_DEPTH: usize = 2;
 
@@ -260,277 +259,16 @@ impl Renderer {
             1
         };
 
-        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("armsim scene"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
-        });
-
-        let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Globals>() as u64),
-                },
-                count: None,
-            }],
-        });
-        let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("draw"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<DrawUniform>() as u64
-                    ),
-                },
-                count: None,
-            }],
-        });
-        let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("shadow map"),
-            entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: 0,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Depth,
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
-                    count: None,
-                },
-            ],
-        });
-
-        let globals_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("globals"),
-            layout: &globals_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals_buffer.as_entire_binding(),
-            }],
-        });
-        let align = device.limits().min_uniform_buffer_offset_alignment as u64;
-        let draw_stride = (std::mem::size_of::<DrawUniform>() as u64).div_ceil(align) * align;
-        let n_draws = scene.drawables.len().max(1) as u64;
-        let draw_buffer = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("draws"),
-            size: draw_stride * n_draws,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("draws"),
-            layout: &draw_layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                    buffer: &draw_buffer,
-                    offset: 0,
-                    size: wgpu::BufferSize::new(std::mem::size_of::<DrawUniform>() as u64),
-                }),
-            }],
-        });
-
+        let layouts = pipelines::layouts(device);
+        let u = pipelines::uniforms(device, &layouts, scene);
         let shadow_size = if options.shadows {
             options.shadow_map_size.clamp(256, max)
         } else {
             1
         };
-        let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
-            label: Some("shadow map"),
-            size: wgpu::Extent3d {
-                width: shadow_size,
-                height: shadow_size,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: 1,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format: DEPTH_FORMAT,
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        });
-        let shadow_view = shadow_texture.create_view(&wgpu::TextureViewDescriptor::default());
-        let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-            label: Some("shadow"),
-            address_mode_u: wgpu::AddressMode::ClampToEdge,
-            address_mode_v: wgpu::AddressMode::ClampToEdge,
-            mag_filter: wgpu::FilterMode::Linear,
-            min_filter: wgpu::FilterMode::Linear,
-            compare: Some(wgpu::CompareFunction::LessEqual),
-            ..Default::default()
-        });
-        let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("shadow map"),
-            layout: &shadow_layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&shadow_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::Sampler(&shadow_sampler),
-                },
-            ],
-        });
-
-        let lit_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("lit"),
-            bind_group_layouts: &[
-                Some(&globals_layout),
-                Some(&draw_layout),
-                Some(&shadow_layout),
-            ],
-            immediate_size: 0,
-        });
-        let shadow_pipeline_layout =
-            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("shadow"),
-                bind_group_layouts: &[Some(&globals_layout), Some(&draw_layout)],
-                immediate_size: 0,
-            });
-        let vertex_layout = wgpu::VertexBufferLayout {
-            array_stride: std::mem::size_of::<Vertex>() as u64,
-            step_mode: wgpu::VertexStepMode::Vertex,
-            attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
-        };
-        let ms = wgpu::MultisampleState {
-            count: samples,
-            mask: !0,
-            alpha_to_coverage_enabled: false,
-        };
-        let depth_state = |compare| wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(compare),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        };
-        let target = [Some(wgpu::ColorTargetState {
-            format: COLOR_FORMAT,
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let main_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("robot"),
-            layout: Some(&lit_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_main"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout.clone())],
-            },
-            primitive: wgpu::PrimitiveState {
-                cull_mode: None,
-                ..Default::default()
-            },
-            depth_stencil: Some(depth_state(wgpu::CompareFunction::Less)),
-            multisample: ms,
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_main"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let grid_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("grid"),
-            layout: Some(&lit_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_grid"),
-                compilation_options: Default::default(),
-                buffers: &[],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(depth_state(wgpu::CompareFunction::LessEqual)),
-            multisample: ms,
-            fragment: Some(wgpu::FragmentState {
-                module: &shader,
-                entry_point: Some("fs_grid"),
-                compilation_options: Default::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("shadow"),
-            layout: Some(&shadow_pipeline_layout),
-            vertex: wgpu::VertexState {
-                module: &shader,
-                entry_point: Some("vs_shadow"),
-                compilation_options: Default::default(),
-                buffers: &[Some(vertex_layout)],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                bias: wgpu::DepthBiasState {
-                    constant: 2,
-                    slope_scale: 2.0,
-                    clamp: 0.0,
-                },
-                ..depth_state(wgpu::CompareFunction::LessEqual)
-            }),
-            multisample: wgpu::MultisampleState::default(),
-            fragment: None,
-            multiview_mask: None,
-            cache: None,
-        });
-
-        // One vertex and one index buffer for every mesh; indices absolute (no base vertex).
-        let mut vertices: Vec<Vertex> = Vec::new();
-        let mut indices: Vec<u32> = Vec::new();
-        let mut meshes = Vec::new();
-        for m in &scene.meshes {
-            let base = vertices.len() as u32;
-            meshes.push(MeshRange {
-                first_index: indices.len() as u32,
-                index_count: m.indices.len() as u32,
-            });
-            vertices.extend_from_slice(&m.vertices);
-            indices.extend(m.indices.iter().map(|i| i + base));
-        }
-        if vertices.is_empty() {
-            vertices.push(Vertex {
-                position: [0.0; 3],
-                normal: [0.0, 0.0, 1.0],
-            });
-            indices.extend_from_slice(&[0, 0, 0]);
-        }
-        let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("vertices"),
-            contents: bytemuck::cast_slice(&vertices),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("indices"),
-            contents: bytemuck::cast_slice(&indices),
-            usage: wgpu::BufferUsages::INDEX,
-        });
+        let (shadow_view, shadow_group) = pipelines::shadow_map(device, &layouts, shadow_size);
+        let p = pipelines::pipelines(device, &layouts, samples);
+        let (vertex_buffer, index_buffer, meshes) = pipelines::upload_meshes(device, scene);
 
         let size = wgpu::Extent3d {
             width: options.width,
@@ -562,84 +300,7 @@ impl Renderer {
             },
         );
         let color_view = color.create_view(&Default::default());
-        let fxaa = if fxaa {
-            let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                label: Some("fxaa"),
-                source: wgpu::ShaderSource::Wgsl(include_str!("fxaa.wgsl").into()),
-            });
-            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-                label: Some("fxaa"),
-                entries: &[
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 0,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Texture {
-                            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                            view_dimension: wgpu::TextureViewDimension::D2,
-                            multisampled: false,
-                        },
-                        count: None,
-                    },
-                    wgpu::BindGroupLayoutEntry {
-                        binding: 1,
-                        visibility: wgpu::ShaderStages::FRAGMENT,
-                        ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                        count: None,
-                    },
-                ],
-            });
-            let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some("fxaa"),
-                address_mode_u: wgpu::AddressMode::ClampToEdge,
-                address_mode_v: wgpu::AddressMode::ClampToEdge,
-                mag_filter: wgpu::FilterMode::Linear,
-                min_filter: wgpu::FilterMode::Linear,
-                ..Default::default()
-            });
-            let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-                label: Some("fxaa"),
-                layout: &layout,
-                entries: &[
-                    wgpu::BindGroupEntry {
-                        binding: 0,
-                        resource: wgpu::BindingResource::TextureView(&color_view),
-                    },
-                    wgpu::BindGroupEntry {
-                        binding: 1,
-                        resource: wgpu::BindingResource::Sampler(&sampler),
-                    },
-                ],
-            });
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-                label: Some("fxaa"),
-                bind_group_layouts: &[Some(&layout)],
-                immediate_size: 0,
-            });
-            let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("fxaa"),
-                layout: Some(&pl),
-                vertex: wgpu::VertexState {
-                    module: &module,
-                    entry_point: Some("vs_fullscreen"),
-                    compilation_options: Default::default(),
-                    buffers: &[],
-                },
-                primitive: wgpu::PrimitiveState::default(),
-                depth_stencil: None,
-                multisample: wgpu::MultisampleState::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: &module,
-                    entry_point: Some("fs_fxaa"),
-                    compilation_options: Default::default(),
-                    targets: &target,
-                }),
-                multiview_mask: None,
-                cache: None,
-            });
-            Some((pipeline, group))
-        } else {
-            None
-        };
+        let fxaa = fxaa.then(|| pipelines::smoothing_pass(device, &color_view));
         let resolve_texture = target_texture(
             "resolved",
             COLOR_FORMAT,
@@ -658,14 +319,14 @@ impl Renderer {
             options,
             samples,
             stage,
-            main_pipeline,
-            grid_pipeline,
-            shadow_pipeline,
-            globals_buffer,
-            globals_group,
-            draw_buffer,
-            draw_group,
-            draw_stride,
+            main_pipeline: p.main,
+            grid_pipeline: p.grid,
+            shadow_pipeline: p.shadow,
+            globals_buffer: u.globals_buffer,
+            globals_group: u.globals_group,
+            draw_buffer: u.draw_buffer,
+            draw_group: u.draw_group,
+            draw_stride: u.draw_stride,
             shadow_group,
             shadow_view,
             vertex_buffer,
@@ -681,7 +342,7 @@ impl Renderer {
             in_flight: VecDeque::new(),
             spare: Vec::new(),
             error,
-            draw_scratch: vec![0u8; (draw_stride * n_draws) as usize],
+            draw_scratch: vec![0u8; (u.draw_stride * u.n_draws) as usize],
             gpu,
         };
         renderer.check()?;
@@ -791,6 +452,9 @@ impl Renderer {
     /// Starts rendering a frame (camera, world_from_mesh per drawable as from
     /// [`RobotScene::pose`]). Frames come back in order: when [`PIPELINE_DEPTH`] are in flight,
     /// this first waits for the oldest and returns it.
+    ///
+    /// Long by design: it records one frame's passes in their order into one command encoder
+    /// (shadow map, robot and grid, smoothing, copy to the readback buffer); the order is the pipeline.
     pub fn submit(
         &mut self,
         camera: &Camera,

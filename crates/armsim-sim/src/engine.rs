@@ -133,12 +133,14 @@ impl RapierEngine {
         self_collision: bool,
     ) -> Result<Self, armsim_rapier::RapierError> {
         Ok(RapierEngine {
-            arm: armsim_rapier::RapierArm::with_self_collision(
+            arm: armsim_rapier::RapierArm::new(
                 model,
-                gravity,
-                &springs.damping,
-                q0,
-                self_collision,
+                &armsim_rapier::RapierArmOptions {
+                    gravity,
+                    damping: springs.damping.clone(),
+                    initial_pose: q0.to_vec(),
+                    self_collision,
+                },
             )?,
             extra: vec![0.0; q0.len()],
         })

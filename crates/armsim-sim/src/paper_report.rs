@@ -305,6 +305,8 @@ fn f4(x: f64) -> String {
 
 /// "Where and why we differ": every sentence that states a result is computed from, or
 /// conditioned on, this run's numbers.
+///
+/// Long by design: one paragraph per finding, each computing the figures it states.
 fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
     let r = &out.results;
     let c = &r.steady_state_error_deg;
@@ -437,6 +439,8 @@ fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
 }
 
 /// The markdown report: our numbers beside the paper's claims.
+///
+/// Long by design: it writes the report's sections in reading order, each a few lines of formatting.
 pub fn report_markdown(
     out: &PaperOutput,
     sc: &PaperScenario,

@@ -103,6 +103,37 @@ impl ArmTrajectory {
     }
 }
 
+/// What the step reads of the spec, resolved once: timing and the control law's switches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct StepSettings {
+    /// Physics step \[s\].
+    pub physics_dt: f64,
+    /// Control period \[s\], a whole number of physics steps.
+    pub control_period: f64,
+    /// Physics steps per control period.
+    pub substeps: usize,
+    /// PD + G: the model's g_j(q)/n added to the PD torque.
+    pub gravity_feedforward: bool,
+    /// The network's torque input.
+    pub network_input: armsim_control::NetworkInput,
+    /// Window at the end of each hold over which e_ss is averaged \[s\].
+    pub steady_state_window: f64,
+}
+
+impl StepSettings {
+    /// The settings of `spec` (validated: the control period is a whole number of steps).
+    pub fn of(spec: &ExperimentSpec) -> Self {
+        StepSettings {
+            physics_dt: spec.physics_dt,
+            control_period: spec.control_period,
+            substeps: (spec.control_period / spec.physics_dt).round() as usize,
+            gravity_feedforward: spec.gravity_feedforward,
+            network_input: spec.network_input,
+            steady_state_window: spec.steady_state_window,
+        }
+    }
+}
+
 /// A prepared arm: immutable during a run.
 pub struct ArmModel {
     /// The resolved spec.
@@ -121,6 +152,8 @@ pub struct ArmModel {
     pub home: Vec<f64>,
     /// The trajectory.
     pub trajectory: ArmTrajectory,
+    /// What the step reads of the spec.
+    pub settings: StepSettings,
 }
 
 impl ArmModel {
@@ -131,11 +164,11 @@ impl ArmModel {
 
     /// Physics steps per control period.
     pub fn substeps(&self) -> usize {
-        (self.spec.control_period / self.spec.physics_dt).round() as usize
+        self.settings.substeps
     }
 
     /// Control periods in one repetition.
     pub fn control_steps(&self) -> usize {
-        (self.trajectory.total_time / self.spec.control_period).round() as usize
+        (self.trajectory.total_time / self.settings.control_period).round() as usize
     }
 }

@@ -48,7 +48,7 @@ impl Metrics {
     /// each segment's hold, in the sense of that segment's move.
     fn observe(&mut self, model: &ArmModel, state: &ArmState, t: f64) {
         let seg = &model.trajectory.segments[state.segment];
-        let in_window = t >= seg.end - model.spec.steady_state_window - 1e-12;
+        let in_window = t >= seg.end - model.settings.steady_state_window - 1e-12;
         for (j, x) in state.sample.iter().enumerate() {
             let e = x.e;
             if in_window {

@@ -39,6 +39,7 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         springs,
         home,
         trajectory,
+        settings: crate::arm::model::StepSettings::of(spec),
     })
 }
 

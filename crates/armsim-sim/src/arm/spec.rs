@@ -301,6 +301,36 @@ impl ExperimentSpec {
                 "a positive time",
             ));
         }
+        self.validate_outputs(source)?;
+        if s.self_collision && s.engine != EngineKind::Rapier {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: "`self_collision = true` needs `engine = \"rapier\"` (the reference engine has no contacts)".into(),
+            });
+        }
+        for (name, v) in &s.friction_variation {
+            if !(v.is_finite() && *v > 0.0) {
+                return Err(field(
+                    &format!("friction_variation.{name}"),
+                    v,
+                    "a positive factor",
+                ));
+            }
+        }
+        if let Some(z) = s.damping_ratio {
+            if !(z.is_finite() && z >= 0.0) {
+                return Err(field("damping_ratio", &z, "ζ ≥ 0"));
+            }
+        }
+        self.validate_trajectory(source)?;
+        self.check_work(source)
+    }
+
+    /// The outputs' fields (the video's size, rate and mode).
+    fn validate_outputs(&self, source: &str) -> Result<(), SetupError> {
+        let s = self;
+        let field =
+            |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
         if s.outputs.video {
             let o = &s.outputs;
             let [w, h] = o.video_size;
@@ -332,26 +362,14 @@ impl ExperimentSpec {
                 });
             }
         }
-        if s.self_collision && s.engine != EngineKind::Rapier {
-            return Err(SetupError::Conflict {
-                spec: source.into(),
-                message: "`self_collision = true` needs `engine = \"rapier\"` (the reference engine has no contacts)".into(),
-            });
-        }
-        for (name, v) in &s.friction_variation {
-            if !(v.is_finite() && *v > 0.0) {
-                return Err(field(
-                    &format!("friction_variation.{name}"),
-                    v,
-                    "a positive factor",
-                ));
-            }
-        }
-        if let Some(z) = s.damping_ratio {
-            if !(z.is_finite() && z >= 0.0) {
-                return Err(field("damping_ratio", &z, "ζ ≥ 0"));
-            }
-        }
+        Ok(())
+    }
+
+    /// The segments' durations, holds and targets.
+    fn validate_trajectory(&self, source: &str) -> Result<(), SetupError> {
+        let s = self;
+        let field =
+            |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
         if s.trajectory.segments.is_empty() {
             return Err(field("trajectory.segments", &"[]", "at least one segment"));
         }
@@ -387,7 +405,7 @@ impl ExperimentSpec {
                 }
             }
         }
-        self.check_work(source)
+        Ok(())
     }
 
     /// One repetition's duration \[s\]: the rest, then every move and hold.

@@ -116,6 +116,6 @@ impl ArmState {
 
     /// The time at the start of the current period \[s\].
     pub fn time(&self, model: &ArmModel) -> f64 {
-        self.period as f64 * model.spec.control_period
+        self.period as f64 * model.settings.control_period
     }
 }

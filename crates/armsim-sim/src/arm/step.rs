@@ -90,7 +90,7 @@ fn control_and_compensate(
     gains: &Gains,
     t: f64,
 ) {
-    let spec = &model.spec;
+    let settings = &model.settings;
     let seg = &model.trajectory.segments[state.segment];
     for j in 0..model.joints.len() {
         let jt = &model.joints[j];
@@ -99,7 +99,7 @@ fn control_and_compensate(
         let e = r.position - q;
         let load = state.gravity_torque[j] / jt.gear_ratio();
         let mut control = jt.pd.torque(e, r.velocity - qd);
-        if spec.gravity_feedforward {
+        if settings.gravity_feedforward {
             control += load;
         }
         let (net, gain) = match mode {
@@ -117,7 +117,7 @@ fn control_and_compensate(
             control,
             rotor.velocity,
             load,
-            spec.network_input,
+            settings.network_input,
             &jt.bounds,
         );
         state.sample[j] = JointSample {
@@ -145,7 +145,7 @@ fn drive(
     t: f64,
 ) -> Result<(), BlowUp> {
     let substeps = model.substeps();
-    let dt = model.spec.physics_dt;
+    let dt = model.settings.physics_dt;
     let n = model.joints.len();
     state.friction_sum.fill(0.0);
     for s in 0..substeps {

@@ -1,0 +1,427 @@
+//! The renderer's GPU objects, one concept a function: bind-group layouts, uniform buffers, the
+//! shadow map, the lit and shadow pipelines, the mesh buffers and the edge-smoothing pass. Built once
+//! by [`crate::renderer::Renderer::new`].
+
+use wgpu::util::DeviceExt;
+
+use crate::geometry::Vertex;
+use crate::renderer::{DrawUniform, Globals, MeshRange, COLOR_FORMAT, DEPTH_FORMAT};
+use crate::scene::RobotScene;
+
+/// The bind-group layouts: per-frame globals, per-draw uniforms (dynamic offset), the shadow map.
+pub(crate) struct Layouts {
+    pub globals: wgpu::BindGroupLayout,
+    pub draw: wgpu::BindGroupLayout,
+    pub shadow: wgpu::BindGroupLayout,
+}
+
+pub(crate) fn layouts(device: &wgpu::Device) -> Layouts {
+    let globals_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("globals"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Globals>() as u64),
+            },
+            count: None,
+        }],
+    });
+    let draw_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("draw"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<DrawUniform>() as u64),
+            },
+            count: None,
+        }],
+    });
+    let shadow_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("shadow map"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Depth,
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
+                count: None,
+            },
+        ],
+    });
+    Layouts {
+        globals: globals_layout,
+        draw: draw_layout,
+        shadow: shadow_layout,
+    }
+}
+
+/// The globals buffer and the per-draw uniform buffer (one slot of `draw_stride` bytes a drawable).
+pub(crate) struct Uniforms {
+    pub globals_buffer: wgpu::Buffer,
+    pub globals_group: wgpu::BindGroup,
+    pub draw_buffer: wgpu::Buffer,
+    pub draw_group: wgpu::BindGroup,
+    pub draw_stride: u64,
+    pub n_draws: u64,
+}
+
+pub(crate) fn uniforms(device: &wgpu::Device, layouts: &Layouts, scene: &RobotScene) -> Uniforms {
+    let globals_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("globals"),
+        size: std::mem::size_of::<Globals>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let globals_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("globals"),
+        layout: &layouts.globals,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: globals_buffer.as_entire_binding(),
+        }],
+    });
+    let align = device.limits().min_uniform_buffer_offset_alignment as u64;
+    let draw_stride = (std::mem::size_of::<DrawUniform>() as u64).div_ceil(align) * align;
+    let n_draws = scene.drawables.len().max(1) as u64;
+    let draw_buffer = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("draws"),
+        size: draw_stride * n_draws,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let draw_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("draws"),
+        layout: &layouts.draw,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                buffer: &draw_buffer,
+                offset: 0,
+                size: wgpu::BufferSize::new(std::mem::size_of::<DrawUniform>() as u64),
+            }),
+        }],
+    });
+    Uniforms {
+        globals_buffer,
+        globals_group,
+        draw_buffer,
+        draw_group,
+        draw_stride,
+        n_draws,
+    }
+}
+
+/// The shadow map (`shadow_size`² depth texels, 1 when shadows are off) and its bind group.
+pub(crate) fn shadow_map(
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    shadow_size: u32,
+) -> (wgpu::TextureView, wgpu::BindGroup) {
+    let shadow_texture = device.create_texture(&wgpu::TextureDescriptor {
+        label: Some("shadow map"),
+        size: wgpu::Extent3d {
+            width: shadow_size,
+            height: shadow_size,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: DEPTH_FORMAT,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING,
+        view_formats: &[],
+    });
+    let shadow_view = shadow_texture.create_view(&wgpu::TextureViewDescriptor::default());
+    let shadow_sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("shadow"),
+        address_mode_u: wgpu::AddressMode::ClampToEdge,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        compare: Some(wgpu::CompareFunction::LessEqual),
+        ..Default::default()
+    });
+    let shadow_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("shadow map"),
+        layout: &layouts.shadow,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(&shadow_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&shadow_sampler),
+            },
+        ],
+    });
+    (shadow_view, shadow_group)
+}
+
+/// The colour target every pipeline writes.
+pub(crate) fn color_target() -> [Option<wgpu::ColorTargetState>; 1] {
+    [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })]
+}
+
+/// The robot, grid and shadow pipelines.
+pub(crate) struct Pipelines {
+    pub main: wgpu::RenderPipeline,
+    pub grid: wgpu::RenderPipeline,
+    pub shadow: wgpu::RenderPipeline,
+}
+
+pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) -> Pipelines {
+    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("armsim scene"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("scene.wgsl").into()),
+    });
+
+    let lit_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("lit"),
+        bind_group_layouts: &[
+            Some(&layouts.globals),
+            Some(&layouts.draw),
+            Some(&layouts.shadow),
+        ],
+        immediate_size: 0,
+    });
+    let shadow_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("shadow"),
+        bind_group_layouts: &[Some(&layouts.globals), Some(&layouts.draw)],
+        immediate_size: 0,
+    });
+    let vertex_layout = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3],
+    };
+    let ms = wgpu::MultisampleState {
+        count: samples,
+        mask: !0,
+        alpha_to_coverage_enabled: false,
+    };
+    let depth_state = |compare| wgpu::DepthStencilState {
+        format: DEPTH_FORMAT,
+        depth_write_enabled: Some(true),
+        depth_compare: Some(compare),
+        stencil: wgpu::StencilState::default(),
+        bias: wgpu::DepthBiasState::default(),
+    };
+    let target = [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: None,
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    let main_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("robot"),
+        layout: Some(&lit_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout.clone())],
+        },
+        primitive: wgpu::PrimitiveState {
+            cull_mode: None,
+            ..Default::default()
+        },
+        depth_stencil: Some(depth_state(wgpu::CompareFunction::Less)),
+        multisample: ms,
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &target,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let grid_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("grid"),
+        layout: Some(&lit_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_grid"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(depth_state(wgpu::CompareFunction::LessEqual)),
+        multisample: ms,
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_grid"),
+            compilation_options: Default::default(),
+            targets: &target,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("shadow"),
+        layout: Some(&shadow_pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_shadow"),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout)],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            bias: wgpu::DepthBiasState {
+                constant: 2,
+                slope_scale: 2.0,
+                clamp: 0.0,
+            },
+            ..depth_state(wgpu::CompareFunction::LessEqual)
+        }),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    });
+    Pipelines {
+        main: main_pipeline,
+        grid: grid_pipeline,
+        shadow: shadow_pipeline,
+    }
+}
+
+/// One vertex and one index buffer for every mesh (indices absolute, no base vertex), and each
+/// mesh's index range.
+pub(crate) fn upload_meshes(
+    device: &wgpu::Device,
+    scene: &RobotScene,
+) -> (wgpu::Buffer, wgpu::Buffer, Vec<MeshRange>) {
+    let mut vertices: Vec<Vertex> = Vec::new();
+    let mut indices: Vec<u32> = Vec::new();
+    let mut meshes = Vec::new();
+    for m in &scene.meshes {
+        let base = vertices.len() as u32;
+        meshes.push(MeshRange {
+            first_index: indices.len() as u32,
+            index_count: m.indices.len() as u32,
+        });
+        vertices.extend_from_slice(&m.vertices);
+        indices.extend(m.indices.iter().map(|i| i + base));
+    }
+    if vertices.is_empty() {
+        vertices.push(Vertex {
+            position: [0.0; 3],
+            normal: [0.0, 0.0, 1.0],
+        });
+        indices.extend_from_slice(&[0, 0, 0]);
+    }
+    let vertex_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("vertices"),
+        contents: bytemuck::cast_slice(&vertices),
+        usage: wgpu::BufferUsages::VERTEX,
+    });
+    let index_buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("indices"),
+        contents: bytemuck::cast_slice(&indices),
+        usage: wgpu::BufferUsages::INDEX,
+    });
+    (vertex_buffer, index_buffer, meshes)
+}
+
+/// The edge-smoothing pass that reads the one-sample `color_view` (where 4× MSAA is missing).
+pub(crate) fn smoothing_pass(
+    device: &wgpu::Device,
+    color_view: &wgpu::TextureView,
+) -> (wgpu::RenderPipeline, wgpu::BindGroup) {
+    let target = color_target();
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("fxaa"),
+        source: wgpu::ShaderSource::Wgsl(include_str!("fxaa.wgsl").into()),
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("fxaa"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    });
+    let sampler = device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("fxaa"),
+        address_mode_u: wgpu::AddressMode::ClampToEdge,
+        address_mode_v: wgpu::AddressMode::ClampToEdge,
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..Default::default()
+    });
+    let group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("fxaa"),
+        layout: &layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::TextureView(color_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::Sampler(&sampler),
+            },
+        ],
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("fxaa"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("fxaa"),
+        layout: Some(&pl),
+        vertex: wgpu::VertexState {
+            module: &module,
+            entry_point: Some("vs_fullscreen"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: None,
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &module,
+            entry_point: Some("fs_fxaa"),
+            compilation_options: Default::default(),
+            targets: &target,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    (pipeline, group)
+}
