@@ -71,20 +71,35 @@ impl Recording {
         Ok(dir.join(format!("rep{n:02}.csv")))
     }
 
-    /// Reads one CSV; errors name the line.
+    /// Reads one CSV (the `csv` crate); errors name the line.
     pub fn read(path: &Path) -> Result<Recording, RenderError> {
         let text = std::fs::read_to_string(path).map_err(|e| RenderError::io(path, e))?;
-        let bad = |line: usize, m: String| RenderError::Recording {
+        let bad = |line: u64, m: String| RenderError::Recording {
             path: path.to_path_buf(),
             message: format!("line {line}: {m}"),
         };
-        let mut lines = text.lines();
-        let header: Vec<&str> = lines
-            .next()
-            .ok_or_else(|| bad(1, "empty file".into()))?
-            .split(',')
+        let csv_error = |e: csv::Error| {
+            let line = e.position().map_or(0, |p| p.line());
+            match e.kind() {
+                csv::ErrorKind::UnequalLengths {
+                    expected_len, len, ..
+                } => bad(line, format!("{len} fields; the header has {expected_len}")),
+                _ => bad(line, e.to_string()),
+            }
+        };
+        if text.trim().is_empty() {
+            return Err(bad(1, "empty file".into()));
+        }
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(true)
+            .from_reader(text.as_bytes());
+        let header: Vec<String> = reader
+            .headers()
+            .map_err(csv_error)?
+            .iter()
+            .map(str::to_string)
             .collect();
-        if header.first() != Some(&"t_s") {
+        if header.first().map(String::as_str) != Some("t_s") {
             return Err(bad(1, "expected the first column `t_s`".into()));
         }
         let cols: Vec<(usize, String)> = header
@@ -97,20 +112,12 @@ impl Recording {
         }
         let mut times = Vec::new();
         let mut q = Vec::new();
-        for (k, line) in lines.enumerate() {
-            let ln = k + 2;
-            if line.trim().is_empty() {
-                continue;
-            }
-            let fields: Vec<&str> = line.split(',').collect();
-            if fields.len() != header.len() {
-                return Err(bad(
-                    ln,
-                    format!("{} fields; the header has {}", fields.len(), header.len()),
-                ));
-            }
+        for record in reader.records() {
+            let fields = record.map_err(csv_error)?;
+            let ln = fields.position().map_or(0, |p| p.line());
             let num = |i: usize| -> Result<f64, RenderError> {
-                fields[i]
+                let field = fields.get(i).unwrap_or("");
+                field
                     .trim()
                     .parse::<f64>()
                     .ok()
@@ -119,8 +126,8 @@ impl Recording {
                         bad(
                             ln,
                             format!(
-                                "`{}`: expected a finite number in column `{}`",
-                                fields[i], header[i]
+                                "`{field}`: expected a finite number in column `{}`",
+                                header[i]
                             ),
                         )
                     })

@@ -145,3 +145,22 @@ impl Drop for StagedDir {
         }
     }
 }
+
+/// CSV text (the `csv` crate, `\n` line ends) of a header and rows of already formatted fields.
+/// Fields with a comma, quote or line break are quoted; numbers never are.
+pub fn csv_bytes<I, R>(header: &[String], rows: I) -> Vec<u8>
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator<Item = String>,
+{
+    let mut w = csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .flexible(true)
+        .from_writer(Vec::new());
+    // Writing to memory cannot fail: the only errors of csv::Writer<Vec<u8>> are I/O errors.
+    let _ = w.write_record(header);
+    for row in rows {
+        let _ = w.write_record(row.into_iter().collect::<Vec<_>>());
+    }
+    w.into_inner().unwrap_or_default()
+}

@@ -27,34 +27,31 @@ pub enum ReportError {
 /// CSV header of a case series (SI units; angles in rad).
 pub const CSV_HEADER: &str = "repetition,t_s,theta_ref_rad,theta_s_rad,e_rad,rotor_velocity_rad_s,T_m_Nm,T_c_Nm,T_hat_at_Nm,T_at_Nm,friction_branch,g";
 
-fn csv(series: &[&CaseSeries]) -> String {
-    let mut s = String::with_capacity(200 * 1300 * series.len());
-    s.push_str(CSV_HEADER);
-    s.push('\n');
-    for cs in series {
-        for (k, x) in cs.samples.iter().enumerate() {
-            if k % CSV_EVERY != 0 {
-                continue;
-            }
-            let _ = writeln!(
-                s,
-                "{},{:.3},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{:.9e},{},{:.9}",
-                cs.repetition,
-                x.t,
-                x.reference,
-                x.link_angle,
-                x.error,
-                x.rotor_velocity,
-                x.motor_torque,
-                x.control_torque,
-                x.estimated_friction,
-                x.friction,
-                x.branch.code(),
-                x.gain
-            );
-        }
-    }
-    s
+fn csv(series: &[&CaseSeries]) -> Vec<u8> {
+    let header: Vec<String> = CSV_HEADER.split(',').map(str::to_string).collect();
+    let rows = series.iter().flat_map(|cs| {
+        cs.samples
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % CSV_EVERY == 0)
+            .map(|(_, x)| {
+                vec![
+                    cs.repetition.to_string(),
+                    format!("{:.3}", x.t),
+                    format!("{:.9e}", x.reference),
+                    format!("{:.9e}", x.link_angle),
+                    format!("{:.9e}", x.error),
+                    format!("{:.9e}", x.rotor_velocity),
+                    format!("{:.9e}", x.motor_torque),
+                    format!("{:.9e}", x.control_torque),
+                    format!("{:.9e}", x.estimated_friction),
+                    format!("{:.9e}", x.friction),
+                    x.branch.code().to_string(),
+                    format!("{:.9}", x.gain),
+                ]
+            })
+    });
+    crate::io::csv_bytes(&header, rows)
 }
 
 fn find<'a>(out: &'a PaperOutput, name: &str) -> Vec<&'a CaseSeries> {
@@ -84,7 +81,7 @@ pub fn write_paper_output(
     let mut names: Vec<&str> = out.series.iter().map(|s| s.name.as_str()).collect();
     names.dedup();
     for name in names {
-        dir.write(&format!("csv/{name}.csv"), csv(&find(out, name)).as_bytes())?;
+        dir.write(&format!("csv/{name}.csv"), &csv(&find(out, name)))?;
     }
     plot_friction(
         dir,

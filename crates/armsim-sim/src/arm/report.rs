@@ -10,8 +10,8 @@ use crate::arm::setup::ArmModel;
 use crate::io::StagedDir;
 use crate::paper_report::ReportError;
 
-fn csv_header(arm: &ArmModel) -> String {
-    let mut h = String::from("t_s");
+fn csv_header(arm: &ArmModel) -> Vec<String> {
+    let mut h = vec![String::from("t_s")];
     for j in &arm.joints {
         for c in [
             "q_ref_rad",
@@ -27,38 +27,40 @@ fn csv_header(arm: &ArmModel) -> String {
             "g",
             "friction_branch",
         ] {
-            let _ = write!(h, ",{}.{c}", j.name);
+            h.push(format!("{}.{c}", j.name));
         }
     }
     h
 }
 
-fn csv(arm: &ArmModel, rep: &crate::arm::run::Repetition) -> String {
-    let mut s = csv_header(arm);
-    s.push('\n');
-    for (t, row) in &rep.samples {
-        let _ = write!(s, "{t:.4}");
-        for x in row {
-            let _ = write!(
-                s,
-                ",{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7e},{:.7},{}",
-                x.q_ref,
-                x.q,
-                x.e,
-                x.rotor_angle,
-                x.rotor_velocity,
-                x.motor_torque,
-                x.control_torque,
-                x.network_input,
-                x.estimated_friction,
-                x.friction,
-                x.gain,
-                x.branch
-            );
-        }
-        s.push('\n');
+/// One recorded row: t, then per joint the twelve columns of [`csv_header`].
+fn csv_row(t: f64, row: &[crate::arm::run::JointSample]) -> Vec<String> {
+    let e7 = |v: f64| format!("{v:.7e}");
+    let mut r = vec![format!("{t:.4}")];
+    for x in row {
+        r.extend([
+            e7(x.q_ref),
+            e7(x.q),
+            e7(x.e),
+            e7(x.rotor_angle),
+            e7(x.rotor_velocity),
+            e7(x.motor_torque),
+            e7(x.control_torque),
+            e7(x.network_input),
+            e7(x.estimated_friction),
+            e7(x.friction),
+            format!("{:.7}", x.gain),
+            x.branch.to_string(),
+        ]);
     }
-    s
+    r
+}
+
+fn csv(arm: &ArmModel, rep: &crate::arm::run::Repetition) -> Vec<u8> {
+    crate::io::csv_bytes(
+        &csv_header(arm),
+        rep.samples.iter().map(|(t, row)| csv_row(*t, row)),
+    )
 }
 
 /// Writes every output the spec asks for into `dir`.
@@ -85,7 +87,7 @@ pub fn write_experiment(
             for (i, rep) in r.repetitions.iter().enumerate() {
                 dir.write(
                     &format!("csv/{}/rep{:02}.csv", r.mode.name(), i + 1),
-                    csv(arm, rep).as_bytes(),
+                    &csv(arm, rep),
                 )?;
             }
         }
