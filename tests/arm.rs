@@ -468,3 +468,79 @@ fn pinned_default_repetitions_rapier() {
         &[],
     );
 }
+
+/// A UR5 whose shoulder_lift drive breaks the sizing rule: its torque limit carries the gravity load
+/// with only 0.05 N·m to spare, below the 0.44 N·m × friction_scale envelope, and its friction is
+/// +20%. Refused before any work, naming the joint, the sense and the missing torque; with
+/// `allow_undersized` it runs with a warning, and the fuzzy gain cannot run away: it stays within its
+/// bounds, saturated windows leave it unchanged, and its |e_ss| does not grow.
+#[test]
+fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let nominal = prepare(&spec, "default").unwrap();
+    let j = nominal.model.joint_index("shoulder_lift_joint").unwrap();
+    let load = nominal.worst_gravity_load[j];
+    let dir = tempfile::tempdir().unwrap();
+    let robot = dir.path().join("ur5");
+    std::fs::create_dir_all(&robot).unwrap();
+    std::fs::copy("robots/ur5/robot.urdf", robot.join("robot.urdf")).unwrap();
+    let limit = load.abs() + 0.05;
+    let act = std::fs::read_to_string("robots/ur5/actuators.toml")
+        .unwrap()
+        .replace("torque_limit = 1.3", &format!("torque_limit = {limit:.4}"));
+    std::fs::write(robot.join("actuators.toml"), act).unwrap();
+    spec.robot = robot;
+    spec.outputs.video = false;
+    let e = prepare(&spec, "spec.toml")
+        .err()
+        .expect("refused")
+        .to_string();
+    assert!(
+        e.contains("shoulder_lift_joint") && e.contains("sense") && e.contains("missing"),
+        "{e}"
+    );
+    spec.allow_undersized = true;
+    spec.modes = vec![armsim_control::CompensationMode::NnFuzzy];
+    spec.repetitions = 6;
+    let arm = ready(&spec);
+    assert!(arm
+        .warnings
+        .iter()
+        .any(|w| w.contains("shoulder_lift_joint")));
+    let (runs, s) = run(&arm);
+    let js = &s.joints[j];
+    let lo = armsim_control::GAIN_BOUNDS[0];
+    let hi = armsim_control::GAIN_BOUNDS[1];
+    for g in js.gain.pos.iter().chain(&js.gain.neg) {
+        assert!((lo..=hi).contains(g), "gain {g} outside its bounds");
+    }
+    let r = &runs[0];
+    for (k, rep) in r.repetitions.iter().enumerate() {
+        for s in 0..2 {
+            if rep.window_saturated[j][s] == Some(true) {
+                assert_eq!(
+                    r.gains[k + 1][j][s],
+                    r.gains[k][j][s],
+                    "adapted on saturation"
+                );
+            }
+        }
+    }
+    // Where the gain is held, |e_ss| can still move through the other sense's gain (it sets the state
+    // at the start of this sense's move): 0.06° here over six repetitions. A runaway grows it by
+    // degrees (the held-out case: −1.5° to −8.4°), so 0.1° separates the two.
+    let fz = &js.e_ss_deg["nn_fuzzy"];
+    assert!(js
+        .adaptation
+        .neg
+        .contains(&armsim_control::Adaptation::Saturated));
+    for v in [&fz.pos, &fz.neg] {
+        let (first, last) = (v[0].unwrap().abs(), v.last().unwrap().unwrap().abs());
+        assert!(
+            last <= first + 0.1,
+            "e_ss grew from {first} to {last}: {v:?}, gains {:?}, {:?}",
+            js.gain,
+            js.adaptation
+        );
+    }
+}

@@ -257,13 +257,15 @@ fn pinned_paper_results() {
     check_pinned("paper_seed1", &v, &[]);
 }
 
-/// The report's sentences come from the run: with another actuator (friction ×1.3, fewer epochs),
+/// The report's sentences come from the run: with another actuator (friction and torque limit ×1.3,
+/// fewer epochs),
 /// report.md states that run's f_s*, sliding friction, network figures and fit counter, and none of
 /// the default drive's.
 #[test]
 fn the_report_states_the_numbers_of_its_own_run() {
     let mut scenario = PaperScenario::default();
     scenario.drive.friction = scenario.drive.friction.scaled(1.3);
+    scenario.drive.torque_limit = 0.44 * 1.3; // the sizing rule for friction ×1.3
     scenario.training.epochs = 40;
     scenario.sweep_gains = vec![1.0, 1.2, 1.4];
     let out = run_paper(&scenario, 3, &AtomicBool::new(false), &|_, _, _| {}).unwrap();

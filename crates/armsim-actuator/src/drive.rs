@@ -16,6 +16,14 @@ fn default_damping_ratio() -> f64 {
 /// friction size factor (DESIGN §7), and the joint's network is trained over that range.
 pub const PAPER_FRICTION_ENVELOPE: f64 = 0.44;
 
+/// The sizing rule: the motor torque a drive needs to carry a gravity load `load` (rotor side, N·m)
+/// and still move against its friction in the load's sense, with room for control:
+/// `max(1.5·|load|, |load| + PAPER_FRICTION_ENVELOPE · friction_scale)` \[N·m\]. A drive with a smaller
+/// torque limit saturates holding the load, and its compensation cannot work (README, "Sizing").
+pub fn required_torque(load: f64, friction_scale: f64) -> f64 {
+    (1.5 * load.abs()).max(load.abs() + PAPER_FRICTION_ENVELOPE * friction_scale)
+}
+
 /// The harmonic drive of one joint: motor rotor, gear, internal elasticity and friction.
 ///
 /// Sides: `rotor_*` is the motor side, before the gear; `link_*` the joint output after it.

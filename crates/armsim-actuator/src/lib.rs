@@ -23,7 +23,7 @@ mod plant;
 mod rotor;
 
 pub use coupling::{ElasticDrive, RotorState};
-pub use drive::{DriveParams, PAPER_FRICTION_ENVELOPE};
+pub use drive::{required_torque, DriveParams, PAPER_FRICTION_ENVELOPE};
 pub use error::ParamError;
 pub use friction::{FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense};
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};

@@ -70,6 +70,9 @@ pub fn run(
     let (spec, source) = load_spec(spec_path, engine)?;
     let factory = engine_factory(spec.engine)?;
     let mut arm = prepare(&spec, &source)?;
+    for w in &arm.warnings {
+        eprintln!("{w}");
+    }
     check_engine(&arm)?;
     // The adapter is opened before any work, so that a machine that cannot render says so now
     // rather than after the simulation.

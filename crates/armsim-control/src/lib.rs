@@ -10,6 +10,7 @@
 mod closed_loop;
 mod compensation;
 mod fuzzy;
+mod fuzzy_guard;
 mod network;
 mod patterns;
 mod pd;
@@ -21,6 +22,7 @@ mod weights;
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
 pub use compensation::{CompensationMode, Compensator, NetworkInput, TorqueBounds};
 pub use fuzzy::{FuzzyGain, FuzzyTable};
+pub use fuzzy_guard::{Adaptation, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use network::{
     accuracy, train, Accuracy, FrictionNet, NetScaling, Pattern, TrainConfig, HIDDEN,
 };

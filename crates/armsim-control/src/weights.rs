@@ -17,7 +17,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 2;
+pub const NETWORK_CODE_VERSION: u32 = 3;
 
 /// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -113,6 +113,17 @@ impl ActuatorFile {
             if !(kd.is_finite() && kd >= 0.0) {
                 return Err(ParamError::new("pd.kd", kd, "a finite gain ≥ 0"));
             }
+        }
+        let need = armsim_actuator::required_torque(0.0, self.drive.friction.scale);
+        if self.drive.torque_limit < need {
+            return Err(ParamError::new(
+                "drive.torque_limit",
+                self.drive.torque_limit,
+                format!(
+                    "at least {need:.3} N·m to move against the friction (0.44 N·m × friction.scale {}, the sizing rule)",
+                    self.drive.friction.scale
+                ),
+            ));
         }
         self.training.validate("training.")?;
         self.patterns.validate("patterns.")?;

@@ -92,6 +92,9 @@ pub enum SetupError {
         /// The actuators file.
         actuators: String,
     },
+    /// A drive that breaks the sizing rule along the trajectory.
+    #[error("{0}")]
+    Undersized(Box<UndersizedDrive>),
     /// A move that needs a rotor speed beyond the friction fit.
     #[error("{spec}: `trajectory.segments[{segment}]`: joint `{joint}` would need a rotor speed of {speed:.3} rad/s, beyond the friction fit's range ({limit:.3} rad/s): make the move slower or smaller")]
     RotorSpeed {
@@ -144,4 +147,28 @@ impl SetupError {
             expected: expected.into(),
         }
     }
+}
+
+/// A drive whose torque limit breaks the sizing rule ([`armsim_actuator::required_torque`]).
+#[derive(Debug, Error)]
+#[error("{spec}: joint `{joint}`: torque_limit {torque_limit} N·m in {actuators} cannot carry the gravity load ({load:.3} N·m at the rotor) plus the friction envelope ({envelope:.3} N·m) in the {sense} sense: {missing:.3} N·m missing (the sizing rule asks for {need:.3} N·m; `allow_undersized = true` runs it anyway)")]
+pub struct UndersizedDrive {
+    /// The spec's name.
+    pub spec: String,
+    /// The joint.
+    pub joint: String,
+    /// The sense in which the load adds to the friction ("+" or "−").
+    pub sense: &'static str,
+    /// Worst |g_j/n| along the trajectory \[N·m\].
+    pub load: f64,
+    /// 0.44 N·m × friction_scale \[N·m\].
+    pub envelope: f64,
+    /// The rule's torque \[N·m\].
+    pub need: f64,
+    /// need − torque_limit \[N·m\].
+    pub missing: f64,
+    /// The drive's torque limit \[N·m\].
+    pub torque_limit: f64,
+    /// The actuators file.
+    pub actuators: String,
 }

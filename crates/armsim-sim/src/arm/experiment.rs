@@ -5,7 +5,9 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use armsim_actuator::Sense;
-use armsim_control::{BlowUp, CompensationMode, FuzzyGain, FuzzyTable};
+use armsim_control::{
+    Adaptation, BlowUp, CompensationMode, FuzzyTable, GuardedGain, WindowQuality,
+};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -31,6 +33,24 @@ pub struct GainSeries {
     pub neg: Vec<f64>,
 }
 
+/// Per repetition and sense, whether the e_ss window was settled (`null`: no move that way).
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct SettledSeries {
+    /// "+" sense.
+    pub pos: Vec<Option<bool>>,
+    /// "−" sense.
+    pub neg: Vec<Option<bool>>,
+}
+
+/// Per repetition and sense, what the nn_fuzzy gain's update after it did.
+#[derive(Debug, Clone, PartialEq, Serialize, Default)]
+pub struct AdaptationSeries {
+    /// "+" sense.
+    pub pos: Vec<Adaptation>,
+    /// "−" sense.
+    pub neg: Vec<Adaptation>,
+}
+
 /// One joint in `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct JointSummary {
@@ -47,6 +67,10 @@ pub struct JointSummary {
     pub e_ss_deg: BTreeMap<String, SenseSeries>,
     /// The nn_fuzzy gains per sense.
     pub gain: GainSeries,
+    /// Whether each e_ss window was settled, per mode.
+    pub settled: BTreeMap<String, SettledSeries>,
+    /// What each nn_fuzzy update did (guards: saturation, no improvement, bounds).
+    pub adaptation: AdaptationSeries,
     /// RMS tracking error over the last repetition, per mode \[deg\].
     pub rms_error_deg: BTreeMap<String, f64>,
     /// Max |e| over the last repetition, per mode \[deg\].
@@ -95,6 +119,8 @@ pub struct ModeRuns {
     pub repetitions: Vec<Repetition>,
     /// nn_fuzzy gains [joint][sense] before each repetition and after the last.
     pub gains: Vec<Vec<[f64; 2]>>,
+    /// nn_fuzzy: what each update did [repetition][joint][sense].
+    pub adaptation: Vec<Vec<[Adaptation; 2]>>,
 }
 
 /// Runs every mode of `arm.spec`. `make_engine` builds a fresh engine at home for each repetition;
@@ -113,7 +139,9 @@ pub fn run_experiment(
     spec.modes
         .par_iter()
         .map(|&mode| {
+            let mut guards = vec![[GuardedGain::new(1.0); 2]; n];
             let mut gains = vec![vec![[1.0f64; 2]; n]];
+            let mut adaptation = Vec::new();
             let mut reps = Vec::new();
             for _ in 0..spec.repetitions {
                 if cancel.load(Ordering::Relaxed) {
@@ -130,14 +158,25 @@ pub fn run_experiment(
                 )?;
                 let mut next = current.clone();
                 if mode == CompensationMode::NnFuzzy {
+                    let mut status = vec![[Adaptation::Initial; 2]; n];
                     for j in 0..n {
                         for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
                             if let Some(e) = rep.steady_state_error[j][si] {
-                                let mut g = FuzzyGain::new(current[j][si]);
-                                next[j][si] = g.update(&table, e.to_degrees(), sense.signum());
+                                let window = WindowQuality {
+                                    saturated: rep.window_saturated[j][si].unwrap_or(false),
+                                    settled: rep.settled[j][si].unwrap_or(true),
+                                };
+                                next[j][si] = guards[j][si].update(
+                                    &table,
+                                    e.to_degrees(),
+                                    sense.signum(),
+                                    window,
+                                );
+                                status[j][si] = guards[j][si].status;
                             }
                         }
                     }
+                    adaptation.push(status);
                 }
                 gains.push(next);
                 reps.push(rep);
@@ -147,6 +186,7 @@ pub fn run_experiment(
                 mode,
                 repetitions: reps,
                 gains,
+                adaptation,
             })
         })
         .collect()
@@ -164,6 +204,8 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
         let mut rms = BTreeMap::new();
         let mut max = BTreeMap::new();
         let mut gain = GainSeries::default();
+        let mut settled = BTreeMap::new();
+        let mut adaptation = AdaptationSeries::default();
         let mut violations = 0;
         for r in runs {
             let name = r.mode.name().to_string();
@@ -180,6 +222,13 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
                     .collect(),
             };
             e_ss.insert(name.clone(), series);
+            settled.insert(
+                name.clone(),
+                SettledSeries {
+                    pos: r.repetitions.iter().map(|x| x.settled[j][0]).collect(),
+                    neg: r.repetitions.iter().map(|x| x.settled[j][1]).collect(),
+                },
+            );
             if let Some(last) = r.repetitions.last() {
                 rms.insert(name.clone(), last.rms_error[j].to_degrees());
                 max.insert(name.clone(), last.max_abs_error[j].to_degrees());
@@ -193,6 +242,8 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
                 let kept = r.repetitions.len() + 1;
                 gain.pos = r.gains.iter().take(kept).map(|g| g[j][0]).collect();
                 gain.neg = r.gains.iter().take(kept).map(|g| g[j][1]).collect();
+                adaptation.pos = r.adaptation.iter().map(|a| a[j][0]).collect();
+                adaptation.neg = r.adaptation.iter().map(|a| a[j][1]).collect();
             }
         }
         joints.push(JointSummary {
@@ -202,6 +253,8 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             network: jt.network_quality,
             e_ss_deg: e_ss,
             gain,
+            settled,
+            adaptation,
             rms_error_deg: rms,
             max_abs_error_deg: max,
             friction_envelope_violations: violations,

@@ -154,6 +154,10 @@ pub struct ArmModel {
     pub trajectory: ArmTrajectory,
     /// What the step reads of the spec.
     pub settings: StepSettings,
+    /// Per joint, the worst gravity load along the trajectory, signed \[N·m\], rotor side.
+    pub worst_gravity_load: Vec<f64>,
+    /// Warnings found while preparing (an undersized drive allowed by `allow_undersized`).
+    pub warnings: Vec<String>,
 }
 
 impl ArmModel {

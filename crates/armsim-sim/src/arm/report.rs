@@ -217,6 +217,10 @@ fn last(v: &[Option<f64>]) -> Option<f64> {
     v.last().copied().flatten()
 }
 
+fn last_flag(v: &[Option<bool>]) -> Option<bool> {
+    v.last().copied().flatten()
+}
+
 fn fmt(x: Option<f64>) -> String {
     x.map_or("–".into(), |v| format!("{v:.4}"))
 }
@@ -247,29 +251,102 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     );
     let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
     let _ = writeln!(r, "| joint | friction | none + | none − | nn + | nn − | nn×fuzzy + | nn×fuzzy − | g + | g − |\n|---|---|---|---|---|---|---|---|---|---|");
+    let mut unsettled = 0usize;
     for j in &s.joints {
-        let get = |m: &str| {
-            j.e_ss_deg
+        let mut get = |m: &str| {
+            let e = j
+                .e_ss_deg
                 .get(m)
                 .map(|x| (last(&x.pos), last(&x.neg)))
-                .unwrap_or((None, None))
+                .unwrap_or((None, None));
+            let settled = j
+                .settled
+                .get(m)
+                .map(|x| (last_flag(&x.pos), last_flag(&x.neg)))
+                .unwrap_or((None, None));
+            let mark = |e: Option<f64>, ok: Option<bool>, n: &mut usize| match (e, ok) {
+                (Some(_), Some(false)) => {
+                    *n += 1;
+                    format!("{}*", fmt(e))
+                }
+                _ => fmt(e),
+            };
+            (
+                mark(e.0, settled.0, &mut unsettled),
+                mark(e.1, settled.1, &mut unsettled),
+            )
         };
         let (a, b) = get("none");
         let (c, d) = get("nn");
         let (e, f) = get("nn_fuzzy");
         let _ = writeln!(
             r,
-            "| {} | ×{} | {} | {} | {} | {} | {} | {} | {} | {} |",
+            "| {} | ×{} | {a} | {b} | {c} | {d} | {e} | {f} | {} | {} |",
             j.name,
             j.friction_variation,
-            fmt(a),
-            fmt(b),
-            fmt(c),
-            fmt(d),
-            fmt(e),
-            fmt(f),
             fmt(j.gain.pos.last().copied()),
             fmt(j.gain.neg.last().copied())
+        );
+    }
+    if unsettled > 0 {
+        let window = spec.steady_state_window;
+        let tau: Vec<String> = arm
+            .joints
+            .iter()
+            .map(|jt| {
+                let slip = jt
+                    .friction
+                    .slip_coefficient(armsim_actuator::Sense::Pos)
+                    .max(jt.friction.slip_coefficient(armsim_actuator::Sense::Neg));
+                format!("{} {:.0} s", jt.name, slip * jt.gear_ratio() / jt.pd.kp)
+            })
+            .collect();
+        let hold = spec
+            .trajectory
+            .segments
+            .iter()
+            .map(|g| g.hold)
+            .fold(f64::INFINITY, f64::min);
+        let _ = writeln!(
+            r,
+            "\n\\* {unsettled} of these windows had not settled: the rotor was not stuck through the last {window} s and the \
+             error drifted by more than {drift}° over it, so the figure is a transient, not a steady-state error. \
+             PD alone approaches slowly: a rotor sliding in the slip branch (friction `c_slip·θ̇_r`, the slip slope \
+             `T_at(θ̇_lim)/θ̇_lim`) under `T_c = Kp·e` closes the error as a first-order lag with time constant \
+             τ = c_slip·n/Kp: {} here, against holds of {hold} s.",
+            tau.join(", "),
+            drift = crate::arm::run::SETTLED_DRIFT_DEG,
+        );
+    }
+    let adaptations: Vec<String> = s
+        .joints
+        .iter()
+        .filter(|j| !j.adaptation.pos.is_empty() || !j.adaptation.neg.is_empty())
+        .map(|j| {
+            let name = |a: Option<&armsim_control::Adaptation>| {
+                a.map_or("–".to_string(), |a| {
+                    serde_json::to_value(a)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_string))
+                        .unwrap_or_default()
+                })
+            };
+            format!(
+                "{} {} / {}",
+                j.name,
+                name(j.adaptation.pos.last()),
+                name(j.adaptation.neg.last())
+            )
+        })
+        .collect();
+    if !adaptations.is_empty() {
+        let _ = writeln!(
+            r,
+            "\nThe fuzzy gains' last update (+ / −; `saturated`: the window's motor torque was clamped and the gain \
+             kept; `not_improving`: a raise that did not reduce |e_ss| was taken back; `at_bound`: held at {:?}; \
+             `learned_unsettled`: learned from a window still drifting): {}.",
+            armsim_control::GAIN_BOUNDS,
+            adaptations.join(", ")
         );
     }
     if s.joints.iter().any(|j| j.network.is_some()) {

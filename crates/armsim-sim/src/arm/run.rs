@@ -1,6 +1,7 @@
 //! One repetition of the trajectory in one compensation mode: [`step`] from rest at home to the
 //! end, with the metrics and the recorder observing each period.
 
+use armsim_actuator::FrictionBranch;
 use armsim_control::{BlowUp, CompensationMode};
 
 use crate::arm::model::ArmModel;
@@ -24,12 +25,34 @@ pub struct Repetition {
     pub samples: Vec<(f64, Vec<JointSample>)>,
     /// Physics steps taken.
     pub physics_steps: usize,
+    /// Per joint and sense, whether the joint was at rest over its e_ss window (see
+    /// [`SETTLED_DRIFT_DEG`]); `None` where it made no move in that sense.
+    pub settled: Vec<[Option<bool>; 2]>,
+    /// Per joint and sense, the error's change over the window, last minus first sample \[rad\].
+    pub window_drift: Vec<[Option<f64>; 2]>,
+    /// Per joint and sense, whether the motor torque command was clamped in the window.
+    pub window_saturated: Vec<[Option<bool>; 2]>,
+}
+
+/// A window counts as settled when the rotor stayed in a stick branch below the stick velocity
+/// θ̇_st over the whole window, or the error drifted by less than this over the window \[deg\]:
+/// 1e-3°, a fiftieth of the fuzzy dead band (0.05°).
+pub const SETTLED_DRIFT_DEG: f64 = 1e-3;
+
+/// One e_ss window of one joint in one sense.
+#[derive(Debug, Clone, Copy, Default)]
+struct Window {
+    sum: f64,
+    n: usize,
+    first: f64,
+    last: f64,
+    all_stuck: bool,
+    saturated: bool,
 }
 
 /// The tracking metrics of a repetition, accumulated period by period.
 struct Metrics {
-    window_sum: Vec<[f64; 2]>,
-    window_n: Vec<[usize; 2]>,
+    windows: Vec<[Window; 2]>,
     sum_sq: Vec<f64>,
     max_abs: Vec<f64>,
 }
@@ -37,8 +60,7 @@ struct Metrics {
 impl Metrics {
     fn new(n: usize) -> Self {
         Metrics {
-            window_sum: vec![[0.0; 2]; n],
-            window_n: vec![[0; 2]; n],
+            windows: vec![[Window::default(); 2]; n],
             sum_sq: vec![0.0; n],
             max_abs: vec![0.0; n],
         }
@@ -53,8 +75,21 @@ impl Metrics {
             let e = x.e;
             if in_window {
                 if let Some(s) = seg.senses[j] {
-                    self.window_sum[j][sense_index(s)] += e;
-                    self.window_n[j][sense_index(s)] += 1;
+                    let w = &mut self.windows[j][sense_index(s)];
+                    let jt = &model.joints[j];
+                    let stuck = matches!(
+                        state.friction[j].branch,
+                        FrictionBranch::Stick | FrictionBranch::FinalStick
+                    ) && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
+                    if w.n == 0 {
+                        w.first = e;
+                        w.all_stuck = true;
+                    }
+                    w.sum += e;
+                    w.n += 1;
+                    w.last = e;
+                    w.all_stuck &= stuck;
+                    w.saturated |= state.saturated[j];
                 }
             }
             self.sum_sq[j] += e * e;
@@ -62,13 +97,15 @@ impl Metrics {
         }
     }
 
-    fn steady_state_error(&self) -> Vec<[Option<f64>; 2]> {
-        self.window_sum
+    /// Per joint and sense, `f` of the window, `None` where there was none.
+    fn per_window<T>(&self, f: impl Fn(&Window) -> T) -> Vec<[Option<T>; 2]> {
+        self.windows
             .iter()
-            .zip(&self.window_n)
-            .map(|(sum, n)| {
-                let f = |s: usize| (n[s] > 0).then(|| sum[s] / n[s] as f64);
-                [f(0), f(1)]
+            .map(|w| {
+                [
+                    (w[0].n > 0).then(|| f(&w[0])),
+                    (w[1].n > 0).then(|| f(&w[1])),
+                ]
             })
             .collect()
     }
@@ -97,7 +134,12 @@ pub fn run_repetition(
         }
     }
     Ok(Repetition {
-        steady_state_error: metrics.steady_state_error(),
+        steady_state_error: metrics.per_window(|w| w.sum / w.n as f64),
+        settled: metrics.per_window(|w| {
+            w.all_stuck || (w.last - w.first).abs().to_degrees() < SETTLED_DRIFT_DEG
+        }),
+        window_drift: metrics.per_window(|w| w.last - w.first),
+        window_saturated: metrics.per_window(|w| w.saturated),
         rms_error: metrics
             .sum_sq
             .iter()

@@ -29,7 +29,9 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
     let home = home_pose(spec, &names)?;
     let multibody = Multibody::new(&model, Vector3::from(spec.gravity));
     let (joints, springs) = build_joints(spec, &model, &actuators, &multibody, &home)?;
-    let trajectory = resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
+    let (trajectory, worst_load) =
+        resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
+    let warnings = check_sizing(spec, source, &joints, &actuators, &worst_load)?;
     Ok(ArmModel {
         spec: spec.clone(),
         model,
@@ -40,7 +42,44 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         home,
         trajectory,
         settings: crate::arm::model::StepSettings::of(spec),
+        worst_gravity_load: worst_load,
+        warnings,
     })
+}
+
+/// The sizing rule ([`armsim_actuator::required_torque`]) for every drive at its worst gravity
+/// load along the trajectory: an error, or with `allow_undersized` a warning.
+fn check_sizing(
+    spec: &ExperimentSpec,
+    source: &str,
+    joints: &[ArmJoint],
+    actuators: &ActuatorsFile,
+    worst_load: &[f64],
+) -> Result<Vec<String>, SetupError> {
+    let mut warnings = Vec::new();
+    for (jt, load) in joints.iter().zip(worst_load) {
+        let need = armsim_actuator::required_torque(*load, jt.friction_scale);
+        let limit = jt.bounds.torque_limit;
+        if limit < need {
+            let error = SetupError::Undersized(Box::new(crate::arm::error::UndersizedDrive {
+                spec: source.into(),
+                joint: jt.name.clone(),
+                sense: if *load >= 0.0 { "+" } else { "−" },
+                load: load.abs(),
+                envelope: jt.bounds.friction_envelope,
+                need,
+                missing: need - limit,
+                torque_limit: limit,
+                actuators: actuators.path.display().to_string(),
+            }));
+            if spec.allow_undersized {
+                warnings.push(format!("warning: {error}"));
+            } else {
+                return Err(error);
+            }
+        }
+    }
+    Ok(warnings)
 }
 
 /// The robot folder's `robot.urdf` and `actuators.toml`.
@@ -182,7 +221,8 @@ fn build_joints(
 }
 
 /// The segments, with the checks that need the dynamics: joint limits, the rotor speed within the
-/// friction fit, and the gravity load within the torque limit along every move.
+/// friction fit, and the gravity load within the torque limit along every move. Also returns each
+/// joint's worst gravity load along the trajectory (signed, rotor side \[N·m\]).
 fn resolve_trajectory(
     spec: &ExperimentSpec,
     names: &JointNames,
@@ -190,8 +230,9 @@ fn resolve_trajectory(
     joints: &[ArmJoint],
     actuators: &ActuatorsFile,
     home: &[f64],
-) -> Result<ArmTrajectory, SetupError> {
+) -> Result<(ArmTrajectory, Vec<f64>), SetupError> {
     let source = names.source;
+    let mut worst_load = vec![0.0f64; joints.len()];
     let n = joints.len();
     let mut ws = multibody.workspace();
     let mut segments = Vec::new();
@@ -238,7 +279,11 @@ fn resolve_trajectory(
             let q: Vec<f64> = moves.iter().map(|mv| mv.sample(tt).position).collect();
             gravity(multibody, &mut ws, &q, &mut g);
             for j in 0..n {
-                let load = g[j].abs() / joints[j].gear_ratio();
+                let signed = g[j] / joints[j].gear_ratio();
+                if signed.abs() > worst_load[j].abs() {
+                    worst_load[j] = signed;
+                }
+                let load = signed.abs();
                 if load > joints[j].bounds.torque_limit {
                     return Err(SetupError::GravityLoad {
                         spec: source.into(),
@@ -261,10 +306,13 @@ fn resolve_trajectory(
         t = end;
         at = to;
     }
-    Ok(ArmTrajectory {
-        segments,
-        total_time: t,
-    })
+    Ok((
+        ArmTrajectory {
+            segments,
+            total_time: t,
+        },
+        worst_load,
+    ))
 }
 
 /// A rapier engine for `arm` at home, with the spec's self-collision setting.

@@ -185,6 +185,11 @@ pub struct ExperimentSpec {
     /// feed-forward. Written to `studies.json` and report.md. Default false.
     #[serde(default)]
     pub studies: bool,
+    /// Run drives that break the sizing rule (torque limit below
+    /// `max(1.5·|g_j/n|, |g_j/n| + 0.44 N·m × friction_scale)` along the trajectory) with a warning
+    /// instead of refusing them. Default false.
+    #[serde(default)]
+    pub allow_undersized: bool,
     /// The trajectory.
     pub trajectory: TrajectorySpec,
     /// Outputs.

@@ -53,6 +53,9 @@ pub struct ArmState {
     pub beyond_fit_steps: Vec<usize>,
     /// Per joint, the sense of the current (or last) move: it picks the fuzzy gain.
     pub sense: Vec<Sense>,
+    /// Per joint, whether this period's motor torque command was clamped (torque limit or friction
+    /// envelope).
+    pub saturated: Vec<bool>,
     /// The segment of the current period.
     pub segment: usize,
     /// Per joint values of the current period.
@@ -102,6 +105,7 @@ impl ArmState {
                 .collect(),
             beyond_fit_steps: vec![0; n],
             sense: model.trajectory.first_senses(n),
+            saturated: vec![false; n],
             segment: 0,
             sample: vec![JointSample::default(); n],
             q: vec![0.0; n],

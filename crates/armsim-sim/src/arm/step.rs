@@ -111,7 +111,7 @@ fn control_and_compensate(
         let rotor = state.rotors[j];
         let comp = &mut state.compensators[j];
         let applied = comp.motor_torque;
-        state.next_motor_torque[j] = comp.next_motor_torque(
+        let next = comp.next_motor_torque(
             net,
             gain,
             control,
@@ -120,6 +120,8 @@ fn control_and_compensate(
             settings.network_input,
             &jt.bounds,
         );
+        state.saturated[j] = next != control + gain * comp.estimated_friction;
+        state.next_motor_torque[j] = next;
         state.sample[j] = JointSample {
             q_ref: r.position,
             q,

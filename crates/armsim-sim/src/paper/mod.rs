@@ -12,7 +12,7 @@ mod scenario;
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use armsim_actuator::{DriveParams, ElasticJoint, FrictionModel, RigidJoint, Sense};
+use armsim_actuator::{DriveParams, ElasticJoint, FrictionModel, ParamError, RigidJoint, Sense};
 use armsim_control::{train_network, TrainedWeights};
 use rayon::prelude::*;
 
@@ -30,6 +30,15 @@ pub fn run_paper(
     progress: &(dyn Fn(usize, usize, &str) + Sync),
 ) -> Result<PaperOutput, PaperError> {
     scenario.drive.validate("drive.")?;
+    let need = armsim_actuator::required_torque(0.0, scenario.drive.friction.scale);
+    if scenario.drive.torque_limit < need {
+        return Err(ParamError::new(
+            "drive.torque_limit",
+            scenario.drive.torque_limit,
+            format!("at least {need:.3} N·m to move against the friction (the sizing rule)"),
+        )
+        .into());
+    }
     scenario.training.validate("training.")?;
     scenario.patterns.validate("patterns.")?;
     let friction = FrictionModel::new(scenario.drive.friction)?;
