@@ -544,3 +544,38 @@ fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
         );
     }
 }
+
+/// Streamed CSVs (written as the repetitions run, memory flat in the run's length) are the same
+/// bytes as the CSVs written from memory after the run; only the last repetition keeps samples.
+#[test]
+fn streamed_csvs_equal_the_csvs_written_from_memory() {
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    spec.modes = vec![armsim_control::CompensationMode::NnFuzzy];
+    spec.repetitions = 2;
+    spec.studies = false;
+    spec.outputs.video = false;
+    spec.outputs.plots = false;
+    let arm = ready(&spec);
+    let stream = tempfile::tempdir().unwrap();
+    let csv_dir = stream.path().join("csv");
+    let streamed = armsim_sim::arm::experiment::run_experiment_to(
+        &arm,
+        &featherstone,
+        &AtomicBool::new(false),
+        &|_, _| {},
+        Some(&csv_dir),
+    )
+    .unwrap();
+    assert!(streamed[0].repetitions[0].samples.is_empty());
+    let (runs, summary) = run(&arm);
+    let out = tempfile::tempdir().unwrap();
+    let staged = armsim_sim::io::StagedDir::create(&out.path().join("mem"), false).unwrap();
+    armsim_sim::arm::report::write_experiment(&arm, &runs, &summary, None, &staged).unwrap();
+    let mem = staged.commit().unwrap();
+    for rep in ["rep01.csv", "rep02.csv"] {
+        let a = std::fs::read(csv_dir.join("nn_fuzzy").join(rep)).unwrap();
+        let b = std::fs::read(mem.join("csv/nn_fuzzy").join(rep)).unwrap();
+        assert!(a.len() > 1000 && a == b, "{rep} differs");
+    }
+}

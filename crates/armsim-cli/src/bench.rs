@@ -252,3 +252,110 @@ pub fn dynamics_cmd(urdf: Option<std::path::PathBuf>, json: bool) -> anyhow::Res
     }
     Ok(())
 }
+
+/// Peak resident memory of this process \[bytes\] (Linux: VmHWM in /proc/self/status).
+fn peak_memory() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Streams to a CSV and notes the wall time of every sample.
+struct TimedSink {
+    inner: armsim_sim::arm::report::CsvSink,
+    start: std::time::Instant,
+    marks: Vec<(f64, f64)>,
+}
+
+impl armsim_sim::arm::run::SampleSink for TimedSink {
+    fn record(&mut self, t: f64, row: &[armsim_sim::arm::run::JointSample]) {
+        self.inner.record(t, row);
+        // One mark a second of simulated time keeps the bench itself flat in memory.
+        if self.marks.last().is_none_or(|m| t - m.0 >= 1.0) {
+            self.marks.push((t, self.start.elapsed().as_secs_f64()));
+        }
+    }
+}
+
+/// `armsim bench soak [--seconds S] [--engine E] [--json]`.
+pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
+    use anyhow::anyhow;
+    if !(seconds.is_finite() && (10.0..=86_400.0).contains(&seconds)) {
+        return Err(anyhow!("--seconds {seconds}: expected 10 to 86400 s"));
+    }
+    let (mut spec, source) = crate::run_cmd::load_spec(None, Some(engine))?;
+    spec.modes = vec![armsim_control::CompensationMode::NnFuzzy];
+    spec.repetitions = 1;
+    spec.studies = false;
+    spec.outputs.video = false;
+    // The default moves, then one hold filling the rest of the time.
+    let moves: f64 = spec.repetition_time();
+    if let Some(last) = spec.trajectory.segments.last_mut() {
+        last.hold += (seconds - moves).max(0.0);
+    }
+    let mut arm = armsim_sim::arm::setup::prepare(&spec, &source)?;
+    let cache = armsim_sim::arm::setup::default_cache_dir();
+    armsim_sim::arm::setup::train_networks(&mut arm, cache.as_deref())?;
+    crate::run_cmd::check_engine(&arm)?;
+    let factory = crate::run_cmd::engine_factory(spec.engine)?;
+    let dir = tempfile::tempdir()?;
+    let every = spec.outputs.csv_every.max(1);
+    let expected = arm.control_steps().div_ceil(every);
+    let path = dir.path().join("soak.csv");
+    let mut sink = TimedSink {
+        inner: armsim_sim::arm::report::CsvSink::create(&arm, &path, expected, true)?,
+        start: std::time::Instant::now(),
+        marks: Vec::new(),
+    };
+    let mut engine = factory(&arm);
+    let n = arm.joints.len();
+    let memory_before = peak_memory();
+    armsim_sim::arm::run::run_repetition_into(
+        &arm,
+        engine.as_mut(),
+        armsim_control::CompensationMode::NnFuzzy,
+        &vec![[1.0; 2]; n],
+        every,
+        &mut sink,
+    )
+    .map_err(|e| anyhow!("{e}"))?;
+    let marks = std::mem::take(&mut sink.marks);
+    sink.inner.finish()?;
+    let csv_bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
+    let rtf = |from: f64, to: f64| {
+        let a = marks.iter().find(|m| m.0 >= from);
+        let b = marks.iter().rev().find(|m| m.0 <= to);
+        match (a, b) {
+            (Some(a), Some(b)) if b.1 > a.1 => (b.0 - a.0) / (b.1 - a.1),
+            _ => f64::NAN,
+        }
+    };
+    let total = arm.total_time();
+    let value = serde_json::json!({
+        "engine": spec.engine.name(),
+        "simulated_s": total,
+        "wall_s": marks.last().map_or(0.0, |m| m.1),
+        "real_time_factor_first_tenth": rtf(0.0, 0.1 * total),
+        "real_time_factor_last_tenth": rtf(0.9 * total, total),
+        "peak_memory_before_mb": memory_before.map(|b| b as f64 / 1e6),
+        "peak_memory_mb": peak_memory().map(|b| b as f64 / 1e6),
+        "csv_mb": csv_bytes as f64 / 1e6,
+    });
+    if json {
+        println!("{}", serde_json::to_string(&value)?);
+    } else {
+        println!(
+            "armsim bench soak: {} s simulated on {} in {:.1} s; real-time factor {:.0} over the first tenth, {:.0} over the last; peak memory {:.0} MB ({:.0} MB before the run); CSV streamed: {:.0} MB",
+            total,
+            spec.engine.name(),
+            value["wall_s"].as_f64().unwrap_or(f64::NAN),
+            value["real_time_factor_first_tenth"].as_f64().unwrap_or(f64::NAN),
+            value["real_time_factor_last_tenth"].as_f64().unwrap_or(f64::NAN),
+            value["peak_memory_mb"].as_f64().unwrap_or(f64::NAN),
+            value["peak_memory_before_mb"].as_f64().unwrap_or(f64::NAN),
+            value["csv_mb"].as_f64().unwrap_or(f64::NAN),
+        );
+    }
+    Ok(())
+}

@@ -205,6 +205,20 @@ enum BenchCommand {
         #[arg(long)]
         json: bool,
     },
+    /// Soak: one nn_fuzzy repetition of the default robot holding for a long time (default an hour
+    /// of simulated time) with its CSV streamed to a temporary folder; reports the peak memory
+    /// (VmHWM) and the real-time factor over the first and the last tenth of the run.
+    Soak {
+        /// Simulated time \[s\].
+        #[arg(long, default_value_t = 3600.0)]
+        seconds: f64,
+        /// `rapier` or `featherstone`.
+        #[arg(long, default_value = "featherstone")]
+        engine: String,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
     /// Nanoseconds per call of FK, RNEA, gravity, CRBA and ABA.
     Dynamics {
         /// The URDF [default: robots/ur5/robot.urdf].
@@ -352,6 +366,14 @@ fn run() -> Result<()> {
         Command::Bench {
             what: BenchCommand::Render { urdf, frames, json },
         } => bench::render_cmd(urdf, frames, json),
+        Command::Bench {
+            what:
+                BenchCommand::Soak {
+                    seconds,
+                    engine,
+                    json,
+                },
+        } => bench::soak_cmd(seconds, &engine, json),
         Command::Bench {
             what: BenchCommand::Dynamics { urdf, json },
         } => bench::dynamics_cmd(urdf, json),

@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
-use armsim_sim::arm::experiment::{run_experiment, summarize, EngineFactory};
+use armsim_sim::arm::experiment::{run_experiment_to, summarize, EngineFactory};
 use armsim_sim::arm::report::write_experiment;
 use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
 use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
@@ -110,13 +110,19 @@ pub fn run(
     let loop_start = Instant::now();
     let total = (spec.modes.len() * spec.repetitions) as u64;
     let pb = crate::bar(total, "repetitions");
-    let runs = run_experiment(&arm, factory.as_ref(), cancel, &|done, _| {
-        pb.set_position(done as u64)
-    });
+    // The CSVs are streamed into the staging folder as the repetitions run.
+    let csv_dir = staged.path().join("csv");
+    let runs = run_experiment_to(
+        &arm,
+        factory.as_ref(),
+        cancel,
+        &|done, _| pb.set_position(done as u64),
+        spec.outputs.csv.then_some(csv_dir.as_path()),
+    );
     pb.finish_and_clear();
     let runs = runs.map_err(|e| {
         anyhow!(
-            "the run blew up: {e}; nothing was written to {}",
+            "the run stopped: {e}; nothing was written to {}",
             out.display()
         )
     })?;

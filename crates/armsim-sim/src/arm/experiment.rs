@@ -11,7 +11,8 @@ use armsim_control::{
 use rayon::prelude::*;
 use serde::Serialize;
 
-use crate::arm::run::{run_repetition, Repetition};
+use crate::arm::report::CsvSink;
+use crate::arm::run::{run_repetition, run_repetition_into, Repetition};
 use crate::arm::setup::ArmModel;
 use crate::engine::LinkEngine;
 
@@ -121,16 +122,48 @@ pub struct ModeRuns {
     pub gains: Vec<Vec<[f64; 2]>>,
     /// nn_fuzzy: what each update did [repetition][joint][sense].
     pub adaptation: Vec<Vec<[Adaptation; 2]>>,
+    /// The CSVs were streamed to files during the run ([`run_experiment_to`]); only the last
+    /// repetition keeps samples, for the plots.
+    pub csv_streamed: bool,
 }
 
-/// Runs every mode of `arm.spec`. `make_engine` builds a fresh engine at home for each repetition;
-/// `progress()` is called after each repetition; `cancel` stops between repetitions.
+/// Runs every mode of `arm.spec`, keeping every repetition's samples in memory. `make_engine`
+/// builds a fresh engine at home for each repetition; `progress()` is called after each
+/// repetition; `cancel` stops between repetitions.
 pub fn run_experiment(
     arm: &ArmModel,
     make_engine: &EngineFactory,
     cancel: &AtomicBool,
     progress: &(dyn Fn(usize, usize) + Sync),
 ) -> Result<Vec<ModeRuns>, BlowUp> {
+    run_experiment_to(arm, make_engine, cancel, progress, None).map_err(|e| match e {
+        ExperimentError::BlowUp(b) => b,
+        ExperimentError::Output(_) => unreachable!("nothing is written without a csv folder"),
+    })
+}
+
+/// Why a streamed experiment stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum ExperimentError {
+    /// The simulation blew up.
+    #[error(transparent)]
+    BlowUp(#[from] BlowUp),
+    /// A CSV could not be written.
+    #[error(transparent)]
+    Output(#[from] crate::io::OutputError),
+}
+
+/// As [`run_experiment`]; with `csv_dir`, each repetition's samples are streamed to
+/// `csv_dir/<mode>/repNN.csv` as they are made and only the last repetition keeps samples (at
+/// most [`crate::arm::report::PLOT_SAMPLES`], for the plots), so memory stays flat in the run's
+/// length. Without csv or plots nothing is recorded at all.
+pub fn run_experiment_to(
+    arm: &ArmModel,
+    make_engine: &EngineFactory,
+    cancel: &AtomicBool,
+    progress: &(dyn Fn(usize, usize) + Sync),
+    csv_dir: Option<&std::path::Path>,
+) -> Result<Vec<ModeRuns>, ExperimentError> {
     let spec = &arm.spec;
     let n = arm.joints.len();
     let total = spec.modes.len() * spec.repetitions;
@@ -149,13 +182,37 @@ pub fn run_experiment(
                 }
                 let current = gains.last().expect("initial gains").clone();
                 let mut engine = make_engine(arm);
-                let rep = run_repetition(
-                    arm,
-                    engine.as_mut(),
-                    mode,
-                    &current,
-                    spec.outputs.csv_every.max(1),
-                )?;
+                // Nothing is recorded when no output reads the samples.
+                let every = if spec.outputs.csv || spec.outputs.plots {
+                    spec.outputs.csv_every.max(1)
+                } else {
+                    0
+                };
+                let rep = match csv_dir.filter(|_| every > 0) {
+                    None => run_repetition(arm, engine.as_mut(), mode, &current, every)?,
+                    Some(dir) => {
+                        let path = dir
+                            .join(mode.name())
+                            .join(format!("rep{:02}.csv", reps.len() + 1));
+                        let expected = arm.control_steps().div_ceil(every);
+                        let mut sink = CsvSink::create(arm, &path, expected, spec.outputs.plots)?;
+                        let mut rep = run_repetition_into(
+                            arm,
+                            engine.as_mut(),
+                            mode,
+                            &current,
+                            every,
+                            &mut sink,
+                        )?;
+                        rep.samples = sink.finish()?;
+                        // Only the last repetition's samples are plotted.
+                        if let Some(previous) = reps.last_mut() {
+                            let previous: &mut Repetition = previous;
+                            previous.samples = Vec::new();
+                        }
+                        rep
+                    }
+                };
                 let mut next = current.clone();
                 if mode == CompensationMode::NnFuzzy {
                     let mut status = vec![[Adaptation::Initial; 2]; n];
@@ -187,6 +244,7 @@ pub fn run_experiment(
                 repetitions: reps,
                 gains,
                 adaptation,
+                csv_streamed: csv_dir.is_some(),
             })
         })
         .collect()

@@ -56,6 +56,98 @@ fn csv_row(t: f64, row: &[crate::arm::run::JointSample]) -> Vec<String> {
     r
 }
 
+/// The most samples of one repetition kept in memory for the plots; longer repetitions are
+/// thinned evenly to this many (the CSV keeps every sample).
+pub const PLOT_SAMPLES: usize = 20_000;
+
+/// Streams one repetition's samples to `csv/<mode>/repNN.csv` as they are made (the same bytes as
+/// [`write_experiment`] writes from memory), keeping at most [`PLOT_SAMPLES`] of them for the plots.
+pub struct CsvSink {
+    writer: Option<csv::Writer<std::io::BufWriter<std::fs::File>>>,
+    path: std::path::PathBuf,
+    error: Option<std::io::Error>,
+    keep_every: usize,
+    seen: usize,
+    /// The samples kept for the plots.
+    pub kept: Vec<(f64, Vec<crate::arm::run::JointSample>)>,
+}
+
+impl CsvSink {
+    /// Creates `path` (and its folder) with the header of `arm`'s CSV. `expected` is the number of
+    /// samples the repetition will record; `keep` whether to keep any for the plots.
+    pub fn create(
+        arm: &ArmModel,
+        path: &std::path::Path,
+        expected: usize,
+        keep: bool,
+    ) -> Result<Self, crate::io::OutputError> {
+        let io = |e| crate::io::OutputError::Io {
+            path: path.to_path_buf(),
+            source: e,
+        };
+        if let Some(dir) = path.parent() {
+            std::fs::create_dir_all(dir).map_err(io)?;
+        }
+        let file = std::fs::File::create(path).map_err(io)?;
+        let mut writer = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(std::io::BufWriter::new(file));
+        writer
+            .write_record(csv_header(arm))
+            .map_err(|e| io(e.into()))?;
+        Ok(CsvSink {
+            writer: Some(writer),
+            path: path.to_path_buf(),
+            error: None,
+            keep_every: if keep {
+                expected.div_ceil(PLOT_SAMPLES).max(1)
+            } else {
+                0
+            },
+            seen: 0,
+            kept: Vec::new(),
+        })
+    }
+
+    /// Flushes the file; the first write error, if any.
+    pub fn finish(
+        mut self,
+    ) -> Result<Vec<(f64, Vec<crate::arm::run::JointSample>)>, crate::io::OutputError> {
+        let io = |e| crate::io::OutputError::Io {
+            path: self.path.clone(),
+            source: e,
+        };
+        if let Some(e) = self.error.take() {
+            return Err(io(e));
+        }
+        if let Some(w) = self.writer.take() {
+            w.into_inner()
+                .map_err(|e| io(e.into_error()))?
+                .into_inner()
+                .map_err(|e| io(e.into_error()))?
+                .sync_all()
+                .map_err(io)?;
+        }
+        Ok(self.kept)
+    }
+}
+
+impl crate::arm::run::SampleSink for CsvSink {
+    fn record(&mut self, t: f64, row: &[crate::arm::run::JointSample]) {
+        #[allow(clippy::manual_is_multiple_of)]
+        // is_multiple_of needs Rust 1.87; rust-version is 1.85
+        if self.keep_every > 0 && self.seen % self.keep_every == 0 {
+            self.kept.push((t, row.to_vec()));
+        }
+        self.seen += 1;
+        if let (Some(w), None) = (self.writer.as_mut(), self.error.as_ref()) {
+            if let Err(e) = w.write_record(csv_row(t, row)) {
+                self.error = Some(e.into());
+            }
+        }
+    }
+}
+
 fn csv(arm: &ArmModel, rep: &crate::arm::run::Repetition) -> Vec<u8> {
     crate::io::csv_bytes(
         &csv_header(arm),
@@ -83,7 +175,7 @@ pub fn write_experiment(
         (serde_json::to_string_pretty(summary).expect("summary serialises") + "\n").as_bytes(),
     )?;
     if arm.spec.outputs.csv {
-        for r in runs {
+        for r in runs.iter().filter(|r| !r.csv_streamed) {
             for (i, rep) in r.repetitions.iter().enumerate() {
                 dir.write(
                     &format!("csv/{}/rep{:02}.csv", r.mode.name(), i + 1),

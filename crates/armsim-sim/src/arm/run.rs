@@ -111,8 +111,21 @@ impl Metrics {
     }
 }
 
+/// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
+pub trait SampleSink {
+    /// One recorded control instant: its time \[s\] and every joint's values.
+    fn record(&mut self, t: f64, row: &[JointSample]);
+}
+
+impl SampleSink for Vec<(f64, Vec<JointSample>)> {
+    fn record(&mut self, t: f64, row: &[JointSample]) {
+        self.push((t, row.to_vec()));
+    }
+}
+
 /// Runs one repetition from rest at home. `gains[j][sense]` multiplies joint j's network output
-/// during moves in that sense (nn_fuzzy); `record_every` > 0 keeps every that many samples.
+/// during moves in that sense (nn_fuzzy); `record_every` > 0 keeps every that many samples in
+/// [`Repetition::samples`].
 pub fn run_repetition(
     model: &ArmModel,
     engine: &mut dyn LinkEngine,
@@ -120,17 +133,32 @@ pub fn run_repetition(
     gains: &Gains,
     record_every: usize,
 ) -> Result<Repetition, BlowUp> {
+    let mut samples = Vec::new();
+    let mut rep = run_repetition_into(model, engine, mode, gains, record_every, &mut samples)?;
+    rep.samples = samples;
+    Ok(rep)
+}
+
+/// As [`run_repetition`], with every `record_every`-th sample handed to `sink` as it is made
+/// (nothing is kept in [`Repetition::samples`]): memory stays flat in the repetition's length.
+pub fn run_repetition_into(
+    model: &ArmModel,
+    engine: &mut dyn LinkEngine,
+    mode: CompensationMode,
+    gains: &Gains,
+    record_every: usize,
+    sink: &mut dyn SampleSink,
+) -> Result<Repetition, BlowUp> {
     let n = model.joints.len();
     let mut state = ArmState::at_home(model, engine);
     let mut metrics = Metrics::new(n);
-    let mut samples = Vec::new();
     let steps = model.control_steps();
     for k in 0..steps {
         let t = state.time(model);
         step(model, &mut state, engine, mode, gains)?;
         metrics.observe(model, &state, t);
         if record_every > 0 && k % record_every == 0 {
-            samples.push((t, state.sample.clone()));
+            sink.record(t, &state.sample);
         }
     }
     Ok(Repetition {
@@ -147,7 +175,7 @@ pub fn run_repetition(
             .collect(),
         max_abs_error: metrics.max_abs,
         envelope_violations: state.beyond_fit_steps,
-        samples,
+        samples: Vec::new(),
         physics_steps: steps * model.substeps(),
     })
 }
