@@ -317,31 +317,9 @@ fn fmt(x: Option<f64>) -> String {
     x.map_or("–".into(), |v| format!("{v:.4}"))
 }
 
-/// The markdown report.
-pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
+/// The e_ss table (unsettled windows marked, with PD's time constant) and the fuzzy updates' status.
+fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
     let spec = &arm.spec;
-    let mut r = String::new();
-    let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
-    let _ = writeln!(
-        r,
-        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, gravity feed-forward {}, \
-         network torque input `{}`. Simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}; {:.1} s for the whole run, training and side studies included){}.\n",
-        s.dt,
-        s.control_period,
-        spec.repetitions,
-        arm.total_time(),
-        if spec.gravity_feedforward { "on (PD+G)" } else { "off (PD)" },
-        match spec.network_input {
-            crate::arm::spec::NetworkInput::Resulting => "resulting (T_m − g_j/n)",
-            crate::arm::spec::NetworkInput::Motor => "motor (T_m)",
-        },
-        s.sim_time_s,
-        s.loop_wall_time_s,
-        s.real_time_factor,
-        s.wall_time_s,
-        if s.complete { "" } else { " — **incomplete: interrupted**" }
-    );
-    let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
     let _ = writeln!(r, "| joint | friction | none + | none − | nn + | nn − | nn×fuzzy + | nn×fuzzy − | g + | g − |\n|---|---|---|---|---|---|---|---|---|---|");
     let mut unsettled = 0usize;
     for j in &s.joints {
@@ -441,6 +419,34 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
             adaptations.join(", ")
         );
     }
+}
+
+/// The markdown report.
+pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
+    let spec = &arm.spec;
+    let mut r = String::new();
+    let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
+    let _ = writeln!(
+        r,
+        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, gravity feed-forward {}, \
+         network torque input `{}`. Simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}; {:.1} s for the whole run, training and side studies included){}.\n",
+        s.dt,
+        s.control_period,
+        spec.repetitions,
+        arm.total_time(),
+        if spec.gravity_feedforward { "on (PD+G)" } else { "off (PD)" },
+        match spec.network_input {
+            crate::arm::spec::NetworkInput::Resulting => "resulting (T_m − g_j/n)",
+            crate::arm::spec::NetworkInput::Motor => "motor (T_m)",
+        },
+        s.sim_time_s,
+        s.loop_wall_time_s,
+        s.real_time_factor,
+        s.wall_time_s,
+        if s.complete { "" } else { " — **incomplete: interrupted**" }
+    );
+    let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
+    ess_table(&mut r, arm, s);
     if s.joints.iter().any(|j| j.network.is_some()) {
         let _ = writeln!(
             r,
