@@ -579,3 +579,29 @@ fn streamed_csvs_equal_the_csvs_written_from_memory() {
         assert!(a.len() > 1000 && a == b, "{rep} differs");
     }
 }
+
+/// Ctrl-C stops after the repetition in progress: the experiment keeps the finished repetitions and
+/// says it is incomplete, and the side studies simulate nothing more.
+#[test]
+fn an_interrupt_keeps_finished_repetitions_and_skips_the_studies() {
+    let (arm, _) = default_run();
+    let cancel = AtomicBool::new(false);
+    let runs = run_experiment(arm, &featherstone, &cancel, &|done, _| {
+        if done >= 2 {
+            cancel.store(true, std::sync::atomic::Ordering::SeqCst);
+        }
+    })
+    .unwrap();
+    let s = summarize(arm, &runs, 1.0);
+    assert!(!s.complete);
+    let finished: usize = runs.iter().map(|r| r.repetitions.len()).sum();
+    // Three modes run in parallel: each stops after its repetition in progress.
+    assert!(
+        (2..=4).contains(&finished),
+        "{finished} repetitions finished"
+    );
+    let start = std::time::Instant::now();
+    let studies = armsim_sim::arm::studies::run_studies(arm, "default", &cancel).unwrap();
+    assert!(studies.is_none());
+    assert!(start.elapsed().as_secs_f64() < 1.0);
+}

@@ -127,10 +127,9 @@ pub fn run(
         )
     })?;
     let loop_time = loop_start.elapsed().as_secs_f64();
-    let interrupted = cancel.load(std::sync::atomic::Ordering::SeqCst);
     // After Ctrl-C nothing more is simulated: what is finished is written.
-    let studies = if spec.studies && !interrupted {
-        Some(armsim_sim::arm::studies::run_studies(&arm, &source)?)
+    let studies = if spec.studies {
+        armsim_sim::arm::studies::run_studies(&arm, &source, cancel)?
     } else {
         None
     };

@@ -60,8 +60,17 @@ fn one(arm: &ArmModel, label: &str, mode: CompensationMode) -> Variant {
     }
 }
 
-/// Runs the studies for `arm` (whose networks are trained); variants reuse its networks.
-pub fn run_studies(arm: &ArmModel, source: &str) -> Result<Studies, SetupError> {
+/// Runs the studies for `arm` (whose networks are trained); variants reuse its networks. After
+/// Ctrl-C (`cancel` set) nothing more is simulated: `None`, so that an interrupted run writes what
+/// is finished at once.
+pub fn run_studies(
+    arm: &ArmModel,
+    source: &str,
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<Option<Studies>, SetupError> {
+    if cancel.load(std::sync::atomic::Ordering::SeqCst) {
+        return Ok(None);
+    }
     let variant = |f: &dyn Fn(&mut ExperimentSpec)| -> Result<ArmModel, SetupError> {
         let mut spec = arm.spec.clone();
         spec.outputs.video = false; // a study is not rendered
@@ -109,10 +118,10 @@ pub fn run_studies(arm: &ArmModel, source: &str) -> Result<Studies, SetupError> 
         ),
     ];
     use rayon::prelude::*;
-    Ok(Studies {
+    Ok(Some(Studies {
         variants: jobs
             .par_iter()
             .map(|(a, label, mode)| one(a, label, *mode))
             .collect(),
-    })
+    }))
 }
