@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (3, "3433d5560ac5ff95");
+const PINNED: (u32, &str) = (4, "3aad2afc9d3897a2");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

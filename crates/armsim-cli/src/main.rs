@@ -213,7 +213,7 @@ enum BenchCommand {
         #[arg(long, default_value_t = 3600.0)]
         seconds: f64,
         /// `rapier` or `featherstone`.
-        #[arg(long, default_value = "featherstone")]
+        #[arg(long, default_value = "featherstone", value_parser = ["rapier", "featherstone"])]
         engine: String,
         /// Print JSON only.
         #[arg(long)]

@@ -70,6 +70,8 @@ pub struct Compensator {
     pub estimated_friction: f64,
     /// `T_in(k)`, the last network torque input \[N·m\].
     pub network_torque_input: f64,
+    /// Whether the last command was clamped by the torque limit or the friction envelope.
+    pub saturated: bool,
 }
 
 impl Compensator {
@@ -97,6 +99,9 @@ impl Compensator {
             Some(net) => net.predict(input, rotor_velocity),
             None => 0.0,
         };
-        bounds.clamp(control_torque + gain * self.estimated_friction, rotor_load)
+        let wanted = control_torque + gain * self.estimated_friction;
+        let next = bounds.clamp(wanted, rotor_load);
+        self.saturated = next != wanted;
+        next
     }
 }

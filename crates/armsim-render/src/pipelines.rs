@@ -226,56 +226,46 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
         stencil: wgpu::StencilState::default(),
         bias: wgpu::DepthBiasState::default(),
     };
-    let target = [Some(wgpu::ColorTargetState {
-        format: COLOR_FORMAT,
-        blend: None,
-        write_mask: wgpu::ColorWrites::ALL,
-    })];
-    let main_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("robot"),
-        layout: Some(&lit_layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_main"),
-            compilation_options: Default::default(),
-            buffers: &[Some(vertex_layout.clone())],
-        },
-        primitive: wgpu::PrimitiveState {
-            cull_mode: None,
-            ..Default::default()
-        },
-        depth_stencil: Some(depth_state(wgpu::CompareFunction::Less)),
-        multisample: ms,
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some("fs_main"),
-            compilation_options: Default::default(),
-            targets: &target,
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let grid_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("grid"),
-        layout: Some(&lit_layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_grid"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(depth_state(wgpu::CompareFunction::LessEqual)),
-        multisample: ms,
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some("fs_grid"),
-            compilation_options: Default::default(),
-            targets: &target,
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
+    let target = color_target();
+    // The robot and the ground grid: the same lit layout, multisampling and colour target; they differ
+    // in their entry points, vertex buffers (the grid draws none) and depth test.
+    let lit = |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], compare| {
+        device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some(label),
+            layout: Some(&lit_layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some(vs),
+                compilation_options: Default::default(),
+                buffers,
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(depth_state(compare)),
+            multisample: ms,
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some(fs),
+                compilation_options: Default::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        })
+    };
+    let main_pipeline = lit(
+        "robot",
+        "vs_main",
+        "fs_main",
+        &[Some(vertex_layout.clone())],
+        wgpu::CompareFunction::Less,
+    );
+    let grid_pipeline = lit(
+        "grid",
+        "vs_grid",
+        "fs_grid",
+        &[],
+        wgpu::CompareFunction::LessEqual,
+    );
     let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
         label: Some("shadow"),
         layout: Some(&shadow_pipeline_layout),

@@ -146,6 +146,14 @@ impl Drop for StagedDir {
     }
 }
 
+/// A CSV writer as armsim writes every CSV: `\n` line ends, records of any length.
+pub fn csv_writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .flexible(true)
+        .from_writer(w)
+}
+
 /// CSV text (the `csv` crate, `\n` line ends) of a header and rows of already formatted fields.
 /// Fields with a comma, quote or line break are quoted; numbers never are.
 pub fn csv_bytes<I, R>(header: &[String], rows: I) -> Vec<u8>
@@ -153,10 +161,7 @@ where
     I: IntoIterator<Item = R>,
     R: IntoIterator<Item = String>,
 {
-    let mut w = csv::WriterBuilder::new()
-        .terminator(csv::Terminator::Any(b'\n'))
-        .flexible(true)
-        .from_writer(Vec::new());
+    let mut w = csv_writer(Vec::new());
     // Writing to memory cannot fail: the only errors of csv::Writer<Vec<u8>> are I/O errors.
     let _ = w.write_record(header);
     for row in rows {

@@ -334,8 +334,8 @@ fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
          {} the sweep's zero-error gain {} (+), and {} its {} (−). Both depend on the network: at rest \
          the friction equals the applied torque (static friction), so a network that fitted the stick samples perfectly \
          would be the identity there (∂NN/∂T = 1) and Eq. 12 would integrate the PD torque. Ours has ∂NN/∂T = {:.3} at \
-         rest. A {:.0}% friction rise needs {:.1}% (+) and {:.1}% (−) more gain here (the zero-error gains); the paper's \
-         1.1991 is close to the {:.0}% of the variation itself.",
+         rest. A {:.0}% friction rise needs {:.1}% (+) and {:.1}% (−) more gain here (the zero-error gains); the paper \
+         reports 1.1991 for its +20%.",
         f4(final_e.0),
         if inside(final_e.0) { "inside the dead band" } else { "outside the dead band" },
         f4(final_e.1),
@@ -350,7 +350,6 @@ fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
         (sc.friction_variation - 1.0) * 100.0,
         (zp - 1.0) * 100.0,
         (zn - 1.0) * 100.0,
-        (sc.friction_variation - 1.0) * 100.0,
     );
     if let Ok(friction) = FrictionModel::new(sc.drive.friction) {
         let sliding = friction.polynomial(sc.drive.friction.velocity_limit);
@@ -366,11 +365,16 @@ fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
             if sliding > fs { "above" } else { "not above" },
             f4(c.nn_nominal.pos),
             f4(c.nn_nominal.neg),
-            if sign_change {
-                "it changes sign against the uncompensated error (the joint stops on the far side of the \
-                 reference), as a faithful estimate of a sliding friction above f_s* makes it"
-            } else {
-                "it keeps the sign of the uncompensated error"
+            match (sign_change, sliding > fs) {
+                (true, true) => {
+                    "it changes sign against the uncompensated error (the joint stops on the far side of \
+                     the reference), as a faithful estimate of a sliding friction above f_s* makes it"
+                }
+                (true, false) => {
+                    "it changes sign against the uncompensated error (the joint stops on the far side of \
+                     the reference)"
+                }
+                (false, _) => "it keeps the sign of the uncompensated error",
             }
         );
     }

@@ -175,7 +175,7 @@ pub fn run_experiment_to(
             let mut guards = vec![[GuardedGain::new(1.0); 2]; n];
             let mut gains = vec![vec![[1.0f64; 2]; n]];
             let mut adaptation = Vec::new();
-            let mut reps = Vec::new();
+            let mut reps: Vec<Repetition> = Vec::new();
             for _ in 0..spec.repetitions {
                 if cancel.load(Ordering::Relaxed) {
                     break;
@@ -207,7 +207,6 @@ pub fn run_experiment_to(
                         rep.samples = sink.finish()?;
                         // Only the last repetition's samples are plotted.
                         if let Some(previous) = reps.last_mut() {
-                            let previous: &mut Repetition = previous;
                             previous.samples = Vec::new();
                         }
                         rep

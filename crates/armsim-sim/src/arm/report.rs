@@ -89,9 +89,7 @@ impl CsvSink {
             std::fs::create_dir_all(dir).map_err(io)?;
         }
         let file = std::fs::File::create(path).map_err(io)?;
-        let mut writer = csv::WriterBuilder::new()
-            .terminator(csv::Terminator::Any(b'\n'))
-            .from_writer(std::io::BufWriter::new(file));
+        let mut writer = crate::io::csv_writer(std::io::BufWriter::new(file));
         writer
             .write_record(csv_header(arm))
             .map_err(|e| io(e.into()))?;

@@ -232,8 +232,12 @@ impl ExperimentSpec {
         let s = self;
         let field =
             |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
-        if !(s.physics_dt.is_finite() && s.physics_dt > 0.0) {
-            return Err(field("physics_dt", &s.physics_dt, "a positive step"));
+        if !(s.physics_dt.is_finite() && s.physics_dt >= 1e-6 && s.physics_dt <= 0.1) {
+            return Err(field(
+                "physics_dt",
+                &s.physics_dt,
+                "a step from 1e-6 to 0.1 s",
+            ));
         }
         if !(s.control_period.is_finite() && s.control_period > 0.0 && s.control_period <= 0.1) {
             return Err(field(
@@ -251,13 +255,6 @@ impl ExperimentSpec {
                     s.control_period, s.physics_dt
                 ),
             });
-        }
-        if !(s.physics_dt.is_finite() && s.physics_dt >= 1e-6 && s.physics_dt <= 0.1) {
-            return Err(field(
-                "physics_dt",
-                &s.physics_dt,
-                "a step from 1e-6 to 0.1 s",
-            ));
         }
         if !(1..=MAX_REPETITIONS).contains(&s.repetitions) {
             return Err(field(

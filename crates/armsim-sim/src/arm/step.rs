@@ -120,7 +120,7 @@ fn control_and_compensate(
             settings.network_input,
             &jt.bounds,
         );
-        state.saturated[j] = next != control + gain * comp.estimated_friction;
+        state.saturated[j] = comp.saturated;
         state.next_motor_torque[j] = next;
         state.sample[j] = JointSample {
             q_ref: r.position,
