@@ -7,7 +7,7 @@ use std::sync::OnceLock;
 
 use armsim_sim::arm::experiment::{run_experiment, summarize, ModeRuns, Summary};
 use armsim_sim::arm::setup::{prepare, train_networks, ArmModel};
-use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, DEFAULT_SPEC};
+use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, SMALL_MOVES_SPEC};
 use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
 
 mod common;
@@ -33,10 +33,12 @@ fn run(arm: &ArmModel) -> (Vec<ModeRuns>, Summary) {
     (runs, s)
 }
 
+/// The bundled small-move experiment as it is (45 s holds, every window settles), on Featherstone.
 fn default_run() -> &'static (ArmModel, Summary) {
     static RUN: OnceLock<(ArmModel, Summary)> = OnceLock::new();
     RUN.get_or_init(|| {
-        let spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+        let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "small_moves").unwrap();
+        spec.engine = armsim_sim::engine::EngineKind::Featherstone;
         let arm = ready(&spec);
         let (_, s) = run(&arm);
         (arm, s)
@@ -98,7 +100,13 @@ fn the_papers_story_holds_on_every_joint() {
                 assert!((g - 1.0).abs() <= 0.02, "{}: gain {g}", j.name);
             }
         }
-        assert_eq!(j.friction_envelope_violations, 0, "{}", j.name);
+        for (mode, f) in &j.beyond_fit_fraction {
+            assert_eq!(
+                *f, 0.0,
+                "{} {mode}: small moves stay inside the fit",
+                j.name
+            );
+        }
     }
 }
 
@@ -129,7 +137,7 @@ fn gravity_must_reach_the_network_as_resulting_torque() {
 /// The same spec and seed give a bit-identical summary whatever the thread count.
 #[test]
 fn summary_is_bit_identical_across_thread_counts() {
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = small_moves();
     spec.repetitions = 2;
     let arm = ready(&spec);
     let json = |threads: usize| {
@@ -142,8 +150,18 @@ fn summary_is_bit_identical_across_thread_counts() {
     assert_eq!(json(1), json(3));
 }
 
+/// The small-move experiment with 6 s holds (as the default was before its holds grew to 45 s so that
+/// PD alone settles): the same code paths in an eighth of the time; the pins were made with it.
+fn small_moves() -> ExperimentSpec {
+    let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "small_moves").unwrap();
+    for seg in &mut spec.trajectory.segments {
+        seg.hold = 6.0;
+    }
+    spec
+}
+
 fn bad(edit: &dyn Fn(&str) -> String) -> String {
-    let text = edit(DEFAULT_SPEC);
+    let text = edit(SMALL_MOVES_SPEC);
     match ExperimentSpec::parse(&text, "bad.toml") {
         Err(e) => e.to_string(),
         Ok(spec) => match prepare(&spec, "bad.toml") {
@@ -172,9 +190,9 @@ fn bad_specs_are_refused_before_the_run_with_a_clear_error() {
         e.contains("outside the limits") && e.contains("wrist_3_joint"),
         "{e}"
     );
-    let e = bad(&|s| s.replacen("duration = 8.0", "duration = 1.0", 1));
+    let e = bad(&|s| s.replacen("duration = 8.0", "duration = 0.02", 1));
     assert!(
-        e.contains("rotor speed") && e.contains("friction fit"),
+        e.contains("URDF velocity limit") && e.contains("segments[0]"),
         "{e}"
     );
     let e = bad(&|s| s.replace("robots/ur5", "robots/nothing"));
@@ -189,9 +207,9 @@ fn a_torque_limit_below_the_gravity_load_is_refused() {
     std::fs::copy("robots/ur5/robot.urdf", robot.join("robot.urdf")).unwrap();
     let act = std::fs::read_to_string("robots/ur5/actuators.toml")
         .unwrap()
-        .replace("torque_limit = 1.3", "torque_limit = 0.2");
+        .replace("torque_limit = 2.0", "torque_limit = 0.2");
     std::fs::write(robot.join("actuators.toml"), act).unwrap();
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = small_moves();
     spec.robot = robot;
     let e = prepare(&spec, "spec.toml")
         .err()
@@ -275,7 +293,14 @@ targets = { joint1 = 0.0, joint2 = 0.5, joint3 = -1.0 }
     let j2 = &s.joints[1];
     assert!(last(&j2.e_ss_deg["none"].pos) > 1.0);
     assert!(last(&j2.e_ss_deg["nn_fuzzy"].pos).abs() < last(&j2.e_ss_deg["none"].pos) / 5.0);
-    assert!(j2.gain.pos[1] > 1.0);
+    // Either the fuzzy gain of the varied joint rose, or the network alone already brought e_ss
+    // into the fuzzy dead band (0.05°), where the gain is rightly kept.
+    let fuzzy = last(&j2.e_ss_deg["nn_fuzzy"].pos).abs();
+    assert!(
+        j2.gain.pos[1] > 1.0 || fuzzy < 0.05,
+        "gain {:?}, e_ss {fuzzy}",
+        j2.gain.pos
+    );
 }
 
 /// The two engines agree on the default experiment. Both are first-order (semi-implicit Euler with
@@ -285,7 +310,7 @@ targets = { joint1 = 0.0, joint2 = 0.5, joint3 = -1.0 }
 #[test]
 fn rapier_and_featherstone_agree_on_the_default_experiment() {
     let compare = |dt: f64| {
-        let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+        let mut spec = small_moves();
         spec.physics_dt = dt;
         let arm = ready(&spec);
         let n = arm.joints.len();
@@ -366,7 +391,7 @@ fn bundled_specs_are_valid() {
 /// the reference engine refuses the switch.
 #[test]
 fn self_collision_changes_nothing_where_nothing_touches() {
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = small_moves();
     let arm = ready(&spec);
     let n = arm.joints.len();
     let mode = armsim_control::CompensationMode::Nn;
@@ -407,18 +432,14 @@ fn pinned_default_summary_featherstone() {
     o.remove("wall_time_s");
     o.remove("loop_wall_time_s");
     o.remove("real_time_factor");
-    check_pinned(
-        "default_summary_featherstone",
-        &v,
-        &[("friction_scale", "friction_variation")],
-    );
+    check_pinned("default_summary_featherstone", &v, &[]);
 }
 
 /// One repetition of every mode of the default experiment on rapier, pinned: e_ss, RMS, max |e|,
 /// the fit counter and a digest of every recorded sample (every field, every 10 ms).
 #[test]
 fn pinned_default_repetitions_rapier() {
-    let spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let spec = small_moves();
     let arm = ready(&spec);
     let n = arm.joints.len();
     let mut out = serde_json::Map::new();
@@ -455,7 +476,7 @@ fn pinned_default_repetitions_rapier() {
                 "steady_state_error": rep.steady_state_error,
                 "rms_error": rep.rms_error,
                 "max_abs_error": rep.max_abs_error,
-                "envelope_violations": rep.envelope_violations,
+                "envelope_violations": rep.beyond_fit_steps,
                 "physics_steps": rep.physics_steps,
                 "samples": rep.samples.len(),
                 "samples_digest": samples,
@@ -476,7 +497,7 @@ fn pinned_default_repetitions_rapier() {
 /// bounds, saturated windows leave it unchanged, and its |e_ss| does not grow.
 #[test]
 fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = small_moves();
     let nominal = prepare(&spec, "default").unwrap();
     let j = nominal.model.joint_index("shoulder_lift_joint").unwrap();
     let load = nominal.worst_gravity_load[j];
@@ -487,7 +508,7 @@ fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
     let limit = load.abs() + 0.05;
     let act = std::fs::read_to_string("robots/ur5/actuators.toml")
         .unwrap()
-        .replace("torque_limit = 1.3", &format!("torque_limit = {limit:.4}"));
+        .replace("torque_limit = 2.0", &format!("torque_limit = {limit:.4}"));
     std::fs::write(robot.join("actuators.toml"), act).unwrap();
     spec.robot = robot;
     spec.outputs.video = false;
@@ -549,7 +570,7 @@ fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
 /// bytes as the CSVs written from memory after the run; only the last repetition keeps samples.
 #[test]
 fn streamed_csvs_equal_the_csvs_written_from_memory() {
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = small_moves();
     spec.engine = armsim_sim::engine::EngineKind::Featherstone;
     spec.modes = vec![armsim_control::CompensationMode::NnFuzzy];
     spec.repetitions = 2;

@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (4, "3aad2afc9d3897a2");
+const PINNED: (u32, &str) = (5, "6c276d023d519fb8");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -10,6 +10,16 @@ fn default_damping_ratio() -> f64 {
     0.0
 }
 
+/// The default rotor speed limit \[rad/s\]: 3500 r/min, the limit for the average input speed of
+/// grease-lubricated CSF/CSG harmonic drives of sizes 14-32 (Harmonic Drive CSF/CSG catalogue,
+/// rating table; DESIGN §12, unverified there). A trajectory asking a rotor to go faster is refused.
+pub const RATED_INPUT_SPEED: f64 = 3500.0 * std::f64::consts::PI / 30.0;
+
+/// Serde default of the rotor speed limit.
+pub fn default_rotor_speed_limit() -> f64 {
+    RATED_INPUT_SPEED
+}
+
 /// The friction-relevant torque envelope of the paper scenario \[N·m\], rotor side: its torque limit,
 /// just below the Gomes-Rosa fit's peak (0.453 N·m at +2.150 rad/s). On a loaded arm joint the
 /// friction-relevant part of the motor torque, `|T_m − g_j/n|`, is bounded by this times the joint's
@@ -48,6 +58,10 @@ pub struct DriveParams {
     /// Friction coefficients (every field defaults to the paper's values). Default: the paper's.
     #[serde(default)]
     pub friction: FrictionParams,
+    /// The rotor speed limit, the drive's input-speed rating \[rad/s\], > 0. Default
+    /// [`RATED_INPUT_SPEED`] (366.5 rad/s, 3500 r/min).
+    #[serde(default = "default_rotor_speed_limit")]
+    pub rotor_speed_limit: f64,
 }
 
 impl DriveParams {
@@ -61,6 +75,7 @@ impl DriveParams {
             damping_ratio: 0.0,
             torque_limit: PAPER_FRICTION_ENVELOPE,
             friction: FrictionParams::paper(),
+            rotor_speed_limit: RATED_INPUT_SPEED,
         }
     }
 
@@ -72,6 +87,7 @@ impl DriveParams {
             ("link_inertia", self.link_inertia),
             ("stiffness", self.stiffness),
             ("torque_limit", self.torque_limit),
+            ("rotor_speed_limit", self.rotor_speed_limit),
         ];
         for (name, value) in positive {
             if !(value.is_finite() && value > 0.0) {

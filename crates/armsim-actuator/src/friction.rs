@@ -8,8 +8,13 @@
 //! Readings of the paper's ambiguous spots (DESIGN §3):
 //! - the sense `i` is `sign(θ̇_r)`; in the slip branch with `θ̇_r = 0` exactly it is `sign(T_res)`;
 //! - in the stick branch `θ̇_r = 0` becomes `eps`, which caps `f_v*` at `f_lim` (a creep at `T_res / f_lim`);
-//! - beyond the peak of the fitted quadratic friction would fall with speed: the torque is held at the
-//!   peak value and the evaluation is flagged [`FrictionEval::beyond_fit`].
+//! - beyond the peak of the fitted quadratic friction would fall with speed and the joint would run
+//!   away. From a junction below the peak (`junction_fraction` of the peak speed, where the fitted
+//!   slope is still positive) the law is continued ([`FrictionModel::continuation`]): C¹ (and C² where
+//!   the high-speed slope is the smaller) at the junction, strictly increasing up to any speed, and
+//!   tending to a viscous slope `high_speed_viscous` taken from a harmonic-drive maker's no-load
+//!   running torque ([`CATALOGUE_REFERENCE_SPEED`]). Evaluations there are flagged
+//!   [`FrictionEval::beyond_fit`]. Inside the fit the paper's law is unchanged.
 
 use serde::{Deserialize, Serialize};
 
@@ -104,9 +109,27 @@ pub struct FrictionParams {
     pub stiction_ratio: f64,
     /// The `eps` that replaces a zero velocity in the stick branch \[rad/s\]. Default 1e-10.
     pub zero_velocity: f64,
-    /// Multiplies the six polynomial coefficients (1.2 = "+20% friction"). Default 1.
+    /// Multiplies the six polynomial coefficients (1.2 = "+20% friction"), and the high-speed slope.
+    /// Default 1.
     pub scale: f64,
+    /// Rotor speed of the junction where the continuation takes over from the fit, as a fraction of
+    /// the fit's peak speed in each sense, in (0, 1). Default 0.8 (the fitted slope there is still
+    /// 20% of `f_vi`).
+    pub junction_fraction: f64,
+    /// The continuation's viscous slope at high speed \[N·m/(rad/s)\], at scale 1, > 0. Default
+    /// (`None`): the fit's torque at the junction divided by [`CATALOGUE_REFERENCE_SPEED`], i.e. the
+    /// catalogue's no-load running torque taken as wholly viscous at 2000 r/min and scaled to this
+    /// drive's friction (README, "Friction beyond the fit").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub high_speed_viscous: Option<f64>,
 }
+
+/// The input speed \[rad/s\] (2000 r/min) at which the default high-speed slope is taken: a size-25
+/// CSD harmonic drive at ratio 100 and 20 °C runs at about 0.2 N·m with no load there (Harmonic
+/// Drive AG, CSD-2A engineering data, no-load running torque, read off the chart; DESIGN §12). Taken
+/// as wholly viscous, that is a slope of `T/ω` = 0.2/209.4 N·m/(rad/s); scaled to a drive by the ratio
+/// of its own friction at the junction to the catalogue's 0.2 N·m, the slope is `T_j / ω`.
+pub const CATALOGUE_REFERENCE_SPEED: f64 = 2000.0 * std::f64::consts::PI / 30.0;
 
 impl Default for FrictionParams {
     fn default() -> Self {
@@ -129,6 +152,8 @@ impl FrictionParams {
             stiction_ratio: 0.93,
             zero_velocity: 1e-10,
             scale: 1.0,
+            junction_fraction: 0.8,
+            high_speed_viscous: None,
         }
     }
 
@@ -153,6 +178,8 @@ impl FrictionParams {
             ("stiction_ratio", self.stiction_ratio),
             ("zero_velocity", self.zero_velocity),
             ("scale", self.scale),
+            ("junction_fraction", self.junction_fraction),
+            ("high_speed_viscous", self.high_speed_viscous.unwrap_or(1.0)),
         ];
         for (name, value) in finite {
             if !value.is_finite() {
@@ -186,6 +213,22 @@ impl FrictionParams {
                 "a fraction in (0, 1)",
             ));
         }
+        if !(self.junction_fraction > 0.0 && self.junction_fraction < 1.0) {
+            return Err(ParamError::new(
+                field("junction_fraction"),
+                self.junction_fraction,
+                "a fraction of the fit's peak speed in (0, 1)",
+            ));
+        }
+        if let Some(slope) = self.high_speed_viscous {
+            if slope <= 0.0 {
+                return Err(ParamError::new(
+                    field("high_speed_viscous"),
+                    slope,
+                    "a positive slope [N·m/(rad/s)]",
+                ));
+            }
+        }
         if !(self.stiction_ratio > 0.0 && self.stiction_ratio <= 1.0) {
             return Err(ParamError::new(
                 field("stiction_ratio"),
@@ -207,6 +250,14 @@ impl FrictionParams {
                     "a quadratic term whose friction peak lies beyond velocity_limit",
                 ));
             }
+            let junction = m.junction_velocity(sense).abs();
+            if junction <= self.velocity_limit {
+                return Err(ParamError::new(
+                    field("junction_fraction"),
+                    self.junction_fraction,
+                    "a junction (this fraction of the fit's peak speed) above velocity_limit",
+                ));
+            }
         }
         Ok(())
     }
@@ -223,7 +274,7 @@ pub struct FrictionEval {
     pub branch: FrictionBranch,
     /// The coefficient set used (`p` or `n`).
     pub sense: Sense,
-    /// The rotor velocity lay beyond the peak of the fitted polynomial; the torque was held at the peak.
+    /// The rotor speed lay beyond the fit's junction: the continuation gave the torque.
     pub beyond_fit: bool,
 }
 
@@ -237,6 +288,45 @@ pub struct FrictionModel {
     slip_coefficient: [f64; 2],
     peak_velocity: [f64; 2],
     peak_torque: [f64; 2],
+    continuation: [Continuation; 2],
+}
+
+/// The continued law beyond the junction, in magnitudes (`u = |θ̇_r|`):
+/// `T(u) = T_j + s_h (u − u_j) + (s_j − s_h) τ (1 − exp(−(u − u_j)/τ))`. Its slope
+/// `s_h + (s_j − s_h) exp(−(u − u_j)/τ)` lies between the fit's slope at the junction `s_j` and the
+/// high-speed slope `s_h`, both positive, so it is strictly increasing; at the junction value and slope
+/// are the fit's (C¹). `τ = |s_j − s_h| / (2|c|)` also matches the fit's curvature there when
+/// `s_h < s_j`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Continuation {
+    /// `u_j` \[rad/s\] (∞ where the fit never peaks: the polynomial is used at every speed).
+    pub junction_speed: f64,
+    /// `T_j` \[N·m\], the fit's magnitude at the junction.
+    pub junction_torque: f64,
+    /// `s_j` \[N·m/(rad/s)\], the fit's slope at the junction.
+    pub junction_slope: f64,
+    /// `s_h` \[N·m/(rad/s)\], the high-speed viscous slope (scale applied).
+    pub high_speed_slope: f64,
+    /// `τ` \[rad/s\], the speed over which the slope passes from `s_j` to `s_h`.
+    pub transition_speed: f64,
+}
+
+impl Continuation {
+    /// The friction magnitude at rotor speed `u ≥ u_j` \[N·m\].
+    pub fn torque(&self, u: f64) -> f64 {
+        let x = u - self.junction_speed;
+        self.junction_torque + self.high_speed_slope * x
+            - (self.junction_slope - self.high_speed_slope)
+                * self.transition_speed
+                * (-x / self.transition_speed).exp_m1()
+    }
+
+    /// The slope `dT/du` at `u ≥ u_j` \[N·m/(rad/s)\].
+    pub fn slope(&self, u: f64) -> f64 {
+        let x = u - self.junction_speed;
+        self.high_speed_slope
+            + (self.junction_slope - self.high_speed_slope) * (-x / self.transition_speed).exp()
+    }
 }
 
 fn idx(sense: Sense) -> usize {
@@ -267,6 +357,13 @@ impl FrictionModel {
             slip_coefficient: [0.0; 2],
             peak_velocity: [0.0; 2],
             peak_torque: [0.0; 2],
+            continuation: [Continuation {
+                junction_speed: f64::INFINITY,
+                junction_torque: 0.0,
+                junction_slope: 0.0,
+                high_speed_slope: 0.0,
+                transition_speed: 1.0,
+            }; 2],
         };
         let (fp, _, _) = m.coefficients(Sense::Pos);
         let (fn_, _, _) = m.coefficients(Sense::Neg);
@@ -290,8 +387,41 @@ impl FrictionModel {
             } else {
                 s * f64::INFINITY
             };
+            if peak.is_finite() {
+                m.continuation[idx(sense)] = Self::continue_fit(&params, (f, fv, c), s, peak.abs());
+            }
         }
         m
+    }
+
+    /// The continuation of one sense's fit (magnitudes: `|f| + f_v u + s·c u²`).
+    fn continue_fit(
+        params: &FrictionParams,
+        (f, fv, c): (f64, f64, f64),
+        s: f64,
+        peak_speed: f64,
+    ) -> Continuation {
+        let a = s * c; // < 0: the magnitude's quadratic term
+        let u = params.junction_fraction * peak_speed;
+        let junction_torque = f.abs() + fv * u + a * u * u;
+        let junction_slope = fv + 2.0 * a * u;
+        let high_speed_slope = match params.high_speed_viscous {
+            Some(slope) => params.scale * slope,
+            None => junction_torque / CATALOGUE_REFERENCE_SPEED,
+        };
+        let gap = (junction_slope - high_speed_slope).abs();
+        let transition_speed = if gap > 0.0 {
+            gap / (2.0 * a.abs())
+        } else {
+            1.0
+        };
+        Continuation {
+            junction_speed: u,
+            junction_torque,
+            junction_slope,
+            high_speed_slope,
+            transition_speed,
+        }
     }
 
     /// The parameters the model was built from.
@@ -344,6 +474,28 @@ impl FrictionModel {
         self.peak_torque[idx(sense)]
     }
 
+    /// The junction's rotor velocity (signed; ±∞ when the fit never peaks) \[rad/s\].
+    pub fn junction_velocity(&self, sense: Sense) -> f64 {
+        sense.signum() * self.continuation[idx(sense)].junction_speed
+    }
+
+    /// The continuation beyond the junction in `sense`.
+    pub fn continuation(&self, sense: Sense) -> &Continuation {
+        &self.continuation[idx(sense)]
+    }
+
+    /// The sliding friction at `velocity` outside the stick-slip band: the fit up to the junction,
+    /// the continuation beyond (signed) \[N·m\]. This is the torque a constant rotor speed needs.
+    pub fn sliding(&self, velocity: f64) -> f64 {
+        let sense = Sense::of(velocity);
+        let k = &self.continuation[idx(sense)];
+        if velocity.abs() > k.junction_speed {
+            sense.signum() * k.torque(velocity.abs())
+        } else {
+            self.polynomial(velocity)
+        }
+    }
+
     /// The polynomial of Eq. 3 at `velocity` in its own sense, without the stick-slip algorithm \[N·m\].
     pub fn polynomial(&self, velocity: f64) -> f64 {
         let (f, fv, c) = self.coefficients(Sense::of(velocity));
@@ -357,8 +509,9 @@ impl FrictionModel {
         if v.abs() >= p.velocity_limit {
             let sense = Sense::of(v);
             let i = idx(sense);
-            if v.abs() > self.peak_velocity[i].abs() {
-                let torque = self.peak_torque[i];
+            let k = &self.continuation[i];
+            if v.abs() > k.junction_speed {
+                let torque = sense.signum() * k.torque(v.abs());
                 return FrictionEval {
                     coefficient: torque / v,
                     torque,

@@ -23,8 +23,14 @@ mod plant;
 mod rotor;
 
 pub use coupling::{ElasticDrive, RotorState};
-pub use drive::{required_torque, DriveParams, PAPER_FRICTION_ENVELOPE};
+pub use drive::{
+    default_rotor_speed_limit, required_torque, DriveParams, PAPER_FRICTION_ENVELOPE,
+    RATED_INPUT_SPEED,
+};
 pub use error::ParamError;
-pub use friction::{FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense};
+pub use friction::{
+    Continuation, FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense,
+    CATALOGUE_REFERENCE_SPEED,
+};
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};
 pub use rotor::{rotor_velocity_step, FrictionIntegrator};

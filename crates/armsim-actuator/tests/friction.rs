@@ -40,7 +40,7 @@ fn derived_constants_match_closed_forms() {
 #[test]
 fn sliding_branch_is_the_polynomial() {
     let m = FrictionModel::paper();
-    for v in [0.07, 0.5, 1.0, 2.0, -0.07, -0.5, -1.0, -2.4] {
+    for v in [0.07, 0.5, 1.0, 1.7, -0.07, -0.5, -1.0, -1.9] {
         let e = m.evaluate(v, 0.0);
         assert_eq!(e.branch, FrictionBranch::Sliding);
         assert!(!e.beyond_fit);
@@ -91,15 +91,79 @@ fn final_stick_caps_at_flim_and_handles_zero_velocity() {
     );
 }
 
+/// The continued law at the junction: value and slope equal the fit's from either side (to 1e-9,
+/// by the closed forms and by one-sided differences), and evaluations past it are flagged.
 #[test]
-fn beyond_the_fit_the_peak_is_held_and_flagged() {
+fn the_continuation_is_c1_at_the_junction_and_flagged_beyond() {
+    for params in [
+        FrictionParams::paper(),
+        FrictionParams::paper().scaled(1.5),
+        FrictionParams {
+            high_speed_viscous: Some(0.08), // steeper than the fit's slope at the junction
+            junction_fraction: 0.5,
+            ..FrictionParams::paper()
+        },
+    ] {
+        let m = FrictionModel::new(params).unwrap();
+        for sense in [Sense::Pos, Sense::Neg] {
+            let s = sense.signum();
+            let k = m.continuation(sense);
+            let u = k.junction_speed;
+            assert!(u < m.peak_velocity(sense).abs() && u > params.velocity_limit);
+            // Value: the fit's polynomial at the junction equals the continuation's start.
+            let fit = m.polynomial(s * u).abs();
+            assert!((k.torque(u) - fit).abs() < 1e-9, "{sense:?} value {fit}");
+            // Slope: the fit's derivative f_v + 2 s c u equals the continuation's at u.
+            let (_, fv, c) = m.coefficients(sense);
+            let fit_slope = fv + 2.0 * s * c * u;
+            assert!((k.slope(u) - fit_slope).abs() < 1e-9, "{sense:?} slope");
+            // One-sided differences across the junction agree to O(h).
+            let h = 1e-6;
+            let left = (m.sliding(s * u) - m.sliding(s * (u - h))) * s / h;
+            let right = (m.sliding(s * (u + h)) - m.sliding(s * u)) * s / h;
+            assert!((left - right).abs() < 1e-5, "{sense:?}: {left} vs {right}");
+            let e = m.evaluate(s * (u + 1e-3), 0.0);
+            assert!(e.beyond_fit);
+            assert!(!m.evaluate(s * (u - 1e-3), 0.0).beyond_fit);
+            assert_eq!(e.torque, m.sliding(s * (u + 1e-3)));
+        }
+    }
+}
+
+/// On a dense grid from θ̇_lim to the rated input speed (3500 r/min) the sliding friction never
+/// decreases in magnitude, in both senses.
+#[test]
+fn the_continued_law_is_non_decreasing_up_to_the_speed_limit() {
+    let limit = armsim_actuator::RATED_INPUT_SPEED;
+    for params in [FrictionParams::paper(), FrictionParams::paper().scaled(0.5)] {
+        let m = FrictionModel::new(params).unwrap();
+        for s in [1.0, -1.0] {
+            let mut last = m.sliding(s * params.velocity_limit).abs();
+            let steps = 200_000;
+            for i in 1..=steps {
+                let u = params.velocity_limit
+                    + (limit - params.velocity_limit) * i as f64 / steps as f64;
+                let t = m.sliding(s * u).abs();
+                assert!(t >= last, "sense {s}: {t} < {last} at {u} rad/s");
+                last = t;
+            }
+            // At the rated speed the slope has passed to the high-speed viscous slope.
+            let k = m.continuation(Sense::of(s));
+            assert!(
+                (k.slope(limit) - k.high_speed_slope).abs() < 1e-9 * k.high_speed_slope.max(1.0)
+            );
+        }
+    }
+}
+
+#[test]
+fn the_default_high_speed_slope_is_the_catalogue_ratio() {
     let m = FrictionModel::paper();
-    let e = m.evaluate(3.0, 0.0);
-    assert!(e.beyond_fit);
-    assert_eq!(e.torque, m.peak_torque(Sense::Pos));
-    let e = m.evaluate(-3.0, 0.0);
-    assert!(e.beyond_fit);
-    assert_eq!(e.torque, m.peak_torque(Sense::Neg));
+    let k = m.continuation(Sense::Pos);
+    let expected = k.junction_torque / armsim_actuator::CATALOGUE_REFERENCE_SPEED;
+    assert!((k.high_speed_slope - expected).abs() < 1e-15);
+    // 2000 r/min = 209.44 rad/s.
+    assert!((armsim_actuator::CATALOGUE_REFERENCE_SPEED - 209.4395).abs() < 1e-3);
 }
 
 #[test]
@@ -130,4 +194,37 @@ fn non_physical_friction_is_refused_with_its_field() {
     let mut p = FrictionParams::paper();
     p.scale = f64::NAN;
     assert_eq!(FrictionModel::new(p).unwrap_err().field, "friction.scale");
+}
+
+/// A rigid joint driven at a constant torque above the fit's range, with no load, settles where the
+/// continued friction equals the torque. Far past the junction (x = u − u_j ≫ τ) the law is
+/// `T = T_j + s_h x + (s_j − s_h) τ`, so `u* = u_j + (T − T_j − (s_j − s_h) τ)/s_h` in closed form (the
+/// neglected term is `(s_j − s_h) τ e^{−x/τ}`, below 1e-40 N·m here). The time constant is
+/// `I_eq / s_h` ≈ 2.8 s; after 60 s the speed is within 1e-6 relative of u*.
+#[test]
+fn a_constant_torque_above_the_fit_settles_at_the_predicted_speed() {
+    use armsim_actuator::{DriveParams, JointPlant, RigidJoint};
+    let drive = DriveParams::paper();
+    let plant = RigidJoint::new(drive).unwrap();
+    let m = plant.friction();
+    for (torque, sense) in [(0.7f64, Sense::Pos), (-0.9, Sense::Neg)] {
+        let k = m.continuation(sense);
+        let predicted = k.junction_speed
+            + (torque.abs()
+                - k.junction_torque
+                - (k.junction_slope - k.high_speed_slope) * k.transition_speed)
+                / k.high_speed_slope;
+        assert!((predicted - k.junction_speed) / k.transition_speed > 100.0);
+        let mut state = plant.rest(0.0);
+        let dt = 1e-3;
+        for _ in 0..60_000 {
+            plant.step(&mut state, torque, 0.0, dt);
+        }
+        let speed = state.rotor_velocity * sense.signum();
+        assert!(
+            (speed - predicted).abs() < 1e-6 * predicted,
+            "{sense:?}: settled at {speed} rad/s, the law predicts {predicted}"
+        );
+        assert!(state.friction.beyond_fit);
+    }
 }

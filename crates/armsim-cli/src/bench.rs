@@ -290,7 +290,9 @@ pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
     spec.studies = false;
     spec.outputs.video = false;
     // The default moves, then one hold filling the rest of the time.
-    let moves: f64 = spec.repetition_time();
+    let moves: f64 = spec
+        .repetition_time()
+        .ok_or_else(|| anyhow!("the soak's spec has a `file` segment: no fixed duration"))?;
     if let Some(last) = spec.trajectory.segments.last_mut() {
         last.hold += (seconds - moves).max(0.0);
     }

@@ -487,6 +487,7 @@ fn train_cmd(
         &file.pd_gains(),
         &file.training,
         &file.patterns,
+        &armsim_control::OperatingRange::paper(),
         seed,
         |e| {
             pb.set_position(e as u64 + 1);

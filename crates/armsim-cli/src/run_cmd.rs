@@ -52,6 +52,11 @@ pub fn load_spec(path: Option<&Path>, engine: Option<&str>) -> Result<(Experimen
         ),
     };
     let mut spec = ExperimentSpec::parse(&text, &source).map_err(|e| anyhow!(e))?;
+    // A spec's relative `file` paths are read beside it; the built-in default's from the current
+    // directory (the repository root).
+    if let Some(dir) = path.and_then(Path::parent) {
+        spec.spec_dir = dir.to_path_buf();
+    }
     match engine {
         Some("rapier") => spec.engine = EngineKind::Rapier,
         Some("featherstone") => spec.engine = EngineKind::Featherstone,

@@ -285,9 +285,9 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
     for f in [
         "spec.toml",
         "summary.json",
-        "studies.json",
         "report.md",
         "tracking_error.png",
+        "end_effector_error.png",
         "ess_and_gain.png",
         "torques.png",
         "csv/nn_fuzzy/rep10.csv",
@@ -297,30 +297,40 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
     }
     let s: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["engine"], "rapier");
+    assert_eq!(s["engine"], "featherstone");
     assert_eq!(s["complete"], true);
+    let kinds: Vec<&str> = s["segments"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|g| g["kind"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        kinds,
+        [
+            "targets",
+            "cartesian",
+            "cartesian",
+            "waypoints",
+            "cartesian",
+            "targets"
+        ]
+    );
+    // The end effector's error during every segment's motion: lower with the compensation.
+    for g in s["segments"].as_array().unwrap() {
+        let (none, fuzzy) = (
+            g["end_effector_rms_mm"]["none"].as_f64().unwrap(),
+            g["end_effector_rms_mm"]["nn_fuzzy"].as_f64().unwrap(),
+        );
+        assert!(fuzzy < none, "{g}");
+    }
+    // Every joint the cycle moves tracks at least twice as well in motion with the compensation.
     for j in s["joints"].as_array().unwrap() {
-        let last = |m: &str, sense: &str| {
-            j["e_ss_deg"][m][sense]
-                .as_array()
-                .unwrap()
-                .last()
-                .unwrap()
-                .as_f64()
-                .unwrap()
-        };
-        assert!(last("none", "pos") > 1.0 && last("none", "neg") < -1.0);
-        if j["friction_scale"].as_f64().unwrap() > 1.0 {
-            assert!(
-                last("nn_fuzzy", "pos").abs() <= 0.06 && last("nn_fuzzy", "neg").abs() <= 0.06,
-                "{j}"
-            );
-        } else {
-            assert!(
-                last("nn", "pos").abs() * 10.0 <= last("none", "pos").abs(),
-                "{j}"
-            );
+        if j["drive"]["peak_rotor_speed"].as_f64().unwrap() < 1.0 {
+            continue; // wrist_2 is held still by the path (README: why the network moves it)
         }
+        let rms = |m: &str| j["motion_rms_error_deg"][m].as_f64().unwrap();
+        assert!(rms("nn_fuzzy") * 2.0 < rms("none"), "{j}");
     }
     // The resolved spec parses back to the same experiment.
     let spec = std::fs::read_to_string(out.join("spec.toml")).unwrap();

@@ -6,8 +6,8 @@
 //! - A raise that did not reduce |e_ss| is taken back, and the gain is not raised again.
 //! - The gain stays within [`GAIN_BOUNDS`].
 //!
-//! A window in which the joint had not settled is learned from, and says so
-//! ([`Adaptation::LearnedUnsettled`]).
+//! A window in which the joint had not settled is not learned from: e_ss is still a transient
+//! there, and the gain is kept ([`Adaptation::Unsettled`]).
 
 use serde::Serialize;
 
@@ -33,8 +33,8 @@ pub enum Adaptation {
     NotImproving,
     /// The rule asked for a gain beyond [`GAIN_BOUNDS`]: held at the bound.
     AtBound,
-    /// Learned from a window in which the joint had not settled (e_ss was still drifting).
-    LearnedUnsettled,
+    /// The window's joint had not settled (e_ss was still drifting): the gain stays.
+    Unsettled,
 }
 
 /// How trustworthy the window an update learns from is.
@@ -82,6 +82,10 @@ impl GuardedGain {
             self.status = Adaptation::Saturated;
             return self.gain;
         }
+        if !window.settled {
+            self.status = Adaptation::Unsettled;
+            return self.gain;
+        }
         // The last change was a raise: did it reduce |e_ss|?
         if let Some((before_gain, before_abs)) = self.previous {
             if self.gain > before_gain && abs >= before_abs {
@@ -98,11 +102,7 @@ impl GuardedGain {
             return self.gain;
         }
         let mut next = FuzzyGain::new(self.gain).update(table, error_deg, move_sign);
-        let mut status = if window.settled {
-            Adaptation::Adapting
-        } else {
-            Adaptation::LearnedUnsettled
-        };
+        let mut status = Adaptation::Adapting;
         if self.raises_stopped && next > self.gain {
             next = self.gain;
             status = Adaptation::NotImproving;
@@ -164,8 +164,9 @@ mod tests {
         let mut g = GuardedGain::new(1.0);
         assert_eq!(g.update(&t, 0.01, 1.0, SETTLED), 1.0);
         assert_eq!(g.status, Adaptation::InDeadBand);
+        // An unsettled window (|e| = 0.4° would raise the gain) keeps it.
         let mut g = GuardedGain::new(1.0);
-        g.update(
+        let kept = g.update(
             &t,
             0.4,
             1.0,
@@ -174,6 +175,7 @@ mod tests {
                 settled: false,
             },
         );
-        assert_eq!(g.status, Adaptation::LearnedUnsettled);
+        assert_eq!(kept, 1.0);
+        assert_eq!(g.status, Adaptation::Unsettled);
     }
 }

@@ -12,6 +12,7 @@ mod compensation;
 mod fuzzy;
 mod fuzzy_guard;
 mod network;
+mod path;
 mod patterns;
 mod pd;
 mod rng;
@@ -24,10 +25,13 @@ pub use compensation::{CompensationMode, Compensator, NetworkInput, TorqueBounds
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use fuzzy_guard::{Adaptation, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use network::{
-    accuracy, train, Accuracy, FrictionNet, NetScaling, Pattern, TrainConfig, HIDDEN,
+    accuracy, band_accuracy, train, Accuracy, BandAccuracy, FrictionNet, NetScaling, Pattern,
+    TrainConfig, HIDDEN,
 };
+pub use path::{CubicSpline, JointPath, SampledPath};
 pub use patterns::{
-    all_patterns, generate_patterns, PatternProtocol, PatternSet, MAX_PATTERN_SAMPLES,
+    all_patterns, generate_patterns, OperatingRange, PatternProtocol, PatternSet,
+    FAST_MOVE_DURATION, MAX_PATTERN_SAMPLES,
 };
 pub use pd::PdGains;
 pub use rng::SplitMix64;

@@ -21,8 +21,11 @@ pub struct Pattern {
     pub friction: f64,
 }
 
-/// Scales that bring inputs and output to about unit range: `x = T/torque`, `v/velocity`,
-/// `y = T_at/friction`.
+/// Scales that bring inputs and output to about unit range: `x = T/torque`, `y = T_at/friction`,
+/// and the velocity either linear, `v/velocity` (the paper's), or through the odd compressive map
+/// `asinh(v/knee)/asinh(velocity/knee)`: linear below the knee, logarithmic above it, so that every
+/// decade from creep to the rated speed gets room in the input (README, "Networks for the whole
+/// range").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct NetScaling {
@@ -32,6 +35,19 @@ pub struct NetScaling {
     pub velocity: f64,
     /// Friction output scale \[N·m\].
     pub friction: f64,
+    /// Knee of the compressive velocity map \[rad/s\]; absent: linear.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_knee: Option<f64>,
+}
+
+impl NetScaling {
+    /// The velocity input as the network sees it.
+    pub fn velocity_input(&self, rotor_velocity: f64) -> f64 {
+        match self.velocity_knee {
+            None => rotor_velocity / self.velocity,
+            Some(k) => (rotor_velocity / k).asinh() / (self.velocity / k).asinh(),
+        }
+    }
 }
 
 impl NetScaling {
@@ -47,6 +63,7 @@ impl NetScaling {
             torque: max(&|p| p.torque),
             velocity: max(&|p| p.rotor_velocity),
             friction: max(&|p| p.friction),
+            velocity_knee: None,
         }
     }
 }
@@ -93,7 +110,7 @@ impl FrictionNet {
     fn scaled_inputs(&self, torque: f64, rotor_velocity: f64) -> [f64; 2] {
         [
             torque / self.scaling.torque,
-            rotor_velocity / self.scaling.velocity,
+            self.scaling.velocity_input(rotor_velocity),
         ]
     }
 
@@ -239,6 +256,70 @@ pub struct Accuracy {
     pub patterns: usize,
 }
 
+/// The network's RMS error on the patterns of one speed band.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BandAccuracy {
+    /// `creep` (|θ̇_r| < θ̇_st), `stick_slip` (θ̇_st to θ̇_lim), `fit` (θ̇_lim to the junction) or
+    /// `beyond_fit` (past the junction, the continued law).
+    pub band: String,
+    /// Lower and upper |θ̇_r| of the band \[rad/s\].
+    pub speeds: [f64; 2],
+    /// Patterns in the band.
+    pub patterns: usize,
+    /// RMS error \[N·m\] (0 where the band has none).
+    pub rmse_nm: f64,
+}
+
+/// `net`'s RMS error per speed band of `friction` (the drive's nominal law).
+pub fn band_accuracy(
+    net: &FrictionNet,
+    patterns: &[Pattern],
+    friction: &armsim_actuator::FrictionModel,
+) -> Vec<BandAccuracy> {
+    let junction = friction
+        .junction_velocity(armsim_actuator::Sense::Pos)
+        .abs()
+        .min(
+            friction
+                .junction_velocity(armsim_actuator::Sense::Neg)
+                .abs(),
+        );
+    let fastest = patterns
+        .iter()
+        .map(|p| p.rotor_velocity.abs())
+        .fold(junction, f64::max);
+    let bands = [
+        ("creep", 0.0, friction.stick_velocity()),
+        (
+            "stick_slip",
+            friction.stick_velocity(),
+            friction.velocity_limit(),
+        ),
+        ("fit", friction.velocity_limit(), junction),
+        ("beyond_fit", junction, fastest),
+    ];
+    bands
+        .iter()
+        .map(|&(band, lo, hi)| {
+            let (mut sse, mut k) = (0.0, 0usize);
+            for p in patterns {
+                let v = p.rotor_velocity.abs();
+                if v >= lo && (v < hi || (band == "beyond_fit" && v > lo)) {
+                    let e = net.predict(p.torque, p.rotor_velocity) - p.friction;
+                    sse += e * e;
+                    k += 1;
+                }
+            }
+            BandAccuracy {
+                band: band.into(),
+                speeds: [lo, hi],
+                patterns: k,
+                rmse_nm: if k > 0 { (sse / k as f64).sqrt() } else { 0.0 },
+            }
+        })
+        .collect()
+}
+
 /// Measures `net` on `patterns`.
 pub fn accuracy(net: &FrictionNet, patterns: &[Pattern]) -> Accuracy {
     let n = patterns.len().max(1) as f64;
@@ -267,9 +348,13 @@ pub fn accuracy(net: &FrictionNet, patterns: &[Pattern]) -> Accuracy {
 pub fn train(
     patterns: &[Pattern],
     config: &TrainConfig,
+    velocity_knee: Option<f64>,
     mut on_epoch: impl FnMut(usize) -> bool,
 ) -> FrictionNet {
-    let scaling = NetScaling::from_patterns(patterns);
+    let scaling = NetScaling {
+        velocity_knee,
+        ..NetScaling::from_patterns(patterns)
+    };
     let mut net = FrictionNet::initial(scaling, config.seed);
     let scaled: Vec<([f64; 2], f64)> = patterns
         .iter()

@@ -180,13 +180,73 @@ impl PatternProtocol {
     }
 }
 
+/// The operating range a joint's network is trained for, derived from its experiment and
+/// recorded with the weights. The torque range is the drive's `torque_limit` (on an arm joint its
+/// friction envelope, which covers what the trajectory asks beyond the load).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct OperatingRange {
+    /// The fastest rotor speed the experiment's reference asks for \[rad/s\]; where it exceeds the
+    /// protocol's own moves, PD moves at 1/4, 1/2 and all of it are added. 0: the protocol alone.
+    pub peak_rotor_speed: f64,
+    /// Knee of the network's compressive velocity map \[rad/s\] ([`crate::NetScaling`]); `None`:
+    /// linear, as the paper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub velocity_knee: Option<f64>,
+}
+
+/// Duration of each added fast PD move \[s\] (a realistic transfer time of a large arm joint).
+pub const FAST_MOVE_DURATION: f64 = 1.5;
+
+impl OperatingRange {
+    /// The paper's range: the protocol alone, linear velocity input.
+    pub fn paper() -> Self {
+        OperatingRange::default()
+    }
+
+    /// The range of a drive whose experiment asks for rotor speeds up to `peak_rotor_speed`. Up to
+    /// the friction fit's junction it is the paper's (linear input; the protocol's moves already
+    /// reach there). Beyond it the linear map would squeeze creep and the stick-slip band into the
+    /// bottom thousandth of the input, so the velocity goes through the compressive map with its
+    /// knee at the stick velocity θ̇_st, below which friction is a creep linear in θ̇_r.
+    pub fn for_speed(friction: &armsim_actuator::FrictionModel, peak_rotor_speed: f64) -> Self {
+        let junction = friction
+            .junction_velocity(armsim_actuator::Sense::Pos)
+            .abs()
+            .min(
+                friction
+                    .junction_velocity(armsim_actuator::Sense::Neg)
+                    .abs(),
+            );
+        if peak_rotor_speed > junction {
+            OperatingRange {
+                peak_rotor_speed,
+                velocity_knee: Some(friction.stick_velocity()),
+            }
+        } else {
+            OperatingRange::paper()
+        }
+    }
+}
+
 /// One simulated pattern experiment.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Experiment {
-    Staircase { ascending: bool },
-    RandomSteps { seed: u64 },
-    Sine { amplitude: f64, frequency: f64 },
-    Move { size: f64, kp_factor: f64 },
+    Staircase {
+        ascending: bool,
+    },
+    RandomSteps {
+        seed: u64,
+    },
+    Sine {
+        amplitude: f64,
+        frequency: f64,
+    },
+    Move {
+        size: f64,
+        kp_factor: f64,
+        duration: Option<f64>,
+    },
 }
 
 /// A named group of patterns (for plots and reports).
@@ -201,11 +261,13 @@ pub struct PatternSet {
 }
 
 /// Simulates every experiment of `protocol` for the joint `drive` with PD gains `pd` (for the
-/// closed-loop moves), seeded by `seed`. The torque envelope is the drive's torque limit.
+/// closed-loop moves), seeded by `seed`, plus the fast moves of `range`. The torque envelope is the
+/// drive's torque limit.
 pub fn generate_patterns(
     drive: &DriveParams,
     pd: &PdGains,
     protocol: &PatternProtocol,
+    range: &OperatingRange,
     seed: u64,
 ) -> Result<Vec<PatternSet>, ParamError> {
     let plant = RigidJoint::new(*drive)?;
@@ -233,6 +295,28 @@ pub fn generate_patterns(
                 experiments.push(Experiment::Move {
                     size: sign * size.to_radians(),
                     kp_factor,
+                    duration: None,
+                });
+            }
+        }
+    }
+    // PD moves up to the experiment's own speed, where that is beyond the protocol's moves.
+    let friction = plant.friction();
+    let protocol_speed = protocol.move_speed_fraction
+        * friction
+            .peak_velocity(armsim_actuator::Sense::Pos)
+            .abs()
+            .min(friction.peak_velocity(armsim_actuator::Sense::Neg).abs())
+            .min(10.0);
+    if range.peak_rotor_speed > protocol_speed {
+        for fraction in [0.25, 0.5, 1.0] {
+            let speed = fraction * range.peak_rotor_speed;
+            let size = speed * FAST_MOVE_DURATION / (1.875 * drive.gear_ratio);
+            for sign in [1.0, -1.0] {
+                experiments.push(Experiment::Move {
+                    size: sign * size,
+                    kp_factor: 1.0,
+                    duration: Some(FAST_MOVE_DURATION),
                 });
             }
         }
@@ -364,14 +448,19 @@ fn simulate(
                 patterns: open_loop(plant, protocol, torques),
             }
         }
-        Experiment::Move { size, kp_factor } => {
+        Experiment::Move {
+            size,
+            kp_factor,
+            duration,
+        } => {
             let friction = plant.friction();
             let peak = friction
                 .peak_velocity(armsim_actuator::Sense::of(size))
                 .abs()
                 .min(10.0);
             let rotor_peak = protocol.move_speed_fraction * peak;
-            let duration = (1.875 * size.abs() * drive.gear_ratio / rotor_peak).max(0.5);
+            let duration = duration
+                .unwrap_or_else(|| (1.875 * size.abs() * drive.gear_ratio / rotor_peak).max(0.5));
             let traj = MinimumJerkMove {
                 start: 0.0,
                 end: size,

@@ -4,31 +4,36 @@
 
 use armsim_actuator::{DriveParams, ParamError};
 
-use crate::network::{accuracy, train, TrainConfig};
-use crate::patterns::{all_patterns, generate_patterns, PatternProtocol, PatternSet};
+use crate::network::{accuracy, band_accuracy, train, TrainConfig};
+use crate::patterns::{
+    all_patterns, generate_patterns, OperatingRange, PatternProtocol, PatternSet,
+};
 use crate::pd::PdGains;
 use crate::weights::{TrainedWeights, WEIGHTS_FORMAT};
 
-/// Trains a network for `drive` under `pd` on patterns simulated with `protocol` and `seed`.
+/// Trains a network for `drive` under `pd` on patterns simulated with `protocol`, `range` and `seed`.
 ///
 /// The backpropagation seed is `training.seed ^ seed.rotate_left(17)`, so each joint of an arm (each
 /// with its own pattern seed) gets its own initial weights. `on_epoch(epoch)` is called after each
 /// epoch; returning false stops early. Returns the weights with their provenance, their accuracy on
 /// the training patterns and `∂NN/∂T` at rest, and the pattern sets by experiment.
+#[allow(clippy::too_many_arguments)] // what the weights are trained for, each recorded with them
 pub fn train_network(
     drive: &DriveParams,
     pd: &PdGains,
     training: &TrainConfig,
     protocol: &PatternProtocol,
+    range: &OperatingRange,
     seed: u64,
     on_epoch: impl FnMut(usize) -> bool,
 ) -> Result<(TrainedWeights, Vec<PatternSet>), ParamError> {
-    let sets = generate_patterns(drive, pd, protocol, seed)?;
+    let sets = generate_patterns(drive, pd, protocol, range, seed)?;
     let patterns = all_patterns(&sets);
     let mut config = *training;
     config.seed = training.seed ^ seed.rotate_left(17);
-    let net = train(&patterns, &config, on_epoch);
+    let net = train(&patterns, &config, range.velocity_knee, on_epoch);
     let acc = accuracy(&net, &patterns);
+    let bands = band_accuracy(&net, &patterns, &drive.friction_model()?);
     let weights = TrainedWeights {
         format: WEIGHTS_FORMAT.into(),
         dnn_dtorque_at_rest: net.torque_derivative(0.0, 0.0),
@@ -38,7 +43,9 @@ pub fn train_network(
         training: config,
         patterns: *protocol,
         pattern_seed: seed,
+        range: *range,
         accuracy: acc,
+        bands,
     };
     Ok((weights, sets))
 }

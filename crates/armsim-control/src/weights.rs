@@ -6,8 +6,8 @@ use armsim_actuator::{DriveParams, ParamError};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-use crate::network::{Accuracy, FrictionNet, TrainConfig};
-use crate::patterns::PatternProtocol;
+use crate::network::{Accuracy, BandAccuracy, FrictionNet, TrainConfig};
+use crate::patterns::{OperatingRange, PatternProtocol};
 use crate::pd::PdGains;
 
 /// Version tag written into every weights file.
@@ -17,7 +17,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 4;
+pub const NETWORK_CODE_VERSION: u32 = 5;
 
 /// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -168,8 +168,14 @@ pub struct TrainedWeights {
     pub patterns: PatternProtocol,
     /// The pattern seed.
     pub pattern_seed: u64,
+    /// The operating range the patterns cover (the paper's: the protocol alone, linear input).
+    #[serde(default, skip_serializing_if = "is_paper_range")]
+    pub range: OperatingRange,
     /// Accuracy on the training patterns.
     pub accuracy: Accuracy,
+    /// RMS error per speed band of the drive's friction law.
+    #[serde(default)]
+    pub bands: Vec<BandAccuracy>,
     /// `∂NN/∂T` at rest (T = 0, θ̇_r = 0).
     pub dnn_dtorque_at_rest: f64,
 }
@@ -198,4 +204,8 @@ impl TrainedWeights {
         }
         Ok(w)
     }
+}
+
+fn is_paper_range(r: &OperatingRange) -> bool {
+    *r == OperatingRange::paper()
 }

@@ -8,6 +8,7 @@ fn net() -> FrictionNet {
             torque: 0.44,
             velocity: 2.0,
             friction: 0.4,
+            velocity_knee: None,
         },
         3,
     )
@@ -50,7 +51,7 @@ fn backprop_with_momentum_learns_a_velocity_function() {
         epochs: 200,
         ..TrainConfig::default()
     };
-    let n = train(&p, &cfg, |_| true);
+    let n = train(&p, &cfg, None, |_| true);
     let a = accuracy(&n, &p);
     assert!(a.accuracy > 0.97, "{a:?}");
     assert!(a.r2 > 0.99, "{a:?}");
@@ -65,10 +66,10 @@ fn training_is_deterministic_and_seeded() {
         epochs: 5,
         ..TrainConfig::default()
     };
-    let a = train(&p, &cfg, |_| true);
-    let b = train(&p, &cfg, |_| true);
+    let a = train(&p, &cfg, None, |_| true);
+    let b = train(&p, &cfg, None, |_| true);
     assert_eq!(a, b);
-    let c = train(&p, &TrainConfig { seed: 2, ..cfg }, |_| true);
+    let c = train(&p, &TrainConfig { seed: 2, ..cfg }, None, |_| true);
     assert_ne!(a, c);
 }
 
@@ -78,4 +79,42 @@ fn weights_round_trip_through_json_bit_for_bit() {
     let text = serde_json::to_string(&n).unwrap();
     let back: FrictionNet = serde_json::from_str(&text).unwrap();
     assert_eq!(n, back);
+}
+
+/// The compressive velocity map: odd, strictly increasing, ±1 at ±scale, linear below the knee
+/// (slope `1/(k·asinh(V/k))` at 0 to 1e-9 relative), and it gives each decade from creep (1e-3 rad/s)
+/// to 300 rad/s at least a tenth of the input range where the linear map gives creep 3e-6.
+#[test]
+fn the_compressive_velocity_map_spreads_the_decades() {
+    let (k, scale) = (1.75e-3, 300.0);
+    let s = NetScaling {
+        torque: 1.0,
+        velocity: scale,
+        friction: 1.0,
+        velocity_knee: Some(k),
+    };
+    assert!((s.velocity_input(scale) - 1.0).abs() < 1e-12);
+    assert!((s.velocity_input(-scale) + 1.0).abs() < 1e-12);
+    let mut last = -1.0 - 1e-12;
+    for i in 0..=20_000 {
+        let v = -scale + 2.0 * scale * i as f64 / 20_000.0;
+        let x = s.velocity_input(v);
+        assert!(x > last, "not increasing at {v}");
+        assert!((x + s.velocity_input(-v)).abs() < 1e-12, "not odd at {v}");
+        last = x;
+    }
+    let h = 1e-9;
+    let slope = s.velocity_input(h) / h;
+    let expected = 1.0 / (k * (scale / k).asinh());
+    assert!((slope / expected - 1.0).abs() < 1e-9);
+    let decades = [1e-3, 1e-2, 1e-1, 1.0, 10.0, 100.0];
+    for w in decades.windows(2) {
+        let room = s.velocity_input(w[1]) - s.velocity_input(w[0]);
+        assert!(room > 0.1, "{} to {} rad/s: {room}", w[0], w[1]);
+    }
+    let linear = NetScaling {
+        velocity_knee: None,
+        ..s
+    };
+    assert!(linear.velocity_input(1e-3) < 4e-6);
 }

@@ -55,6 +55,10 @@ pub struct JointActuator {
     pub kp: f64,
     /// PD derivative gain \[rotor N·m per link rad/s\]; default critically damped at q = 0.
     pub kd: Option<f64>,
+    /// Rotor speed limit, the drive's input-speed rating \[rad/s\], > 0. Default 366.5 (3500 r/min,
+    /// [`armsim_actuator::RATED_INPUT_SPEED`]).
+    #[serde(default = "armsim_actuator::default_rotor_speed_limit")]
+    pub rotor_speed_limit: f64,
 }
 
 impl JointActuator {
@@ -168,6 +172,7 @@ fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
         ("torque_limit", a.torque_limit),
         ("friction_scale", a.friction_scale),
         ("kp", a.kp),
+        ("rotor_speed_limit", a.rotor_speed_limit),
     ];
     for (f, v) in positive {
         if !(v.is_finite() && v > 0.0) {

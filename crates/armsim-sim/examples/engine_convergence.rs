@@ -3,7 +3,7 @@
 use armsim_sim::arm::{run::*, setup::*, spec::*};
 use armsim_sim::engine::*;
 fn main() {
-    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "default").unwrap();
     for dt in [1e-3, 5e-4, 2.5e-4, 1e-4] {
         spec.physics_dt = dt;
         let mut arm = prepare(&spec, "d").unwrap();

@@ -95,8 +95,8 @@ pub enum SetupError {
     /// A drive that breaks the sizing rule along the trajectory.
     #[error("{0}")]
     Undersized(Box<UndersizedDrive>),
-    /// A move that needs a rotor speed beyond the friction fit.
-    #[error("{spec}: `trajectory.segments[{segment}]`: joint `{joint}` would need a rotor speed of {speed:.3} rad/s, beyond the friction fit's range ({limit:.3} rad/s): make the move slower or smaller")]
+    /// A move that needs a rotor speed beyond the drive's rotor speed limit.
+    #[error("{spec}: `trajectory.segments[{segment}]`: joint `{joint}` would need a rotor speed of {speed:.3} rad/s, beyond its drive's rotor_speed_limit ({limit:.3} rad/s, the input-speed rating): make the move slower or smaller")]
     RotorSpeed {
         /// The spec's name.
         spec: String,
@@ -106,7 +106,7 @@ pub enum SetupError {
         joint: String,
         /// Peak rotor speed of the move \[rad/s\].
         speed: f64,
-        /// The fit's peak in that sense \[rad/s\].
+        /// The drive's rotor speed limit \[rad/s\].
         limit: f64,
     },
     /// An actuator parameter that is not physical.

@@ -52,6 +52,21 @@ pub struct AdaptationSeries {
     pub neg: Vec<Adaptation>,
 }
 
+/// What a joint's reference asks of its drive, against its limits (rotor side).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DriveDemand {
+    /// Peak rotor speed n|q̇_ref| \[rad/s\].
+    pub peak_rotor_speed: f64,
+    /// The drive's rotor speed limit \[rad/s\].
+    pub rotor_speed_limit: f64,
+    /// Peak motor torque the reference needs (inertia, link dynamics, plant friction) \[N·m\].
+    pub peak_motor_torque: f64,
+    /// The drive's torque limit \[N·m\].
+    pub torque_limit: f64,
+    /// The bound on |T_m − g_j/n| (the network's torque range) \[N·m\].
+    pub friction_envelope: f64,
+}
+
 /// One joint in `summary.json`.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct JointSummary {
@@ -62,6 +77,8 @@ pub struct JointSummary {
     pub friction_variation: f64,
     /// The actuator's friction size factor (`friction_scale` in actuators.toml).
     pub friction_scale: f64,
+    /// What the reference asks of the drive (peak rotor speed, peak motor torque) and its bounds.
+    pub drive: DriveDemand,
     /// How well the joint's network fits its training patterns (`null` if it was not trained).
     pub network: Option<crate::arm::model::NetworkQuality>,
     /// e_ss per mode.
@@ -74,10 +91,49 @@ pub struct JointSummary {
     pub adaptation: AdaptationSeries,
     /// RMS tracking error over the last repetition, per mode \[deg\].
     pub rms_error_deg: BTreeMap<String, f64>,
+    /// RMS tracking error during the motions (every segment's, holds excluded) of the last
+    /// repetition, per mode \[deg\].
+    pub motion_rms_error_deg: BTreeMap<String, f64>,
     /// Max |e| over the last repetition, per mode \[deg\].
     pub max_abs_error_deg: BTreeMap<String, f64>,
-    /// Physics steps with the rotor beyond the friction fit, all modes and repetitions.
-    pub friction_envelope_violations: usize,
+    /// Per mode, the fraction of physics steps (all its repetitions) with the rotor beyond the
+    /// friction fit's junction, where the continued law gives the friction.
+    pub beyond_fit_fraction: BTreeMap<String, f64>,
+}
+
+/// One joint's tracking during one segment's motion, last repetition per mode \[deg\].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentJoint {
+    /// Joint name.
+    pub name: String,
+    /// RMS of e during the motion, per mode.
+    pub rms_deg: BTreeMap<String, f64>,
+    /// Max |e| during the motion, per mode.
+    pub max_deg: BTreeMap<String, f64>,
+    /// e_ss at the end of the segment's hold, per mode (absent where the joint did not move).
+    pub e_ss_deg: BTreeMap<String, f64>,
+    /// Whether that window had settled, per mode.
+    pub settled: BTreeMap<String, bool>,
+}
+
+/// One segment in `summary.json`: its timing and the tracking during its motion (last repetition
+/// of each mode).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct SegmentSummary {
+    /// `targets`, `waypoints`, `cartesian` or `file`.
+    pub kind: String,
+    /// Start of the motion \[s\] into the repetition.
+    pub start_s: f64,
+    /// Start of the hold \[s\].
+    pub motion_end_s: f64,
+    /// End of the hold \[s\].
+    pub end_s: f64,
+    /// RMS of the end effector's position error |FK(q_ref) − FK(q)| during the motion, per mode \[mm\].
+    pub end_effector_rms_mm: BTreeMap<String, f64>,
+    /// Max of it, per mode \[mm\].
+    pub end_effector_max_mm: BTreeMap<String, f64>,
+    /// Per joint.
+    pub joints: Vec<SegmentJoint>,
 }
 
 /// `summary.json`.
@@ -95,6 +151,10 @@ pub struct Summary {
     pub modes: Vec<String>,
     /// Per joint.
     pub joints: Vec<JointSummary>,
+    /// The end effector of the tracking metrics (a link name).
+    pub end_effector: String,
+    /// Per segment, the tracking during its motion.
+    pub segments: Vec<SegmentSummary>,
     /// Simulated time, all modes and repetitions \[s\].
     pub sim_time_s: f64,
     /// Wall time of the whole run \[s\]: setup, training, the repetitions and the side studies
@@ -259,11 +319,12 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
     for (j, jt) in arm.joints.iter().enumerate() {
         let mut e_ss = BTreeMap::new();
         let mut rms = BTreeMap::new();
+        let mut motion_rms = BTreeMap::new();
         let mut max = BTreeMap::new();
         let mut gain = GainSeries::default();
         let mut settled = BTreeMap::new();
         let mut adaptation = AdaptationSeries::default();
-        let mut violations = 0;
+        let mut beyond = BTreeMap::new();
         for r in runs {
             let name = r.mode.name().to_string();
             let series = SenseSeries {
@@ -287,14 +348,20 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
                 },
             );
             if let Some(last) = r.repetitions.last() {
+                let (sum, count) = last.segments.iter().fold((0.0, 0usize), |(s, c), m| {
+                    (s + m.rms_error[j].powi(2) * m.samples as f64, c + m.samples)
+                });
+                if count > 0 {
+                    motion_rms.insert(name.clone(), (sum / count as f64).sqrt().to_degrees());
+                }
                 rms.insert(name.clone(), last.rms_error[j].to_degrees());
                 max.insert(name.clone(), last.max_abs_error[j].to_degrees());
             }
-            violations += r
-                .repetitions
-                .iter()
-                .map(|x| x.envelope_violations[j])
-                .sum::<usize>();
+            let steps: usize = r.repetitions.iter().map(|x| x.physics_steps).sum();
+            let out: usize = r.repetitions.iter().map(|x| x.beyond_fit_steps[j]).sum();
+            if steps > 0 {
+                beyond.insert(name.clone(), out as f64 / steps as f64);
+            }
             if r.mode == CompensationMode::NnFuzzy {
                 let kept = r.repetitions.len() + 1;
                 gain.pos = r.gains.iter().take(kept).map(|g| g[j][0]).collect();
@@ -307,14 +374,22 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             name: jt.name.clone(),
             friction_variation: jt.friction_variation,
             friction_scale: jt.friction_scale,
-            network: jt.network_quality,
+            drive: DriveDemand {
+                peak_rotor_speed: arm.needs.peak_rotor_speed[j],
+                rotor_speed_limit: jt.rotor_speed_limit(),
+                peak_motor_torque: arm.needs.motor_torque[j].0,
+                torque_limit: jt.bounds.torque_limit,
+                friction_envelope: jt.bounds.friction_envelope,
+            },
+            network: jt.network_quality.clone(),
             e_ss_deg: e_ss,
             gain,
             settled,
             adaptation,
             rms_error_deg: rms,
+            motion_rms_error_deg: motion_rms,
             max_abs_error_deg: max,
-            friction_envelope_violations: violations,
+            beyond_fit_fraction: beyond,
         });
     }
     let reps: usize = runs.iter().map(|r| r.repetitions.len()).sum();
@@ -326,6 +401,8 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
         control_period: spec.control_period,
         modes: spec.modes.iter().map(|m| m.name().to_string()).collect(),
         joints,
+        end_effector: arm.model.links[arm.end_effector].name.clone(),
+        segments: segment_summaries(arm, runs),
         sim_time_s: sim_time,
         wall_time_s,
         loop_wall_time_s,
@@ -336,4 +413,66 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
         },
         complete,
     }
+}
+
+/// Per segment, the last repetition's tracking during the motion in each mode.
+fn segment_summaries(arm: &ArmModel, runs: &[ModeRuns]) -> Vec<SegmentSummary> {
+    arm.trajectory
+        .segments
+        .iter()
+        .enumerate()
+        .map(|(k, seg)| {
+            let mut ee_rms = BTreeMap::new();
+            let mut ee_max = BTreeMap::new();
+            let mut joints: Vec<SegmentJoint> = arm
+                .joints
+                .iter()
+                .map(|jt| SegmentJoint {
+                    name: jt.name.clone(),
+                    rms_deg: BTreeMap::new(),
+                    max_deg: BTreeMap::new(),
+                    e_ss_deg: BTreeMap::new(),
+                    settled: BTreeMap::new(),
+                })
+                .collect();
+            for r in runs {
+                let Some(last) = r.repetitions.last() else {
+                    continue;
+                };
+                if let Some(row) = last.holds.get(k) {
+                    for (sj, w) in joints.iter_mut().zip(row) {
+                        if let Some(w) = w {
+                            let name = r.mode.name().to_string();
+                            sj.e_ss_deg
+                                .insert(name.clone(), w.steady_state_error.to_degrees());
+                            sj.settled.insert(name, w.settled);
+                        }
+                    }
+                }
+                let Some(m) = last.segments.get(k) else {
+                    continue;
+                };
+                if m.samples == 0 {
+                    continue;
+                }
+                let name = r.mode.name().to_string();
+                ee_rms.insert(name.clone(), 1e3 * m.end_effector_rms_error);
+                ee_max.insert(name.clone(), 1e3 * m.end_effector_max_error);
+                for (j, sj) in joints.iter_mut().enumerate() {
+                    sj.rms_deg.insert(name.clone(), m.rms_error[j].to_degrees());
+                    sj.max_deg
+                        .insert(name.clone(), m.max_abs_error[j].to_degrees());
+                }
+            }
+            SegmentSummary {
+                kind: seg.kind.to_string(),
+                start_s: seg.start,
+                motion_end_s: seg.motion_end,
+                end_s: seg.end,
+                end_effector_rms_mm: ee_rms,
+                end_effector_max_mm: ee_max,
+                joints,
+            }
+        })
+        .collect()
 }

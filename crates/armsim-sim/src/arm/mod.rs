@@ -5,6 +5,7 @@
 
 pub mod error;
 pub mod experiment;
+pub mod ik;
 pub mod model;
 pub mod networks;
 pub mod report;
@@ -14,3 +15,4 @@ pub mod spec;
 pub mod state;
 pub mod step;
 pub mod studies;
+pub mod trajectory;

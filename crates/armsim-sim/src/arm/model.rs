@@ -2,7 +2,7 @@
 //! [`crate::arm::setup::prepare`]; the networks are filled in by [`crate::arm::networks`].
 
 use armsim_actuator::{DriveParams, ElasticDrive, FrictionModel, Sense};
-use armsim_control::{Accuracy, FrictionNet, MinimumJerkMove, PdGains, TorqueBounds};
+use armsim_control::{Accuracy, FrictionNet, JointPath, PdGains, TorqueBounds};
 use armsim_dynamics::Multibody;
 use armsim_model::{ActuatorsFile, RobotModel};
 use serde::Serialize;
@@ -11,12 +11,16 @@ use crate::arm::spec::ExperimentSpec;
 use crate::engine::DriveSprings;
 
 /// How well a joint's network fits its training patterns, as trained (or loaded from the cache).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NetworkQuality {
     /// `1 − RMS/range`, R², RMS \[N·m\] and the number of patterns.
     pub accuracy: Accuracy,
     /// `∂NN/∂T` at rest (T = 0, θ̇_r = 0): near 1 means the network learned the identity (DESIGN §5).
     pub dnn_dtorque_at_rest: f64,
+    /// The operating range the patterns cover (rotor speeds; the velocity map's knee).
+    pub range: armsim_control::OperatingRange,
+    /// RMS error per speed band (creep, stick-slip, fit, beyond the fit).
+    pub bands: Vec<armsim_control::BandAccuracy>,
     /// Whether the weights came from the cache (not written: a rerun must give the same files).
     #[serde(skip)]
     pub from_cache: bool,
@@ -47,12 +51,19 @@ pub struct ArmJoint {
     pub net: Option<FrictionNet>,
     /// How well it fits (after training).
     pub network_quality: Option<NetworkQuality>,
+    /// The operating range its network is trained for, from the trajectory's peak rotor speed.
+    pub operating_range: armsim_control::OperatingRange,
     /// The drive the network is trained for: the actuator with I_s = M_jj at home, the nominal
     /// friction, and the friction envelope as its torque range.
     pub training_drive: DriveParams,
 }
 
 impl ArmJoint {
+    /// The rotor speed limit (the drive's input-speed rating) \[rad/s\].
+    pub fn rotor_speed_limit(&self) -> f64 {
+        self.training_drive.rotor_speed_limit
+    }
+
     /// Gear ratio n.
     pub fn gear_ratio(&self) -> f64 {
         self.elastic.gear_ratio
@@ -62,14 +73,21 @@ impl ArmJoint {
 /// A resolved segment of the trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedSegment {
-    /// Per joint move (start, end, rest before it = segment start time).
-    pub moves: Vec<MinimumJerkMove>,
+    /// The segment's kind as the spec names it (`targets`, `waypoints`, `cartesian`, `file`).
+    pub kind: &'static str,
+    /// Per joint reference over the segment (at rest before its start, held after its motion).
+    pub moves: Vec<JointPath>,
+    /// End of the motion, start of the hold \[s\].
+    pub motion_end: f64,
     /// Start time of the move \[s\].
     pub start: f64,
     /// End of the hold \[s\].
     pub end: f64,
-    /// Per joint: the sense of its move, if it moves.
+    /// Per joint: the sense in which it last moved before the hold, if it moves.
     pub senses: Vec<Option<Sense>>,
+    /// Cartesian segments: the link whose origin follows the path and its reference positions
+    /// at the tabulated instants (for the path test) \[m\].
+    pub cartesian_link: Option<usize>,
 }
 
 /// The trajectory, sampled by time.
@@ -114,6 +132,8 @@ pub struct StepSettings {
     pub substeps: usize,
     /// PD + G: the model's g_j(q)/n added to the PD torque.
     pub gravity_feedforward: bool,
+    /// Inverse-dynamics feed-forward of the reference instead of g_j(q)/n.
+    pub inverse_dynamics: bool,
     /// The network's torque input.
     pub network_input: armsim_control::NetworkInput,
     /// Window at the end of each hold over which e_ss is averaged \[s\].
@@ -128,6 +148,7 @@ impl StepSettings {
             control_period: spec.control_period,
             substeps: (spec.control_period / spec.physics_dt).round() as usize,
             gravity_feedforward: spec.gravity_feedforward,
+            inverse_dynamics: spec.feedforward == crate::arm::spec::Feedforward::InverseDynamics,
             network_input: spec.network_input,
             steady_state_window: spec.steady_state_window,
         }
@@ -156,6 +177,10 @@ pub struct ArmModel {
     pub settings: StepSettings,
     /// Per joint, the worst gravity load along the trajectory, signed \[N·m\], rotor side.
     pub worst_gravity_load: Vec<f64>,
+    /// The link whose origin is the end effector of the tracking metrics (a model link index).
+    pub end_effector: usize,
+    /// What the reference asks of each drive (speeds, torques), as resolved.
+    pub needs: crate::arm::trajectory::TrajectoryNeeds,
     /// Warnings found while preparing (an undersized drive allowed by `allow_undersized`).
     pub warnings: Vec<String>,
 }

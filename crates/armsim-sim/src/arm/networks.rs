@@ -42,7 +42,9 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
         .enumerate()
         .map(|(j, joint)| {
             let seed = spec.seed.wrapping_add(1_000_003 * j as u64);
+            let range = joint.operating_range;
             let key = serde_json::json!({
+                "range": range,
                 "format": armsim_control::WEIGHTS_FORMAT,
                 "code_version": armsim_control::NETWORK_CODE_VERSION,
                 "drive": joint.training_drive,
@@ -58,6 +60,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                         let same = w.drive == joint.training_drive
                             && w.pd == joint.pd
                             && w.patterns == spec.patterns
+                            && w.range == range
                             && w.pattern_seed == seed;
                         if same {
                             return Ok((w, true));
@@ -70,6 +73,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                 &joint.pd,
                 &spec.training,
                 &spec.patterns,
+                &range,
                 seed,
                 |_| true,
             )
@@ -90,6 +94,8 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
         joint.network_quality = Some(NetworkQuality {
             accuracy: w.accuracy,
             dnn_dtorque_at_rest: w.dnn_dtorque_at_rest,
+            range: w.range,
+            bands: w.bands.clone(),
             from_cache: hit,
         });
         joint.net = Some(w.network);

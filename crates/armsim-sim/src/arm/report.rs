@@ -184,6 +184,7 @@ pub fn write_experiment(
     }
     if arm.spec.outputs.plots {
         plot_tracking(arm, runs, dir)?;
+        plot_end_effector(arm, runs, dir)?;
         plot_adaptation(arm, summary, dir)?;
         plot_torques(arm, runs, dir)?;
         let mut md = report_markdown(arm, summary);
@@ -220,6 +221,49 @@ fn plot_tracking(arm: &ArmModel, runs: &[ModeRuns], dir: &StagedDir) -> Result<(
         panels.push(p);
     }
     draw_png(&dir.file("tracking_error.png")?, 1000, 260, &panels)?;
+    Ok(())
+}
+
+/// The end effector's position error |FK(q_ref) − FK(q)| along the last repetition of each mode.
+fn plot_end_effector(
+    arm: &ArmModel,
+    runs: &[ModeRuns],
+    dir: &StagedDir,
+) -> Result<(), ReportError> {
+    let mb = &arm.multibody;
+    let mut ws = mb.workspace();
+    let link = arm.end_effector;
+    let mut p = Panel::new(
+        format!(
+            "end effector `{}`: position error along the path, last repetition",
+            arm.model.links[link].name
+        ),
+        "t [s]",
+        "|FK(q_ref) − FK(q)| [mm]",
+    )
+    .hline(0.0);
+    let (mut q, mut q_ref) = (vec![0.0; arm.joints.len()], vec![0.0; arm.joints.len()]);
+    for (c, r) in runs.iter().enumerate() {
+        if let Some(rep) = r.repetitions.last() {
+            let pts = rep
+                .samples
+                .iter()
+                .map(|(t, row)| {
+                    for (j, x) in row.iter().enumerate() {
+                        q[j] = x.q;
+                        q_ref[j] = x.q_ref;
+                    }
+                    armsim_dynamics::forward_kinematics(mb, &mut ws, &q);
+                    let a = armsim_dynamics::link_pose(mb, &ws, link).pos;
+                    armsim_dynamics::forward_kinematics(mb, &mut ws, &q_ref);
+                    let b = armsim_dynamics::link_pose(mb, &ws, link).pos;
+                    (*t, 1e3 * (b - a).norm())
+                })
+                .collect();
+            p = p.with(Series::line(r.mode.name(), pts, c));
+        }
+    }
+    draw_png(&dir.file("end_effector_error.png")?, 1000, 320, &[p])?;
     Ok(())
 }
 
@@ -412,11 +456,137 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             r,
             "\nThe fuzzy gains' last update (+ / −; `saturated`: the window's motor torque was clamped and the gain \
              kept; `not_improving`: a raise that did not reduce |e_ss| was taken back; `at_bound`: held at {:?}; \
-             `learned_unsettled`: learned from a window still drifting): {}.",
+             `unsettled`: the window was still drifting, the gain kept): {}.",
             armsim_control::GAIN_BOUNDS,
             adaptations.join(", ")
         );
     }
+}
+
+/// The tracking during motion: per segment the end effector's error, per joint the RMS in motion
+/// and the nn_fuzzy / none ratios (of that RMS, and of the settled e_ss).
+fn motion_tables(r: &mut String, s: &Summary) {
+    let modes = &s.modes;
+    let moving: Vec<(usize, &crate::arm::experiment::SegmentSummary)> = s
+        .segments
+        .iter()
+        .enumerate()
+        .filter(|(_, g)| !g.end_effector_rms_mm.is_empty())
+        .collect();
+    if moving.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        r,
+        "\nTracking during each segment's motion (from its start to its hold), last repetition: the end effector `{}`'s position error |FK(q_ref) − FK(q)| in mm, RMS / max:\n",
+        s.end_effector
+    );
+    let _ = writeln!(
+        r,
+        "| segment | kind | motion [s] | {} |\n|---|---|---|{}",
+        modes.join(" | "),
+        "---|".repeat(modes.len())
+    );
+    for (k, g) in &moving {
+        let cells: Vec<String> = modes
+            .iter()
+            .map(
+                |m| match (g.end_effector_rms_mm.get(m), g.end_effector_max_mm.get(m)) {
+                    (Some(a), Some(b)) => format!("{a:.3} / {b:.3}"),
+                    _ => "–".into(),
+                },
+            )
+            .collect();
+        let _ = writeln!(
+            r,
+            "| {k} | {} | {:.2}–{:.2} | {} |",
+            g.kind,
+            g.start_s,
+            g.motion_end_s,
+            cells.join(" | ")
+        );
+    }
+    let (Some(none), Some(fuzzy)) = (
+        modes.iter().find(|m| *m == "none"),
+        modes.iter().find(|m| *m == "nn_fuzzy"),
+    ) else {
+        return;
+    };
+    let _ = writeln!(
+        r,
+        "\nPer joint, nn_fuzzy against PD alone at the last repetition: the RMS tracking error during the motions (holds excluded) and the e_ss at the holds (the worse sense's |e_ss| ratio; \\* where a window of either mode had not settled, so the ratio compares transients; `both lower` is judged on settled windows only):\n\n| joint | RMS in motion {none} [deg] | {fuzzy} [deg] | ratio | e_ss ratio (worse sense) | both lower |\n|---|---|---|---|---|---|"
+    );
+    for j in &s.joints {
+        let (a, b) = (
+            j.motion_rms_error_deg.get(none.as_str()),
+            j.motion_rms_error_deg.get(fuzzy.as_str()),
+        );
+        let rms_ratio = match (a, b) {
+            (Some(a), Some(b)) if *a > 0.0 => Some(b / a),
+            _ => None,
+        };
+        let ess = ess_ratio(j, none, fuzzy);
+        let lower = match (rms_ratio, ess) {
+            (Some(x), Some((y, true))) => {
+                if x < 1.0 && y < 1.0 {
+                    "yes"
+                } else {
+                    "**no**"
+                }
+            }
+            (Some(x), Some((_, false))) if x >= 1.0 => "**no** (in motion)",
+            (Some(_), Some((_, false))) => "unsettled",
+            _ => "–",
+        };
+        let _ = writeln!(
+            r,
+            "| {} | {} | {} | {} | {} | {} |",
+            j.name,
+            a.map_or("–".into(), |x| format!("{x:.4}")),
+            b.map_or("–".into(), |x| format!("{x:.4}")),
+            rms_ratio.map_or("–".into(), |x| format!("{x:.3}")),
+            match ess {
+                Some((x, true)) => format!("{x:.3}"),
+                Some((x, false)) => format!("{x:.3}\\*"),
+                None => "–".into(),
+            },
+            lower
+        );
+    }
+}
+
+/// The worse sense's |e_ss(fuzzy)| / |e_ss(none)| at the last repetition, and whether every window
+/// used had settled in both modes; `None` where the joint made no move.
+fn ess_ratio(
+    j: &crate::arm::experiment::JointSummary,
+    none: &str,
+    fuzzy: &str,
+) -> Option<(f64, bool)> {
+    let (en, ef, sn, sf) = (
+        j.e_ss_deg.get(none)?,
+        j.e_ss_deg.get(fuzzy)?,
+        j.settled.get(none)?,
+        j.settled.get(fuzzy)?,
+    );
+    let mut worst: Option<(f64, bool)> = None;
+    for (e0, e1, s0, s1) in [
+        (&en.pos, &ef.pos, &sn.pos, &sf.pos),
+        (&en.neg, &ef.neg, &sn.neg, &sf.neg),
+    ] {
+        let (Some(a), Some(b)) = (last(e0), last(e1)) else {
+            continue;
+        };
+        if a == 0.0 {
+            continue;
+        }
+        let settled = last_flag(s0) == Some(true) && last_flag(s1) == Some(true);
+        let x = (b / a).abs();
+        worst = Some(match worst {
+            None => (x, settled),
+            Some((w, ok)) => (w.max(x), ok && settled),
+        });
+    }
+    worst
 }
 
 /// The markdown report.
@@ -426,13 +596,17 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
     let _ = writeln!(
         r,
-        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, gravity feed-forward {}, \
+        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, feed-forward: {}, \
          network torque input `{}`. Simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}; {:.1} s for the whole run, training and side studies included){}.\n",
         s.dt,
         s.control_period,
         spec.repetitions,
         arm.total_time(),
-        if spec.gravity_feedforward { "on (PD+G)" } else { "off (PD)" },
+        match (spec.feedforward, spec.gravity_feedforward) {
+            (crate::arm::spec::Feedforward::InverseDynamics, _) => "inverse dynamics of the reference (RNEA + rotor inertia)",
+            (_, true) => "gravity (PD+G)",
+            (_, false) => "none (PD)",
+        },
         match spec.network_input {
             crate::arm::spec::NetworkInput::Resulting => "resulting (T_m − g_j/n)",
             crate::arm::spec::NetworkInput::Motor => "motor (T_m)",
@@ -445,6 +619,7 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     );
     let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
     ess_table(&mut r, arm, s);
+    motion_tables(&mut r, s);
     if s.joints.iter().any(|j| j.network.is_some()) {
         let _ = writeln!(
             r,
@@ -467,16 +642,27 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
             }
         }
     }
-    let _ = writeln!(r, "\n![tracking error](tracking_error.png)\n\n![e_ss and gain](ess_and_gain.png)\n\n![torques](torques.png)\n");
-    let violations: usize = s
+    let _ = writeln!(r, "\n![tracking error](tracking_error.png)\n\n![end effector error](end_effector_error.png)\n\n![e_ss and gain](ess_and_gain.png)\n\n![torques](torques.png)\n");
+    let beyond: Vec<String> = s
         .joints
         .iter()
-        .map(|j| j.friction_envelope_violations)
-        .sum();
-    let _ = writeln!(
-        r,
-        "Rotor beyond the friction fit's range: {violations} physics steps in all."
-    );
+        .filter_map(|j| {
+            let worst = j.beyond_fit_fraction.values().copied().fold(0.0, f64::max);
+            (worst > 0.0).then(|| format!("{} {:.1}%", j.name, 100.0 * worst))
+        })
+        .collect();
+    if beyond.is_empty() {
+        let _ = writeln!(
+            r,
+            "No rotor went beyond the friction fit's junction: the paper's law held throughout."
+        );
+    } else {
+        let _ = writeln!(
+            r,
+            "Time with the rotor beyond the friction fit's junction, where the continued law gives the friction (worst mode): {}.",
+            beyond.join(", ")
+        );
+    }
     r
 }
 

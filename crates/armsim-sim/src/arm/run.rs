@@ -19,8 +19,8 @@ pub struct Repetition {
     pub rms_error: Vec<f64>,
     /// Max |e| per joint \[rad\].
     pub max_abs_error: Vec<f64>,
-    /// Physics steps with the rotor beyond the friction fit, per joint.
-    pub envelope_violations: Vec<usize>,
+    /// Physics steps with the rotor beyond the friction fit's junction (the continued law), per joint.
+    pub beyond_fit_steps: Vec<usize>,
     /// Recorded samples: (t, per joint), every `record_every` control instants.
     pub samples: Vec<(f64, Vec<JointSample>)>,
     /// Physics steps taken.
@@ -32,6 +32,41 @@ pub struct Repetition {
     pub window_drift: Vec<[Option<f64>; 2]>,
     /// Per joint and sense, whether the motor torque command was clamped in the window.
     pub window_saturated: Vec<[Option<bool>; 2]>,
+    /// Per segment, the tracking during its motion (from its start to the start of its hold).
+    pub segments: Vec<MotionMetrics>,
+    /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
+    /// not move in that segment).
+    pub holds: Vec<Vec<Option<HoldWindow>>>,
+}
+
+/// The e_ss window at the end of one hold, for one joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct HoldWindow {
+    /// The sense in which the joint last moved before the hold.
+    pub sense: armsim_actuator::Sense,
+    /// Mean e over the window \[rad\].
+    pub steady_state_error: f64,
+    /// At rest over the window ([`SETTLED_DRIFT_DEG`]).
+    pub settled: bool,
+    /// e's change over the window, last minus first sample \[rad\].
+    pub drift: f64,
+    /// The motor torque command was clamped in the window.
+    pub saturated: bool,
+}
+
+/// The tracking of one segment's motion.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct MotionMetrics {
+    /// Per joint RMS of e = q_ref − q during the motion \[rad\].
+    pub rms_error: Vec<f64>,
+    /// Per joint max |e| during the motion \[rad\].
+    pub max_abs_error: Vec<f64>,
+    /// RMS of the end effector's position error |FK(q_ref) − FK(q)| during the motion \[m\].
+    pub end_effector_rms_error: f64,
+    /// Max of the end effector's position error during the motion \[m\].
+    pub end_effector_max_error: f64,
+    /// Control instants in the motion.
+    pub samples: usize,
 }
 
 /// A window counts as settled when the rotor stayed in a stick branch below the stick velocity
@@ -52,63 +87,173 @@ struct Window {
 
 /// The tracking metrics of a repetition, accumulated period by period.
 struct Metrics {
-    windows: Vec<[Window; 2]>,
+    /// `[segment][joint]`.
+    windows: Vec<Vec<Window>>,
     sum_sq: Vec<f64>,
     max_abs: Vec<f64>,
+    /// Per segment: sums of e² and the max |e| per joint, the end effector's, and the count.
+    motion: Vec<MotionMetrics>,
+    workspace: armsim_dynamics::Workspace,
+    q: Vec<f64>,
+    q_ref: Vec<f64>,
 }
 
 impl Metrics {
-    fn new(n: usize) -> Self {
+    fn new(model: &ArmModel) -> Self {
+        let n = model.joints.len();
         Metrics {
-            windows: vec![[Window::default(); 2]; n],
+            windows: vec![vec![Window::default(); n]; model.trajectory.segments.len()],
             sum_sq: vec![0.0; n],
             max_abs: vec![0.0; n],
+            motion: vec![
+                MotionMetrics {
+                    rms_error: vec![0.0; n],
+                    max_abs_error: vec![0.0; n],
+                    ..MotionMetrics::default()
+                };
+                model.trajectory.segments.len()
+            ],
+            workspace: model.multibody.workspace(),
+            q: vec![0.0; n],
+            q_ref: vec![0.0; n],
         }
+    }
+
+    /// During a segment's motion: the joints' errors and the end effector's.
+    fn observe_motion(&mut self, model: &ArmModel, state: &ArmState) {
+        let m = &mut self.motion[state.segment];
+        for (j, x) in state.sample.iter().enumerate() {
+            m.rms_error[j] += x.e * x.e;
+            m.max_abs_error[j] = m.max_abs_error[j].max(x.e.abs());
+            self.q[j] = x.q;
+            self.q_ref[j] = x.q_ref;
+        }
+        let mb = &model.multibody;
+        armsim_dynamics::forward_kinematics(mb, &mut self.workspace, &self.q);
+        let p = armsim_dynamics::link_pose(mb, &self.workspace, model.end_effector).pos;
+        armsim_dynamics::forward_kinematics(mb, &mut self.workspace, &self.q_ref);
+        let p_ref = armsim_dynamics::link_pose(mb, &self.workspace, model.end_effector).pos;
+        let d = (p_ref - p).norm();
+        m.end_effector_rms_error += d * d;
+        m.end_effector_max_error = m.end_effector_max_error.max(d);
+        m.samples += 1;
+    }
+
+    /// The motion metrics with the sums turned into RMS values.
+    fn motion_metrics(&self) -> Vec<MotionMetrics> {
+        self.motion
+            .iter()
+            .map(|m| {
+                let k = m.samples.max(1) as f64;
+                MotionMetrics {
+                    rms_error: m.rms_error.iter().map(|s| (s / k).sqrt()).collect(),
+                    max_abs_error: m.max_abs_error.clone(),
+                    end_effector_rms_error: (m.end_effector_rms_error / k).sqrt(),
+                    end_effector_max_error: m.end_effector_max_error,
+                    samples: m.samples,
+                }
+            })
+            .collect()
     }
 
     /// Observes the period that started at `t`: e_ss sums over the last `steady_state_window` of
     /// each segment's hold, in the sense of that segment's move.
     fn observe(&mut self, model: &ArmModel, state: &ArmState, t: f64) {
         let seg = &model.trajectory.segments[state.segment];
+        if t >= seg.start && t < seg.motion_end {
+            self.observe_motion(model, state);
+        }
         let in_window = t >= seg.end - model.settings.steady_state_window - 1e-12;
         for (j, x) in state.sample.iter().enumerate() {
             let e = x.e;
-            if in_window {
-                if let Some(s) = seg.senses[j] {
-                    let w = &mut self.windows[j][sense_index(s)];
-                    let jt = &model.joints[j];
-                    let stuck = matches!(
-                        state.friction[j].branch,
-                        FrictionBranch::Stick | FrictionBranch::FinalStick
-                    ) && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
-                    if w.n == 0 {
-                        w.first = e;
-                        w.all_stuck = true;
-                    }
-                    w.sum += e;
-                    w.n += 1;
-                    w.last = e;
-                    w.all_stuck &= stuck;
-                    w.saturated |= state.saturated[j];
+            if in_window && seg.senses[j].is_some() {
+                let w = &mut self.windows[state.segment][j];
+                let jt = &model.joints[j];
+                let stuck = matches!(
+                    state.friction[j].branch,
+                    FrictionBranch::Stick | FrictionBranch::FinalStick
+                ) && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
+                if w.n == 0 {
+                    w.first = e;
+                    w.all_stuck = true;
                 }
+                w.sum += e;
+                w.n += 1;
+                w.last = e;
+                w.all_stuck &= stuck;
+                w.saturated |= state.saturated[j];
             }
             self.sum_sq[j] += e * e;
             self.max_abs[j] = self.max_abs[j].max(e.abs());
         }
     }
 
-    /// Per joint and sense, `f` of the window, `None` where there was none.
-    fn per_window<T>(&self, f: impl Fn(&Window) -> T) -> Vec<[Option<T>; 2]> {
+    /// Per segment and joint, the window at the end of its hold.
+    fn holds(&self, model: &ArmModel) -> Vec<Vec<Option<HoldWindow>>> {
         self.windows
             .iter()
-            .map(|w| {
-                [
-                    (w[0].n > 0).then(|| f(&w[0])),
-                    (w[1].n > 0).then(|| f(&w[1])),
-                ]
+            .zip(&model.trajectory.segments)
+            .map(|(row, seg)| {
+                row.iter()
+                    .zip(&seg.senses)
+                    .map(|(w, sense)| {
+                        let sense = (*sense)?;
+                        (w.n > 0).then(|| HoldWindow {
+                            sense,
+                            steady_state_error: w.sum / w.n as f64,
+                            settled: w.all_stuck
+                                || (w.last - w.first).abs().to_degrees() < SETTLED_DRIFT_DEG,
+                            drift: w.last - w.first,
+                            saturated: w.saturated,
+                        })
+                    })
+                    .collect()
             })
             .collect()
     }
+}
+
+/// Per joint and sense, the holds in that sense taken together: e_ss the mean over the settled
+/// windows (over all of them, marked unsettled, where none settled); saturated if any window used
+/// was; the drift of the last window used. With one hold per sense (as in the small-move
+/// experiment) it is that hold's window.
+#[allow(clippy::type_complexity)] // four parallel per-joint, per-sense tables
+fn per_sense(
+    holds: &[Vec<Option<HoldWindow>>],
+    n: usize,
+) -> (
+    Vec<[Option<f64>; 2]>,
+    Vec<[Option<bool>; 2]>,
+    Vec<[Option<f64>; 2]>,
+    Vec<[Option<bool>; 2]>,
+) {
+    let mut e = vec![[None; 2]; n];
+    let mut settled = vec![[None; 2]; n];
+    let mut drift = vec![[None; 2]; n];
+    let mut saturated = vec![[None; 2]; n];
+    for j in 0..n {
+        for si in 0..2 {
+            let all: Vec<&HoldWindow> = holds
+                .iter()
+                .filter_map(|row| row[j].as_ref())
+                .filter(|w| sense_index(w.sense) == si)
+                .collect();
+            if all.is_empty() {
+                continue;
+            }
+            let good: Vec<&HoldWindow> = all.iter().copied().filter(|w| w.settled).collect();
+            let used = if good.is_empty() { &all } else { &good };
+            e[j][si] = Some(if used.len() == 1 {
+                used[0].steady_state_error
+            } else {
+                used.iter().map(|w| w.steady_state_error).sum::<f64>() / used.len() as f64
+            });
+            settled[j][si] = Some(!good.is_empty());
+            drift[j][si] = used.last().map(|w| w.drift);
+            saturated[j][si] = Some(used.iter().any(|w| w.saturated));
+        }
+    }
+    (e, settled, drift, saturated)
 }
 
 /// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
@@ -149,9 +294,8 @@ pub fn run_repetition_into(
     record_every: usize,
     sink: &mut dyn SampleSink,
 ) -> Result<Repetition, BlowUp> {
-    let n = model.joints.len();
     let mut state = ArmState::at_home(model, engine);
-    let mut metrics = Metrics::new(n);
+    let mut metrics = Metrics::new(model);
     let steps = model.control_steps();
     for k in 0..steps {
         let t = state.time(model);
@@ -161,20 +305,23 @@ pub fn run_repetition_into(
             sink.record(t, &state.sample);
         }
     }
+    let holds = metrics.holds(model);
+    let (steady_state_error, settled, window_drift, window_saturated) =
+        per_sense(&holds, model.joints.len());
     Ok(Repetition {
-        steady_state_error: metrics.per_window(|w| w.sum / w.n as f64),
-        settled: metrics.per_window(|w| {
-            w.all_stuck || (w.last - w.first).abs().to_degrees() < SETTLED_DRIFT_DEG
-        }),
-        window_drift: metrics.per_window(|w| w.last - w.first),
-        window_saturated: metrics.per_window(|w| w.saturated),
+        steady_state_error,
+        settled,
+        window_drift,
+        window_saturated,
+        holds,
+        segments: metrics.motion_metrics(),
         rms_error: metrics
             .sum_sq
             .iter()
             .map(|s| (s / steps as f64).sqrt())
             .collect(),
         max_abs_error: metrics.max_abs,
-        envelope_violations: state.beyond_fit_steps,
+        beyond_fit_steps: state.beyond_fit_steps,
         samples: Vec::new(),
         physics_steps: steps * model.substeps(),
     })

@@ -2,9 +2,9 @@
 //! joint's drive, PD and bounds, and the trajectory with the checks that need the dynamics. Fails
 //! before any simulation, naming the file and the field.
 
-use armsim_actuator::{FrictionModel, Sense};
-use armsim_control::{MinimumJerkMove, PdGains, TorqueBounds};
-use armsim_dynamics::{crba, gravity, Multibody};
+use armsim_actuator::FrictionModel;
+use armsim_control::{PdGains, TorqueBounds};
+use armsim_dynamics::{crba, Multibody};
 use armsim_model::{load_urdf, ActuatorsFile, LoadOptions, PackagePaths, RobotModel};
 use nalgebra::{DMatrix, Vector3};
 
@@ -12,6 +12,7 @@ pub use crate::arm::error::SetupError;
 pub use crate::arm::model::{ArmJoint, ArmModel, ArmTrajectory, ResolvedSegment};
 pub use crate::arm::networks::{default_cache_dir, train_networks};
 use crate::arm::spec::ExperimentSpec;
+use crate::arm::trajectory::{resolve_trajectory, TrajectoryNeeds};
 use crate::engine::DriveSprings;
 
 /// Loads and validates everything the spec names; fails before any simulation. `source` names the
@@ -27,11 +28,45 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         names.index(name, "friction_variation")?;
     }
     let home = home_pose(spec, &names)?;
+    let end_effector_name = spec
+        .end_effector
+        .clone()
+        .unwrap_or_else(|| model.default_end_effector().to_string());
+    let end_effector = model.link_index(&end_effector_name).ok_or_else(|| {
+        SetupError::field(
+            source,
+            "end_effector",
+            format!("\"{end_effector_name}\""),
+            format!("a link of {}", model.source.display()),
+        )
+    })?;
     let multibody = Multibody::new(&model, Vector3::from(spec.gravity));
-    let (joints, springs) = build_joints(spec, &model, &actuators, &multibody, &home)?;
-    let (trajectory, worst_load) =
+    let (mut joints, springs) = build_joints(spec, &model, &actuators, &multibody, &home)?;
+    let (trajectory, needs) =
         resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
-    let warnings = check_sizing(spec, source, &joints, &actuators, &worst_load)?;
+    spec.check_work(source, trajectory.total_time)?;
+    for (jt, (need, speed)) in joints.iter_mut().zip(
+        needs
+            .friction_relevant_torque
+            .iter()
+            .zip(&needs.peak_rotor_speed),
+    ) {
+        let nominal = FrictionModel::new(jt.training_drive.friction).unwrap_or(jt.friction);
+        jt.operating_range = armsim_control::OperatingRange::for_speed(&nominal, *speed);
+        // The envelope covers what the reference asks beyond the load, never less than the
+        // paper's 0.44 N·m × friction_scale. Inside the fit that is all (the paper's envelope,
+        // just below the fit's peak friction); a trajectory beyond the fit's junction gets the
+        // sizing rule's headroom of 1.5 for the PD's corrections. The network is trained over it.
+        let headroom = if jt.operating_range.velocity_knee.is_some() {
+            ENVELOPE_HEADROOM
+        } else {
+            1.0
+        };
+        jt.bounds.friction_envelope = jt.bounds.friction_envelope.max(headroom * need);
+        jt.training_drive.torque_limit = jt.bounds.friction_envelope;
+    }
+    let worst_load = needs.worst_gravity_load.clone();
+    let warnings = check_sizing(spec, source, &joints, &actuators, &needs)?;
     Ok(ArmModel {
         spec: spec.clone(),
         model,
@@ -43,21 +78,29 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         trajectory,
         settings: crate::arm::model::StepSettings::of(spec),
         worst_gravity_load: worst_load,
+        end_effector,
+        needs,
         warnings,
     })
 }
 
+/// The friction envelope's headroom over the torque a trajectory beyond the fit asks beyond the
+/// load (the 1.5 of the sizing rule).
+pub const ENVELOPE_HEADROOM: f64 = 1.5;
+
 /// The sizing rule ([`armsim_actuator::required_torque`]) for every drive at its worst gravity
-/// load along the trajectory: an error, or with `allow_undersized` a warning.
+/// load along the trajectory, and the motor torque the reference itself needs (inertia, gravity
+/// and the plant's friction at the reference speed): an error, or with `allow_undersized` a
+/// warning.
 fn check_sizing(
     spec: &ExperimentSpec,
     source: &str,
     joints: &[ArmJoint],
     actuators: &ActuatorsFile,
-    worst_load: &[f64],
+    needs: &TrajectoryNeeds,
 ) -> Result<Vec<String>, SetupError> {
     let mut warnings = Vec::new();
-    for (jt, load) in joints.iter().zip(worst_load) {
+    for (jt, load) in joints.iter().zip(&needs.worst_gravity_load) {
         let need = armsim_actuator::required_torque(*load, jt.friction_scale);
         let limit = jt.bounds.torque_limit;
         if limit < need {
@@ -72,6 +115,24 @@ fn check_sizing(
                 torque_limit: limit,
                 actuators: actuators.path.display().to_string(),
             }));
+            if spec.allow_undersized {
+                warnings.push(format!("warning: {error}"));
+            } else {
+                return Err(error);
+            }
+        }
+    }
+    for (jt, &(motor, segment, time)) in joints.iter().zip(&needs.motor_torque) {
+        if motor > jt.bounds.torque_limit {
+            let error = SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "`trajectory.segments[{segment}]` at t = {time:.3} s into it: joint `{}` needs a motor torque of {motor:.3} N·m (rotor inertia, link dynamics and friction at the reference speed), above its torque_limit {} N·m in {}: make the motion slower or raise the limit (`allow_undersized = true` runs it anyway)",
+                    jt.name,
+                    jt.bounds.torque_limit,
+                    actuators.path.display()
+                ),
+            };
             if spec.allow_undersized {
                 warnings.push(format!("warning: {error}"));
             } else {
@@ -105,13 +166,21 @@ fn load_robot(
 }
 
 /// Joint names as a spec writes them, resolved against the robot.
-struct JointNames<'a> {
-    model: &'a RobotModel,
-    source: &'a str,
+pub(crate) struct JointNames<'a> {
+    pub(crate) model: &'a RobotModel,
+    pub(crate) source: &'a str,
 }
 
 impl JointNames<'_> {
-    fn index(&self, name: &str, field: &str) -> Result<usize, SetupError> {
+    /// A refusal of segment `k` for `reason`.
+    pub(crate) fn segment_error(&self, k: usize, reason: String) -> SetupError {
+        SetupError::Conflict {
+            spec: self.source.into(),
+            message: format!("`trajectory.segments[{k}]`: {reason}"),
+        }
+    }
+
+    pub(crate) fn index(&self, name: &str, field: &str) -> Result<usize, SetupError> {
         self.model
             .joint_index(name)
             .ok_or_else(|| SetupError::UnknownJoint {
@@ -129,7 +198,7 @@ impl JointNames<'_> {
             })
     }
 
-    fn within(&self, j: usize, q: f64, what: String) -> Result<(), SetupError> {
+    pub(crate) fn within(&self, j: usize, q: f64, what: String) -> Result<(), SetupError> {
         let jm = &self.model.joints[j];
         if !(q.is_finite() && q >= jm.lower && q <= jm.upper) {
             return Err(SetupError::JointLimit {
@@ -195,6 +264,7 @@ fn build_joints(
             damping_ratio: spec.damping_ratio.unwrap_or(a.damping_ratio),
             torque_limit: envelope,
             friction: nominal,
+            rotor_speed_limit: a.rotor_speed_limit,
         };
         training_drive.validate("").map_err(actuator_error)?;
         let elastic = training_drive.elastic();
@@ -214,105 +284,11 @@ fn build_joints(
             link_inertia,
             net: None,
             network_quality: None,
+            operating_range: armsim_control::OperatingRange::paper(),
             training_drive,
         });
     }
     Ok((joints, springs))
-}
-
-/// The segments, with the checks that need the dynamics: joint limits, the rotor speed within the
-/// friction fit, and the gravity load within the torque limit along every move. Also returns each
-/// joint's worst gravity load along the trajectory (signed, rotor side \[N·m\]).
-fn resolve_trajectory(
-    spec: &ExperimentSpec,
-    names: &JointNames,
-    multibody: &Multibody,
-    joints: &[ArmJoint],
-    actuators: &ActuatorsFile,
-    home: &[f64],
-) -> Result<(ArmTrajectory, Vec<f64>), SetupError> {
-    let source = names.source;
-    let mut worst_load = vec![0.0f64; joints.len()];
-    let n = joints.len();
-    let mut ws = multibody.workspace();
-    let mut segments = Vec::new();
-    let mut t = spec.trajectory.rest;
-    let mut at = home.to_vec();
-    let mut g = vec![0.0; n];
-    for (k, seg) in spec.trajectory.segments.iter().enumerate() {
-        let mut to = at.clone();
-        for (name, q) in &seg.targets {
-            let j = names.index(name, &format!("trajectory.segments[{k}].targets"))?;
-            names.within(j, *q, format!("`trajectory.segments[{k}].targets.{name}`"))?;
-            to[j] = *q;
-        }
-        let mut moves = Vec::with_capacity(n);
-        let mut senses = Vec::with_capacity(n);
-        for j in 0..n {
-            let mv = MinimumJerkMove {
-                start: at[j],
-                end: to[j],
-                rest: t,
-                duration: seg.duration,
-                hold: seg.hold,
-            };
-            let sense = (to[j] != at[j]).then(|| Sense::of(to[j] - at[j]));
-            if let Some(sense) = sense {
-                let rotor_peak = joints[j].gear_ratio() * mv.peak_velocity();
-                let fit = joints[j].friction.peak_velocity(sense).abs();
-                if rotor_peak >= fit {
-                    return Err(SetupError::RotorSpeed {
-                        spec: source.into(),
-                        segment: k,
-                        joint: joints[j].name.clone(),
-                        speed: rotor_peak,
-                        limit: fit,
-                    });
-                }
-            }
-            moves.push(mv);
-            senses.push(sense);
-        }
-        // Gravity along the move: the torque limit must hold it.
-        for step in 0..=10 {
-            let tt = t + seg.duration * step as f64 / 10.0;
-            let q: Vec<f64> = moves.iter().map(|mv| mv.sample(tt).position).collect();
-            gravity(multibody, &mut ws, &q, &mut g);
-            for j in 0..n {
-                let signed = g[j] / joints[j].gear_ratio();
-                if signed.abs() > worst_load[j].abs() {
-                    worst_load[j] = signed;
-                }
-                let load = signed.abs();
-                if load > joints[j].bounds.torque_limit {
-                    return Err(SetupError::GravityLoad {
-                        spec: source.into(),
-                        segment: k,
-                        joint: joints[j].name.clone(),
-                        load,
-                        torque_limit: joints[j].bounds.torque_limit,
-                        actuators: actuators.path.display().to_string(),
-                    });
-                }
-            }
-        }
-        let end = t + seg.duration + seg.hold;
-        segments.push(ResolvedSegment {
-            moves,
-            start: t,
-            end,
-            senses,
-        });
-        t = end;
-        at = to;
-    }
-    Ok((
-        ArmTrajectory {
-            segments,
-            total_time: t,
-        },
-        worst_load,
-    ))
 }
 
 /// A rapier engine for `arm` at home, with the spec's self-collision setting.

@@ -52,17 +52,96 @@ fn d_csv_every() -> usize {
     10
 }
 
-/// One segment: every listed joint moves by a minimum-jerk profile to its target, then all hold.
+/// The feed-forward added to PD.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum Feedforward {
+    /// g_j(q)/n at the measured q (with `gravity_feedforward = true`; none without). The default.
+    #[default]
+    Gravity,
+    /// Inverse dynamics of the reference plus the rotor inertia.
+    InverseDynamics,
+}
+
+/// One segment of the trajectory: a motion of one of four kinds, then a hold. Exactly one kind:
+/// `targets` (the default; empty targets hold still for `duration`), `waypoints`, `cartesian` or
+/// `file` (README, "Writing trajectories").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Segment {
-    /// Duration of the move \[s\]. Required.
-    pub duration: f64,
-    /// Hold after the move \[s\]; e_ss is measured over the end of it. Required.
+    /// Duration of the motion \[s\]. Required for `targets` and `cartesian`; not allowed for
+    /// `waypoints` (the last `at`) or `file` (the file's last time).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub duration: Option<f64>,
+    /// Hold after the motion \[s\]; e_ss is measured over the end of it. Required.
     pub hold: f64,
-    /// Absolute joint targets \[rad\]; joints not listed stay where they are.
-    #[serde(default)]
+    /// Absolute joint targets \[rad\] reached by a minimum-jerk move; joints not listed stay where
+    /// they are.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub targets: BTreeMap<String, f64>,
+    /// Timed joint-space waypoints, passed through by a clamped cubic spline (C² inside, at rest at
+    /// the segment's ends).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub waypoints: Vec<Waypoint>,
+    /// A straight line or an arc of a link's origin in the world frame, orientation held.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cartesian: Option<CartesianSpec>,
+    /// A recorded joint path: a CSV with `t_s` and one column per joint name, relative to the spec.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub file: Option<PathBuf>,
+}
+
+/// One timed waypoint of a `waypoints` segment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Waypoint {
+    /// Time from the segment's start \[s\], > 0 and increasing along the list.
+    pub at: f64,
+    /// Joint angles \[rad\]; unlisted joints keep their last value.
+    pub q: BTreeMap<String, f64>,
+}
+
+/// The path shape of a Cartesian segment.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum CartesianPath {
+    /// A straight line from the start to `to`. The default.
+    #[default]
+    Line,
+    /// The circular arc from the start through `via` to `to`.
+    Arc,
+}
+
+/// A Cartesian segment: the origin of `link` moves along a line (or an arc) in the world frame with
+/// a minimum-jerk time law, its orientation held; joint references by damped least-squares IK.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CartesianSpec {
+    /// The link whose origin moves. Required.
+    pub link: String,
+    /// End position of the link origin in the world frame \[m\]. Required.
+    pub to: [f64; 3],
+    /// `line` (default) or `arc`.
+    #[serde(default)]
+    pub path: CartesianPath,
+    /// A point the arc passes through \[m\]; required for `arc`, not allowed for `line`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub via: Option<[f64; 3]>,
+}
+
+impl Segment {
+    /// The segment's kind, as the spec names it.
+    pub fn kind(&self) -> &'static str {
+        if !self.waypoints.is_empty() {
+            "waypoints"
+        } else if self.cartesian.is_some() {
+            "cartesian"
+        } else if self.file.is_some() {
+            "file"
+        } else {
+            "targets"
+        }
+    }
 }
 
 /// The trajectory: a home pose, a rest, then segments.
@@ -154,6 +233,12 @@ pub struct ExperimentSpec {
     /// PD + G: add the model's gravity torque g_j(q)/n to the PD torque. Default true.
     #[serde(default = "d_true")]
     pub gravity_feedforward: bool,
+    /// What PD adds besides its own torque: `gravity` (the paper's PD + G, g_j(q)/n at the measured
+    /// q; needs `gravity_feedforward = true`) or `inverse_dynamics` (RNEA on the reference,
+    /// `τ(q_ref, q̇_ref, q̈_ref)/n`, plus the rotor's own inertia `n·I_r·q̈_ref`, rotor side).
+    /// Default gravity.
+    #[serde(default)]
+    pub feedforward: Feedforward,
     /// The network's torque input: `resulting` (T_m − g_j/n) or `motor` (T_m). Default resulting.
     #[serde(default = "d_input")]
     pub network_input: NetworkInput,
@@ -190,8 +275,16 @@ pub struct ExperimentSpec {
     /// instead of refusing them. Default false.
     #[serde(default)]
     pub allow_undersized: bool,
+    /// The link whose origin's position error (FK of q against FK of q_ref) the tracking metrics
+    /// report \[mm\]. Default: the URDF's end effector (the last link of its longest chain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub end_effector: Option<String>,
     /// The trajectory.
     pub trajectory: TrajectorySpec,
+    /// The folder the spec's relative paths (`file` segments) are read from; set by the loader, not
+    /// by the spec. Default: the current directory.
+    #[serde(skip)]
+    pub spec_dir: PathBuf,
     /// Outputs.
     #[serde(default)]
     pub outputs: OutputSpec,
@@ -214,8 +307,10 @@ pub const MAX_SEGMENT_TIME: f64 = 86_400.0;
 /// The most video frames one run may render: 10⁵ (almost an hour at 30 fps).
 pub const MAX_VIDEO_FRAMES: f64 = 1e5;
 
-/// The bundled default experiment (`armsim run` without a spec).
+/// The bundled default experiment (`armsim run` without a spec): the real-speed UR5 cycle.
 pub const DEFAULT_SPEC: &str = include_str!("../../../../assets/experiments/default.toml");
+/// The bundled small-move experiment of the paper's regime (`assets/experiments/small_moves.toml`).
+pub const SMALL_MOVES_SPEC: &str = include_str!("../../../../assets/experiments/small_moves.toml");
 
 impl ExperimentSpec {
     /// Parses TOML, naming `source` and the line in errors.
@@ -289,6 +384,12 @@ impl ExperimentSpec {
         s.patterns
             .validate("patterns.")
             .map_err(|e| field(&e.field, &e.value, &e.expected))?;
+        if s.feedforward == Feedforward::InverseDynamics && !s.gravity_feedforward {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: "`feedforward = \"inverse_dynamics\"` includes the gravity term; it cannot be combined with `gravity_feedforward = false`".into(),
+            });
+        }
         if s.modes.is_empty() {
             return Err(field(
                 "modes",
@@ -325,7 +426,10 @@ impl ExperimentSpec {
             }
         }
         self.validate_trajectory(source)?;
-        self.check_work(source)
+        match self.repetition_time() {
+            Some(time) => self.check_work(source, time),
+            None => Ok(()),
+        }
     }
 
     /// The outputs' fields (the video's size, rate and mode).
@@ -376,54 +480,154 @@ impl ExperimentSpec {
             return Err(field("trajectory.segments", &"[]", "at least one segment"));
         }
         for (k, seg) in s.trajectory.segments.iter().enumerate() {
-            if !(seg.duration.is_finite() && seg.duration > 0.0 && seg.duration <= MAX_SEGMENT_TIME)
-            {
+            self.validate_segment(source, k, seg)?;
+        }
+        Ok(())
+    }
+
+    /// One segment: one kind, its duration rule, finite values.
+    fn validate_segment(&self, source: &str, k: usize, seg: &Segment) -> Result<(), SetupError> {
+        let field =
+            |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+        let at = |f: &str| format!("trajectory.segments[{k}].{f}");
+        let kinds = [
+            !seg.targets.is_empty(),
+            !seg.waypoints.is_empty(),
+            seg.cartesian.is_some(),
+            seg.file.is_some(),
+        ];
+        if kinds.iter().filter(|x| **x).count() > 1 {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "`trajectory.segments[{k}]` mixes kinds: give one of `targets`, `waypoints`, `cartesian` or `file`"
+                ),
+            });
+        }
+        let needs_duration = matches!(seg.kind(), "targets" | "cartesian");
+        match (seg.duration, needs_duration) {
+            (None, true) => {
                 return Err(field(
-                    &format!("trajectory.segments[{k}].duration"),
-                    &seg.duration,
-                    &format!("a positive time up to {MAX_SEGMENT_TIME} s"),
-                ));
+                    &at("duration"),
+                    &"(missing)",
+                    &format!("a duration for a `{}` segment", seg.kind()),
+                ))
             }
-            if !(seg.hold.is_finite()
-                && seg.hold >= s.steady_state_window
-                && seg.hold <= MAX_SEGMENT_TIME)
-            {
-                return Err(field(
-                    &format!("trajectory.segments[{k}].hold"),
-                    &seg.hold,
-                    &format!(
-                        "at least the steady_state_window ({}) and at most {MAX_SEGMENT_TIME} s",
-                        s.steady_state_window
+            (Some(d), false) => {
+                return Err(SetupError::Conflict {
+                    spec: source.into(),
+                    message: format!(
+                        "`trajectory.segments[{k}].duration` = {d}: a `{}` segment takes its duration from {}; remove `duration`",
+                        seg.kind(),
+                        if seg.kind() == "file" { "the file" } else { "its last `at`" }
                     ),
+                })
+            }
+            (Some(d), true) => {
+                if !(d.is_finite() && d > 0.0 && d <= MAX_SEGMENT_TIME) {
+                    return Err(field(
+                        &at("duration"),
+                        &d,
+                        &format!("a positive time up to {MAX_SEGMENT_TIME} s"),
+                    ));
+                }
+            }
+            (None, false) => {}
+        }
+        if !(seg.hold.is_finite()
+            && seg.hold >= self.steady_state_window
+            && seg.hold <= MAX_SEGMENT_TIME)
+        {
+            return Err(field(
+                &at("hold"),
+                &seg.hold,
+                &format!(
+                    "at least the steady_state_window ({}) and at most {MAX_SEGMENT_TIME} s",
+                    self.steady_state_window
+                ),
+            ));
+        }
+        for (name, q) in &seg.targets {
+            if !q.is_finite() {
+                return Err(field(
+                    &at(&format!("targets.{name}")),
+                    q,
+                    "a finite angle [rad]",
                 ));
             }
-            for (name, q) in &seg.targets {
+        }
+        let mut last = 0.0;
+        for (w, p) in seg.waypoints.iter().enumerate() {
+            if !(p.at.is_finite() && p.at > last && p.at <= MAX_SEGMENT_TIME) {
+                return Err(field(
+                    &at(&format!("waypoints[{w}].at")),
+                    &p.at,
+                    &format!("a time after the previous waypoint's ({last} s), at most {MAX_SEGMENT_TIME} s"),
+                ));
+            }
+            last = p.at;
+            for (name, q) in &p.q {
                 if !q.is_finite() {
                     return Err(field(
-                        &format!("trajectory.segments[{k}].targets.{name}"),
+                        &at(&format!("waypoints[{w}].q.{name}")),
                         q,
                         "a finite angle [rad]",
                     ));
                 }
             }
         }
+        if let Some(c) = &seg.cartesian {
+            for (i, x) in c.to.iter().enumerate() {
+                if !(x.is_finite() && x.abs() <= 1e3) {
+                    return Err(field(
+                        &at(&format!("cartesian.to[{i}]")),
+                        x,
+                        "a finite position [m]",
+                    ));
+                }
+            }
+            match (c.path, c.via) {
+                (CartesianPath::Arc, None) => {
+                    return Err(field(&at("cartesian.via"), &"(missing)", "a point [x, y, z] for `path = \"arc\"`"))
+                }
+                (CartesianPath::Line, Some(_)) => {
+                    return Err(SetupError::Conflict {
+                        spec: source.into(),
+                        message: format!("`trajectory.segments[{k}].cartesian.via` is for `path = \"arc\"`; a line takes none"),
+                    })
+                }
+                (_, Some(v)) => {
+                    for (i, x) in v.iter().enumerate() {
+                        if !(x.is_finite() && x.abs() <= 1e3) {
+                            return Err(field(&at(&format!("cartesian.via[{i}]")), x, "a finite position [m]"));
+                        }
+                    }
+                }
+                _ => {}
+            }
+        }
         Ok(())
     }
 
-    /// One repetition's duration \[s\]: the rest, then every move and hold.
-    pub fn repetition_time(&self) -> f64 {
-        self.trajectory.rest
-            + self
-                .trajectory
-                .segments
-                .iter()
-                .map(|s| s.duration + s.hold)
-                .sum::<f64>()
+    /// One repetition's duration \[s\] where every segment's duration is in the spec (`None` with a
+    /// `file` segment, whose duration is the file's): the rest, then every motion and hold.
+    pub fn repetition_time(&self) -> Option<f64> {
+        let mut t = self.trajectory.rest;
+        for seg in &self.trajectory.segments {
+            let motion = match seg.kind() {
+                "waypoints" => seg.waypoints.last().map(|w| w.at).unwrap_or(0.0),
+                "file" => return None,
+                _ => seg.duration.unwrap_or(0.0),
+            };
+            t += motion + seg.hold;
+        }
+        Some(t)
     }
 
-    /// The work ceilings: physics steps of the whole run, video frames.
-    fn check_work(&self, source: &str) -> Result<(), SetupError> {
-        let time = self.repetition_time();
+    /// The work ceilings for a repetition of `time` seconds: physics steps of the whole run, video
+    /// frames. Checked by [`ExperimentSpec::validate`] where the spec fixes the time, and again on the
+    /// resolved trajectory.
+    pub fn check_work(&self, source: &str, time: f64) -> Result<(), SetupError> {
         let steps = self.modes.len() as f64 * self.repetitions as f64 * time / self.physics_dt;
         if steps > MAX_PHYSICS_STEPS {
             return Err(SetupError::Conflict {

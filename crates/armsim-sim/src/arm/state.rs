@@ -65,6 +65,14 @@ pub struct ArmState {
     pub(crate) qd: Vec<f64>,
     /// g(q) at the start of the period \[N·m\], link side.
     pub(crate) gravity_torque: Vec<f64>,
+    /// Each joint's reference at the start of the period.
+    pub(crate) reference: Vec<armsim_control::Reference>,
+    /// The reference as RNEA takes it, and τ(q_ref, q̇_ref, q̈_ref) \[N·m\], link side (inverse
+    /// dynamics feed-forward only).
+    pub(crate) q_ref: Vec<f64>,
+    pub(crate) qd_ref: Vec<f64>,
+    pub(crate) qdd_ref: Vec<f64>,
+    pub(crate) feedforward_torque: Vec<f64>,
     pub(crate) friction_sum: Vec<f64>,
     pub(crate) target_q: Vec<f64>,
     pub(crate) target_qd: Vec<f64>,
@@ -111,6 +119,11 @@ impl ArmState {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             gravity_torque: g,
+            reference: vec![armsim_control::Reference::default(); n],
+            q_ref: vec![0.0; n],
+            qd_ref: vec![0.0; n],
+            qdd_ref: vec![0.0; n],
+            feedforward_torque: vec![0.0; n],
             friction_sum: vec![0.0; n],
             target_q: vec![0.0; n],
             target_qd: vec![0.0; n],

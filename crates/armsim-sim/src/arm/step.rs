@@ -19,7 +19,7 @@
 
 use armsim_actuator::Sense;
 use armsim_control::{BlowUp, CompensationMode};
-use armsim_dynamics::gravity;
+use armsim_dynamics::{gravity, rnea};
 
 use crate::arm::model::ArmModel;
 use crate::arm::state::{ArmState, JointSample};
@@ -27,8 +27,8 @@ use crate::engine::LinkEngine;
 
 /// Link speed beyond which a joint has run away \[rad/s\].
 pub const RUNAWAY_LINK_VELOCITY: f64 = 100.0;
-/// Rotor speed beyond which a joint has run away \[rad/s\].
-pub const RUNAWAY_ROTOR_VELOCITY: f64 = 100.0;
+/// A rotor has run away beyond this multiple of its speed limit (the drive's input-speed rating).
+pub const RUNAWAY_ROTOR_SPEED_FACTOR: f64 = 2.0;
 
 /// `gains[j][sense]`: the fuzzy gain of joint j in each rotation sense (index 0 = +, 1 = −).
 pub type Gains = [[f64; 2]];
@@ -52,7 +52,7 @@ pub fn step(
 ) -> Result<(), BlowUp> {
     let t = state.time(model);
     sense(model, state, engine, t);
-    control_and_compensate(model, state, mode, gains, t);
+    control_and_compensate(model, state, mode, gains);
     drive(model, state, engine, t)?;
     for (c, next) in state.compensators.iter_mut().zip(&state.next_motor_torque) {
         c.motor_torque = *next;
@@ -73,12 +73,35 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
         &state.q,
         &mut state.gravity_torque,
     );
-    for (j, s) in state.sense.iter_mut().enumerate() {
-        if let Some(move_sense) = seg.senses[j] {
-            if t >= seg.start {
-                *s = move_sense;
+    for j in 0..model.joints.len() {
+        let r = seg.moves[j].sample(t);
+        state.reference[j] = r;
+        if seg.kind == "targets" {
+            // A minimum-jerk move takes its sense from the first instant of the segment.
+            if let Some(move_sense) = seg.senses[j] {
+                if t >= seg.start {
+                    state.sense[j] = move_sense;
+                }
             }
+        } else if r.velocity.abs() > crate::arm::trajectory::MOTION_SPEED {
+            // Other paths can reverse: the sense is the direction the reference moves in now.
+            state.sense[j] = Sense::of(r.velocity);
         }
+    }
+    if model.settings.inverse_dynamics {
+        for j in 0..model.joints.len() {
+            state.q_ref[j] = state.reference[j].position;
+            state.qd_ref[j] = state.reference[j].velocity;
+            state.qdd_ref[j] = state.reference[j].acceleration;
+        }
+        rnea(
+            &model.multibody,
+            &mut state.workspace,
+            &state.q_ref,
+            &state.qd_ref,
+            &state.qdd_ref,
+            &mut state.feedforward_torque,
+        );
     }
 }
 
@@ -88,18 +111,20 @@ fn control_and_compensate(
     state: &mut ArmState,
     mode: CompensationMode,
     gains: &Gains,
-    t: f64,
 ) {
     let settings = &model.settings;
-    let seg = &model.trajectory.segments[state.segment];
     for j in 0..model.joints.len() {
         let jt = &model.joints[j];
-        let r = seg.moves[j].sample(t);
+        let r = state.reference[j];
         let (q, qd) = (state.q[j], state.qd[j]);
         let e = r.position - q;
-        let load = state.gravity_torque[j] / jt.gear_ratio();
+        let ng = jt.gear_ratio();
+        let load = state.gravity_torque[j] / ng;
         let mut control = jt.pd.torque(e, r.velocity - qd);
-        if settings.gravity_feedforward {
+        if settings.inverse_dynamics {
+            control +=
+                state.feedforward_torque[j] / ng + jt.elastic.rotor_inertia * ng * r.acceleration;
+        } else if settings.gravity_feedforward {
             control += load;
         }
         let (net, gain) = match mode {
@@ -199,7 +224,7 @@ fn check(
             (
                 "rotor velocity θ̇_r",
                 state.rotors[j].velocity,
-                RUNAWAY_ROTOR_VELOCITY,
+                RUNAWAY_ROTOR_SPEED_FACTOR * model.joints[j].rotor_speed_limit(),
             ),
         ];
         for (quantity, value, limit) in checks {

@@ -75,6 +75,7 @@ pub fn run_paper(
         &pd,
         &scenario.training,
         &scenario.patterns,
+        &armsim_control::OperatingRange::paper(),
         seed,
         |e| {
             if (e + 1) % 10 == 0 {
