@@ -1,4 +1,4 @@
-//! The bad-spec corpus (tests/bad_specs/*.toml): each file is the default experiment with one field
+//! The bad-spec corpus (tests/bad_specs/*.toml): each file is a bundled experiment (the small moves or the real-speed cycle) with one field
 //! made bad (NaN, ±inf, zero, negative, huge, a wrong type, an unknown or missing key, a work
 //! ceiling crossed). Each must be refused before any simulation, in one line that names the file
 //! and the field (`# expect:` on the file's first line), within seconds.

@@ -262,7 +262,7 @@ fn dynamics_honours_joint_order_and_gravity() {
     );
 }
 
-/// The README's main command: `armsim run` on the default experiment (rapier engine), end to end.
+/// The README's main command: `armsim run` on the default experiment (the real-speed cycle, Featherstone), end to end.
 #[test]
 fn run_writes_the_default_experiment_and_keeps_existing_results() {
     let dir = tempfile::tempdir().unwrap();

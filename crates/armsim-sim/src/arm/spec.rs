@@ -556,55 +556,9 @@ impl ExperimentSpec {
                 ));
             }
         }
-        let mut last = 0.0;
-        for (w, p) in seg.waypoints.iter().enumerate() {
-            if !(p.at.is_finite() && p.at > last && p.at <= MAX_SEGMENT_TIME) {
-                return Err(field(
-                    &at(&format!("waypoints[{w}].at")),
-                    &p.at,
-                    &format!("a time after the previous waypoint's ({last} s), at most {MAX_SEGMENT_TIME} s"),
-                ));
-            }
-            last = p.at;
-            for (name, q) in &p.q {
-                if !q.is_finite() {
-                    return Err(field(
-                        &at(&format!("waypoints[{w}].q.{name}")),
-                        q,
-                        "a finite angle [rad]",
-                    ));
-                }
-            }
-        }
+        validate_waypoints(source, k, &seg.waypoints)?;
         if let Some(c) = &seg.cartesian {
-            for (i, x) in c.to.iter().enumerate() {
-                if !(x.is_finite() && x.abs() <= 1e3) {
-                    return Err(field(
-                        &at(&format!("cartesian.to[{i}]")),
-                        x,
-                        "a finite position [m]",
-                    ));
-                }
-            }
-            match (c.path, c.via) {
-                (CartesianPath::Arc, None) => {
-                    return Err(field(&at("cartesian.via"), &"(missing)", "a point [x, y, z] for `path = \"arc\"`"))
-                }
-                (CartesianPath::Line, Some(_)) => {
-                    return Err(SetupError::Conflict {
-                        spec: source.into(),
-                        message: format!("`trajectory.segments[{k}].cartesian.via` is for `path = \"arc\"`; a line takes none"),
-                    })
-                }
-                (_, Some(v)) => {
-                    for (i, x) in v.iter().enumerate() {
-                        if !(x.is_finite() && x.abs() <= 1e3) {
-                            return Err(field(&at(&format!("cartesian.via[{i}]")), x, "a finite position [m]"));
-                        }
-                    }
-                }
-                _ => {}
-            }
+            validate_cartesian(source, k, c)?;
         }
         Ok(())
     }
@@ -660,4 +614,74 @@ impl ExperimentSpec {
     pub fn to_toml(&self) -> String {
         toml::to_string_pretty(self).unwrap_or_default()
     }
+}
+
+/// A `waypoints` segment's times (increasing, positive) and angles (finite).
+fn validate_waypoints(source: &str, k: usize, waypoints: &[Waypoint]) -> Result<(), SetupError> {
+    let field = |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+    let at = |f: &str| format!("trajectory.segments[{k}].{f}");
+    let mut last = 0.0;
+    for (w, p) in waypoints.iter().enumerate() {
+        if !(p.at.is_finite() && p.at > last && p.at <= MAX_SEGMENT_TIME) {
+            return Err(field(
+                &at(&format!("waypoints[{w}].at")),
+                &p.at,
+                &format!(
+                    "a time after the previous waypoint's ({last} s), at most {MAX_SEGMENT_TIME} s"
+                ),
+            ));
+        }
+        last = p.at;
+        for (name, q) in &p.q {
+            if !q.is_finite() {
+                return Err(field(
+                    &at(&format!("waypoints[{w}].q.{name}")),
+                    q,
+                    "a finite angle [rad]",
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
+/// A `cartesian` segment's points (finite) and its `via` (required by an arc, refused by a line).
+fn validate_cartesian(source: &str, k: usize, c: &CartesianSpec) -> Result<(), SetupError> {
+    let field = |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+    let at = |f: &str| format!("trajectory.segments[{k}].{f}");
+    for (i, x) in c.to.iter().enumerate() {
+        if !(x.is_finite() && x.abs() <= 1e3) {
+            return Err(field(
+                &at(&format!("cartesian.to[{i}]")),
+                x,
+                "a finite position [m]",
+            ));
+        }
+    }
+    match (c.path, c.via) {
+        (CartesianPath::Arc, None) => {
+            let expected = "a point [x, y, z] for `path = \"arc\"`";
+            return Err(field(&at("cartesian.via"), &"(missing)", expected));
+        }
+        (CartesianPath::Line, Some(_)) => {
+            let message = format!(
+                "`{}` is for `path = \"arc\"`; a line takes none",
+                at("cartesian.via")
+            );
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message,
+            });
+        }
+        (_, Some(v)) => {
+            for (i, x) in v.iter().enumerate() {
+                if !(x.is_finite() && x.abs() <= 1e3) {
+                    let name = at(&format!("cartesian.via[{i}]"));
+                    return Err(field(&name, x, "a finite position [m]"));
+                }
+            }
+        }
+        _ => {}
+    }
+    Ok(())
 }
