@@ -303,10 +303,12 @@ targets = { joint1 = 0.0, joint2 = 0.5, joint3 = -1.0 }
     );
 }
 
-/// The two engines agree on the default experiment. Both are first-order (semi-implicit Euler with
-/// implicit drive springs) but rapier treats the gyroscopic terms differently, so trajectories
-/// differ by O(dt): halving dt must about halve the difference (ratio > 1.6), and at 1 ms it stays
-/// below 0.1° on every joint; the steady-state errors agree within 0.01°.
+/// The two engines agree on the small-move experiment. Both integrate the same semi-implicit Euler
+/// with implicit drive springs in one step per dt (rapier's sub-stepping is off); rapier still adds
+/// its implicit gyroscopic term dt·∂(ω × Iω)/∂ω to the augmented mass, so trajectories differ by
+/// O(dt·ω): halving dt must about halve the difference (ratio > 1.6). Measured at 1 ms: 1.7e-8° on
+/// the trajectories, 2.8e-9° on e_ss (before sub-stepping was turned off: 0.08° and 0.005°); the
+/// bounds are 1e-6°.
 #[test]
 fn rapier_and_featherstone_agree_on_the_default_experiment() {
     let compare = |dt: f64| {
@@ -348,9 +350,9 @@ fn rapier_and_featherstone_agree_on_the_default_experiment() {
     };
     let (dq1, de1) = compare(1e-3);
     let (dq2, _) = compare(5e-4);
-    assert!(dq1 < 0.1, "trajectories differ by {dq1} deg");
+    assert!(dq1 < 1e-6, "trajectories differ by {dq1} deg");
     assert!(dq1 / dq2 > 1.6, "difference not O(dt): {dq1} vs {dq2}");
-    assert!(de1 < 0.01, "e_ss differ by {de1} deg");
+    assert!(de1 < 1e-6, "e_ss differ by {de1} deg");
 }
 
 /// Every bundled spec parses and passes validation.

@@ -337,8 +337,8 @@ fn the_rotor_speed_limit_refuses_a_faster_move() {
 }
 
 /// A 90° shoulder_lift move in 1.5 s runs in every mode at 1 ms on both engines without a blow-up;
-/// the inverse-dynamics feed-forward tracks it better than PD + G; rapier, first order, approaches
-/// the converged Featherstone engine as its step halves (the RMS difference at least 1.6× smaller).
+/// the inverse-dynamics feed-forward tracks it better than PD + G; the engines' RMS tracking errors in
+/// motion agree within 1% in every mode (rapier steps once per dt, as the reference engine does).
 #[test]
 fn a_fast_shoulder_move_runs_on_both_engines() {
     let text = |ff: &str, dt: f64| {
@@ -383,11 +383,11 @@ plots = false
     let f_id = lift_rms("inverse_dynamics", 1e-3, &featherstone);
     let f_g = lift_rms("gravity", 1e-3, &featherstone);
     let r_id = lift_rms("inverse_dynamics", 1e-3, &rapier);
-    let r_half = lift_rms("inverse_dynamics", 5e-4, &rapier);
-    for v in f_id.iter().chain(&f_g).chain(&r_id).chain(&r_half) {
+    let r_g = lift_rms("gravity", 1e-3, &rapier);
+    for v in f_id.iter().chain(&f_g).chain(&r_id).chain(&r_g) {
         assert!(
             v.is_finite() && *v < 90.0,
-            "{f_id:?} {f_g:?} {r_id:?} {r_half:?}"
+            "{f_id:?} {f_g:?} {r_id:?} {r_g:?}"
         );
     }
     assert!(
@@ -396,9 +396,49 @@ plots = false
         f_id[0],
         f_g[0]
     );
-    let (d1, d2) = ((r_id[0] - f_id[0]).abs(), (r_half[0] - f_id[0]).abs());
-    assert!(
-        d1 > 1.6 * d2,
-        "rapier's difference {d1} at 1 ms, {d2} at 0.5 ms"
-    );
+    for (r, f) in r_id.iter().zip(&f_id).chain(r_g.iter().zip(&f_g)) {
+        assert!(
+            (r - f).abs() < 0.01 * f,
+            "rapier {r} against Featherstone {f}"
+        );
+    }
+}
+
+/// The default cycle (two repetitions of each mode, csv and video off) on both engines: e_ss within
+/// 0.01° and the RMS tracking error in motion within 1% on every joint and mode (measured over the
+/// full ten repetitions: 0.0008° and 0.6%).
+#[test]
+fn the_engines_agree_on_the_default_cycle() {
+    let cancel = AtomicBool::new(false);
+    let run = |engine: &EngineFactory| {
+        let mut s = spec(DEFAULT_SPEC);
+        s.repetitions = 2;
+        s.outputs.video = false;
+        s.outputs.csv = false;
+        s.outputs.plots = false;
+        let mut arm = prepare(&s, "default").unwrap();
+        train_networks(&mut arm, Some(&cache())).unwrap();
+        let runs = run_experiment(&arm, engine, &cancel, &|_, _| {}).unwrap();
+        summarize(&arm, &runs, 1.0)
+    };
+    let f = run(&|arm: &ArmModel| -> Box<dyn LinkEngine> {
+        Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
+    });
+    let r = run(&|arm: &ArmModel| -> Box<dyn LinkEngine> { Box::new(rapier_engine(arm).unwrap()) });
+    for (a, b) in f.joints.iter().zip(&r.joints) {
+        for (mode, x) in &a.motion_rms_error_deg {
+            let y = b.motion_rms_error_deg[mode];
+            assert!((x - y).abs() <= 0.01 * x, "{} {mode}: {x} vs {y}", a.name);
+            for (p, q) in a.e_ss_deg[mode]
+                .pos
+                .iter()
+                .zip(&b.e_ss_deg[mode].pos)
+                .chain(a.e_ss_deg[mode].neg.iter().zip(&b.e_ss_deg[mode].neg))
+            {
+                if let (Some(p), Some(q)) = (p, q) {
+                    assert!((p - q).abs() < 0.01, "{} {mode}: e_ss {p} vs {q}", a.name);
+                }
+            }
+        }
+    }
 }

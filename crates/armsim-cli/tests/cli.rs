@@ -262,7 +262,7 @@ fn dynamics_honours_joint_order_and_gravity() {
     );
 }
 
-/// The README's main command: `armsim run` on the default experiment (the real-speed cycle, Featherstone), end to end.
+/// The README's main command: `armsim run` on the default experiment (the real-speed cycle, rapier), end to end.
 #[test]
 fn run_writes_the_default_experiment_and_keeps_existing_results() {
     let dir = tempfile::tempdir().unwrap();
@@ -297,7 +297,7 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
     }
     let s: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["engine"], "featherstone");
+    assert_eq!(s["engine"], "rapier");
     assert_eq!(s["complete"], true);
     let kinds: Vec<&str> = s["segments"]
         .as_array()

@@ -134,6 +134,14 @@ impl RapierArm {
             ..Default::default()
         };
         world.integration_parameters.normalized_max_linear_velocity = f64::MAX / 4.0;
+        // One step per `dt`, not rapier's default of 4 sub-steps of dt/4: the drives' rotors are
+        // stepped once per dt against the link torque at its end, so the link side must integrate
+        // the implicit spring over the same dt. Sub-stepped, rapier solves a different spring scheme
+        // and the arm drifts from the reference engine by O(dt) with a large constant (the UR5
+        // cycle's base joint: 3.45° RMS against 5.77° at 1 ms); with one step the two engines give
+        // the same step to 1e-11. The constraint (contact) iterations are kept: 4 PGS iterations.
+        world.integration_parameters.num_solver_iterations = 1;
+        world.integration_parameters.num_internal_pgs_iterations = 4;
         let base = world.insert_body(RigidBodyBuilder::fixed().can_sleep(false));
         let mut bodies = Vec::with_capacity(model.dof());
         let mut joints = Vec::with_capacity(model.dof());

@@ -10,9 +10,9 @@ fn ur5() -> RobotModel {
     load_urdf(p.as_ref(), &LoadOptions::default()).unwrap()
 }
 
-/// From rest, one step of rapier gives q̇⁺/dt = M⁻¹(τ − g) + O(dt) (rapier treats the gyroscopic
-/// terms semi-implicitly, which adds an O(dt) term to the augmented mass): the mismatch against ABA
-/// must shrink in proportion to dt and vanish as dt → 0.
+/// From rest, one step of rapier gives q̇⁺/dt = M⁻¹(τ − g): at rest its implicit gyroscopic term is
+/// zero, and with one step per dt (sub-stepping off) the step is ABA's to rounding (measured 5e-13
+/// relative at every dt; with rapier's default 4 sub-steps it was O(dt), 1e-4 at dt = 1e-4).
 #[test]
 fn a_joint_torque_gives_the_reference_acceleration() {
     let model = ur5();
@@ -49,12 +49,10 @@ fn a_joint_torque_gives_the_reference_acceleration() {
         }
         worst
     };
-    let a = mismatch(1e-4, &mut ws);
-    let b = mismatch(1e-5, &mut ws);
-    let c = mismatch(1e-6, &mut ws);
-    assert!(a < 1e-4, "{a}");
-    assert!(b < a / 5.0 && c < b / 5.0, "not O(dt): {a} {b} {c}");
-    assert!(c < 1e-7, "{c}");
+    for dt in [1e-3, 1e-4, 1e-6] {
+        let m = mismatch(dt, &mut ws);
+        assert!(m < 1e-10, "dt {dt}: {m}");
+    }
 }
 
 fn energy(model: &RobotModel, q: &[f64], qd: &[f64]) -> f64 {
@@ -93,4 +91,44 @@ fn energy_drift_of_a_passive_arm_shrinks_with_dt() {
     let c = drift(5e-4);
     assert!(b < a && c < b, "drift {a} {b} {c}");
     assert!(a / c > 2.5, "not shrinking with dt: {a} {b} {c}");
+}
+
+/// A moving arm (the base turning at 1.4 rad/s, every other joint at 0.5 rad/s), no torque: one step of
+/// rapier gives (q̇⁺ − q̇)/dt = −M⁻¹(C q̇ + g) + O(dt), the velocity-product terms included; the O(dt)
+/// part is rapier's implicit gyroscopic term dt·∂(ω × Iω)/∂ω in the augmented mass (measured 1.3e-2
+/// relative at 1 ms, 1.3e-5 at 1 µs: ten times smaller for each tenfold smaller step).
+#[test]
+fn a_moving_arm_gives_the_reference_acceleration() {
+    let model = ur5();
+    let g = [0.0, 0.0, -9.81];
+    let mb = Multibody::new(&model, Vector3::from(g));
+    let mut ws = mb.workspace();
+    let q0 = [0.3, -0.9, 1.1, -0.6, 0.8, 0.2];
+    let qd0 = [1.4, 0.5, -0.5, 0.5, -0.5, 0.5];
+    let mismatch = |dt: f64, ws: &mut armsim_dynamics::Workspace| {
+        let mut arm = RapierArm::new(
+            &model,
+            &RapierArmOptions {
+                gravity: g,
+                initial_pose: q0.to_vec(),
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        arm.set_state(&q0, &qd0);
+        arm.step(&[0.0; 6], &[0.0; 6], &[0.0; 6], dt);
+        let mut expected = [0.0; 6];
+        aba(&mb, ws, &q0, &qd0, &[0.0; 6], &mut expected);
+        let mut worst = 0.0f64;
+        for ((qd, before), want) in arm.qd().iter().zip(&qd0).zip(&expected) {
+            let measured = (qd - before) / dt;
+            worst = worst.max((measured - want).abs() / (1.0 + want.abs()));
+        }
+        worst
+    };
+    let a = mismatch(1e-3, &mut ws);
+    let b = mismatch(1e-4, &mut ws);
+    let c = mismatch(1e-6, &mut ws);
+    assert!(a < 0.05, "{a}");
+    assert!(b < a / 5.0 && c < b / 50.0, "not O(dt): {a} {b} {c}");
 }
