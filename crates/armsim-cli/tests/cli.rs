@@ -502,3 +502,61 @@ fn run_without_an_adapter_stops_before_any_work() {
     );
     assert!(!out.exists());
 }
+
+/// A spec's `file` segment is read beside the spec, not from the current directory; a missing one
+/// is refused before any work, naming the path, and writes nothing.
+#[test]
+fn run_reads_a_recorded_path_beside_its_spec() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut csv = String::from("t_s,shoulder_pan_joint\n");
+    for i in 0..=20 {
+        let x = i as f64 / 20.0;
+        csv.push_str(&format!("{},{}\n", x, 0.2 * x * x * (3.0 - 2.0 * x)));
+    }
+    std::fs::write(dir.path().join("path.csv"), csv).unwrap();
+    let spec = format!(
+        r#"
+robot = "{}"
+engine = "featherstone"
+modes = ["none"]
+repetitions = 1
+[trajectory]
+home = {{ shoulder_lift_joint = -1.5708, elbow_joint = 1.5708, wrist_1_joint = -1.5708, wrist_2_joint = -1.5708 }}
+[[trajectory.segments]]
+hold = 0.5
+file = "path.csv"
+[outputs]
+csv = false
+plots = false
+"#,
+        repo("robots/ur5").display()
+    );
+    std::fs::write(dir.path().join("spec.toml"), &spec).unwrap();
+    let out = dir.path().join("run");
+    let go = |spec_file: &str, out: &Path| {
+        armsim()
+            .current_dir(repo(""))
+            .arg("run")
+            .arg(dir.path().join(spec_file))
+            .arg("--out")
+            .arg(out)
+            .output()
+            .unwrap()
+    };
+    let a = go("spec.toml", &out);
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let s: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["segments"][0]["kind"], "file");
+    assert!((s["segments"][0]["motion_end_s"].as_f64().unwrap() - 1.2).abs() < 1e-9);
+    std::fs::write(
+        dir.path().join("missing.toml"),
+        spec.replace("path.csv", "nowhere.csv"),
+    )
+    .unwrap();
+    let out2 = dir.path().join("run2");
+    let b = go("missing.toml", &out2);
+    let err = String::from_utf8_lossy(&b.stderr);
+    assert!(!b.status.success() && err.contains("nowhere.csv"), "{err}");
+    assert!(!out2.exists());
+}
