@@ -625,19 +625,41 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
             r,
             "\nEach joint's network on its own training patterns (accuracy = 1 − RMS/range, the paper's 98%; \
              ∂NN/∂T at rest near 1 would mean it learned the identity):\n\n\
-             | joint | accuracy | R² | RMS [N·m] | patterns | ∂NN/∂T at rest |\n|---|---|---|---|---|---|"
+             | joint | accuracy | R² | RMS [N·m] | patterns | ∂NN/∂T at rest | RMS creep / stick-slip / fit / beyond the fit [N·m] | trained up to [rad/s] |\n|---|---|---|---|---|---|---|---|"
         );
         for j in &s.joints {
             if let Some(q) = &j.network {
                 let _ = writeln!(
                     r,
-                    "| {} | {:.4} | {:.4} | {:.2e} | {} | {:.3} |",
+                    "| {} | {:.4} | {:.4} | {:.2e} | {} | {:.3} | {} | {} |",
                     j.name,
                     q.accuracy.accuracy,
                     q.accuracy.r2,
                     q.accuracy.rmse_nm,
                     q.accuracy.patterns,
                     q.dnn_dtorque_at_rest,
+                    q.bands
+                        .iter()
+                        .map(|b| if b.patterns > 0 {
+                            format!("{:.2e}", b.rmse_nm)
+                        } else {
+                            "–".into()
+                        })
+                        .collect::<Vec<_>>()
+                        .join(" / "),
+                    if q.range.peak_rotor_speed > 0.0 {
+                        format!(
+                            "{:.1}{}",
+                            q.range.peak_rotor_speed,
+                            if q.range.velocity_knee.is_some() {
+                                " (compressive input)"
+                            } else {
+                                ""
+                            }
+                        )
+                    } else {
+                        "the protocol's moves".into()
+                    },
                 );
             }
         }
