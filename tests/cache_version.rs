@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (5, "6c276d023d519fb8");
+const PINNED: (u32, &str) = (6, "c6beca165884ea7e");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -140,7 +140,8 @@ cartesian = { link = "tool0", to = [-0.45, -0.109, 0.35], via = [-0.52, -0.109, 
 
 /// Waypoints: the spline passes every waypoint exactly (unlisted joints keep their value), is at rest
 /// at both ends, and its acceleration is continuous at the inner knots (C²: the one-sided values
-/// 1e-7 s apart agree to 1e-4 rad/s², the jerk being below 10³ rad/s³).
+/// 2e-7 s apart agree to 1e-4 rad/s² for any jerk below 500 rad/s³; this spline's jerk,
+/// |M_{i+1} − M_i|/h_i, is of order 10 rad/s³).
 #[test]
 fn waypoints_are_passed_through_with_a_c2_spline() {
     let text = ur5(r#"

@@ -479,6 +479,14 @@ impl FrictionModel {
         sense.signum() * self.continuation[idx(sense)].junction_speed
     }
 
+    /// The lower of the two senses' junction speeds \[rad/s\]: beyond it the continued law gives the
+    /// friction in at least one sense.
+    pub fn junction_speed(&self) -> f64 {
+        self.continuation[0]
+            .junction_speed
+            .min(self.continuation[1].junction_speed)
+    }
+
     /// The continuation beyond the junction in `sense`.
     pub fn continuation(&self, sense: Sense) -> &Continuation {
         &self.continuation[idx(sense)]

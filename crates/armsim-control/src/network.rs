@@ -276,14 +276,7 @@ pub fn band_accuracy(
     patterns: &[Pattern],
     friction: &armsim_actuator::FrictionModel,
 ) -> Vec<BandAccuracy> {
-    let junction = friction
-        .junction_velocity(armsim_actuator::Sense::Pos)
-        .abs()
-        .min(
-            friction
-                .junction_velocity(armsim_actuator::Sense::Neg)
-                .abs(),
-        );
+    let junction = friction.junction_speed();
     let fastest = patterns
         .iter()
         .map(|p| p.rotor_velocity.abs())

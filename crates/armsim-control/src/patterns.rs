@@ -210,14 +210,7 @@ impl OperatingRange {
     /// bottom thousandth of the input, so the velocity goes through the compressive map with its
     /// knee at the stick velocity θ̇_st, below which friction is a creep linear in θ̇_r.
     pub fn for_speed(friction: &armsim_actuator::FrictionModel, peak_rotor_speed: f64) -> Self {
-        let junction = friction
-            .junction_velocity(armsim_actuator::Sense::Pos)
-            .abs()
-            .min(
-                friction
-                    .junction_velocity(armsim_actuator::Sense::Neg)
-                    .abs(),
-            );
+        let junction = friction.junction_speed();
         if peak_rotor_speed > junction {
             OperatingRange {
                 peak_rotor_speed,

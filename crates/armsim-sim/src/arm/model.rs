@@ -36,6 +36,8 @@ pub struct ArmJoint {
     /// The plant's friction: the actuator's (its `friction_scale`) times the experiment's
     /// `friction_variation`.
     pub friction: FrictionModel,
+    /// The actuator's own friction, without the experiment's variation (what the network is trained on).
+    pub nominal_friction: FrictionModel,
     /// The experiment's friction variation on this joint (1 = nominal, 1.2 = +20%).
     pub friction_variation: f64,
     /// The actuator's friction size factor (`friction_scale` in actuators.toml).
@@ -85,8 +87,7 @@ pub struct ResolvedSegment {
     pub end: f64,
     /// Per joint: the sense in which it last moved before the hold, if it moves.
     pub senses: Vec<Option<Sense>>,
-    /// Cartesian segments: the link whose origin follows the path and its reference positions
-    /// at the tabulated instants (for the path test) \[m\].
+    /// Cartesian segments: the link whose origin follows the path (a model link index).
     pub cartesian_link: Option<usize>,
 }
 

@@ -243,11 +243,8 @@ fn per_sense(
             }
             let good: Vec<&HoldWindow> = all.iter().copied().filter(|w| w.settled).collect();
             let used = if good.is_empty() { &all } else { &good };
-            e[j][si] = Some(if used.len() == 1 {
-                used[0].steady_state_error
-            } else {
-                used.iter().map(|w| w.steady_state_error).sum::<f64>() / used.len() as f64
-            });
+            e[j][si] =
+                Some(used.iter().map(|w| w.steady_state_error).sum::<f64>() / used.len() as f64);
             settled[j][si] = Some(!good.is_empty());
             drift[j][si] = used.last().map(|w| w.drift);
             saturated[j][si] = Some(used.iter().any(|w| w.saturated));

@@ -51,8 +51,8 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
             .iter()
             .zip(&needs.peak_rotor_speed),
     ) {
-        let nominal = FrictionModel::new(jt.training_drive.friction).unwrap_or(jt.friction);
-        jt.operating_range = armsim_control::OperatingRange::for_speed(&nominal, *speed);
+        jt.operating_range =
+            armsim_control::OperatingRange::for_speed(&jt.nominal_friction, *speed);
         // The envelope covers what the reference asks beyond the load, never less than the
         // paper's 0.44 N·m × friction_scale. Inside the fit that is all (the paper's envelope,
         // just below the fit's peak friction); a trajectory beyond the fit's junction gets the
@@ -254,6 +254,7 @@ fn build_joints(
         let variation = spec.friction_variation.get(&name).copied().unwrap_or(1.0);
         let nominal = a.scaled_friction();
         let friction = FrictionModel::new(nominal.scaled(variation)).map_err(actuator_error)?;
+        let nominal_friction = FrictionModel::new(nominal).map_err(actuator_error)?;
         let link_inertia = m[(j, j)];
         let envelope = a.friction_envelope();
         let training_drive = armsim_actuator::DriveParams {
@@ -274,6 +275,7 @@ fn build_joints(
             name,
             elastic,
             friction,
+            nominal_friction,
             friction_variation: variation,
             friction_scale: a.friction_scale,
             bounds: TorqueBounds {

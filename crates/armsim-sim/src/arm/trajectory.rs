@@ -6,7 +6,7 @@
 
 use std::path::Path;
 
-use armsim_actuator::{FrictionModel, Sense};
+use armsim_actuator::Sense;
 use armsim_control::{CubicSpline, JointPath, MinimumJerkMove, Reference, SampledPath};
 use armsim_dynamics::{gravity, rnea, Multibody};
 use armsim_model::ActuatorsFile;
@@ -63,10 +63,6 @@ pub(crate) fn resolve_trajectory(
         friction_relevant_torque: vec![0.0; n],
         motor_torque: vec![(0.0, 0, 0.0); n],
     };
-    let nominal: Vec<FrictionModel> = joints
-        .iter()
-        .map(|j| FrictionModel::new(j.training_drive.friction).unwrap_or(j.friction))
-        .collect();
     let mut segments = Vec::new();
     let mut t = spec.trajectory.rest;
     let mut at = home.to_vec();
@@ -91,7 +87,6 @@ pub(crate) fn resolve_trajectory(
             multibody,
             joints,
             actuators,
-            nominal: &nominal,
             segment: k,
         };
         check.along(&mut resolved, &mut needs)?;
@@ -517,33 +512,6 @@ impl PathShape {
             } => center + Rotation3::from_axis_angle(axis, angle * s) * (start - center),
         }
     }
-
-    /// Distance of `p` from the path's curve (the line segment, or the arc's circle) \[m\].
-    pub fn distance(&self, p: &Vector3<f64>) -> f64 {
-        match self {
-            PathShape::Line { start, end } => {
-                let d = end - start;
-                let s = if d.norm_squared() > 0.0 {
-                    ((p - start).dot(&d) / d.norm_squared()).clamp(0.0, 1.0)
-                } else {
-                    0.0
-                };
-                (p - (start + d * s)).norm()
-            }
-            PathShape::Arc {
-                center,
-                axis,
-                start,
-                ..
-            } => {
-                let r = (start - center).norm();
-                let v = p - center;
-                let off_plane = v.dot(axis);
-                let in_plane = (v - axis.into_inner() * off_plane).norm();
-                (off_plane * off_plane + (in_plane - r) * (in_plane - r)).sqrt()
-            }
-        }
-    }
 }
 
 /// The along-the-path checks of one segment.
@@ -552,7 +520,6 @@ struct Check<'a> {
     multibody: &'a Multibody,
     joints: &'a [ArmJoint],
     actuators: &'a ActuatorsFile,
-    nominal: &'a [FrictionModel],
     segment: usize,
 }
 
@@ -637,7 +604,7 @@ impl Check<'_> {
                 let rotor_inertia = jt.elastic.rotor_inertia * ng * qdd[j];
                 let dynamic = (tau[j] - g[j]) / ng;
                 let v = ng * qd[j];
-                let relevant = (rotor_inertia + dynamic + self.nominal[j].sliding(v)).abs();
+                let relevant = (rotor_inertia + dynamic + jt.nominal_friction.sliding(v)).abs();
                 needs.friction_relevant_torque[j] = needs.friction_relevant_torque[j].max(relevant);
                 let motor = (rotor_inertia + tau[j] / ng + jt.friction.sliding(v)).abs();
                 if motor > needs.motor_torque[j].0 {
