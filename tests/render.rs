@@ -359,6 +359,7 @@ fn stl_obj_and_dae_meshes_behind_package_uris_render_like_the_box() {
                 "cubepkg".to_string(),
                 pkg.clone(),
             )]),
+            ..Default::default()
         };
         let model = load_urdf(&path, &options).unwrap();
         snapshot(gpu.clone(), &model, &[0.4], &camera, small(true, true)).unwrap()
@@ -418,6 +419,7 @@ fn stl_obj_and_dae_meshes_behind_package_uris_render_like_the_box() {
                 "cubepkg".to_string(),
                 pkg.clone(),
             )]),
+            ..Default::default()
         },
     )
     .unwrap();

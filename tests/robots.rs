@@ -54,3 +54,178 @@ fn actuators_hold_the_worst_gravity_load_with_margin() {
         }
     }
 }
+
+/// A locked joint is merged like a fixed joint at its position: the gripper fixture with its two
+/// fingers locked has two degrees of freedom, and at every sampled pose its gravity torques and its
+/// finger's world pose equal those of the unlocked model with the fingers at the locked position
+/// (the same rigid bodies, summed in another order: to 1e-12 relative).
+#[test]
+fn locked_fingers_are_merged_at_their_position() {
+    use armsim_dynamics::{forward_kinematics, link_pose};
+    let dir = std::path::Path::new("tests/fixtures/gripper_arm");
+    let urdf = dir.join("robot.urdf");
+    let locked = ActuatorsFile::locked(&dir.join("actuators.toml")).unwrap();
+    assert_eq!(locked.len(), 2);
+    let free = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+    let fixed = load_urdf(
+        &urdf,
+        &LoadOptions {
+            locked: locked.clone(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!((free.dof(), fixed.dof()), (4, 2));
+    assert_eq!(fixed.locked_joints.len(), 2);
+    ActuatorsFile::load(&dir.join("actuators.toml"), &fixed).unwrap();
+    let (mf, ml) = (
+        Multibody::new(&free, Vector3::from(DEFAULT_GRAVITY)),
+        Multibody::new(&fixed, Vector3::from(DEFAULT_GRAVITY)),
+    );
+    let (mut wf, mut wl) = (mf.workspace(), ml.workspace());
+    let finger = |m: &armsim_model::RobotModel| m.link_index("finger2").unwrap();
+    for k in 0..20 {
+        let (a, b) = (-2.0 + 0.2 * k as f64, 1.5 - 0.15 * k as f64);
+        let (mut gf, mut gl) = (vec![0.0; 4], vec![0.0; 2]);
+        gravity(&mf, &mut wf, &[a, b, 0.02, 0.02], &mut gf);
+        gravity(&ml, &mut wl, &[a, b], &mut gl);
+        for j in 0..2 {
+            assert!(
+                (gf[j] - gl[j]).abs() <= 1e-12 * gf[j].abs().max(1.0),
+                "joint {j}: {} vs {}",
+                gf[j],
+                gl[j]
+            );
+        }
+        forward_kinematics(&mf, &mut wf, &[a, b, 0.02, 0.02]);
+        forward_kinematics(&ml, &mut wl, &[a, b]);
+        let (pf, pl) = (
+            link_pose(&mf, &wf, finger(&free)).pos,
+            link_pose(&ml, &wl, finger(&fixed)).pos,
+        );
+        assert!((pf - pl).norm() < 1e-12, "{pf} vs {pl}");
+    }
+}
+
+/// Locking refuses a value outside the joint's limits and a name that is no moving joint, naming
+/// the joint; an actuators table for a locked joint is refused.
+#[test]
+fn bad_locks_are_refused_naming_the_joint() {
+    let urdf = std::path::Path::new("tests/fixtures/gripper_arm/robot.urdf");
+    let lock = |name: &str, v: f64| {
+        load_urdf(
+            urdf,
+            &LoadOptions {
+                locked: [(name.to_string(), v)].into(),
+                ..Default::default()
+            },
+        )
+        .map(|_| ())
+        .unwrap_err()
+        .to_string()
+    };
+    let e = lock("finger_joint1", 0.5);
+    assert!(
+        e.contains("finger_joint1") && e.contains("within its limits"),
+        "{e}"
+    );
+    let e = lock("hand_mount", 0.0);
+    assert!(
+        e.contains("hand_mount") && e.contains("not a moving joint"),
+        "{e}"
+    );
+    let model = load_urdf(
+        urdf,
+        &LoadOptions {
+            locked: [
+                ("finger_joint1".to_string(), 0.0),
+                ("finger_joint2".to_string(), 0.0),
+            ]
+            .into(),
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let text = std::fs::read_to_string("tests/fixtures/gripper_arm/actuators.toml").unwrap()
+        + "\n[joints.finger_joint1]\ngear_ratio = 100\nrotor_inertia = 1e-4\nstiffness = 1e4\ntorque_limit = 0.3\nkp = 2.5\n";
+    let e = ActuatorsFile::parse(&text, std::path::Path::new("a.toml"), &model)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("finger_joint1") && e.contains("locked"), "{e}");
+}
+
+/// A spec names a robot by folder or by URDF: a URDF needs `actuators`; a folder's `robot.toml`
+/// refers to a URDF elsewhere (relative to the folder) that is never copied; the spec's relative
+/// paths resolve beside it. The gripper fixture then runs with its fingers locked.
+#[test]
+fn a_spec_names_a_urdf_or_a_folder_that_refers_to_one() {
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    let text = |robot: &str, extra: &str| {
+        format!(
+            "robot = \"{robot}\"\n{extra}\nengine = \"featherstone\"\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.0\nhold = 0.5\ntargets = {{ elbow = 0.2 }}\n[outputs]\ncsv = false\nplots = false\n"
+        )
+    };
+    let urdf = root.join("tests/fixtures/gripper_arm/robot.urdf");
+    let s = ExperimentSpec::parse(&text(urdf.to_str().unwrap(), ""), "s.toml").unwrap();
+    let e = prepare(&s, "s.toml").map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("s.toml") && e.contains("actuators = "), "{e}");
+
+    let actuators = root.join("tests/fixtures/gripper_arm/actuators.toml");
+    let extra = format!("actuators = \"{}\"", actuators.display());
+    let s = ExperimentSpec::parse(&text(urdf.to_str().unwrap(), &extra), "s.toml").unwrap();
+    let arm = prepare(&s, "s.toml").unwrap();
+    assert_eq!(arm.joints.len(), 2);
+
+    let dir = tempfile::tempdir().unwrap();
+    let folder = dir.path().join("myrobot");
+    std::fs::create_dir(&folder).unwrap();
+    std::fs::copy(&actuators, folder.join("actuators.toml")).unwrap();
+    let relative = pathdiff(&urdf, &folder);
+    std::fs::write(
+        folder.join("robot.toml"),
+        format!("urdf = \"{}\"\n", relative.display()),
+    )
+    .unwrap();
+    let mut s = ExperimentSpec::parse(&text("myrobot", ""), "s.toml").unwrap();
+    s.spec_dir = dir.path().to_path_buf();
+    let arm = prepare(&s, "s.toml").unwrap();
+    assert_eq!(arm.model.source, folder.join(&relative));
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let featherstone =
+        |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
+            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
+                arm.multibody.clone(),
+                &arm.home,
+            ))
+        };
+    let runs =
+        armsim_sim::arm::experiment::run_experiment(&arm, &featherstone, &cancel, &|_, _| {})
+            .unwrap();
+    assert!(runs[0].repetitions[0].steady_state_error[1][0].is_some());
+
+    std::fs::write(folder.join("robot.toml"), "urdf = \"nowhere.urdf\"\n").unwrap();
+    let e = prepare(&s, "s.toml").map(|_| ()).unwrap_err().to_string();
+    assert!(
+        e.contains("robot.toml") && e.contains("nowhere.urdf"),
+        "{e}"
+    );
+    std::fs::write(folder.join("robot.toml"), "urdf = \"x\"\ncolour = 1\n").unwrap();
+    let e = prepare(&s, "s.toml").map(|_| ()).unwrap_err().to_string();
+    assert!(e.contains("robot.toml:2") && e.contains("colour"), "{e}");
+}
+
+/// `to` relative from `from` (both absolute), by `..` steps.
+fn pathdiff(to: &std::path::Path, from: &std::path::Path) -> std::path::PathBuf {
+    let (t, f): (Vec<_>, Vec<_>) = (to.components().collect(), from.components().collect());
+    let common = t.iter().zip(&f).take_while(|(a, b)| a == b).count();
+    let mut p = std::path::PathBuf::new();
+    for _ in common..f.len() {
+        p.push("..");
+    }
+    for c in &t[common..] {
+        p.push(c);
+    }
+    p
+}

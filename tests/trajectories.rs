@@ -405,14 +405,32 @@ plots = false
     }
 }
 
-/// The default cycle (two repetitions of each mode, csv and video off) on both engines: e_ss within
-/// 0.01° and the RMS tracking error in motion within 1% on every joint and mode (measured over the
-/// full ten repetitions: 0.0008° and 0.6%).
+/// The default cycle (two repetitions of each mode, csv and video off) on both engines, with fixed
+/// holds: e_ss within 0.01° and the RMS tracking error in motion within 1% on every joint and mode
+/// (measured over the full ten repetitions: 0.0008° and 0.6%). The holds are fixed here because the
+/// compensated joints hunt at the holds (report.md): a limit cycle's phase when `hold_max` ends a
+/// hold is not a figure two engines agreeing to 1e-11 per step must share, and the next motion
+/// starts from it. With `hold_max`, PD alone (which settles) gets the same hold lengths and e_ss
+/// on both engines.
 #[test]
 fn the_engines_agree_on_the_default_cycle() {
     let cancel = AtomicBool::new(false);
-    let run = |engine: &EngineFactory| {
+    let pd_alone = |engine: &EngineFactory| {
         let mut s = spec(DEFAULT_SPEC);
+        s.repetitions = 1;
+        s.modes = vec![armsim_control::CompensationMode::None];
+        s.outputs.video = false;
+        s.outputs.csv = false;
+        s.outputs.plots = false;
+        let arm = prepare(&s, "default").unwrap();
+        let runs = run_experiment(&arm, engine, &cancel, &|_, _| {}).unwrap();
+        runs[0].repetitions[0].clone()
+    };
+    let fixed_holds = |engine: &EngineFactory| {
+        let mut s = spec(DEFAULT_SPEC);
+        for seg in &mut s.trajectory.segments {
+            seg.hold_max = None;
+        }
         s.repetitions = 2;
         s.outputs.video = false;
         s.outputs.csv = false;
@@ -422,10 +440,27 @@ fn the_engines_agree_on_the_default_cycle() {
         let runs = run_experiment(&arm, engine, &cancel, &|_, _| {}).unwrap();
         summarize(&arm, &runs, 1.0)
     };
-    let f = run(&|arm: &ArmModel| -> Box<dyn LinkEngine> {
+    let featherstone = |arm: &ArmModel| -> Box<dyn LinkEngine> {
         Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
-    });
-    let r = run(&|arm: &ArmModel| -> Box<dyn LinkEngine> { Box::new(rapier_engine(arm).unwrap()) });
+    };
+    let rapier = |arm: &ArmModel| -> Box<dyn LinkEngine> { Box::new(rapier_engine(arm).unwrap()) };
+    let (pf, pr) = (pd_alone(&featherstone), pd_alone(&rapier));
+    assert_eq!(pf.hold_end, pr.hold_end);
+    for (a, b) in pf.hold_time.iter().zip(&pr.hold_time) {
+        assert!((a - b).abs() < 1e-9, "hold {a} s vs {b} s");
+    }
+    for (a, b) in pf.steady_state_error.iter().zip(&pr.steady_state_error) {
+        for (p, q) in a.iter().zip(b) {
+            if let (Some(p), Some(q)) = (p, q) {
+                assert!(
+                    (p - q).abs().to_degrees() < 0.01,
+                    "PD alone e_ss {p} vs {q}"
+                );
+            }
+        }
+    }
+    let f = fixed_holds(&featherstone);
+    let r = fixed_holds(&rapier);
     for (a, b) in f.joints.iter().zip(&r.joints) {
         for (mode, x) in &a.motion_rms_error_deg {
             let y = b.motion_rms_error_deg[mode];
@@ -442,4 +477,54 @@ fn the_engines_agree_on_the_default_cycle() {
             }
         }
     }
+}
+
+/// A hold with `hold_max` goes on past its nominal length until every joint that moved has settled:
+/// PD alone after a 2° base move (0.5 s hold) ends its hold `settled`, before the ceiling, with the
+/// window settled, and the repetition's time counts the extension. With a ceiling shorter than PD
+/// alone needs (3.9 s here), the hold ends at the ceiling, extended in whole windows
+/// (0.5 + 2 × 0.2 = 0.9 s), and the window is marked unsettled.
+#[test]
+fn a_hold_goes_on_until_the_joints_settle_or_its_ceiling() {
+    let cancel = AtomicBool::new(false);
+    let run = |hold_max: f64| {
+        let text = ur5(&format!(
+            "[[trajectory.segments]]\nduration = 1.0\nhold = 0.5\nhold_max = {hold_max}\ntargets = {{ shoulder_pan_joint = 0.035 }}\n"
+        ));
+        let arm = prepare(&spec(&text), "hold").unwrap();
+        let featherstone = |arm: &ArmModel| -> Box<dyn LinkEngine> {
+            Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
+        };
+        let runs = run_experiment(&arm, &featherstone, &cancel, &|_, _| {}).unwrap();
+        let rep = runs[0].repetitions[0].clone();
+        (arm, rep)
+    };
+    use armsim_sim::arm::run::HoldEnd;
+    let (arm, settled) = run(120.0);
+    assert_eq!(settled.hold_end, vec![HoldEnd::Settled]);
+    let hold = settled.hold_time[0];
+    eprintln!("settled after a hold of {hold} s");
+    assert!(hold > 0.5 && hold < 120.0, "hold {hold}");
+    let w = settled.holds[0][0].unwrap();
+    assert!(w.settled && !w.hunting(), "{w:?}");
+    let expected = arm.spec.trajectory.rest + 1.0 + hold;
+    assert!(
+        (settled.duration - expected).abs() < 1e-9,
+        "{}",
+        settled.duration
+    );
+    assert_eq!(
+        settled.physics_steps,
+        (settled.duration / arm.spec.physics_dt).round() as usize
+    );
+
+    let (_, short) = run(0.9);
+    assert_eq!(short.hold_end, vec![HoldEnd::Ceiling]);
+    assert!(
+        (short.hold_time[0] - 0.9).abs() < 1e-9,
+        "{}",
+        short.hold_time[0]
+    );
+    assert!(!short.holds[0][0].unwrap().settled);
+    assert_eq!(short.settled[0][0], Some(false));
 }

@@ -19,6 +19,7 @@ mod dynamics_cmd;
 mod inspect;
 mod render_cmd;
 mod robot_args;
+mod robot_cmd;
 mod run_cmd;
 
 /// armsim: robot manipulator joints with harmonic drives and neuro-fuzzy friction compensation.
@@ -62,7 +63,7 @@ enum Command {
     },
     /// Render a robot at one pose to PNG, headless (no window, no GPU needed).
     Snapshot {
-        /// The URDF [default: robots/ur5/robot.urdf].
+        /// A URDF or a robot folder (its locked joints merged) [default: robots/ur5/robot.urdf].
         urdf: Option<PathBuf>,
         /// A joint angle, NAME=RAD (repeatable; other joints at 0).
         #[arg(long = "q", value_parser = render_cmd::parse_joint_value, allow_hyphen_values = true)]
@@ -110,7 +111,7 @@ enum Command {
         /// Playback speed (2: twice as fast).
         #[arg(long, default_value_t = 1.0)]
         speed: f64,
-        /// The robot's URDF [default: the `robot` of RUN_DIR/spec.toml].
+        /// The robot's URDF or robot folder [default: the `robot` of RUN_DIR/spec.toml].
         #[arg(long)]
         urdf: Option<PathBuf>,
         /// Where `package://NAME` is (repeatable): NAME=DIR.
@@ -164,6 +165,11 @@ enum Command {
         #[command(subcommand)]
         what: BenchCommand,
     },
+    /// Bring your own robot: size its drives from its URDF, check them.
+    Robot {
+        #[command(subcommand)]
+        what: RobotCommand,
+    },
     /// Train one joint's network from an actuator file and save the weights as JSON.
     Train {
         /// The joint's actuator file (TOML: [drive], [drive.friction], [pd], optional [training], [patterns]).
@@ -178,6 +184,50 @@ enum Command {
         /// Replace an existing weights file.
         #[arg(long)]
         force: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum RobotCommand {
+    /// Write a robot folder for a URDF (never copied): actuators.toml sized from the URDF,
+    /// experiment.toml, README.md; prismatic and mimicking joints locked.
+    Init {
+        /// The URDF.
+        urdf: PathBuf,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// The robot folder to write [default: ./<robot name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Gear ratio of every drive.
+        #[arg(long, default_value_t = 100.0)]
+        gear_ratio: f64,
+        /// A joint's effort limit where the URDF has none (repeatable): NAME=N·m, link side.
+        #[arg(long, value_parser = robot_cmd::parse_named_value)]
+        effort: Vec<(String, f64)>,
+        /// A joint's velocity limit where the URDF has none (repeatable): NAME=RAD_PER_S.
+        #[arg(long, value_parser = robot_cmd::parse_named_value)]
+        velocity: Vec<(String, f64)>,
+        /// Replace an existing folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Check a robot folder's drives: gravity load against the torque limit, torsion modes against
+    /// the step, friction size, the networks' expected range. Exits non-zero on a drive that cannot
+    /// hold its load.
+    Check {
+        /// A robot folder, or a URDF with --actuators.
+        robot: PathBuf,
+        /// The actuators file [default: the folder's actuators.toml].
+        #[arg(long)]
+        actuators: Option<PathBuf>,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
     },
 }
 
@@ -360,6 +410,35 @@ fn run() -> Result<()> {
             out,
             force,
         ),
+        Command::Robot {
+            what:
+                RobotCommand::Init {
+                    urdf,
+                    package_path,
+                    out,
+                    gear_ratio,
+                    effort,
+                    velocity,
+                    force,
+                },
+        } => robot_cmd::init(robot_cmd::InitArgs {
+            urdf: &urdf,
+            package_path: &package_path,
+            out,
+            gear_ratio,
+            effort: &effort,
+            velocity: &velocity,
+            force,
+        }),
+        Command::Robot {
+            what:
+                RobotCommand::Check {
+                    robot,
+                    actuators,
+                    package_path,
+                    json,
+                },
+        } => robot_cmd::check(&robot, actuators.as_deref(), &package_path, json),
         Command::Bench {
             what: BenchCommand::Sim { spec, json },
         } => bench::sim_cmd(spec.as_deref(), json),

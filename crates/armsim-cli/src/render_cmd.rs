@@ -176,11 +176,16 @@ pub struct RenderArgs<'a> {
     pub force: bool,
 }
 
-/// The robot of a run directory: `--urdf`, else the spec's `robot` folder (as written, then
-/// beside the run directory's parent).
-fn run_robot(run_dir: &Path, urdf: Option<PathBuf>) -> Result<PathBuf> {
+/// The robot of a run directory: `--urdf` (a URDF or a robot folder), else the robot its
+/// `spec.toml` names, with its actuators' and the spec's locked joints (absolute paths since robot
+/// folders; older runs' relative folders from here or from the source tree).
+fn run_model(
+    run_dir: &Path,
+    urdf: Option<&Path>,
+    package_path: &[(String, PathBuf)],
+) -> Result<armsim_model::RobotModel> {
     if let Some(u) = urdf {
-        return Ok(u);
+        return crate::robot_args::load(u, package_path, true);
     }
     let spec_path = run_dir.join("spec.toml");
     let text = std::fs::read_to_string(&spec_path).with_context(|| {
@@ -190,30 +195,27 @@ fn run_robot(run_dir: &Path, urdf: Option<PathBuf>) -> Result<PathBuf> {
             run_dir.display()
         )
     })?;
-    let spec =
+    let mut spec =
         armsim_sim::arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())
             .map_err(|e| anyhow!(e))?;
-    let candidates = [
-        spec.robot.join("robot.urdf"),
-        crate::robot_args::default_urdf()
+    if !spec.robot.exists() {
+        if let Some(root) = crate::robot_args::default_urdf()
             .parent()
             .and_then(Path::parent)
             .and_then(Path::parent)
-            .map(|root| root.join(&spec.robot).join("robot.urdf"))
-            .unwrap_or_default(),
-    ];
-    candidates
-        .iter()
-        .find(|p| p.is_file())
-        .cloned()
-        .ok_or_else(|| {
-            anyhow!(
-                "{}: robot `{}` not found from here (looked for {}); give the URDF with --urdf",
-                spec_path.display(),
-                spec.robot.display(),
-                candidates[0].display()
-            )
-        })
+        {
+            spec.robot = root.join(&spec.robot);
+        }
+    }
+    let source = spec
+        .robot_source(&spec_path.display().to_string(), package_path)
+        .map_err(|e| anyhow!("{e}; give the URDF or robot folder with --urdf"))?;
+    let locked = source.locked(&spec.locked).map_err(|e| anyhow!(e))?;
+    let model = source.load_model(locked).map_err(|e| anyhow!(e))?;
+    for w in &model.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(model)
 }
 
 pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
@@ -244,8 +246,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
     }
     let csv = Recording::csv_path(a.run_dir, a.mode, a.repetition)?;
     let recording = Recording::read(&csv)?;
-    let urdf = run_robot(a.run_dir, a.urdf.clone())?;
-    let model = crate::robot_args::load(&urdf, a.package_path, true)?;
+    let model = run_model(a.run_dir, a.urdf.as_deref(), a.package_path)?;
     let job = MovieJob {
         options: a.camera.options(size),
         camera: spec,

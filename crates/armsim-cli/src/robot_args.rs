@@ -2,8 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
-use armsim_model::{load_urdf, LoadOptions, PackagePaths, RobotModel};
+use anyhow::{anyhow, Context, Result};
+use armsim_model::RobotModel;
+use armsim_sim::robot::resolve_robot;
 
 /// The default robot: `robots/ur5/robot.urdf` under the current directory, else in the source tree.
 pub fn default_urdf() -> PathBuf {
@@ -35,15 +36,15 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
-/// Loads `urdf` with the package paths; prints warnings to stderr when `warn`.
-pub fn load(urdf: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
-    if !urdf.exists() {
-        bail!("{}: no such file", urdf.display());
-    }
-    let options = LoadOptions {
-        package_paths: PackagePaths::from_flags_and_env(package_paths),
-    };
-    let model = load_urdf(urdf, &options).with_context(|| format!("loading {}", urdf.display()))?;
+/// Loads a robot folder (its URDF, package paths and locked joints) or a URDF, with the package
+/// paths; prints warnings to stderr when `warn`.
+pub fn load(robot: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
+    let source = resolve_robot(robot, None, package_paths, &[], false).map_err(|e| anyhow!(e))?;
+    let locked = source.locked(&Default::default()).map_err(|e| anyhow!(e))?;
+    let model = source
+        .load_model(locked)
+        .map_err(|e| anyhow!(e))
+        .with_context(|| format!("loading {}", source.urdf.display()))?;
     if warn {
         for w in &model.warnings {
             eprintln!("warning: {w}");

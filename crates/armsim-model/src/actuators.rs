@@ -11,7 +11,13 @@
 //! kp = 40.0               # rotor N m per link rad
 //! # kd: default 2 sqrt(kp (I_r + M_jj/n^2) n), M_jj at q = 0
 //! # [joints.shoulder.friction] overrides single coefficients of the paper's friction
+//!
+//! [locked]                # joints held at a position and merged like fixed joints
+//! finger_joint = 0.02     # [rad or m], within the joint's limits; no [joints.*] table
 //! ```
+//!
+//! Locked joints are read first ([`ActuatorsFile::locked`]): they shape the model the rest is
+//! matched against.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -78,6 +84,15 @@ impl JointActuator {
 #[serde(deny_unknown_fields)]
 struct Raw {
     joints: BTreeMap<toml::Spanned<String>, toml::Spanned<JointActuator>>,
+    #[serde(default)]
+    locked: BTreeMap<toml::Spanned<String>, f64>,
+}
+
+/// Only the `[locked]` table, for the first pass (the rest is checked by the second).
+#[derive(Debug, Deserialize)]
+struct RawLocked {
+    #[serde(default)]
+    locked: BTreeMap<String, toml::Value>,
 }
 
 /// Every moving joint's actuator, in the model's joint order.
@@ -100,6 +115,52 @@ impl ActuatorsFile {
         Self::parse(&text, path, model)
     }
 
+    /// The `[locked]` table of the file at `path` (empty where it has none): name → position
+    /// \[rad or m\], for [`crate::LoadOptions::locked`]. Values must be finite numbers.
+    pub fn locked(path: &Path) -> Result<BTreeMap<String, f64>, ModelError> {
+        let text = crate::error::read_text(path)?;
+        Self::parse_locked(&text, path)
+    }
+
+    /// As [`Self::locked`], from `text` attributed to `path`.
+    pub fn parse_locked(text: &str, path: &Path) -> Result<BTreeMap<String, f64>, ModelError> {
+        let err = |line: Option<u32>, element: String, message: String| ModelError {
+            location: Location {
+                file: path.to_path_buf(),
+                line,
+            },
+            element,
+            message,
+        };
+        let raw: RawLocked = toml::from_str(text).map_err(|e| {
+            let line = e.span().map(|s| line_of(text, s.start));
+            err(line, "TOML".into(), e.message().trim().replace('\n', " "))
+        })?;
+        let mut out = BTreeMap::new();
+        for (name, value) in raw.locked {
+            let v = match value {
+                toml::Value::Float(v) => v,
+                toml::Value::Integer(i) => i as f64,
+                other => {
+                    return Err(err(
+                        None,
+                        format!("[locked] {name}"),
+                        format!("= {other}: expected a position [rad or m]"),
+                    ))
+                }
+            };
+            if !v.is_finite() {
+                return Err(err(
+                    None,
+                    format!("[locked] {name}"),
+                    format!("= {v}: expected a finite position [rad or m]"),
+                ));
+            }
+            out.insert(name, v);
+        }
+        Ok(out)
+    }
+
     /// Parses `text` (attributed to `path`) against `model`.
     pub fn parse(text: &str, path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
         let err = |line: Option<u32>, element: String, message: String| ModelError {
@@ -114,10 +175,29 @@ impl ActuatorsFile {
             let line = e.span().map(|s| line_of(text, s.start));
             err(line, "TOML".into(), e.message().trim().replace('\n', " "))
         })?;
+        for name in raw.locked.keys() {
+            if !model.locked_joints.iter().any(|(n, _)| n == name.get_ref()) {
+                return Err(err(
+                    Some(line_of(text, name.span().start)),
+                    format!("[locked] {}", name.get_ref()),
+                    format!(
+                        "{} was not loaded with this joint locked: load it with `ActuatorsFile::locked` of this file",
+                        model.source.display()
+                    ),
+                ));
+            }
+        }
         let mut by_name: BTreeMap<String, (u32, JointActuator)> = BTreeMap::new();
         for (name, spec) in raw.joints {
             let line = line_of(text, name.span().start);
             let joint = name.into_inner();
+            if let Some((_, v)) = model.locked_joints.iter().find(|(n, _)| *n == joint) {
+                return Err(err(
+                    Some(line),
+                    format!("[joints.{joint}]"),
+                    format!("`{joint}` is locked at {v}: a locked joint has no drive; remove this table or the lock"),
+                ));
+            }
             if model.joint_index(&joint).is_none() {
                 let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
                 return Err(err(

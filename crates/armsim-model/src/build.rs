@@ -1,6 +1,6 @@
 //! Builds a [`RobotModel`] from URDF text: the XML pass, urdf-rs, then the tree and its checks.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::Path;
 
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
@@ -18,6 +18,9 @@ type ShapeItem<'a> = (Isometry3<f64>, &'a urdf_rs::Geometry, Option<[f64; 4]>);
 pub struct LoadOptions {
     /// Where `package://` URIs are found.
     pub package_paths: PackagePaths,
+    /// Moving joints held fixed at a position \[rad or m\] and merged like fixed joints (a gripper's
+    /// fingers): they are no degree of freedom. Each must name a moving joint, within its limits.
+    pub locked: BTreeMap<String, f64>,
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -143,6 +146,7 @@ pub fn parse_urdf(
     let mut bodies: Vec<Body> = Vec::new();
     let mut joints: Vec<Joint> = Vec::new();
     let mut fixed_joints = Vec::new();
+    let mut locked_joints: Vec<(String, f64)> = Vec::new();
     let mut order: Vec<usize> = Vec::with_capacity(robot.links.len());
     let mut stack = vec![(root, None::<usize>, Isometry3::identity(), None::<usize>)];
     while let Some((li, body, body_from_link, parent_link)) = stack.pop() {
@@ -218,6 +222,37 @@ pub fn parse_urdf(
                     ))
                 }
             };
+            let locked = kind.and_then(|k| options.locked.get(&j.name).map(|&v| (k, v)));
+            if let Some((kind, value)) = locked {
+                let (lower, upper) = match kind {
+                    JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                    _ => (j.limit.lower, j.limit.upper),
+                };
+                if !(value.is_finite() && value >= lower && value <= upper) {
+                    return Err(joint_err(
+                        j,
+                        format!(
+                            "locked at {value}: expected a position within its limits [{lower}, {upper}]"
+                        ),
+                    ));
+                }
+                let axis = Vector3::from(j.axis.xyz.0);
+                let Some(axis) = Unit::try_new(axis, 1e-12) else {
+                    return Err(joint_err(
+                        j,
+                        "axis `xyz` is zero: expected a direction".into(),
+                    ));
+                };
+                let motion = match kind {
+                    JointKind::Prismatic => {
+                        Isometry3::translation(axis.x * value, axis.y * value, axis.z * value)
+                    }
+                    _ => Isometry3::rotation(axis.into_inner() * value),
+                };
+                locked_joints.push((j.name.clone(), value));
+                next.push((c, body, body_from_link * origin * motion, Some(li)));
+                continue;
+            }
             match kind {
                 None => {
                     fixed_joints.push(j.name.clone());
@@ -293,6 +328,24 @@ pub fn parse_urdf(
             ),
         });
     }
+    for name in options.locked.keys() {
+        if !locked_joints.iter().any(|(n, _)| n == name) {
+            let moving: Vec<&str> = robot
+                .joints
+                .iter()
+                .filter(|j| !matches!(j.joint_type, urdf_rs::JointType::Fixed))
+                .map(|j| j.name.as_str())
+                .collect();
+            return Err(ModelError {
+                location: at(joint_line(name)),
+                element: format!("locked joint `{name}`"),
+                message: format!(
+                    "not a moving joint of this URDF: expected one of {}",
+                    moving.join(", ")
+                ),
+            });
+        }
+    }
     // A body is created when its parent link is visited, after that link's own body: a parent body
     // always precedes its children. A massless moving body is fine when its subtree has mass (a
     // virtual link between two joints); a massless leaf would make the dynamics singular.
@@ -313,7 +366,7 @@ pub fn parse_urdf(
                 location,
                 element,
                 message: format!(
-                    "moves with joint `{}` but neither it nor the links it carries have mass: expected a positive <mass value>",
+                    "moves with joint `{}` but neither it nor the links it carries have mass: expected a positive <mass value>, or lock the joint (`[locked]` in actuators.toml)",
                     joints[b].name
                 ),
             });
@@ -336,6 +389,7 @@ pub fn parse_urdf(
         bodies,
         links,
         fixed_joints,
+        locked_joints,
         warnings,
     })
 }

@@ -206,6 +206,9 @@ pub struct RobotModel {
     pub links: Vec<Link>,
     /// Names of fixed joints (merged).
     pub fixed_joints: Vec<String>,
+    /// Moving joints held at a position and merged like fixed joints ([`crate::LoadOptions::locked`]):
+    /// name and position \[rad or m\].
+    pub locked_joints: Vec<(String, f64)>,
     /// Warnings found while loading.
     pub warnings: Vec<ModelWarning>,
 }

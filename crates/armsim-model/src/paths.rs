@@ -1,5 +1,5 @@
 //! Mesh URIs to files (DESIGN §10): `package://NAME/...` through `--package-path NAME=DIR`, then
-//! `ROS_PACKAGE_PATH`, then the URDF's folders; relative and `file://` paths against the URDF's
+//! `ROS_PACKAGE_PATH`, then a spec's or robot folder's `package_paths`, then the URDF's folders; relative and `file://` paths against the URDF's
 //! folder. urdf-rs's own helper shells out to `rospack` and is not used.
 
 use std::path::{Path, PathBuf};
@@ -11,6 +11,8 @@ pub struct PackagePaths {
     pub explicit: Vec<(String, PathBuf)>,
     /// Folders of `ROS_PACKAGE_PATH` (each holds packages as sub-folders, or is one).
     pub ros_package_path: Vec<PathBuf>,
+    /// `NAME=DIR` pairs searched after `ROS_PACKAGE_PATH` (a spec's and a robot folder's).
+    pub fallback: Vec<(String, PathBuf)>,
 }
 
 impl PackagePaths {
@@ -22,6 +24,7 @@ impl PackagePaths {
         PackagePaths {
             explicit: flags.to_vec(),
             ros_package_path: ros,
+            fallback: Vec::new(),
         }
     }
 
@@ -39,6 +42,11 @@ impl PackagePaths {
             for dir in &self.ros_package_path {
                 candidates.push(dir.join(package).join(relative));
                 if dir.file_name().is_some_and(|n| n == package) {
+                    candidates.push(dir.join(relative));
+                }
+            }
+            for (name, dir) in &self.fallback {
+                if name == package {
                     candidates.push(dir.join(relative));
                 }
             }

@@ -197,7 +197,9 @@ fn package_meshes_resolve_through_package_path_and_missing_ones_warn() {
         package_paths: PackagePaths {
             explicit: vec![("my_robot_description".into(), pkg.clone())],
             ros_package_path: vec![],
+            fallback: vec![],
         },
+        ..Default::default()
     };
     let model = parse_urdf(text, &urdf, &opts).unwrap();
     match &model.links[0].visuals[0].geometry {

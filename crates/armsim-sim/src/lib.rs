@@ -11,3 +11,6 @@ pub mod engine;
 pub mod io;
 pub mod paper;
 pub mod paper_report;
+pub mod robot;
+pub mod robot_init;
+pub mod sizing;

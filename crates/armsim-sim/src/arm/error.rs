@@ -38,13 +38,13 @@ pub enum SetupError {
         /// Which fields, and why.
         message: String,
     },
-    /// `robot` names a folder without `robot.urdf`.
-    #[error("{spec}: `robot` = {robot:?}: no robot.urdf in that folder")]
-    NoRobot {
+    /// `robot` names neither a robot folder nor a URDF, or its `robot.toml` is bad.
+    #[error("{spec}: {source}")]
+    Robot {
         /// The spec's name.
         spec: String,
-        /// The folder as given.
-        robot: String,
+        /// What was wrong.
+        source: crate::robot::RobotError,
     },
     /// A joint name that the robot does not have.
     #[error("{spec}: `{field}`: no moving joint `{joint}` in {urdf} (joints: {joints})")]

@@ -114,6 +114,15 @@ pub struct SegmentJoint {
     pub e_ss_deg: BTreeMap<String, f64>,
     /// Whether that window had settled, per mode.
     pub settled: BTreeMap<String, bool>,
+    /// Per mode, whether the unsettled window was a limit cycle: the sliding rotor reversed at
+    /// least twice in the hold's second half ([`crate::arm::hold::HUNTING_REVERSALS`]).
+    pub hunting: BTreeMap<String, bool>,
+    /// Per mode, half the peak-to-peak of e over the hold's second half.
+    pub hold_swing_deg: BTreeMap<String, f64>,
+    /// Per mode, the mean over the hold's second half, while the rotor slid, of
+    /// sign(θ̇_r)·(g·T̂_at − T_at) \[N·m\]: positive where the compensation exceeded the friction
+    /// (absent where the rotor never slid).
+    pub compensation_surplus_nm: BTreeMap<String, f64>,
 }
 
 /// One segment in `summary.json`: its timing and the tracking during its motion (last repetition
@@ -122,12 +131,19 @@ pub struct SegmentJoint {
 pub struct SegmentSummary {
     /// `targets`, `waypoints`, `cartesian` or `file`.
     pub kind: String,
-    /// Start of the motion \[s\] into the repetition.
+    /// Start of the motion \[s\] into the repetition (on the trajectory's clock, which a hold that
+    /// goes on to settle delays).
     pub start_s: f64,
     /// Start of the hold \[s\].
     pub motion_end_s: f64,
-    /// End of the hold \[s\].
+    /// Nominal end of the hold \[s\].
     pub end_s: f64,
+    /// Per mode, the hold's length at the last repetition \[s\] (more than `end_s − motion_end_s`
+    /// where it went on to settle, up to `hold_max`).
+    pub hold_s: BTreeMap<String, f64>,
+    /// Per mode, what ended the hold at the last repetition: `fixed`, `settled`, `hunting` or
+    /// `ceiling`.
+    pub hold_end: BTreeMap<String, crate::arm::run::HoldEnd>,
     /// RMS of the end effector's position error |FK(q_ref) − FK(q)| during the motion, per mode \[mm\].
     pub end_effector_rms_mm: BTreeMap<String, f64>,
     /// Max of it, per mode \[mm\].
@@ -254,7 +270,7 @@ pub fn run_experiment_to(
                         let path = dir
                             .join(mode.name())
                             .join(format!("rep{:02}.csv", reps.len() + 1));
-                        let expected = arm.control_steps().div_ceil(every);
+                        let expected = arm.max_control_steps().div_ceil(every);
                         let mut sink = CsvSink::create(arm, &path, expected, spec.outputs.plots)?;
                         let mut rep = run_repetition_into(
                             arm,
@@ -392,8 +408,14 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             beyond_fit_fraction: beyond,
         });
     }
-    let reps: usize = runs.iter().map(|r| r.repetitions.len()).sum();
-    let sim_time = reps as f64 * arm.total_time();
+    // Nominal repetitions, plus what holds that went on to settle added.
+    let reps = runs.iter().map(|r| r.repetitions.len()).sum::<usize>();
+    let sim_time = reps as f64 * arm.total_time()
+        + runs
+            .iter()
+            .flat_map(|r| &r.repetitions)
+            .map(|x| x.duration - arm.total_time())
+            .sum::<f64>();
     Summary {
         robot: arm.model.name.clone(),
         engine: spec.engine.name().to_string(),
@@ -423,6 +445,7 @@ fn segment_summaries(arm: &ArmModel, runs: &[ModeRuns]) -> Vec<SegmentSummary> {
         .enumerate()
         .map(|(k, seg)| {
             let mut ee_rms = BTreeMap::new();
+            let (mut hold_s, mut hold_end) = (BTreeMap::new(), BTreeMap::new());
             let mut ee_max = BTreeMap::new();
             let mut joints: Vec<SegmentJoint> = arm
                 .joints
@@ -433,19 +456,33 @@ fn segment_summaries(arm: &ArmModel, runs: &[ModeRuns]) -> Vec<SegmentSummary> {
                     max_deg: BTreeMap::new(),
                     e_ss_deg: BTreeMap::new(),
                     settled: BTreeMap::new(),
+                    hunting: BTreeMap::new(),
+                    hold_swing_deg: BTreeMap::new(),
+                    compensation_surplus_nm: BTreeMap::new(),
                 })
                 .collect();
             for r in runs {
                 let Some(last) = r.repetitions.last() else {
                     continue;
                 };
+                if let (Some(&h), Some(&end)) = (last.hold_time.get(k), last.hold_end.get(k)) {
+                    hold_s.insert(r.mode.name().to_string(), h);
+                    hold_end.insert(r.mode.name().to_string(), end);
+                }
                 if let Some(row) = last.holds.get(k) {
                     for (sj, w) in joints.iter_mut().zip(row) {
                         if let Some(w) = w {
                             let name = r.mode.name().to_string();
                             sj.e_ss_deg
                                 .insert(name.clone(), w.steady_state_error.to_degrees());
-                            sj.settled.insert(name, w.settled);
+                            sj.settled.insert(name.clone(), w.settled);
+                            sj.hunting.insert(name.clone(), w.hunting());
+                            if let Some(m) = w.motion {
+                                sj.hold_swing_deg.insert(name.clone(), m.swing.to_degrees());
+                                if let Some(x) = m.compensation_surplus {
+                                    sj.compensation_surplus_nm.insert(name, x);
+                                }
+                            }
                         }
                     }
                 }
@@ -469,6 +506,8 @@ fn segment_summaries(arm: &ArmModel, runs: &[ModeRuns]) -> Vec<SegmentSummary> {
                 start_s: seg.start,
                 motion_end_s: seg.motion_end,
                 end_s: seg.end,
+                hold_s,
+                hold_end,
                 end_effector_rms_mm: ee_rms,
                 end_effector_max_mm: ee_max,
                 joints,

@@ -5,6 +5,7 @@
 
 pub mod error;
 pub mod experiment;
+pub mod hold;
 pub mod ik;
 pub mod model;
 pub mod networks;

@@ -83,8 +83,11 @@ pub struct ResolvedSegment {
     pub motion_end: f64,
     /// Start time of the move \[s\].
     pub start: f64,
-    /// End of the hold \[s\].
+    /// End of the hold \[s\] (its nominal end where the hold may go on, see `hold_extension`).
     pub end: f64,
+    /// How long the hold may go on past `end` while a joint is still settling (`hold_max − hold`;
+    /// 0 for a fixed hold) \[s\].
+    pub hold_extension: f64,
     /// Per joint: the sense in which it last moved before the hold, if it moves.
     pub senses: Vec<Option<Sense>>,
     /// Cartesian segments: the link whose origin follows the path (a model link index).
@@ -96,11 +99,16 @@ pub struct ResolvedSegment {
 pub struct ArmTrajectory {
     /// Segments in order; at least one.
     pub segments: Vec<ResolvedSegment>,
-    /// Total time of one repetition \[s\].
+    /// Total time of one repetition with every hold at its nominal length \[s\].
     pub total_time: f64,
 }
 
 impl ArmTrajectory {
+    /// The longest a repetition can take: every hold at its `hold_max` \[s\].
+    pub fn max_total_time(&self) -> f64 {
+        self.total_time + self.segments.iter().map(|s| s.hold_extension).sum::<f64>()
+    }
+
     /// The segment that holds time `t` (the last one past the end).
     pub fn segment_at(&self, t: f64) -> usize {
         self.segments
@@ -197,8 +205,13 @@ impl ArmModel {
         self.settings.substeps
     }
 
-    /// Control periods in one repetition.
+    /// Control periods in one repetition with every hold at its nominal length.
     pub fn control_steps(&self) -> usize {
         (self.trajectory.total_time / self.settings.control_period).round() as usize
+    }
+
+    /// The most control periods one repetition can take (holds at their `hold_max`).
+    pub fn max_control_steps(&self) -> usize {
+        (self.trajectory.max_total_time() / self.settings.control_period).round() as usize
     }
 }

@@ -161,7 +161,10 @@ pub fn write_experiment(
     studies: Option<&crate::arm::studies::Studies>,
     dir: &StagedDir,
 ) -> Result<(), ReportError> {
-    dir.write("spec.toml", arm.spec.to_toml().as_bytes())?;
+    dir.write(
+        "spec.toml",
+        arm.spec.with_absolute_paths().to_toml().as_bytes(),
+    )?;
     if let Some(st) = studies {
         dir.write(
             "studies.json",
@@ -402,6 +405,12 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
     }
     if unsettled > 0 {
         let window = spec.steady_state_window;
+        let pd_unsettled = s.modes.iter().any(|m| m == "none")
+            && s.segments.iter().any(|g| {
+                g.joints
+                    .iter()
+                    .any(|j| j.settled.get("none") == Some(&false))
+            });
         let tau: Vec<String> = arm
             .joints
             .iter()
@@ -413,23 +422,34 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
                 format!("{} {:.0} s", jt.name, slip * jt.gear_ratio() / jt.pd.kp)
             })
             .collect();
-        let hold = spec
-            .trajectory
-            .segments
-            .iter()
-            .map(|g| g.hold)
-            .fold(f64::INFINITY, f64::min);
-        let _ = writeln!(
+        let holds = spec.trajectory.segments.iter().map(|g| g.hold);
+        let (lo, hi) = holds.fold((f64::INFINITY, 0.0_f64), |(lo, hi), h| {
+            (lo.min(h), hi.max(h))
+        });
+        let hold = if hi > lo {
+            format!("{lo}–{hi}")
+        } else {
+            format!("{lo}")
+        };
+        let _ = write!(
             r,
             "\n\\* {unsettled} of these windows had not settled: the rotor was not stuck through the last {window} s and the \
-             error drifted by more than {drift}° over it, so the figure is a transient, not a steady-state error. \
-             PD alone approaches slowly: a rotor sliding in the slip branch (friction `c_slip·θ̇_r`, the slip slope \
-             `T_at(θ̇_lim)/θ̇_lim`) under `T_c = Kp·e` closes the error as a first-order lag with time constant \
-             τ = c_slip·n/Kp: {} here, against holds of {hold} s.",
-            tau.join(", "),
+             error drifted by more than {drift}° over it, so the figure is not a steady-state error.",
             drift = crate::arm::run::SETTLED_DRIFT_DEG,
         );
+        if pd_unsettled {
+            let _ = write!(
+                r,
+                " PD alone approaches slowly: a rotor sliding in the slip branch (friction `c_slip·θ̇_r`, the slip slope \
+                 `T_at(θ̇_lim)/θ̇_lim`) under `T_c = Kp·e` closes the error as a first-order lag with time constant \
+                 τ = c_slip·n/Kp: {} here, against holds of {hold} s.",
+                tau.join(", "),
+            );
+        }
+        let _ = writeln!(r);
     }
+    hold_motion_paragraph(r, s);
+    hold_lengths_paragraph(r, s);
     let adaptations: Vec<String> = s
         .joints
         .iter()
@@ -456,9 +476,148 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             r,
             "\nThe fuzzy gains' last update (+ / −; `saturated`: the window's motor torque was clamped and the gain \
              kept; `not_improving`: a raise that did not reduce |e_ss| was taken back; `at_bound`: held at {:?}; \
-             `unsettled`: the window was still drifting, the gain kept): {}.",
+             `unsettled`: the window had not settled, approaching or hunting, the gain kept): {}.",
             armsim_control::GAIN_BOUNDS,
             adaptations.join(", ")
+        );
+    }
+}
+
+/// The unsettled hold windows of the last repetition sorted into approaches and limit cycles, and
+/// for the limit cycles how far the compensation exceeded the friction (nothing where every window
+/// settled).
+fn hold_motion_paragraph(r: &mut String, s: &Summary) {
+    let mut counts: Vec<String> = Vec::new();
+    let mut swing: Option<(f64, String, String)> = None;
+    let (mut surplus, mut within_rms) = (Vec::new(), Vec::new());
+    let mut any = false;
+    for mode in &s.modes {
+        let (mut approaching, mut hunting) = (0usize, 0usize);
+        for seg in &s.segments {
+            for j in &seg.joints {
+                if j.settled.get(mode) != Some(&false) {
+                    continue;
+                }
+                if j.hunting.get(mode) != Some(&true) {
+                    approaching += 1;
+                    continue;
+                }
+                hunting += 1;
+                if let Some(&a) = j.hold_swing_deg.get(mode) {
+                    if swing.as_ref().is_none_or(|(b, _, _)| a > *b) {
+                        swing = Some((a, j.name.clone(), mode.clone()));
+                    }
+                }
+                if let Some(&x) = j.compensation_surplus_nm.get(mode) {
+                    surplus.push(x);
+                    let rmse = s
+                        .joints
+                        .iter()
+                        .find(|k| k.name == j.name)
+                        .and_then(|k| k.network.as_ref())
+                        .map(|q| q.accuracy.rmse_nm);
+                    if let Some(rmse) = rmse {
+                        within_rms.push(x.abs() <= rmse);
+                    }
+                }
+            }
+        }
+        any |= approaching + hunting > 0;
+        counts.push(format!(
+            "{mode} {approaching} approaching, {hunting} hunting"
+        ));
+    }
+    if !any {
+        return;
+    }
+    let _ = write!(
+        r,
+        "\nEvery hold's window at the last repetition that had not settled, per mode: {}. Approaching: the \
+         error was still moving one way (at most one reversal of the sliding rotor), which a longer hold may \
+         let settle. Hunting: the sliding rotor reversed \
+         at least {} times in the hold's second half, a limit cycle that no hold length ends.",
+        counts.join("; "),
+        crate::arm::hold::HUNTING_REVERSALS,
+    );
+    if let Some((a, joint, mode)) = swing {
+        let mean = surplus.iter().sum::<f64>() / surplus.len().max(1) as f64;
+        let (lo, hi) = surplus
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        let _ = write!(
+            r,
+            " The widest cycle swung e by ±{a:.4}° ({joint}, {mode}). While the rotor slid in the hunting \
+             windows, the compensation g·T̂_at exceeded the friction it met, in the direction of motion, by \
+             {mean:.2e} N·m on average ({lo:.2e} to {hi:.2e} over the windows)"
+        );
+        if mean > 0.0 {
+            let _ = write!(
+                r,
+                ": over-compensation, which feeds energy into the motion instead of taking it out, the classic \
+                 cause of a friction compensator's limit cycle."
+            );
+        } else {
+            let _ = write!(
+                r,
+                ": the compensation fell short of the friction, so these cycles are not fed by \
+                 over-compensation."
+            );
+        }
+        if !within_rms.is_empty() {
+            let k = within_rms.iter().filter(|&&b| b).count();
+            let _ = write!(
+                r,
+                " In {k} of these {} windows the surplus was within the joint network's RMS error on its \
+                 training patterns (table below){}",
+                within_rms.len(),
+                if k > 0 {
+                    ": a network of that accuracy can hunt in holds."
+                } else {
+                    "."
+                }
+            );
+        }
+    }
+    let _ = writeln!(r);
+}
+
+/// Where holds went on to settle (`hold_max`): what ended them at the last repetition and how long
+/// they lasted, per mode (nothing where every hold is fixed).
+fn hold_lengths_paragraph(r: &mut String, s: &Summary) {
+    use crate::arm::run::HoldEnd;
+    let mut parts = Vec::new();
+    for mode in &s.modes {
+        let mut ends = [0usize; 3];
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
+        for seg in &s.segments {
+            let (Some(end), Some(&h)) = (seg.hold_end.get(mode), seg.hold_s.get(mode)) else {
+                continue;
+            };
+            let i = match end {
+                HoldEnd::Fixed => continue,
+                HoldEnd::Settled => 0,
+                HoldEnd::Hunting => 1,
+                HoldEnd::Ceiling => 2,
+            };
+            ends[i] += 1;
+            lo = lo.min(h);
+            hi = hi.max(h);
+        }
+        if ends.iter().sum::<usize>() > 0 {
+            parts.push(format!(
+                "{mode} {} settled, {} hunting, {} at the ceiling, lasting {lo:.1}–{hi:.1} s",
+                ends[0], ends[1], ends[2]
+            ));
+        }
+    }
+    if !parts.is_empty() {
+        let _ = writeln!(
+            r,
+            "\nHolds with `hold_max` go on until every joint that moved has settled or is hunting, at most to \
+             `hold_max`. At the last repetition: {}.",
+            parts.join("; ")
         );
     }
 }
@@ -478,7 +637,7 @@ fn motion_tables(r: &mut String, s: &Summary) {
     }
     let _ = writeln!(
         r,
-        "\nTracking during each segment's motion (from its start to its hold), last repetition: the end effector `{}`'s position error |FK(q_ref) − FK(q)| in mm, RMS / max:\n",
+        "\nTracking during each segment's motion (from its start to its hold, on the trajectory's clock, which holds that go on to settle delay), last repetition: the end effector `{}`'s position error |FK(q_ref) − FK(q)| in mm, RMS / max:\n",
         s.end_effector
     );
     let _ = writeln!(
@@ -596,12 +755,20 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
     let _ = writeln!(
         r,
-        "Physics step {} s, control period {} s, {} repetitions of {:.1} s per mode, feed-forward: {}, \
+        "Physics step {} s, control period {} s, {} repetitions of {:.1} s{} per mode, feed-forward: {}, \
          network torque input `{}`. Simulated {:.0} s in {:.1} s of loop time (real-time factor {:.0}; {:.1} s for the whole run, training and side studies included){}.\n",
         s.dt,
         s.control_period,
         spec.repetitions,
         arm.total_time(),
+        if arm.trajectory.max_total_time() > arm.total_time() {
+            format!(
+                " with every hold at its nominal length (up to {:.1} s where holds go on to settle)",
+                arm.trajectory.max_total_time()
+            )
+        } else {
+            String::new()
+        },
         match (spec.feedforward, spec.gravity_feedforward) {
             (crate::arm::spec::Feedforward::InverseDynamics, _) => "inverse dynamics of the reference (RNEA + rotor inertia)",
             (_, true) => "gravity (PD+G)",

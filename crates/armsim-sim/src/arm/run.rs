@@ -4,6 +4,7 @@
 use armsim_actuator::FrictionBranch;
 use armsim_control::{BlowUp, CompensationMode};
 
+use crate::arm::hold::{HoldMotion, HoldTrace};
 use crate::arm::model::ArmModel;
 use crate::arm::state::ArmState;
 pub use crate::arm::state::JointSample;
@@ -37,6 +38,27 @@ pub struct Repetition {
     /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
     /// not move in that segment).
     pub holds: Vec<Vec<Option<HoldWindow>>>,
+    /// Per segment, how long its hold lasted \[s\] (its `hold`, more where it went on to settle).
+    pub hold_time: Vec<f64>,
+    /// Per segment, what ended its hold.
+    pub hold_end: Vec<HoldEnd>,
+    /// Simulated time of the repetition \[s\].
+    pub duration: f64,
+}
+
+/// What ended a hold.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HoldEnd {
+    /// A fixed hold (no `hold_max`): it lasted `hold`.
+    Fixed,
+    /// Every joint that moved had settled over its window.
+    Settled,
+    /// Every joint that moved had settled or was hunting (a limit cycle, which waiting does not
+    /// end), at least one hunting.
+    Hunting,
+    /// `hold_max` was reached with a joint still approaching.
+    Ceiling,
 }
 
 /// The e_ss window at the end of one hold, for one joint.
@@ -52,6 +74,16 @@ pub struct HoldWindow {
     pub drift: f64,
     /// The motor torque command was clamped in the window.
     pub saturated: bool,
+    /// What the joint did through the second half of the hold (the window's context).
+    pub motion: Option<HoldMotion>,
+}
+
+impl HoldWindow {
+    /// Not settled, and the sliding rotor kept reversing through the hold's second half: a limit
+    /// cycle that a longer hold would not end ([`HoldMotion::hunting`]).
+    pub fn hunting(&self) -> bool {
+        !self.settled && self.motion.is_some_and(|m| m.hunting())
+    }
 }
 
 /// The tracking of one segment's motion.
@@ -89,6 +121,8 @@ struct Window {
 struct Metrics {
     /// `[segment][joint]`.
     windows: Vec<Vec<Window>>,
+    /// `[segment][joint]`: the second half of each hold.
+    traces: Vec<Vec<HoldTrace>>,
     sum_sq: Vec<f64>,
     max_abs: Vec<f64>,
     /// Per segment: sums of e² and the max |e| per joint, the end effector's, and the count.
@@ -103,6 +137,7 @@ impl Metrics {
         let n = model.joints.len();
         Metrics {
             windows: vec![vec![Window::default(); n]; model.trajectory.segments.len()],
+            traces: vec![vec![HoldTrace::default(); n]; model.trajectory.segments.len()],
             sum_sq: vec![0.0; n],
             max_abs: vec![0.0; n],
             motion: vec![
@@ -156,16 +191,27 @@ impl Metrics {
             .collect()
     }
 
-    /// Observes the period that started at `t`: e_ss sums over the last `steady_state_window` of
-    /// each segment's hold, in the sense of that segment's move.
-    fn observe(&mut self, model: &ArmModel, state: &ArmState, t: f64) {
+    /// Observes the period that started at trajectory time `t`: e_ss sums over the last
+    /// `steady_state_window` of each segment's hold, in the sense of that segment's move; the hold's
+    /// second half (and all of its extension, `extended`) for the hunting test.
+    fn observe(&mut self, model: &ArmModel, state: &ArmState, t: f64, extended: bool) {
         let seg = &model.trajectory.segments[state.segment];
         if t >= seg.start && t < seg.motion_end {
             self.observe_motion(model, state);
         }
         let in_window = t >= seg.end - model.settings.steady_state_window - 1e-12;
+        let in_late_hold = extended || t >= 0.5 * (seg.motion_end + seg.end) - 1e-12;
         for (j, x) in state.sample.iter().enumerate() {
             let e = x.e;
+            if in_late_hold && seg.senses[j].is_some() {
+                self.traces[state.segment][j].observe(
+                    e,
+                    x.rotor_velocity,
+                    model.joints[j].friction.stick_velocity(),
+                    x.gain * x.estimated_friction,
+                    x.friction,
+                );
+            }
             if in_window && seg.senses[j].is_some() {
                 let w = &mut self.windows[state.segment][j];
                 let jt = &model.joints[j];
@@ -188,29 +234,69 @@ impl Metrics {
         }
     }
 
+    /// Whether segment `s`'s hold can end: every joint that moved has settled over its window or
+    /// hunts (`Some(Settled)`, `Some(Hunting)`), or not yet (`None`).
+    fn hold_status(&self, model: &ArmModel, s: usize) -> Option<HoldEnd> {
+        let mut hunting = false;
+        for ((w, trace), sense) in self.windows[s]
+            .iter()
+            .zip(&self.traces[s])
+            .zip(&model.trajectory.segments[s].senses)
+        {
+            if sense.is_none() || w.n == 0 {
+                continue;
+            }
+            if window_settled(w) {
+                continue;
+            }
+            if trace.motion().is_some_and(|m| m.hunting()) {
+                hunting = true;
+                continue;
+            }
+            return None;
+        }
+        Some(if hunting {
+            HoldEnd::Hunting
+        } else {
+            HoldEnd::Settled
+        })
+    }
+
+    /// Segment `s`'s hold goes on: its windows start again.
+    fn restart_windows(&mut self, s: usize) {
+        self.windows[s].fill(Window::default());
+    }
+
     /// Per segment and joint, the window at the end of its hold.
     fn holds(&self, model: &ArmModel) -> Vec<Vec<Option<HoldWindow>>> {
         self.windows
             .iter()
+            .zip(&self.traces)
             .zip(&model.trajectory.segments)
-            .map(|(row, seg)| {
+            .map(|((row, traces), seg)| {
                 row.iter()
+                    .zip(traces)
                     .zip(&seg.senses)
-                    .map(|(w, sense)| {
+                    .map(|((w, trace), sense)| {
                         let sense = (*sense)?;
                         (w.n > 0).then(|| HoldWindow {
                             sense,
                             steady_state_error: w.sum / w.n as f64,
-                            settled: w.all_stuck
-                                || (w.last - w.first).abs().to_degrees() < SETTLED_DRIFT_DEG,
+                            settled: window_settled(w),
                             drift: w.last - w.first,
                             saturated: w.saturated,
+                            motion: trace.motion(),
                         })
                     })
                     .collect()
             })
             .collect()
     }
+}
+
+/// At rest over the window: stuck throughout, or drifting less than [`SETTLED_DRIFT_DEG`].
+fn window_settled(w: &Window) -> bool {
+    w.all_stuck || (w.last - w.first).abs().to_degrees() < SETTLED_DRIFT_DEG
 }
 
 /// Per joint and sense, the holds in that sense taken together: e_ss the mean over the settled
@@ -294,32 +380,67 @@ pub fn run_repetition_into(
     let mut state = ArmState::at_home(model, engine);
     let mut metrics = Metrics::new(model);
     let steps = model.control_steps();
-    for k in 0..steps {
+    let period = model.settings.control_period;
+    let segments = &model.trajectory.segments;
+    let window = ((model.settings.steady_state_window / period).round() as usize).max(1);
+    let end_period: Vec<usize> = segments
+        .iter()
+        .map(|s| (s.end / period).round() as usize)
+        .collect();
+    let mut hold_end = vec![HoldEnd::Fixed; segments.len()];
+    let mut extension = vec![0usize; segments.len()];
+    let mut k = 0usize;
+    while state.period - state.hold_shift < steps {
         let t = state.time(model);
+        let tau = state.trajectory_time(model);
         step(model, &mut state, engine, mode, gains)?;
-        metrics.observe(model, &state, t);
-        if record_every > 0 && k % record_every == 0 {
+        let s = state.segment;
+        metrics.observe(model, &state, tau, extension[s] > 0);
+        if record_every > 0 && k.is_multiple_of(record_every) {
             sink.record(t, &state.sample);
+        }
+        k += 1;
+        let seg = &segments[s];
+        if seg.hold_extension > 0.0 && state.period - state.hold_shift == end_period[s] {
+            match metrics.hold_status(model, s) {
+                Some(end) => hold_end[s] = end,
+                None if ((extension[s] + window) as f64 * period)
+                    <= seg.hold_extension + 0.5 * period =>
+                {
+                    extension[s] += window;
+                    state.hold_shift += window;
+                    metrics.restart_windows(s);
+                }
+                None => hold_end[s] = HoldEnd::Ceiling,
+            }
         }
     }
     let holds = metrics.holds(model);
     let (steady_state_error, settled, window_drift, window_saturated) =
         per_sense(&holds, model.joints.len());
+    let periods = state.period;
     Ok(Repetition {
         steady_state_error,
         settled,
         window_drift,
         window_saturated,
         holds,
+        hold_time: segments
+            .iter()
+            .zip(&extension)
+            .map(|(seg, &x)| seg.end - seg.motion_end + x as f64 * period)
+            .collect(),
+        hold_end,
+        duration: model.trajectory.total_time + state.hold_shift as f64 * period,
         segments: metrics.motion_metrics(),
         rms_error: metrics
             .sum_sq
             .iter()
-            .map(|s| (s / steps as f64).sqrt())
+            .map(|s| (s / periods as f64).sqrt())
             .collect(),
         max_abs_error: metrics.max_abs,
         beyond_fit_steps: state.beyond_fit_steps,
         samples: Vec::new(),
-        physics_steps: steps * model.substeps(),
+        physics_steps: periods * model.substeps(),
     })
 }

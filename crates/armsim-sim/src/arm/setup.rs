@@ -5,7 +5,7 @@
 use armsim_actuator::FrictionModel;
 use armsim_control::{PdGains, TorqueBounds};
 use armsim_dynamics::{crba, Multibody};
-use armsim_model::{load_urdf, ActuatorsFile, LoadOptions, PackagePaths, RobotModel};
+use armsim_model::{ActuatorsFile, RobotModel};
 use nalgebra::{DMatrix, Vector3};
 
 pub use crate::arm::error::SetupError;
@@ -44,7 +44,7 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
     let (mut joints, springs) = build_joints(spec, &model, &actuators, &multibody, &home)?;
     let (trajectory, needs) =
         resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
-    spec.check_work(source, trajectory.total_time)?;
+    spec.check_work(source, trajectory.max_total_time())?;
     for (jt, (need, speed)) in joints.iter_mut().zip(
         needs
             .friction_relevant_torque
@@ -143,26 +143,20 @@ fn check_sizing(
     Ok(warnings)
 }
 
-/// The robot folder's `robot.urdf` and `actuators.toml`.
+/// The spec's robot (folder or URDF, [`crate::robot`]) with its locked joints, and its actuators.
 fn load_robot(
     spec: &ExperimentSpec,
     source: &str,
 ) -> Result<(RobotModel, ActuatorsFile), SetupError> {
-    let urdf = spec.robot.join("robot.urdf");
-    if !urdf.is_file() {
-        return Err(SetupError::NoRobot {
-            spec: source.into(),
-            robot: spec.robot.display().to_string(),
-        });
-    }
-    let model = load_urdf(
-        &urdf,
-        &LoadOptions {
-            package_paths: PackagePaths::from_flags_and_env(&[]),
-        },
-    )?;
-    let actuators = ActuatorsFile::load(&spec.robot.join("actuators.toml"), &model)?;
-    Ok((model, actuators))
+    spec.robot_source(source, &[])?
+        .load(&spec.locked)
+        .map_err(|e| match e {
+            crate::robot::RobotError::Model(m) => SetupError::Model(m),
+            e => SetupError::Robot {
+                spec: source.into(),
+                source: e,
+            },
+        })
 }
 
 /// Joint names as a spec writes them, resolved against the robot.

@@ -75,6 +75,11 @@ pub struct Segment {
     pub duration: Option<f64>,
     /// Hold after the motion \[s\]; e_ss is measured over the end of it. Required.
     pub hold: f64,
+    /// When set, the hold goes on past `hold` until every joint that moved in the segment has
+    /// settled over its e_ss window, or hunts (a limit cycle, which waiting does not end), for at
+    /// most this long in all \[s\]. Unset (the default): the hold lasts `hold`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hold_max: Option<f64>,
     /// Absolute joint targets \[rad\] reached by a minimum-jerk move; joints not listed stay where
     /// they are.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
@@ -214,10 +219,22 @@ impl Default for OutputSpec {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ExperimentSpec {
-    /// Folder with `robot.urdf` and `actuators.toml`, relative to the current directory.
-    /// Default `robots/ur5`.
+    /// A robot folder (`robot.urdf` or `robot.toml`, and `actuators.toml`) or a URDF file; relative
+    /// to the spec's folder, else to the current directory. Default `robots/ur5`.
     #[serde(default = "d_robot")]
     pub robot: PathBuf,
+    /// The actuators file (relative as `robot`). Required where `robot` is a URDF; overrides a robot
+    /// folder's `actuators.toml`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub actuators: Option<PathBuf>,
+    /// `package://NAME/...` lookups, NAME → folder relative to the spec's folder; searched after
+    /// `--package-path` flags and `ROS_PACKAGE_PATH`.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub package_paths: BTreeMap<String, PathBuf>,
+    /// Joints held at a position \[rad or m\] and merged like fixed joints, on top of (and over)
+    /// the actuators file's `[locked]` table.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub locked: BTreeMap<String, f64>,
     /// `rapier` or `featherstone`. Default rapier.
     #[serde(default = "d_engine")]
     pub engine: EngineKind,
@@ -327,6 +344,15 @@ impl ExperimentSpec {
         let s = self;
         let field =
             |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+        for (name, v) in &s.locked {
+            if !v.is_finite() {
+                return Err(field(
+                    &format!("locked.{name}"),
+                    v,
+                    "a finite position [rad or m]",
+                ));
+            }
+        }
         if !(s.physics_dt.is_finite() && s.physics_dt >= 1e-6 && s.physics_dt <= 0.1) {
             return Err(field(
                 "physics_dt",
@@ -547,6 +573,18 @@ impl ExperimentSpec {
                 ),
             ));
         }
+        if let Some(m) = seg.hold_max {
+            if !(m.is_finite() && m >= seg.hold && m <= MAX_SEGMENT_TIME) {
+                return Err(field(
+                    &at("hold_max"),
+                    &m,
+                    &format!(
+                        "at least the segment's hold ({} s) and at most {MAX_SEGMENT_TIME} s",
+                        seg.hold
+                    ),
+                ));
+            }
+        }
         for (name, q) in &seg.targets {
             if !q.is_finite() {
                 return Err(field(
@@ -563,8 +601,48 @@ impl ExperimentSpec {
         Ok(())
     }
 
-    /// One repetition's duration \[s\] where every segment's duration is in the spec (`None` with a
-    /// `file` segment, whose duration is the file's): the rest, then every motion and hold.
+    /// `path` as the spec means it: absolute, else beside the spec where that exists, else from the
+    /// current directory (the bundled specs name `robots/...` from the repository root).
+    pub fn resolve_path(&self, path: &std::path::Path) -> PathBuf {
+        if path.is_absolute() {
+            return path.to_path_buf();
+        }
+        let beside = self.spec_dir.join(path);
+        if !self.spec_dir.as_os_str().is_empty() && beside.exists() {
+            beside
+        } else {
+            path.to_path_buf()
+        }
+    }
+
+    /// The spec's robot: its folder or URDF, actuators, package paths (`flags` first).
+    pub fn robot_source(
+        &self,
+        source: &str,
+        flags: &[(String, PathBuf)],
+    ) -> Result<crate::robot::RobotSource, SetupError> {
+        let later: Vec<(String, PathBuf)> = self
+            .package_paths
+            .iter()
+            .map(|(k, v)| (k.clone(), self.spec_dir.join(v)))
+            .collect();
+        let actuators = self.actuators.as_ref().map(|a| self.resolve_path(a));
+        crate::robot::resolve_robot(
+            &self.resolve_path(&self.robot),
+            actuators.as_deref(),
+            flags,
+            &later,
+            true,
+        )
+        .map_err(|e| SetupError::Robot {
+            spec: source.into(),
+            source: e,
+        })
+    }
+
+    /// One repetition's longest duration \[s\] where every segment's duration is in the spec
+    /// (`None` with a `file` segment, whose duration is the file's): the rest, then every motion
+    /// and hold, each hold at its `hold_max` where it has one.
     pub fn repetition_time(&self) -> Option<f64> {
         let mut t = self.trajectory.rest;
         for seg in &self.trajectory.segments {
@@ -573,7 +651,7 @@ impl ExperimentSpec {
                 "file" => return None,
                 _ => seg.duration.unwrap_or(0.0),
             };
-            t += motion + seg.hold;
+            t += motion + seg.hold_max.unwrap_or(seg.hold);
         }
         Some(t)
     }
@@ -608,6 +686,33 @@ impl ExperimentSpec {
             }
         }
         Ok(())
+    }
+
+    /// The spec with its robot, actuators, package paths and recorded-path files made absolute (as
+    /// [`Self::resolve_path`] finds them), so that a run's `spec.toml` names the same files from
+    /// anywhere.
+    pub fn with_absolute_paths(&self) -> Self {
+        let absolute = |p: PathBuf| {
+            std::fs::canonicalize(&p)
+                .unwrap_or_else(|_| std::env::current_dir().map(|d| d.join(&p)).unwrap_or(p))
+        };
+        let mut s = self.clone();
+        s.robot = absolute(self.resolve_path(&self.robot));
+        s.actuators = self
+            .actuators
+            .as_ref()
+            .map(|a| absolute(self.resolve_path(a)));
+        s.package_paths = self
+            .package_paths
+            .iter()
+            .map(|(k, v)| (k.clone(), absolute(self.spec_dir.join(v))))
+            .collect();
+        for seg in &mut s.trajectory.segments {
+            if let Some(f) = &seg.file {
+                seg.file = Some(absolute(self.spec_dir.join(f)));
+            }
+        }
+        s
     }
 
     /// The spec with every default filled in, as TOML.

@@ -58,6 +58,9 @@ pub struct ArmState {
     pub saturated: Vec<bool>,
     /// The segment of the current period.
     pub segment: usize,
+    /// Control periods by which holds that went on past their nominal end have delayed the
+    /// trajectory: its clock is `period − hold_shift`.
+    pub hold_shift: usize,
     /// Per joint values of the current period.
     pub sample: Vec<JointSample>,
     /// q and q̇ sensed at the start of the period \[rad, rad/s\].
@@ -115,6 +118,7 @@ impl ArmState {
             sense: model.trajectory.first_senses(n),
             saturated: vec![false; n],
             segment: 0,
+            hold_shift: 0,
             sample: vec![JointSample::default(); n],
             q: vec![0.0; n],
             qd: vec![0.0; n],
@@ -134,5 +138,11 @@ impl ArmState {
     /// The time at the start of the current period \[s\].
     pub fn time(&self, model: &ArmModel) -> f64 {
         self.period as f64 * model.settings.control_period
+    }
+
+    /// The trajectory's clock at the start of the current period \[s\]: [`Self::time`] less the
+    /// time that extended holds have added.
+    pub fn trajectory_time(&self, model: &ArmModel) -> f64 {
+        (self.period - self.hold_shift) as f64 * model.settings.control_period
     }
 }

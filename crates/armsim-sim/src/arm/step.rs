@@ -51,7 +51,7 @@ pub fn step(
     gains: &Gains,
 ) -> Result<(), BlowUp> {
     let t = state.time(model);
-    sense(model, state, engine, t);
+    sense(model, state, engine, state.trajectory_time(model));
     control_and_compensate(model, state, mode, gains);
     drive(model, state, engine, t)?;
     for (c, next) in state.compensators.iter_mut().zip(&state.next_motor_torque) {
@@ -61,7 +61,7 @@ pub fn step(
     Ok(())
 }
 
-/// Stage 1: q, q̇, g(q), the segment and each joint's current move sense.
+/// Stage 1: q, q̇, g(q), the segment and each joint's current move sense, at trajectory time `t`.
 fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64) {
     state.segment = model.trajectory.segment_at(t);
     let seg = &model.trajectory.segments[state.segment];

@@ -79,6 +79,7 @@ pub(crate) fn resolve_trajectory(
             start: t,
             motion_end,
             end: motion_end + seg.hold,
+            hold_extension: seg.hold_max.map_or(0.0, |m| m - seg.hold),
             senses: vec![None; n],
             cartesian_link,
         };

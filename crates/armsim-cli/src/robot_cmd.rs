@@ -1,0 +1,161 @@
+//! `armsim robot init` and `armsim robot check`.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use anyhow::{anyhow, bail, Result};
+use armsim_sim::robot_init::{check_robot, plan_robot, write_robot_folder, InitOptions};
+
+/// Parses `NAME=VALUE` with a number.
+pub fn parse_named_value(s: &str) -> Result<(String, f64), String> {
+    match s.split_once('=') {
+        Some((name, v)) if !name.is_empty() => v
+            .trim()
+            .parse::<f64>()
+            .map(|x| (name.to_string(), x))
+            .map_err(|_| format!("`{s}`: expected NAME=NUMBER")),
+        _ => Err(format!("`{s}`: expected NAME=NUMBER")),
+    }
+}
+
+/// Options of `armsim robot init`.
+pub struct InitArgs<'a> {
+    pub urdf: &'a Path,
+    pub package_path: &'a [(String, PathBuf)],
+    pub out: Option<PathBuf>,
+    pub gear_ratio: f64,
+    pub effort: &'a [(String, f64)],
+    pub velocity: &'a [(String, f64)],
+    pub force: bool,
+}
+
+pub fn init(a: InitArgs<'_>) -> Result<()> {
+    if !(a.gear_ratio.is_finite() && a.gear_ratio >= 1.0) {
+        bail!(
+            "--gear-ratio {}: expected a ratio of at least 1",
+            a.gear_ratio
+        );
+    }
+    let options = InitOptions {
+        package_paths: a.package_path.to_vec(),
+        gear_ratio: a.gear_ratio,
+        effort: a.effort.iter().cloned().collect::<BTreeMap<_, _>>(),
+        velocity: a.velocity.iter().cloned().collect::<BTreeMap<_, _>>(),
+        ..InitOptions::default()
+    };
+    let plan = plan_robot(a.urdf, &options).map_err(|e| anyhow!(e))?;
+    let out = a.out.unwrap_or_else(|| PathBuf::from(&plan.model.name));
+    let written =
+        write_robot_folder(&plan, &out, a.package_path, a.force).map_err(|e| anyhow!(e))?;
+    println!(
+        "armsim robot init: {} ({} drives{}) -> {}",
+        plan.model.name,
+        plan.drives.len(),
+        if plan.locked.is_empty() {
+            String::new()
+        } else {
+            format!(", {} locked", plan.locked.len())
+        },
+        written.display()
+    );
+    for d in &plan.drives {
+        println!(
+            "  {:<24} load {:>8.3} N·m  size {:>4}  torque limit {:.4} N·m  friction x{:.3}  K {:.3e}  kp {:.3}",
+            d.name,
+            d.load.worst_gravity_load,
+            if d.size.extrapolated {
+                ">40".to_string()
+            } else {
+                d.size.size.to_string()
+            },
+            d.torque_limit,
+            d.friction_scale,
+            d.stiffness,
+            d.kp
+        );
+    }
+    for w in &plan.warnings {
+        eprintln!("warning: {w}");
+    }
+    println!(
+        "  next: armsim run {}",
+        written.join("experiment.toml").display()
+    );
+    Ok(())
+}
+
+pub fn check(
+    robot: &Path,
+    actuators: Option<&Path>,
+    package_path: &[(String, PathBuf)],
+    json: bool,
+) -> Result<()> {
+    let checks = check_robot(robot, actuators, package_path, 1e-3).map_err(|e| anyhow!(e))?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&checks)?);
+    } else {
+        println!(
+            "armsim robot check: {} (physics step 1 ms)\n  {:<24} {:>10} {:>10} {:>9}  {:>9} {:>9}  {:>8}  {:>9} {:>9}",
+            robot.display(),
+            "joint",
+            "load",
+            "needs",
+            "limit",
+            "mode",
+            "resolved",
+            "friction",
+            "speed",
+            "fit ends"
+        );
+        for c in &checks {
+            println!(
+                "  {:<24} {:>10.4} {:>10.4} {:>9.4}{} {:>9.0} {:>9.0}{} {:>7.0}%  {:>9.1} {:>9.2}{}",
+                c.name,
+                c.gravity_load,
+                c.required_torque,
+                c.torque_limit,
+                if c.holds_load { " " } else { "!" },
+                c.torsion_frequency,
+                c.resolved_frequency,
+                if c.torsion_frequency <= c.resolved_frequency {
+                    " "
+                } else {
+                    "!"
+                },
+                100.0 * c.friction_share,
+                c.rotor_speed_limit,
+                c.fit_junction_speed,
+                if c.rotor_speed_limit > c.fit_junction_speed {
+                    "  (networks train past the fit, compressive input)"
+                } else {
+                    ""
+                }
+            );
+        }
+        println!("  load, needs, limit: rotor-side N·m (worst gravity load, the sizing rule, the torque limit); mode: √(K/M_jj,min) [rad/s]; friction: the envelope's share of the limit; speed: rotor speed limit and the friction fit's junction [rad/s]");
+    }
+    let bad: Vec<&str> = checks
+        .iter()
+        .filter(|c| !c.holds_load)
+        .map(|c| c.name.as_str())
+        .collect();
+    if !bad.is_empty() {
+        bail!(
+            "{}: cannot hold the worst gravity load plus the friction (torque limit below the sizing rule): {}",
+            robot.display(),
+            bad.join(", ")
+        );
+    }
+    let unresolved: Vec<&str> = checks
+        .iter()
+        .filter(|c| c.torsion_frequency > c.resolved_frequency)
+        .map(|c| c.name.as_str())
+        .collect();
+    if !unresolved.is_empty() {
+        eprintln!(
+            "warning: torsion modes faster than a 1 ms step resolves (lower `stiffness`): {}",
+            unresolved.join(", ")
+        );
+    }
+    Ok(())
+}
