@@ -5,6 +5,7 @@
 use armsim_dynamics::{gravity, Multibody, DEFAULT_GRAVITY};
 use armsim_model::{load_urdf, ActuatorsFile, LoadOptions};
 use nalgebra::Vector3;
+use std::path::Path;
 
 #[test]
 fn actuators_hold_the_worst_gravity_load_with_margin() {
@@ -228,4 +229,52 @@ fn pathdiff(to: &std::path::Path, from: &std::path::Path) -> std::path::PathBuf 
         p.push(c);
     }
     p
+}
+
+/// `armsim run`'s setup warns of a torsion mode it cannot resolve: the gripper fixture's elbow made
+/// 1e4 × stiffer (√(K/M) about 40,000 rad/s against 1 rad per 1 ms step) is named; the fixture as
+/// committed is not.
+#[test]
+fn an_unresolved_torsion_mode_is_a_warning_naming_the_joint() {
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string("tests/fixtures/gripper_arm/actuators.toml").unwrap();
+    let stiff = dir.path().join("stiff.toml");
+    let (head, tail) = text.split_once("[joints.elbow]").unwrap();
+    std::fs::write(
+        &stiff,
+        format!(
+            "{head}[joints.elbow]{}",
+            tail.replacen("stiffness = 1e4", "stiffness = 1e8", 1)
+        ),
+    )
+    .unwrap();
+    let spec = |actuators: &Path| {
+        ExperimentSpec::parse(
+            &format!(
+                "robot = \"{}\"\nactuators = \"{}\"\nengine = \"featherstone\"\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.0\nhold = 0.5\ntargets = {{ elbow = 0.2 }}\n",
+                root.join("tests/fixtures/gripper_arm/robot.urdf").display(),
+                actuators.display()
+            ),
+            "s.toml",
+        )
+        .unwrap()
+    };
+    let arm = prepare(&spec(&stiff), "s.toml").unwrap();
+    assert!(
+        arm.warnings
+            .iter()
+            .any(|w| w.contains("elbow") && w.contains("not resolved")),
+        "{:?}",
+        arm.warnings
+    );
+    assert!(!arm.warnings.iter().any(|w| w.contains("shoulder")));
+    let arm = prepare(
+        &spec(&root.join("tests/fixtures/gripper_arm/actuators.toml")),
+        "s.toml",
+    )
+    .unwrap();
+    assert!(arm.warnings.is_empty(), "{:?}", arm.warnings);
 }

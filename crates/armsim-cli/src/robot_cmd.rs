@@ -43,10 +43,10 @@ pub fn init(a: InitArgs<'_>) -> Result<()> {
         velocity: a.velocity.iter().cloned().collect::<BTreeMap<_, _>>(),
         ..InitOptions::default()
     };
-    let plan = plan_robot(a.urdf, &options).map_err(|e| anyhow!(e))?;
+    let mut plan = plan_robot(a.urdf, &options).map_err(|e| anyhow!(e))?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(&plan.model.name));
     let written =
-        write_robot_folder(&plan, &out, a.package_path, a.force).map_err(|e| anyhow!(e))?;
+        write_robot_folder(&mut plan, &out, a.package_path, a.force).map_err(|e| anyhow!(e))?;
     println!(
         "armsim robot init: {} ({} drives{}) -> {}",
         plan.model.name,

@@ -110,6 +110,45 @@ pub fn parse_urdf(
         parent_joint[c] = Some(ji);
         children[p].push(ji);
     }
+    let mimic: HashMap<&str, &str> = robot
+        .joints
+        .iter()
+        .filter_map(|j| {
+            j.mimic
+                .as_ref()
+                .map(|m| (j.name.as_str(), m.joint.as_str()))
+        })
+        .collect();
+    for j in &robot.joints {
+        let Some(&leader) = mimic.get(j.name.as_str()) else {
+            continue;
+        };
+        if !robot.joints.iter().any(|k| k.name == leader) {
+            warnings.push(ModelWarning {
+                location: at(joint_line(&j.name)),
+                element: format!("<joint name=\"{}\">", j.name),
+                message: format!(
+                    "<mimic joint=\"{leader}\">: no joint `{leader}` in this URDF; the joint is simulated as independent"
+                ),
+            });
+            continue;
+        }
+        let mut chain = vec![j.name.as_str()];
+        let mut at = leader;
+        while let Some(&next) = mimic.get(at) {
+            chain.push(at);
+            if at == j.name || chain[..chain.len() - 1].contains(&at) {
+                return Err(joint_err(
+                    j,
+                    format!(
+                        "a mimic cycle ({}): expected each chain of <mimic> to end at a joint that mimics none",
+                        chain.join(" → ")
+                    ),
+                ));
+            }
+            at = next;
+        }
+    }
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&i| parent_joint[i].is_none())
         .collect();
@@ -226,7 +265,10 @@ pub fn parse_urdf(
             if let Some((kind, value)) = locked {
                 let (lower, upper) = match kind {
                     JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                    _ => (j.limit.lower, j.limit.upper),
+                    _ => (
+                        j.limit.lower.min(j.limit.upper),
+                        j.limit.lower.max(j.limit.upper),
+                    ),
                 };
                 if !(value.is_finite() && value >= lower && value <= upper) {
                     return Err(joint_err(
@@ -266,15 +308,19 @@ pub fn parse_urdf(
                             "axis `xyz` is zero: expected a direction".into(),
                         ));
                     };
-                    let (lower, upper) = match kind {
+                    let (mut lower, mut upper) = match kind {
                         JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
                         _ => (j.limit.lower, j.limit.upper),
                     };
                     if lower > upper {
-                        return Err(joint_err(
-                            j,
-                            format!("limit lower = {lower} > upper = {upper}"),
-                        ));
+                        warnings.push(ModelWarning {
+                            location: at(joint_line(&j.name)),
+                            element: format!("<joint name=\"{}\">", j.name),
+                            message: format!(
+                                "limit lower = {lower} > upper = {upper}: taken as [{upper}, {lower}]"
+                            ),
+                        });
+                        std::mem::swap(&mut lower, &mut upper);
                     }
                     if j.mimic.is_some() {
                         warnings.push(ModelWarning {

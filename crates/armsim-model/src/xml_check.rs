@@ -161,6 +161,33 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
             "the file is empty: expected a <robot> element".into(),
         ));
     }
+    // An XML declaration after leading blank lines (Pinocchio accepts it; XML does not): blanked, with
+    // the lines kept, and a warning.
+    let mut early_warnings = Vec::new();
+    let declared;
+    let text = match text.trim_start().strip_prefix("<?xml") {
+        Some(_) if text.len() != text.trim_start().len() => {
+            let start = text.len() - text.trim_start().len();
+            let end = text[start..]
+                .find("?>")
+                .map_or(text.len(), |e| start + e + 2);
+            let blank: String = text[start..end]
+                .chars()
+                .map(|c| if c == '\n' { '\n' } else { ' ' })
+                .collect();
+            early_warnings.push(ModelWarning {
+                location: Location {
+                    file: file.to_path_buf(),
+                    line: Some(text[..start].matches('\n').count() as u32 + 1),
+                },
+                element: "<?xml?>".into(),
+                message: "an XML declaration after the start of the file: ignored".into(),
+            });
+            declared = format!("{}{blank}{}", &text[..start], &text[end..]);
+            declared.as_str()
+        }
+        _ => text,
+    };
     let doc = Document::parse(text).map_err(|e| {
         let pos = e.pos();
         err(Some(pos.row), "XML", format!("not well-formed XML: {e}"))
@@ -202,12 +229,46 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
             "expected the root element <robot>".into(),
         ));
     }
-    let mut facts = XmlFacts::default();
-    let mut cut: Vec<std::ops::Range<usize>> = Vec::new();
+    let mut facts = XmlFacts {
+        warnings: early_warnings,
+        ..XmlFacts::default()
+    };
+    // Byte ranges of the text to replace before urdf-rs reads it (removed where the string is empty).
+    let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
+    let warn = |facts: &mut XmlFacts, n: Node, line: u32, message: String| {
+        facts.warnings.push(ModelWarning {
+            location: Location {
+                file: file.to_path_buf(),
+                line: Some(line),
+            },
+            element: describe(n),
+            message,
+        });
+    };
     for n in root.descendants().filter(|n| n.is_element()) {
         let name = n.tag_name().name();
         let line = line_of(n);
         for a in n.attributes() {
+            if name == "mesh" && a.name() == "scale" {
+                let parts: Vec<&str> = a.value().split_whitespace().collect();
+                if parts.len() == 4
+                    && parts
+                        .iter()
+                        .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite))
+                {
+                    warn(
+                        &mut facts,
+                        n,
+                        line,
+                        format!(
+                            "`scale` = \"{}\" has four numbers: the first three are used",
+                            a.value()
+                        ),
+                    );
+                    edits.push((a.range_value(), parts[..3].join(" ")));
+                    continue;
+                }
+            }
             if let Some(k) = arity(name, a.name()) {
                 let parts: Vec<&str> = a.value().split_whitespace().collect();
                 let ok = parts.len() == k
@@ -273,27 +334,85 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
                 }
             }
             "texture" if n.attribute("filename").is_none() => {
-                facts.warnings.push(ModelWarning {
-                    location: Location {
-                        file: file.to_path_buf(),
-                        line: Some(line),
+                warn(
+                    &mut facts,
+                    n,
+                    line,
+                    "a <texture/> without filename: ignored".into(),
+                );
+                edits.push((n.range(), String::new()));
+            }
+            // pybullet's own geometries: the visual or collision that holds one is dropped.
+            "plane" | "cdf"
+                if n.parent_element()
+                    .is_some_and(|p| p.tag_name().name() == "geometry") =>
+            {
+                if let Some(shape) = n.parent_element().and_then(|g| g.parent_element()) {
+                    warn(
+                        &mut facts,
+                        shape,
+                        line,
+                        format!(
+                            "a <{name}> geometry (pybullet's, not URDF's): this {} is ignored",
+                            shape.tag_name().name()
+                        ),
+                    );
+                    edits.push((shape.range(), String::new()));
+                }
+            }
+            // A <material> inside <geometry> (pybullet's racecar): moved after the geometry, where it
+            // belongs, or dropped where the visual has its own.
+            "material"
+                if n.parent_element()
+                    .is_some_and(|p| p.tag_name().name() == "geometry") =>
+            {
+                let geometry = n.parent_element().expect("checked");
+                let own = geometry
+                    .parent_element()
+                    .is_some_and(|v| v.children().any(|c| c.has_tag_name("material")));
+                warn(
+                    &mut facts,
+                    n,
+                    line,
+                    if own {
+                        "a <material> inside <geometry>, beside the visual's own: ignored".into()
+                    } else {
+                        "a <material> inside <geometry>: read as the visual's".into()
                     },
-                    element: describe(n),
-                    message: "a <texture/> without filename: ignored".into(),
-                });
-                cut.push(n.range());
+                );
+                edits.push((n.range(), String::new()));
+                if !own {
+                    let end = geometry.range().end;
+                    edits.push((end..end, text[n.range()].to_string()));
+                }
+            }
+            "axis"
+                if n.parent_element().is_some_and(|p| {
+                    p.tag_name().name() == "joint"
+                        && p.children().find(|c| c.has_tag_name("axis")) != Some(n)
+                }) =>
+            {
+                warn(
+                    &mut facts,
+                    n,
+                    line,
+                    "a second <axis> in this joint: the first is used".into(),
+                );
+                edits.push((n.range(), String::new()));
             }
             _ => {}
         }
     }
     let mut sanitized = String::with_capacity(text.len());
     let mut at = 0;
-    for r in cut {
-        // A cut nested inside one already made (a <texture/> inside a <texture/>) is gone with it.
+    edits.sort_by_key(|(r, _)| r.start);
+    for (r, with) in edits {
+        // An edit nested inside one already made (a <texture/> inside a <texture/>) is gone with it.
         if r.start < at {
             continue;
         }
         sanitized.push_str(&text[at..r.start]);
+        sanitized.push_str(&with);
         at = r.end;
     }
     sanitized.push_str(&text[at..]);

@@ -295,3 +295,112 @@ fn pathologically_deep_nesting_is_refused_not_a_stack_overflow() {
               <inertial><mass value=\"1\"/><inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"1\"/></inertial></link></robot>";
     parse_urdf(ok, "ok.urdf".as_ref(), &LoadOptions::default()).unwrap();
 }
+
+/// What Pinocchio loads and only a strict reader would refuse loads here, each with a warning naming
+/// the line: an XML declaration after a blank line, a four-number mesh scale (the first three used),
+/// pybullet's `<plane>` and `<cdf>` geometries (their visual or collision dropped), a `<material>`
+/// inside `<geometry>` (read as the visual's), a second `<axis>` (the first used), `lower > upper`
+/// (swapped), a `<mimic>` of a joint that is not there (independent).
+#[test]
+fn published_quirks_load_with_warnings() {
+    let inertial = r#"<inertial><mass value="1"/><inertia ixx="0.1" ixy="0" ixz="0" iyy="0.1" iyz="0" izz="0.1"/></inertial>"#;
+    let text = format!(
+        r#"
+<?xml version="1.0"?>
+<robot name="quirks">
+  <link name="base"><collision><geometry><plane normal="0 0 1"/></geometry></collision></link>
+  <link name="a">{inertial}
+    <visual><geometry><box size="1 1 1"/><material name="red"><color rgba="1 0 0 1"/></material></geometry></visual>
+    <visual><geometry><mesh filename="none.stl" scale="2 2 2 1"/></geometry></visual>
+    <collision><geometry><cdf filename="x.cdf"/></geometry></collision>
+  </link>
+  <link name="b">{inertial}</link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="a"/><axis xyz="0 0 1"/><axis xyz="0 1 0"/>
+    <limit lower="1" upper="-1" effort="1" velocity="1"/></joint>
+  <joint name="j2" type="revolute"><parent link="a"/><child link="b"/><axis xyz="0 1 0"/>
+    <limit lower="-1" upper="1" effort="1" velocity="1"/><mimic joint="gone"/></joint>
+</robot>
+"#
+    );
+    let m = parse_urdf(&text, Path::new("quirks.urdf"), &LoadOptions::default()).unwrap();
+    let warnings: Vec<String> = m.warnings.iter().map(|w| w.to_string()).collect();
+    let has = |words: &[&str]| {
+        assert!(
+            warnings.iter().any(|w| words.iter().all(|x| w.contains(x))),
+            "no warning with {words:?} in {warnings:#?}"
+        )
+    };
+    has(&["quirks.urdf:2", "XML declaration"]);
+    has(&["<plane>", "collision is ignored"]);
+    has(&["<cdf>", "collision is ignored"]);
+    has(&["<material> inside <geometry>"]);
+    has(&["four numbers"]);
+    has(&["second <axis>"]);
+    has(&["j1", "lower = 1 > upper = -1"]);
+    has(&["j2", "no joint `gone`"]);
+    assert_eq!(m.dof(), 2);
+    let j1 = &m.joints[0];
+    assert_eq!((j1.lower, j1.upper), (-1.0, 1.0));
+    assert_eq!(j1.axis.into_inner(), nalgebra::Vector3::z());
+    let a = &m.links[m.link_index("a").unwrap()];
+    assert_eq!(a.visuals.len(), 2);
+    assert_eq!(a.visuals[0].color, Some([1.0, 0.0, 0.0, 1.0]));
+    assert!(a.collisions.is_empty());
+    match &a.visuals[1].geometry {
+        Geometry::Mesh { scale, .. } => assert_eq!(*scale, nalgebra::Vector3::new(2.0, 2.0, 2.0)),
+        g => panic!("{g:?}"),
+    }
+}
+
+/// Every URDF of the `pybullet` and `example-robot-data` PyPI packages, where they are installed
+/// (`ARMSIM_URDF_CORPUS` = folders separated by `:`; skipped otherwise, as in CI): none panics, and the
+/// count that loads is printed (README gives it). With `ARMSIM_URDF_CORPUS_MIN` set, at least that
+/// many must load.
+#[test]
+fn published_urdf_corpus_loads() {
+    let Some(dirs) = std::env::var_os("ARMSIM_URDF_CORPUS") else {
+        eprintln!("ARMSIM_URDF_CORPUS not set: skipped");
+        return;
+    };
+    let mut files = Vec::new();
+    let mut stack: Vec<PathBuf> = std::env::split_paths(&dirs).collect();
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).into_iter().flatten().flatten() {
+            let p = e.path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "urdf") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    let mut failed = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap_or_default();
+        let r = std::panic::catch_unwind(|| parse_urdf(&text, f, &LoadOptions::default()));
+        match r {
+            Ok(Ok(_)) => {}
+            Ok(Err(e)) => failed.push(format!("{e}")),
+            Err(_) => panic!("{}: panicked", f.display()),
+        }
+    }
+    eprintln!(
+        "{} of {} URDFs load; refused:",
+        files.len() - failed.len(),
+        files.len()
+    );
+    for f in &failed {
+        eprintln!("  {f}");
+    }
+    if let Some(min) = std::env::var("ARMSIM_URDF_CORPUS_MIN")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+    {
+        assert!(
+            files.len() - failed.len() >= min,
+            "{} < {min}",
+            files.len() - failed.len()
+        );
+    }
+}

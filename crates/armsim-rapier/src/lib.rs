@@ -27,7 +27,7 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum RapierError {
     /// A prismatic joint: the rapier engine takes revolute joints only.
-    #[error("rapier: joint `{joint}`: prismatic joints are not supported by the rapier engine")]
+    #[error("rapier: joint `{joint}`: prismatic joints are not supported by the rapier engine: lock it (`[locked]` in actuators.toml, or the spec's `locked`) or use engine = \"featherstone\"")]
     Prismatic {
         /// The joint.
         joint: String,

@@ -105,6 +105,17 @@ pub struct RobotPlan {
     pub warnings: Vec<String>,
 }
 
+/// Where the experiment starts a joint: its zero, kept [`HOME_MARGIN`] of the range inside the
+/// limits (a zero at a limit would put the way back on the limit, which rounding can cross).
+pub fn home_of(lower: f64, upper: f64) -> f64 {
+    let (lo, hi) = crate::sizing::sample_range(lower, upper);
+    let m = HOME_MARGIN * (hi - lo);
+    0.0_f64.clamp(lo + m, hi - m)
+}
+
+/// The share of a joint's range its home stays inside the limits.
+pub const HOME_MARGIN: f64 = 0.05;
+
 /// Sizes the URDF at `urdf` with `options` (nothing is written).
 pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitError> {
     let source = resolve_robot(urdf, None, &options.package_paths, &[], false)?;
@@ -180,7 +191,7 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
     let home: Vec<f64> = model
         .joints
         .iter()
-        .map(|j| 0.0_f64.clamp(j.lower, j.upper))
+        .map(|j| home_of(j.lower, j.upper))
         .collect();
     let mb = Multibody::new(&model, Vector3::from(armsim_dynamics::DEFAULT_GRAVITY));
     let loads: Vec<JointLoad> = joint_loads(&mb, &model, &home, LOAD_SAMPLES);
@@ -326,7 +337,7 @@ impl RobotPlan {
             );
             let _ = writeln!(
                 s,
-                "torque_limit = {:.6}  # the URDF's effort / n, at least the sizing rule max(1.5|g|/n, |g|/n + 0.44 × friction_scale × 1.2)",
+                "torque_limit = {}  # the URDF's effort / n, at least the sizing rule max(1.5|g|/n, |g|/n + 0.44 × friction_scale × 1.2); raised where a note below says so",
                 d.torque_limit
             );
             let _ = writeln!(
@@ -445,12 +456,17 @@ impl RobotPlan {
     }
 }
 
+/// The written experiment's moves are slowed until every drive's motor-torque need along them
+/// (inertia, link dynamics, friction at speed) is at most this share of its torque limit.
+pub const TORQUE_NEED_SHARE: f64 = 0.8;
+
 /// Writes the plan into `out` atomically (staged beside it, then renamed); `out` must not exist
-/// unless `force`. The staged experiment is first put through `armsim run`'s checks
-/// ([`crate::arm::setup::prepare`]: limits, sizing rule, torque needs); if it fails, nothing is
-/// written.
+/// unless `force`. The experiment's moves are first slowed (×1.5 at a time, at most 8 times) until
+/// every drive's torque need is within [`TORQUE_NEED_SHARE`] of its limit, and the staged experiment
+/// is put through `armsim run`'s checks ([`crate::arm::setup::prepare`]: limits, sizing rule,
+/// torque needs); if it fails, nothing is written. `plan.move_duration` is the one written.
 pub fn write_robot_folder(
-    plan: &RobotPlan,
+    plan: &mut RobotPlan,
     out: &Path,
     package_paths: &[(String, PathBuf)],
     force: bool,
@@ -458,14 +474,64 @@ pub fn write_robot_folder(
     let dir = crate::io::StagedDir::create(out, force)?;
     dir.write("robot.toml", plan.robot_toml(out, package_paths).as_bytes())?;
     dir.write("actuators.toml", plan.actuators_toml().as_bytes())?;
+    dir.write("README.md", plan.readme().as_bytes())?;
+    let source = out.join("experiment.toml").display().to_string();
+    let spec_of = |plan: &RobotPlan| {
+        let mut spec = crate::arm::spec::ExperimentSpec::parse(&plan.experiment_toml(), &source)
+            .map_err(|e| InitError::Check(Box::new(e)))?;
+        spec.spec_dir = dir.path().to_path_buf();
+        Ok::<_, InitError>(spec)
+    };
+    for attempt in 0..4 {
+        let mut probe = spec_of(plan)?;
+        probe.allow_undersized = true;
+        let arm = crate::arm::setup::prepare(&probe, &source)
+            .map_err(|e| InitError::Check(Box::new(e)))?;
+        let share: Vec<f64> = arm
+            .joints
+            .iter()
+            .zip(&arm.needs.motor_torque)
+            .map(|(jt, need)| need.0 / jt.bounds.torque_limit)
+            .collect();
+        let worst = share.iter().copied().fold(0.0_f64, f64::max);
+        if worst <= TORQUE_NEED_SHARE * (1.0 + 1e-9) {
+            break;
+        }
+        if attempt < 2 {
+            plan.move_duration = (plan.move_duration * 15.0).ceil() / 10.0;
+            plan.warnings.push(format!(
+                "the experiment's moves slowed to {} s: a drive needed {:.0}% of its torque limit",
+                plan.move_duration,
+                100.0 * worst
+            ));
+            continue;
+        }
+        // Slower moves no longer help: the need is the friction at speed, not inertia.
+        for (d, (x, need)) in plan
+            .drives
+            .iter_mut()
+            .zip(share.iter().zip(&arm.needs.motor_torque))
+        {
+            if *x > TORQUE_NEED_SHARE * (1.0 + 1e-9) {
+                let raised = (need.0 / TORQUE_NEED_SHARE * 1e4).ceil() / 1e4;
+                let note = format!(
+                    "torque limit raised from {:.4} to {raised:.4} N·m: the experiment's moves need {:.4} N·m (friction at speed, inertia and load), more than {:.0}% of it",
+                    d.torque_limit,
+                    need.0,
+                    100.0 * TORQUE_NEED_SHARE
+                );
+                d.torque_limit = raised;
+                d.notes.push(note.clone());
+                plan.warnings.push(format!("{}: {note}", d.name));
+            }
+        }
+        dir.write("actuators.toml", plan.actuators_toml().as_bytes())?;
+    }
     let experiment = plan.experiment_toml();
     dir.write("experiment.toml", experiment.as_bytes())?;
     dir.write("README.md", plan.readme().as_bytes())?;
-    let source = out.join("experiment.toml").display().to_string();
-    let mut spec = crate::arm::spec::ExperimentSpec::parse(&experiment, &source)
+    crate::arm::setup::prepare(&spec_of(plan)?, &source)
         .map_err(|e| InitError::Check(Box::new(e)))?;
-    spec.spec_dir = dir.path().to_path_buf();
-    crate::arm::setup::prepare(&spec, &source).map_err(|e| InitError::Check(Box::new(e)))?;
     Ok(dir.commit()?)
 }
 

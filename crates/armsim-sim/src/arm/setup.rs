@@ -66,7 +66,10 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         jt.training_drive.torque_limit = jt.bounds.friction_envelope;
     }
     let worst_load = needs.worst_gravity_load.clone();
-    let warnings = check_sizing(spec, source, &joints, &actuators, &needs)?;
+    let mut warnings = check_sizing(spec, source, &joints, &actuators, &needs)?;
+    warnings.extend(torsion_warnings(
+        spec, &model, &multibody, &springs, &home, &actuators,
+    ));
     Ok(ArmModel {
         spec: spec.clone(),
         model,
@@ -82,6 +85,41 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         needs,
         warnings,
     })
+}
+
+/// Poses sampled for the torsion check of [`prepare`] (besides home).
+pub const TORSION_SAMPLES: usize = 512;
+
+/// A drive whose torsion mode √(K/M_jj), at the lightest of home and [`TORSION_SAMPLES`] poses within
+/// the limits, turns by more than one radian per physics step (fewer than 2π steps per period) is
+/// not resolved: a warning naming the joint (`armsim robot init` keeps ω·dt ≤ 0.6).
+fn torsion_warnings(
+    spec: &ExperimentSpec,
+    model: &RobotModel,
+    multibody: &Multibody,
+    springs: &DriveSprings,
+    home: &[f64],
+    actuators: &ActuatorsFile,
+) -> Vec<String> {
+    let loads = crate::sizing::joint_loads(multibody, model, home, TORSION_SAMPLES);
+    model
+        .joints
+        .iter()
+        .zip(&loads)
+        .zip(&springs.stiffness)
+        .filter_map(|((joint, load), &k)| {
+            let omega = (k / load.inertia[0].max(1e-300)).sqrt();
+            (omega * spec.physics_dt > 1.0).then(|| {
+                format!(
+                    "warning: {}: its torsion mode √(K/M_jj) reaches {omega:.0} rad/s at its lightest pose, {:.2} rad per {} s step: not resolved; lower `stiffness` in {} or the step",
+                    joint.name,
+                    omega * spec.physics_dt,
+                    spec.physics_dt,
+                    actuators.path.display()
+                )
+            })
+        })
+        .collect()
 }
 
 /// The friction envelope's headroom over the torque a trajectory beyond the fit asks beyond the

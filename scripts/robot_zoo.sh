@@ -1,0 +1,61 @@
+#!/usr/bin/env bash
+# `armsim robot init` + `armsim run` on published arms from the example-robot-data PyPI package, on both
+# engines, and a table of the results (README, "Adding your robot in two commands"). Nothing of the
+# package is committed: it is installed into a scratch venv.
+#   python3 -m venv /tmp/erd && /tmp/erd/bin/pip install example-robot-data
+#   scripts/robot_zoo.sh /tmp/erd [OUT]        (release build of armsim first)
+set -euo pipefail
+venv=${1:?usage: robot_zoo.sh VENV [OUT]}
+out=${2:-/tmp/zoo}
+armsim=${ARMSIM:-target/release/armsim}
+pkg=$(ls -d "$venv"/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data)
+robots="$pkg/robots"
+mkdir -p "$out"
+for u in ur_description/urdf/ur5_robot.urdf ur_description/urdf/ur10_robot.urdf \
+         panda_description/urdf/panda.urdf kinova_description/robots/kinova.urdf \
+         z1_description/urdf/z1.urdf so_arm_description/urdf/so100.urdf \
+         xarm_description/urdf/xarm7.urdf; do
+  name=$(basename "$u" .urdf)
+  rm -rf "$out/$name" "$out/run_$name" "$out/run_${name}_featherstone"
+  "$armsim" robot init "$robots/$u" --package-path "example-robot-data=$pkg" --out "$out/$name" \
+    > "$out/$name.init.log" 2>&1
+  "$armsim" robot check "$out/$name" > "$out/$name.check.log" 2>&1
+  /usr/bin/time -f "%e" -o "$out/$name.rapier.time" \
+    "$armsim" run "$out/$name/experiment.toml" --out "$out/run_$name" > "$out/$name.rapier.log" 2>&1
+  sed 's/^video = true/video = false/' "$out/$name/experiment.toml" > "$out/$name/experiment_featherstone.toml"
+  /usr/bin/time -f "%e" -o "$out/$name.featherstone.time" \
+    "$armsim" run "$out/$name/experiment_featherstone.toml" --engine featherstone \
+    --out "$out/run_${name}_featherstone" > "$out/$name.featherstone.log" 2>&1
+  echo "$name done"
+done
+python3 - "$out" <<'PY'
+import json, sys, os
+out = sys.argv[1]
+rows = []
+for name in ["ur5_robot", "ur10_robot", "panda", "kinova", "z1", "so100", "xarm7"]:
+    for eng in ["rapier", "featherstone"]:
+        d = f"{out}/run_{name}" + ("" if eng == "rapier" else "_featherstone")
+        s = json.load(open(f"{d}/summary.json"))
+        wall = open(f"{out}/{name}.{eng}.time").read().strip()
+        worst = max(j["drive"]["peak_motor_torque"] for j in s["joints"])
+        acc = min(j["network"]["accuracy"]["accuracy"] for j in s["joints"] if j["network"])
+        ratios, dead, unsettled = [], [], 0
+        for j in s["joints"]:
+            for sense in ["pos", "neg"]:
+                none = j["e_ss_deg"]["none"][sense][-1]
+                nn = j["e_ss_deg"]["nn"][sense][-1]
+                fz = j["e_ss_deg"]["nn_fuzzy"][sense][-1]
+                ok = all(j["settled"][m][sense][-1] for m in ["none", "nn", "nn_fuzzy"])
+                if none is None: continue
+                if not ok: unsettled += 1
+                if j["friction_variation"] == 1.0:
+                    if ok and nn != 0: ratios.append(abs(none / nn))
+                else:
+                    dead.append(abs(fz) <= 0.05 + 1e-9 and j["settled"]["nn_fuzzy"][sense][-1])
+        rows.append((name, eng, len(s["joints"]), acc, min(ratios) if ratios else float("nan"),
+                     all(dead), unsettled, s["loop_wall_time_s"], wall, s.get("complete")))
+print("| robot | engine | DOF | worst network accuracy | min settled e_ss none/nn (nominal joints) | nn_fuzzy in dead band (varied joints) | unsettled windows | loop [s] | wall [s] |")
+print("|---|---|---|---|---|---|---|---|---|")
+for r in rows:
+    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.4f} | {r[4]:.1f} | {'yes' if r[5] else 'no'} | {r[6]} | {r[7]:.1f} | {r[8]} |")
+PY

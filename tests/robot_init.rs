@@ -1,0 +1,185 @@
+//! `armsim robot init` and `robot check` (issue 12): the bundled robots and the gripper fixture
+//! sized from their URDFs pass the checks and run; what cannot be sized is refused naming the joint.
+
+use std::path::{Path, PathBuf};
+
+use armsim_sim::robot_init::{check_robot, plan_robot, write_robot_folder, InitOptions};
+
+/// For each bundled robot: init writes a folder whose experiment passes `armsim run`'s checks (the
+/// write does them), whose every drive holds its worst gravity load with the sizing rule's margin and
+/// keeps its torsion mode resolved at 1 ms; the folder refers to the URDF and copies nothing.
+#[test]
+fn bundled_robots_are_sized_to_pass_their_checks() {
+    for robot in ["ur5", "puma560"] {
+        let urdf = PathBuf::from(format!("robots/{robot}/robot.urdf"));
+        let mut plan = plan_robot(&urdf, &InitOptions::default()).unwrap();
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join(robot);
+        write_robot_folder(&mut plan, &out, &[], false).unwrap();
+        assert!(
+            !out.join("robot.urdf").exists(),
+            "the URDF must not be copied"
+        );
+        let mut files: Vec<String> = std::fs::read_dir(&out)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        files.sort();
+        assert_eq!(
+            files,
+            [
+                "README.md",
+                "actuators.toml",
+                "experiment.toml",
+                "robot.toml"
+            ]
+        );
+        let checks = check_robot(&out, None, &[], 1e-3).unwrap();
+        assert_eq!(checks.len(), plan.drives.len());
+        for c in &checks {
+            assert!(c.holds_load, "{robot} {}: {c:?}", c.name);
+            assert!(
+                c.torsion_frequency <= c.resolved_frequency * (1.0 + 1e-9),
+                "{robot} {}: {c:?}",
+                c.name
+            );
+        }
+        // A second init into the same folder is refused without --force, and leaves it intact.
+        let before = std::fs::read(out.join("actuators.toml")).unwrap();
+        assert!(write_robot_folder(&mut plan, &out, &[], false).is_err());
+        assert_eq!(std::fs::read(out.join("actuators.toml")).unwrap(), before);
+    }
+}
+
+/// The gripper fixture: the prismatic finger and the finger that mimics it are locked, the two
+/// revolute joints driven; the written experiment runs on Featherstone (one repetition of PD alone:
+/// every hold ends settled) with the fingers merged.
+#[test]
+fn a_gripper_is_locked_and_its_arm_runs() {
+    use armsim_sim::arm::experiment::run_experiment;
+    use armsim_sim::arm::run::HoldEnd;
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let mut plan = plan_robot(
+        Path::new("tests/fixtures/gripper_arm/robot.urdf"),
+        &InitOptions::default(),
+    )
+    .unwrap();
+    let locked: Vec<&str> = plan.locked.iter().map(|(n, _, _)| n.as_str()).collect();
+    assert_eq!(locked, ["finger_joint1", "finger_joint2"]);
+    assert_eq!(plan.drives.len(), 2);
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gripper");
+    write_robot_folder(&mut plan, &out, &[], false).unwrap();
+    let path = out.join("experiment.toml");
+    let mut spec =
+        ExperimentSpec::parse(&std::fs::read_to_string(&path).unwrap(), "experiment.toml").unwrap();
+    spec.spec_dir = out.clone();
+    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    spec.modes = vec![armsim_control::CompensationMode::None];
+    spec.repetitions = 1;
+    spec.outputs.video = false;
+    let arm = prepare(&spec, "experiment.toml").unwrap();
+    assert_eq!(arm.model.locked_joints.len(), 2);
+    let featherstone =
+        |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
+            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
+                arm.multibody.clone(),
+                &arm.home,
+            ))
+        };
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let runs = run_experiment(&arm, &featherstone, &cancel, &|_, _| {}).unwrap();
+    let rep = &runs[0].repetitions[0];
+    assert_eq!(rep.hold_end, vec![HoldEnd::Settled, HoldEnd::Settled]);
+}
+
+fn write_urdf(dir: &Path, joints: &str) -> PathBuf {
+    let link = |name: &str| {
+        format!(
+            "<link name=\"{name}\"><inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>"
+        )
+    };
+    let text = format!(
+        "<robot name=\"r\">{}{}{}{joints}</robot>",
+        link("base"),
+        link("a"),
+        link("b")
+    );
+    let path = dir.join("r.urdf");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+/// What cannot be sized is one line naming the file, the joint and what to pass instead: no moving
+/// joint, a zero effort or velocity limit (and `--effort`/`--velocity` then size it), a mimic cycle.
+#[test]
+fn what_cannot_be_sized_is_refused_naming_the_joint() {
+    let dir = tempfile::tempdir().unwrap();
+    let joint = |name: &str, parent: &str, child: &str, kind: &str, limit: &str, extra: &str| {
+        format!(
+            "<joint name=\"{name}\" type=\"{kind}\"><parent link=\"{parent}\"/><child link=\"{child}\"/><axis xyz=\"0 1 0\"/>{limit}{extra}</joint>"
+        )
+    };
+    let refused = |urdf: &Path, options: &InitOptions| {
+        plan_robot(urdf, options)
+            .map(|_| ())
+            .unwrap_err()
+            .to_string()
+    };
+    let fixed = write_urdf(
+        dir.path(),
+        &(joint("j1", "base", "a", "fixed", "", "") + &joint("j2", "a", "b", "fixed", "", "")),
+    );
+    let e = refused(&fixed, &InitOptions::default());
+    assert!(e.contains("r.urdf") && e.contains("no moving joint"), "{e}");
+
+    let limit = |effort: f64, velocity: f64| {
+        format!("<limit lower=\"-1\" upper=\"1\" effort=\"{effort}\" velocity=\"{velocity}\"/>")
+    };
+    let urdf = write_urdf(
+        dir.path(),
+        &(joint("j1", "base", "a", "revolute", &limit(0.0, 1.0), "")
+            + &joint("j2", "a", "b", "revolute", &limit(10.0, 1.0), "")),
+    );
+    let e = refused(&urdf, &InitOptions::default());
+    assert!(e.contains("`j1`") && e.contains("--effort j1="), "{e}");
+    let mut with_effort = InitOptions::default();
+    with_effort.effort.insert("j1".into(), 20.0);
+    plan_robot(&urdf, &with_effort).unwrap();
+    with_effort.effort.insert("nope".into(), 20.0);
+    let e = refused(&urdf, &with_effort);
+    assert!(e.contains("--effort nope"), "{e}");
+
+    let urdf = write_urdf(
+        dir.path(),
+        &(joint("j1", "base", "a", "revolute", &limit(10.0, 0.0), "")
+            + &joint("j2", "a", "b", "revolute", &limit(10.0, 1.0), "")),
+    );
+    let e = refused(&urdf, &InitOptions::default());
+    assert!(e.contains("`j1`") && e.contains("--velocity j1="), "{e}");
+
+    let urdf = write_urdf(
+        dir.path(),
+        &(joint(
+            "j1",
+            "base",
+            "a",
+            "revolute",
+            &limit(10.0, 1.0),
+            "<mimic joint=\"j2\"/>",
+        ) + &joint(
+            "j2",
+            "a",
+            "b",
+            "revolute",
+            &limit(10.0, 1.0),
+            "<mimic joint=\"j1\"/>",
+        )),
+    );
+    let e = refused(&urdf, &InitOptions::default());
+    assert!(
+        e.contains("mimic cycle") && e.contains("j1 → j2 → j1"),
+        "{e}"
+    );
+}
