@@ -676,3 +676,58 @@ fn the_ffmpeg_encoder_writes_every_frame() {
         "h264,128,96,48"
     );
 }
+
+/// Colours users expect: a mesh file's material that an exporter left as a placeholder (Blender's
+/// `None` with its 0.8 grey, as in pybullet's KUKA iiwa OBJs) gives way to the URDF's colour; a
+/// material someone chose (a red `paint`) is the file's; without a URDF colour the placeholder's
+/// own grey is kept. No GPU needed: the scene's colours are read.
+#[test]
+fn a_placeholder_mesh_material_gives_way_to_the_urdf_colour() {
+    use armsim_render::{is_placeholder_material, RobotScene};
+    assert!(is_placeholder_material("None", Some([0.8, 0.8, 0.8, 1.0])));
+    assert!(is_placeholder_material(
+        "Material.001",
+        Some([0.2, 0.5, 0.1, 1.0])
+    ));
+    assert!(is_placeholder_material("steel", Some([0.5, 0.5, 0.5, 1.0])));
+    assert!(!is_placeholder_material(
+        "paint",
+        Some([1.0, 0.0, 0.0, 1.0])
+    ));
+    let dir = tempfile::tempdir().unwrap();
+    let cube = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n";
+    let faces = "f 1 3 2\nf 1 4 3\nf 5 6 7\nf 5 7 8\nf 1 2 6\nf 1 6 5\nf 2 3 7\nf 2 7 6\nf 3 4 8\nf 3 8 7\nf 4 1 5\nf 4 5 8\n";
+    for (name, kd) in [("none", "0.8 0.8 0.8"), ("paint", "1 0 0")] {
+        let mat = if name == "none" { "None" } else { "paint" };
+        std::fs::write(
+            dir.path().join(format!("{name}.mtl")),
+            format!("newmtl {mat}\nKd {kd}\n"),
+        )
+        .unwrap();
+        std::fs::write(
+            dir.path().join(format!("{name}.obj")),
+            format!("mtllib {name}.mtl\n{cube}usemtl {mat}\n{faces}"),
+        )
+        .unwrap();
+    }
+    let urdf = |mesh: &str, color: &str| {
+        format!(
+            r#"<robot name="c"><link name="base"><visual><geometry><mesh filename="{mesh}.obj"/></geometry>{color}</visual></link></robot>"#
+        )
+    };
+    let orange = r#"<material name="orange"><color rgba="1 0.5 0 1"/></material>"#;
+    let color_of = |text: String| {
+        let path = dir.path().join("c.urdf");
+        std::fs::write(&path, text).unwrap();
+        let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+        RobotScene::new(&model).unwrap().drawables[0].color
+    };
+    let lin = armsim_render::srgb_to_linear;
+    let near = |a: [f32; 4], b: [f32; 3]| (0..3).all(|i| (a[i] - lin(b[i])).abs() < 1e-5);
+    let c = color_of(urdf("none", orange));
+    assert!(near(c, [1.0, 0.5, 0.0]), "{c:?}");
+    let c = color_of(urdf("paint", orange));
+    assert!(near(c, [1.0, 0.0, 0.0]), "{c:?}");
+    let c = color_of(urdf("none", ""));
+    assert!(near(c, [0.8, 0.8, 0.8]), "{c:?}");
+}

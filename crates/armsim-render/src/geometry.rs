@@ -204,6 +204,29 @@ pub struct SubMesh {
     pub mesh: TriMesh,
     /// The file's diffuse colour for this part, sRGB RGBA as written.
     pub color: Option<[f32; 4]>,
+    /// The part's material is an exporter's placeholder ([`is_placeholder_material`]): a colour the
+    /// URDF gives wins over it.
+    pub placeholder: bool,
+}
+
+/// Material names exporters give when the modeller chose none: Blender's `None` and `Material`
+/// (and `Material.001` …), assimp's `DefaultMaterial`, `default`, and no name.
+const PLACEHOLDER_NAMES: [&str; 4] = ["none", "material", "defaultmaterial", "default"];
+
+/// Whether a mesh file's material is a placeholder rather than a colour someone chose: its name is
+/// an exporter's default ([`PLACEHOLDER_NAMES`], case-insensitive, with Blender's `.NNN` suffix), or
+/// its diffuse colour is a neutral grey (r = g = b), which is what those defaults are (Blender's
+/// 0.8, 0.64). pybullet reads URDF colours over such files, and a URDF author who wrote a colour
+/// expects to see it.
+pub fn is_placeholder_material(name: &str, diffuse: Option<[f32; 4]>) -> bool {
+    let lower = name.trim().to_ascii_lowercase();
+    let base = match lower.rsplit_once('.') {
+        Some((b, n)) if !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()) => b,
+        _ => lower.as_str(),
+    };
+    let named = base.is_empty() || PLACEHOLDER_NAMES.contains(&base);
+    let grey = diffuse.is_some_and(|c| (c[0] - c[1]).abs() < 1e-6 && (c[1] - c[2]).abs() < 1e-6);
+    named || grey
 }
 
 /// A mesh file's parts.
@@ -260,17 +283,21 @@ fn read_mesh_file(path: &Path) -> Result<Vec<SubMesh>, RenderError> {
         })?;
     let mut parts = Vec::new();
     for (i, mesh) in scene.meshes.iter().enumerate() {
-        let color = scene
-            .materials
-            .get(i)
+        let material = scene.materials.get(i);
+        let color = material
             .and_then(|m| m.color.diffuse)
             .filter(|c| c.iter().all(|x| x.is_finite()));
+        let placeholder = is_placeholder_material(material.map_or("", |m| m.name.as_str()), color);
         let tri = convert(mesh).map_err(|message| RenderError::Mesh {
             path: path.to_path_buf(),
             message: format!("part {i} (`{}`): {message}", mesh.name),
         })?;
         if !tri.indices.is_empty() {
-            parts.push(SubMesh { mesh: tri, color });
+            parts.push(SubMesh {
+                mesh: tri,
+                color,
+                placeholder,
+            });
         }
     }
     if parts.is_empty() {

@@ -28,7 +28,8 @@ pub mod video;
 pub use camera::{Camera, CameraSpec, DEFAULT_AZIMUTH_DEG, DEFAULT_ELEVATION_DEG, DEFAULT_FOV_DEG};
 pub use error::RenderError;
 pub use geometry::{
-    box_mesh, capsule_mesh, cylinder_mesh, sphere_mesh, MeshCache, SubMesh, TriMesh, Vertex,
+    box_mesh, capsule_mesh, cylinder_mesh, is_placeholder_material, sphere_mesh, MeshCache,
+    SubMesh, TriMesh, Vertex,
 };
 pub use gpu::{backends_from_env, describe, open, open_with, Gpu};
 pub use image::{temp_path, write_atomic, Image};
@@ -36,7 +37,7 @@ pub use movie::{frame_count, render_recording, MovieJob, MovieStats};
 pub use overlay::Caption;
 pub use recording::Recording;
 pub use renderer::{parse_size, RenderOptions, Renderer, Stage, MAX_SIZE, MIN_SIZE};
-pub use scene::{Bounds, Drawable, RobotScene, DEFAULT_COLOR};
+pub use scene::{srgb_to_linear, Bounds, Drawable, RobotScene, DEFAULT_COLOR};
 
 use std::sync::Arc;
 

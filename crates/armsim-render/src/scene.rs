@@ -62,8 +62,10 @@ fn iso_matrix(iso: &nalgebra::Isometry3<f64>) -> Matrix4<f64> {
 
 impl RobotScene {
     /// Tessellates the primitives and reads the mesh files of `model`'s visuals (each file once).
-    /// Colours: a mesh file's own material where it has one, else the URDF material, else
-    /// [`DEFAULT_COLOR`]. A mesh the URDF names that was not found is an error naming the link.
+    /// Colours: a mesh file's own material where it has one that is not an exporter's placeholder
+    /// ([`crate::geometry::is_placeholder_material`]), else the URDF material, else the file's
+    /// placeholder colour, else [`DEFAULT_COLOR`]. A mesh the URDF names that was not found is an
+    /// error naming the link.
     pub fn new(model: &RobotModel) -> Result<Self, RenderError> {
         let mut meshes = Vec::new();
         let mut drawables = Vec::new();
@@ -120,7 +122,12 @@ impl RobotScene {
                                 .collect()
                         });
                         for (part, &id) in parts.iter().zip(ids.iter()) {
-                            push(id, part.color.unwrap_or(urdf_color), *scale);
+                            let color = match (part.color, shape.color.is_some()) {
+                                (Some(_), true) if part.placeholder => urdf_color,
+                                (Some(c), _) => c,
+                                (None, _) => urdf_color,
+                            };
+                            push(id, color, *scale);
                         }
                     }
                 }
