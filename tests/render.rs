@@ -511,6 +511,7 @@ fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
         mp4: Some(mp4.clone()),
         frames_dir: Some(frames.clone()),
         caption: Some("nn_fuzzy   repetition 1".into()),
+        error_chart: None,
     };
     let stats = render_recording(
         gpu(),
@@ -606,6 +607,7 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
         mp4: Some(mp4.clone()),
         frames_dir: None,
         caption: None,
+        error_chart: None,
     };
     let cancel = AtomicBool::new(false);
     let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {
@@ -649,6 +651,7 @@ fn the_ffmpeg_encoder_writes_every_frame() {
         mp4: Some(mp4.clone()),
         frames_dir: None,
         caption: Some("nn".into()),
+        error_chart: None,
     };
     let stats = render_recording(
         gpu(),

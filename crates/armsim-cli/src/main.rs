@@ -122,6 +122,9 @@ enum Command {
         /// No caption (time, mode, repetition) in the frames.
         #[arg(long)]
         no_overlay: bool,
+        /// No strip chart of the joints' tracking errors.
+        #[arg(long)]
+        no_chart: bool,
         /// Replace an existing video.
         #[arg(long)]
         force: bool,
@@ -368,6 +371,7 @@ fn run() -> Result<()> {
             package_path,
             camera,
             no_overlay,
+            no_chart,
             force,
         } => render_cmd::render(
             render_cmd::RenderArgs {
@@ -384,6 +388,7 @@ fn run() -> Result<()> {
                 package_path: &package_path,
                 camera: &camera,
                 overlay: !no_overlay,
+                no_chart,
                 force,
             },
             &cancel,

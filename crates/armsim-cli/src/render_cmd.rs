@@ -173,8 +173,12 @@ pub struct RenderArgs<'a> {
     pub package_path: &'a [(String, PathBuf)],
     pub camera: &'a CameraArgs,
     pub overlay: bool,
+    pub no_chart: bool,
     pub force: bool,
 }
+
+/// The dead band the strip chart marks: the fuzzy gain's (Table II's e1) \[deg\].
+const DEAD_BAND_DEG: f64 = 0.05;
 
 /// The robot of a run directory: `--urdf` (a URDF or a robot folder), else the robot its
 /// `spec.toml` names, with its actuators' and the spec's locked joints (absolute paths since robot
@@ -264,6 +268,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
                 .unwrap_or(0);
             format!("{}   repetition {rep}   {}", a.mode, model.name)
         }),
+        error_chart: (!a.no_chart).then_some(DEAD_BAND_DEG),
     };
     let gpu = open_gpu(false, a.camera.msaa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;

@@ -244,6 +244,7 @@ fn run_video(
             arm.spec.repetitions,
             arm.model.name
         )),
+        error_chart: Some(armsim_control::FuzzyTable::default().error_deg[0]),
     };
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
 }

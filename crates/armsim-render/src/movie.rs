@@ -36,7 +36,14 @@ pub struct MovieJob {
     /// A caption burnt into each frame after the time (`t = 12.34 s   CAPTION`), e.g. the mode
     /// and repetition; `None`: no overlay.
     pub caption: Option<String>,
+    /// A strip chart of each joint's tracking error over the last [`CHART_WINDOW`] seconds with
+    /// this dead band ±\[deg\] marked (`None`: none; also none where the recording has no
+    /// `JOINT.e_rad` columns).
+    pub error_chart: Option<f64>,
 }
+
+/// Seconds of tracking error the strip chart shows.
+pub const CHART_WINDOW: f64 = 5.0;
 
 /// What a movie took.
 #[derive(Debug, Clone, Default)]
@@ -109,10 +116,41 @@ pub fn render_recording(
         .caption
         .as_ref()
         .map(|_| crate::overlay::Caption::for_height(job.options.height));
+    let chart = job
+        .error_chart
+        .filter(|_| recording.errors.is_some())
+        .map(|dead_band| {
+            let largest = recording
+                .errors
+                .iter()
+                .flatten()
+                .flat_map(|row| columns.iter().map(move |&c| row[c].abs()))
+                .fold(0.0_f64, f64::max)
+                .to_degrees();
+            crate::overlay::ErrorChart {
+                window: CHART_WINDOW,
+                dead_band,
+                full_scale: largest.max(2.0 * dead_band),
+                joints: scene.joint_names().to_vec(),
+            }
+        });
+    let mut chart_caption =
+        crate::overlay::Caption::new((job.options.height as f32 / 50.0).max(9.0));
     let mut label = |frame: &mut crate::image::Image, k: usize| {
         if let (Some(c), Some(text)) = (caption.as_mut(), job.caption.as_ref()) {
             let t = time_of(k) - t0;
             c.draw(frame, &format!("t = {t:6.2} s   {text}"));
+        }
+        if let Some(chart) = &chart {
+            chart.draw(frame, &mut chart_caption, time_of(k), &mut |t, out| {
+                // Before the recording starts there is nothing to draw.
+                if t < t0 {
+                    out.clear();
+                    out.resize(columns.len(), f64::NAN);
+                } else {
+                    recording.sample_errors(t, &columns, out);
+                }
+            });
         }
     };
     let mut render_s = 0.0;

@@ -1,5 +1,7 @@
-//! A caption burnt into video frames (time, mode, repetition): glyphs of the bundled DejaVu Sans
-//! rasterised once each by ab_glyph, blended over a dark band in the frame's top-left corner.
+//! What is burnt into video frames: a caption (time, mode, repetition), glyphs of the bundled DejaVu
+//! Sans rasterised once each by ab_glyph, blended over a dark band in the frame's top-left corner;
+//! and [`ErrorChart`], a strip chart of each joint's tracking error over the last seconds with the
+//! fuzzy dead band marked, in the bottom-left corner.
 
 use std::collections::HashMap;
 
@@ -82,6 +84,45 @@ impl Caption {
         })
     }
 
+    /// Draws `text` in `color` (sRGB) with its top-left corner at (`x`, `y`), no band.
+    pub fn draw_at(&mut self, img: &mut Image, text: &str, x: i32, y: i32, color: [u8; 3]) {
+        let ascent = self.font.as_scaled(self.scale).ascent();
+        let (iw, ih) = (img.width as i32, img.height as i32);
+        let baseline = y + ascent.round() as i32;
+        let mut pen = x as f32;
+        for c in text.chars() {
+            let g = self.glyph(c);
+            let x0 = pen.round() as i32 + g.dx;
+            let y0 = baseline + g.dy;
+            for gy in 0..g.h {
+                for gx in 0..g.w {
+                    let (px, py) = (x0 + gx, y0 + gy);
+                    if px < 0 || py < 0 || px >= iw || py >= ih {
+                        continue;
+                    }
+                    let a = g.coverage[(gy * g.w + gx) as usize].clamp(0.0, 1.0);
+                    let i = ((py * iw + px) * 4) as usize;
+                    for (px, &c) in img.rgba[i..i + 3].iter_mut().zip(&color) {
+                        let v = *px as f32;
+                        *px = (v + (c as f32 - v) * a) as u8;
+                    }
+                }
+            }
+            pen += g.advance;
+        }
+    }
+
+    /// The text's width \[px\].
+    pub fn width(&mut self, text: &str) -> f32 {
+        text.chars().map(|c| self.glyph(c).advance).sum()
+    }
+
+    /// The text's height (ascent to descent) \[px\].
+    pub fn line_height(&self) -> f32 {
+        let s = self.font.as_scaled(self.scale);
+        s.ascent() - s.descent()
+    }
+
     /// Draws `text` in white on a translucent dark band at the top-left of `img`.
     pub fn draw(&mut self, img: &mut Image, text: &str) {
         let ascent = self.font.as_scaled(self.scale).ascent();
@@ -125,9 +166,201 @@ impl Caption {
     }
 }
 
+/// Colours of the joints' lines (sRGB), in joint order, repeating.
+pub const CHART_COLORS: [[u8; 3]; 7] = [
+    [255, 120, 80],
+    [90, 200, 255],
+    [140, 230, 110],
+    [255, 210, 70],
+    [220, 130, 255],
+    [255, 150, 190],
+    [170, 240, 230],
+];
+/// The dead-band marks' colour (sRGB).
+pub const DEAD_BAND_COLOR: [u8; 3] = [255, 255, 255];
+
+/// A strip chart of tracking errors over the last `window` seconds, one line per joint, on a
+/// symmetric logarithmic axis (`sign(e)·ln(1 + |e|/e₀)`, e₀ = a fifth of the dead band) so that
+/// degrees of PD alone and hundredths of the compensated joints both show; the dead band ±`dead_band`
+/// is marked by two dotted lines, zero by a faint one.
+#[derive(Debug, Clone)]
+pub struct ErrorChart {
+    /// Seconds shown \[s\].
+    pub window: f64,
+    /// Half-width of the dead band \[deg\].
+    pub dead_band: f64,
+    /// The largest |e| the axis holds \[deg\] (the recording's largest, at least twice the dead band).
+    pub full_scale: f64,
+    /// Joint names, for the legend.
+    pub joints: Vec<String>,
+}
+
+/// Where the chart sits in a frame `width × height`: (x, y, w, h) \[px\].
+pub fn chart_rect(width: u32, height: u32) -> (i32, i32, i32, i32) {
+    let (w, h) = (width as i32, height as i32);
+    let margin = (h / 60).max(4);
+    let cw = (w * 2 / 5).max(40);
+    let ch = (h / 4).max(30);
+    (margin, h - ch - margin, cw, ch)
+}
+
+impl ErrorChart {
+    /// The axis position of an error: −1 (bottom) … 1 (top).
+    pub fn axis(&self, e_deg: f64) -> f64 {
+        let e0 = self.dead_band / 5.0;
+        let f = |x: f64| (1.0 + x.abs() / e0).ln();
+        (e_deg.signum() * f(e_deg) / f(self.full_scale)).clamp(-1.0, 1.0)
+    }
+
+    /// The pixel row of an error inside a chart at `y0` of height `h` (plot area: below the legend).
+    pub fn row(&self, e_deg: f64, y0: i32, h: i32, legend: i32) -> i32 {
+        let top = y0 + legend;
+        let half = (h - legend) as f64 / 2.0 - 2.0;
+        let mid = top as f64 + (h - legend) as f64 / 2.0;
+        (mid - self.axis(e_deg) * half).round() as i32
+    }
+
+    /// Draws the chart into `img` at time `t` \[s\]: `errors(t, out)` fills each joint's e \[rad\]
+    /// at `t` (empty where unknown); `caption` draws the legend.
+    pub fn draw(
+        &self,
+        img: &mut Image,
+        caption: &mut Caption,
+        t: f64,
+        errors: &mut dyn FnMut(f64, &mut Vec<f64>),
+    ) {
+        let (x0, y0, w, h) = chart_rect(img.width, img.height);
+        let (iw, ih) = (img.width as i32, img.height as i32);
+        for y in y0.max(0)..(y0 + h).min(ih) {
+            for x in x0.max(0)..(x0 + w).min(iw) {
+                let i = ((y * iw + x) * 4) as usize;
+                for k in 0..3 {
+                    img.rgba[i + k] = (img.rgba[i + k] as f32 * 0.4) as u8;
+                }
+            }
+        }
+        let line = caption.line_height().ceil() as i32 + 1;
+        let legend = 2 * line + 1;
+        let mut pen = x0 + 3;
+        for (j, name) in self.joints.iter().enumerate() {
+            let c = CHART_COLORS[j % CHART_COLORS.len()];
+            let width = caption.width(name).ceil() as i32;
+            if pen + width > x0 + w {
+                break;
+            }
+            caption.draw_at(img, name, pen, y0 + 1 + line, c);
+            pen += width + 8;
+        }
+        caption.draw_at(
+            img,
+            &format!(
+                "e [deg], last {:.0} s, dead band ±{}° (log axis to ±{:.2}°)",
+                self.window, self.dead_band, self.full_scale
+            ),
+            x0 + 3,
+            y0 + 1,
+            [235, 235, 235],
+        );
+        let put = |img: &mut Image, x: i32, y: i32, c: [u8; 3]| {
+            if x >= x0
+                && x < x0 + w
+                && y >= y0 + legend
+                && y < y0 + h
+                && x < iw
+                && y < ih
+                && x >= 0
+                && y >= 0
+            {
+                let i = ((y * iw + x) * 4) as usize;
+                img.rgba[i..i + 3].copy_from_slice(&c);
+            }
+        };
+        let zero = self.row(0.0, y0, h, legend);
+        for x in (x0..x0 + w).step_by(2) {
+            put(img, x, zero, [110, 110, 110]);
+        }
+        for e in [self.dead_band, -self.dead_band] {
+            let r = self.row(e, y0, h, legend);
+            for x in (x0..x0 + w).filter(|x| (x - x0) % 6 < 3) {
+                put(img, x, r, DEAD_BAND_COLOR);
+            }
+        }
+        let mut values = Vec::new();
+        let mut last: Vec<Option<i32>> = vec![None; self.joints.len()];
+        for px in 0..w {
+            let tx = t - self.window * (1.0 - (px as f64 + 0.5) / w as f64);
+            errors(tx, &mut values);
+            for (j, e) in values.iter().enumerate().take(self.joints.len()) {
+                if !e.is_finite() {
+                    last[j] = None;
+                    continue;
+                }
+                let y = self.row(e.to_degrees(), y0, h, legend);
+                let c = CHART_COLORS[j % CHART_COLORS.len()];
+                let from = last[j].unwrap_or(y);
+                for yy in from.min(y)..=from.max(y) {
+                    put(img, x0 + px, yy, c);
+                }
+                last[j] = Some(y);
+            }
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// An error falling linearly from 0.2° to −0.2° over the 5 s window: its line crosses the
+    /// +0.05° dead-band mark's row at the column of t = 1.875 s and the −0.05° mark at t = 3.125 s
+    /// (within 2 px of 160), and the marks are drawn on their rows.
+    #[test]
+    fn the_chart_line_crosses_the_dead_band_marks_where_the_error_does() {
+        let (width, height) = (800u32, 640u32);
+        let mut img = Image {
+            width,
+            height,
+            rgba: vec![128; (width * height * 4) as usize],
+        };
+        let chart = ErrorChart {
+            window: 5.0,
+            dead_band: 0.05,
+            full_scale: 0.5,
+            joints: vec!["j".into()],
+        };
+        let mut caption = Caption::new(12.0);
+        let e = |t: f64| (0.2 - 0.08 * t).to_radians();
+        chart.draw(&mut img, &mut caption, 5.0, &mut |t, out: &mut Vec<f64>| {
+            out.clear();
+            out.push(e(t));
+        });
+        let (x0, y0, w, h) = chart_rect(width, height);
+        let legend = 2 * (caption.line_height().ceil() as i32 + 1) + 1;
+        let color = CHART_COLORS[0];
+        let curve_row = |x: i32| {
+            (y0..y0 + h).find(|&y| {
+                let i = ((y * width as i32 + x) * 4) as usize;
+                img.rgba[i..i + 3] == color
+            })
+        };
+        for (mark, t_cross) in [(0.05, 1.875), (-0.05, 3.125)] {
+            let r = chart.row(mark, y0, h, legend);
+            let i = ((r * width as i32 + x0) * 4) as usize;
+            assert_eq!(
+                img.rgba[i..i + 3],
+                DEAD_BAND_COLOR,
+                "mark {mark} on row {r}"
+            );
+            let x_cross = (x0..x0 + w)
+                .find(|&x| curve_row(x).is_some_and(|y| y >= r))
+                .expect("the line reaches the mark");
+            let expected = x0 as f64 + w as f64 * t_cross / 5.0;
+            assert!(
+                (x_cross as f64 - expected).abs() <= 2.0,
+                "mark {mark}: crossed at x = {x_cross}, the error at x = {expected:.1}"
+            );
+        }
+    }
 
     #[test]
     fn captions_darken_a_band_and_write_light_pixels_in_it() {

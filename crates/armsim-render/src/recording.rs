@@ -16,6 +16,9 @@ pub struct Recording {
     pub joints: Vec<String>,
     /// Per sample, the angle of each joint \[rad\].
     pub q: Vec<Vec<f64>>,
+    /// Per sample, each joint's tracking error e = q_ref − q \[rad\] (`JOINT.e_rad`), where every
+    /// joint has that column.
+    pub errors: Option<Vec<Vec<f64>>>,
 }
 
 impl Recording {
@@ -110,8 +113,13 @@ impl Recording {
         if cols.is_empty() {
             return Err(bad(1, "no `JOINT.q_rad` column".into()));
         }
+        let e_cols: Option<Vec<usize>> = cols
+            .iter()
+            .map(|(_, name)| header.iter().position(|h| *h == format!("{name}.e_rad")))
+            .collect();
         let mut times = Vec::new();
         let mut q = Vec::new();
+        let mut errors = Vec::new();
         for record in reader.records() {
             let fields = record.map_err(csv_error)?;
             let ln = fields.position().map_or(0, |p| p.line());
@@ -144,6 +152,9 @@ impl Recording {
                     .map(|(i, _)| num(*i))
                     .collect::<Result<_, _>>()?,
             );
+            if let Some(ec) = &e_cols {
+                errors.push(ec.iter().map(|&i| num(i)).collect::<Result<_, _>>()?);
+            }
         }
         if times.is_empty() {
             return Err(bad(2, "no samples".into()));
@@ -153,6 +164,7 @@ impl Recording {
             times,
             joints: cols.into_iter().map(|(_, n)| n).collect(),
             q,
+            errors: e_cols.map(|_| errors),
         })
     }
 
@@ -183,19 +195,37 @@ impl Recording {
     /// The angles at time `t` (clamped to the recording), linearly interpolated, in the order of
     /// `columns` (from [`Recording::columns_for`]).
     pub fn sample(&self, t: f64, columns: &[usize], out: &mut Vec<f64>) {
+        Self::interpolate(&self.times, &self.q, t, columns, out);
+    }
+
+    /// The tracking errors at `t` as [`Recording::sample`] gives angles; empty without them.
+    pub fn sample_errors(&self, t: f64, columns: &[usize], out: &mut Vec<f64>) {
+        match &self.errors {
+            Some(e) => Self::interpolate(&self.times, e, t, columns, out),
+            None => out.clear(),
+        }
+    }
+
+    fn interpolate(
+        times: &[f64],
+        rows: &[Vec<f64>],
+        t: f64,
+        columns: &[usize],
+        out: &mut Vec<f64>,
+    ) {
         out.clear();
-        let n = self.times.len();
-        let k = self.times.partition_point(|&s| s <= t);
+        let n = times.len();
+        let k = times.partition_point(|&s| s <= t);
         let (a, b, w) = if k == 0 {
             (0, 0, 0.0)
         } else if k >= n {
             (n - 1, n - 1, 0.0)
         } else {
-            let (t0, t1) = (self.times[k - 1], self.times[k]);
+            let (t0, t1) = (times[k - 1], times[k]);
             (k - 1, k, (t - t0) / (t1 - t0))
         };
         for &c in columns {
-            out.push(self.q[a][c] + w * (self.q[b][c] - self.q[a][c]));
+            out.push(rows[a][c] + w * (rows[b][c] - rows[a][c]));
         }
     }
 }
