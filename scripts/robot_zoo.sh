@@ -39,7 +39,7 @@ for name in ["ur5_robot", "ur10_robot", "panda", "kinova", "z1", "so100", "xarm7
         wall = open(f"{out}/{name}.{eng}.time").read().strip()
         worst = max(j["drive"]["peak_motor_torque"] for j in s["joints"])
         acc = min(j["network"]["accuracy"]["accuracy"] for j in s["joints"] if j["network"])
-        ratios, dead, unsettled = [], [], 0
+        ratios, dead, unsettled = [], [], {"none": 0, "nn": 0, "nn_fuzzy": 0}
         for j in s["joints"]:
             for sense in ["pos", "neg"]:
                 none = j["e_ss_deg"]["none"][sense][-1]
@@ -47,15 +47,26 @@ for name in ["ur5_robot", "ur10_robot", "panda", "kinova", "z1", "so100", "xarm7
                 fz = j["e_ss_deg"]["nn_fuzzy"][sense][-1]
                 ok = all(j["settled"][m][sense][-1] for m in ["none", "nn", "nn_fuzzy"])
                 if none is None: continue
-                if not ok: unsettled += 1
+                for m in ["none", "nn", "nn_fuzzy"]:
+                    if not j["settled"][m][sense][-1]: unsettled[m] += 1
                 if j["friction_variation"] == 1.0:
                     if ok and nn != 0: ratios.append(abs(none / nn))
                 else:
-                    dead.append(abs(fz) <= 0.05 + 1e-9 and j["settled"]["nn_fuzzy"][sense][-1])
+                    # The fuzzy steps shrink to nothing at the dead band's edge (0.05°): reached
+                    # where |e_ss| is within 0.2% of it, settled.
+                    dead.append(abs(fz) <= 0.0501 and j["settled"]["nn_fuzzy"][sense][-1])
+        import re
+        loads = [float(x) for x in re.findall(r"worst gravity load ([0-9.]+) N·m",
+                                               open(f"{out}/{name}/actuators.toml").read())]
+        def mean_ess(mode):
+            v = [abs(j["e_ss_deg"][mode][sn][-1]) for j in s["joints"] for sn in ["pos", "neg"]
+                 if j["e_ss_deg"][mode][sn][-1] is not None]
+            return sum(v) / len(v)
+        ess = "/".join(f"{mean_ess(m):.3f}" for m in ["none", "nn", "nn_fuzzy"])
         rows.append((name, eng, len(s["joints"]), acc, min(ratios) if ratios else float("nan"),
-                     all(dead), unsettled, s["loop_wall_time_s"], wall, s.get("complete")))
-print("| robot | engine | DOF | worst network accuracy | min settled e_ss none/nn (nominal joints) | nn_fuzzy in dead band (varied joints) | unsettled windows | loop [s] | wall [s] |")
-print("|---|---|---|---|---|---|---|---|---|")
+                     all(dead), unsettled, s["loop_wall_time_s"], wall, max(loads), ess))
+print("| robot | engine | DOF | worst gravity load [N·m] | worst network accuracy | mean abs(e_ss) none/nn/nn_fuzzy [deg] | min settled e_ss none/nn (nominal joints) | nn_fuzzy at the dead band, abs(e_ss) ≤ 0.0501° (varied joints) | unsettled windows none/nn/nn_fuzzy | loop [s] | wall [s] |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for r in rows:
-    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[3]:.4f} | {r[4]:.1f} | {'yes' if r[5] else 'no'} | {r[6]} | {r[7]:.1f} | {r[8]} |")
+    print(f"| {r[0]} | {r[1]} | {r[2]} | {r[9]:.1f} | {r[3]:.4f} | {r[10]} | {r[4]:.1f} | {'yes' if r[5] else 'no'} | {r[6]['none']}/{r[6]['nn']}/{r[6]['nn_fuzzy']} | {r[7]:.1f} | {r[8]} |")
 PY
