@@ -512,6 +512,7 @@ fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
         frames_dir: Some(frames.clone()),
         caption: Some("nn_fuzzy   repetition 1".into()),
         error_chart: None,
+        ghost: false,
     };
     let stats = render_recording(
         gpu(),
@@ -608,6 +609,7 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
         frames_dir: None,
         caption: None,
         error_chart: None,
+        ghost: false,
     };
     let cancel = AtomicBool::new(false);
     let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {
@@ -652,6 +654,7 @@ fn the_ffmpeg_encoder_writes_every_frame() {
         frames_dir: None,
         caption: Some("nn".into()),
         error_chart: None,
+        ghost: false,
     };
     let stats = render_recording(
         gpu(),
@@ -733,4 +736,87 @@ fn a_placeholder_mesh_material_gives_way_to_the_urdf_colour() {
     assert!(near(c, [1.0, 0.0, 0.0]), "{c:?}");
     let c = color_of(urdf("none", ""));
     assert!(near(c, [0.8, 0.8, 0.8]), "{c:?}");
+}
+
+/// The reference ("ghost") arm: where q = q_ref it coincides with the arm and changes no pixel
+/// (its depth equals the arm's, which it does not pass); with joint 1 at +90° in the reference it
+/// shows where the arm at that pose would be and nowhere else (every changed pixel inside that
+/// pose's silhouette, and it covers ≥ 90% of the part of that silhouette over the background), tinted
+/// toward its cyan (blue rises more than red in ≥ 95% of the changed pixels).
+#[test]
+fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
+    use armsim_render::snapshot_with_ghost;
+    let gpu = gpu();
+    let model = ur5();
+    let n = 240u32;
+    let camera = CameraSpec {
+        eye: Some([0.0, 0.0, 2.2]),
+        target: Some([0.0, 0.0, 0.0]),
+        fov_deg: Some(50.0),
+        ..Default::default()
+    };
+    let opts = RenderOptions {
+        width: n,
+        height: n,
+        ..small(false, false)
+    };
+    let q_a = [0.0, -0.4, 0.9, -1.0, -std::f64::consts::FRAC_PI_2, 0.0];
+    let mut q_b = q_a;
+    q_b[0] += std::f64::consts::FRAC_PI_2;
+    let a = snapshot(gpu.clone(), &model, &q_a, &camera, opts).unwrap();
+    let b = snapshot(gpu.clone(), &model, &q_b, &camera, opts).unwrap();
+    let same = snapshot_with_ghost(gpu.clone(), &model, &q_a, &q_a, &camera, opts).unwrap();
+    let worst = a
+        .rgba
+        .iter()
+        .zip(&same.rgba)
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap();
+    assert_eq!(
+        worst, 0,
+        "a ghost at the arm's own pose changed a pixel by {worst}"
+    );
+    let off = snapshot_with_ghost(gpu, &model, &q_a, &q_b, &camera, opts).unwrap();
+    let bg = a.pixel(0, 0);
+    let (ma, mb) = (mask(&a, bg), mask(&b, bg));
+    fn px(img: &Image, i: usize) -> &[u8] {
+        &img.rgba[4 * i..4 * i + 3]
+    }
+    let changed: Vec<usize> = (0..(n * n) as usize)
+        .filter(|&i| px(&a, i) != px(&off, i))
+        .collect();
+    let outside = changed.iter().filter(|&&i| !mb[i]).count();
+    let over_background: Vec<usize> = (0..(n * n) as usize).filter(|&i| mb[i] && !ma[i]).collect();
+    let covered = over_background
+        .iter()
+        .filter(|&&i| px(&a, i) != px(&off, i))
+        .count();
+    let tinted = changed
+        .iter()
+        .filter(|&&i| {
+            let (o, g) = (px(&a, i), px(&off, i));
+            g[2] as i32 - o[2] as i32 > g[0] as i32 - o[0] as i32
+        })
+        .count();
+    eprintln!(
+        "ghost: {} changed px, {outside} outside the q_ref silhouette, covers {covered} of {} over the background, {tinted} tinted",
+        changed.len(),
+        over_background.len()
+    );
+    assert!(changed.len() > 500, "{} pixels changed", changed.len());
+    assert!(
+        outside <= changed.len() / 100,
+        "{outside} changed pixels outside the silhouette"
+    );
+    assert!(
+        covered * 10 >= over_background.len() * 9,
+        "{covered} of {}",
+        over_background.len()
+    );
+    assert!(
+        tinted * 100 >= changed.len() * 95,
+        "{tinted} of {} tinted",
+        changed.len()
+    );
 }

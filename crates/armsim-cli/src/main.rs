@@ -125,6 +125,9 @@ enum Command {
         /// No strip chart of the joints' tracking errors.
         #[arg(long)]
         no_chart: bool,
+        /// No translucent reference arm (q_ref) over the arm.
+        #[arg(long)]
+        no_ghost: bool,
         /// Replace an existing video.
         #[arg(long)]
         force: bool,
@@ -372,6 +375,7 @@ fn run() -> Result<()> {
             camera,
             no_overlay,
             no_chart,
+            no_ghost,
             force,
         } => render_cmd::render(
             render_cmd::RenderArgs {
@@ -389,6 +393,7 @@ fn run() -> Result<()> {
                 camera: &camera,
                 overlay: !no_overlay,
                 no_chart,
+                no_ghost,
                 force,
             },
             &cancel,

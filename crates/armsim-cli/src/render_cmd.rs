@@ -174,6 +174,7 @@ pub struct RenderArgs<'a> {
     pub camera: &'a CameraArgs,
     pub overlay: bool,
     pub no_chart: bool,
+    pub no_ghost: bool,
     pub force: bool,
 }
 
@@ -269,6 +270,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
             format!("{}   repetition {rep}   {}", a.mode, model.name)
         }),
         error_chart: (!a.no_chart).then_some(DEAD_BAND_DEG),
+        ghost: !a.no_ghost,
     };
     let gpu = open_gpu(false, a.camera.msaa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;

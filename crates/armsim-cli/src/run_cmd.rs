@@ -245,6 +245,7 @@ fn run_video(
             arm.model.name
         )),
         error_chart: Some(armsim_control::FuzzyTable::default().error_deg[0]),
+        ghost: true,
     };
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
 }

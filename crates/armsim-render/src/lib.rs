@@ -36,7 +36,7 @@ pub use image::{temp_path, write_atomic, Image};
 pub use movie::{frame_count, render_recording, MovieJob, MovieStats};
 pub use overlay::Caption;
 pub use recording::Recording;
-pub use renderer::{parse_size, RenderOptions, Renderer, Stage, MAX_SIZE, MIN_SIZE};
+pub use renderer::{parse_size, RenderOptions, Renderer, Stage, GHOST_COLOR, MAX_SIZE, MIN_SIZE};
 pub use scene::{srgb_to_linear, Bounds, Drawable, RobotScene, DEFAULT_COLOR};
 
 use std::sync::Arc;
@@ -67,4 +67,31 @@ pub fn snapshot(
     );
     let mut r = Renderer::new(gpu, &scene, options, stage)?;
     r.render(&cam, &poses)
+}
+
+/// As [`snapshot`], with the reference arm at `q_ref` drawn translucent ([`GHOST_COLOR`]) over the
+/// arm at `q`; framed on the arm at `q`.
+pub fn snapshot_with_ghost(
+    gpu: Arc<Gpu>,
+    model: &armsim_model::RobotModel,
+    q: &[f64],
+    q_ref: &[f64],
+    camera: &CameraSpec,
+    options: RenderOptions,
+) -> Result<Image, RenderError> {
+    camera.validate()?;
+    options.validate("--size")?;
+    let scene = RobotScene::new(model)?;
+    let mut ws = scene.workspace();
+    let (mut poses, mut ghost) = (Vec::new(), Vec::new());
+    scene.pose(&mut ws, q, &mut poses);
+    scene.pose(&mut ws, q_ref, &mut ghost);
+    let stage = Renderer::stage_for(&scene, &poses);
+    let cam = camera.resolve_box(
+        stage.lo,
+        stage.hi,
+        options.width as f64 / options.height as f64,
+    );
+    let mut r = Renderer::new(gpu, &scene, options, stage)?;
+    r.render_with_ghost(&cam, &poses, Some(&ghost))
 }

@@ -40,6 +40,9 @@ pub struct MovieJob {
     /// this dead band ±\[deg\] marked (`None`: none; also none where the recording has no
     /// `JOINT.e_rad` columns).
     pub error_chart: Option<f64>,
+    /// The reference arm (q_ref) drawn translucent over the arm, where the recording has
+    /// `JOINT.q_ref_rad` columns.
+    pub ghost: bool,
 }
 
 /// Seconds of tracking error the strip chart shows.
@@ -153,6 +156,8 @@ pub fn render_recording(
             });
         }
     };
+    let ghost = job.ghost && recording.q_ref.is_some();
+    let (mut q_ref, mut ghost_poses) = (Vec::new(), Vec::new());
     let mut render_s = 0.0;
     for k in 0..total {
         if cancel.load(Ordering::SeqCst) {
@@ -164,7 +169,13 @@ pub fn render_recording(
         let t = Instant::now();
         recording.sample(time_of(k), &columns, &mut q);
         scene.pose(&mut ws, &q, &mut poses);
-        let done = renderer.submit(&camera, &poses)?;
+        let done = if ghost {
+            recording.sample_reference(time_of(k), &columns, &mut q_ref);
+            scene.pose(&mut ws, &q_ref, &mut ghost_poses);
+            renderer.submit_with_ghost(&camera, &poses, Some(&ghost_poses))?
+        } else {
+            renderer.submit(&camera, &poses)?
+        };
         render_s += t.elapsed().as_secs_f64();
         if let Some(mut frame) = done {
             label(&mut frame, writer.frames());

@@ -97,7 +97,8 @@ pub(crate) fn uniforms(device: &wgpu::Device, layouts: &Layouts, scene: &RobotSc
     });
     let align = device.limits().min_uniform_buffer_offset_alignment as u64;
     let draw_stride = (std::mem::size_of::<DrawUniform>() as u64).div_ceil(align) * align;
-    let n_draws = scene.drawables.len().max(1) as u64;
+    // Each drawable twice: the arm, and the reference ("ghost") arm at offset `drawables.len()`.
+    let n_draws = (2 * scene.drawables.len()).max(1) as u64;
     let draw_buffer = device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("draws"),
         size: draw_stride * n_draws,
@@ -182,9 +183,11 @@ pub(crate) fn color_target() -> [Option<wgpu::ColorTargetState>; 1] {
     })]
 }
 
-/// The robot, grid and shadow pipelines.
+/// The robot, grid, shadow and ghost pipelines.
 pub(crate) struct Pipelines {
     pub main: wgpu::RenderPipeline,
+    /// The reference arm: blended by its alpha over what is drawn, depth tested but not written.
+    pub ghost: wgpu::RenderPipeline,
     pub grid: wgpu::RenderPipeline,
     pub shadow: wgpu::RenderPipeline,
 }
@@ -252,6 +255,35 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
             cache: None,
         })
     };
+    let ghost_target = [Some(wgpu::ColorTargetState {
+        format: COLOR_FORMAT,
+        blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+        write_mask: wgpu::ColorWrites::ALL,
+    })];
+    let ghost_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("ghost"),
+        layout: Some(&lit_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: &[Some(vertex_layout.clone())],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            depth_write_enabled: Some(false),
+            ..depth_state(wgpu::CompareFunction::Less)
+        }),
+        multisample: ms,
+        fragment: Some(wgpu::FragmentState {
+            module: &shader,
+            entry_point: Some("fs_ghost"),
+            compilation_options: Default::default(),
+            targets: &ghost_target,
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
     let main_pipeline = lit(
         "robot",
         "vs_main",
@@ -291,6 +323,7 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
     });
     Pipelines {
         main: main_pipeline,
+        ghost: ghost_pipeline,
         grid: grid_pipeline,
         shadow: shadow_pipeline,
     }

@@ -19,6 +19,9 @@ pub struct Recording {
     /// Per sample, each joint's tracking error e = q_ref − q \[rad\] (`JOINT.e_rad`), where every
     /// joint has that column.
     pub errors: Option<Vec<Vec<f64>>>,
+    /// Per sample, each joint's reference q_ref \[rad\] (`JOINT.q_ref_rad`), where every joint has
+    /// that column.
+    pub q_ref: Option<Vec<Vec<f64>>>,
 }
 
 impl Recording {
@@ -117,9 +120,18 @@ impl Recording {
             .iter()
             .map(|(_, name)| header.iter().position(|h| *h == format!("{name}.e_rad")))
             .collect();
+        let ref_cols: Option<Vec<usize>> = cols
+            .iter()
+            .map(|(_, name)| {
+                header
+                    .iter()
+                    .position(|h| *h == format!("{name}.q_ref_rad"))
+            })
+            .collect();
         let mut times = Vec::new();
         let mut q = Vec::new();
         let mut errors = Vec::new();
+        let mut q_ref = Vec::new();
         for record in reader.records() {
             let fields = record.map_err(csv_error)?;
             let ln = fields.position().map_or(0, |p| p.line());
@@ -155,6 +167,9 @@ impl Recording {
             if let Some(ec) = &e_cols {
                 errors.push(ec.iter().map(|&i| num(i)).collect::<Result<_, _>>()?);
             }
+            if let Some(rc) = &ref_cols {
+                q_ref.push(rc.iter().map(|&i| num(i)).collect::<Result<_, _>>()?);
+            }
         }
         if times.is_empty() {
             return Err(bad(2, "no samples".into()));
@@ -165,6 +180,7 @@ impl Recording {
             joints: cols.into_iter().map(|(_, n)| n).collect(),
             q,
             errors: e_cols.map(|_| errors),
+            q_ref: ref_cols.map(|_| q_ref),
         })
     }
 
@@ -196,6 +212,14 @@ impl Recording {
     /// `columns` (from [`Recording::columns_for`]).
     pub fn sample(&self, t: f64, columns: &[usize], out: &mut Vec<f64>) {
         Self::interpolate(&self.times, &self.q, t, columns, out);
+    }
+
+    /// The reference angles at `t` as [`Recording::sample`] gives angles; empty without them.
+    pub fn sample_reference(&self, t: f64, columns: &[usize], out: &mut Vec<f64>) {
+        match &self.q_ref {
+            Some(r) => Self::interpolate(&self.times, r, t, columns, out),
+            None => out.clear(),
+        }
     }
 
     /// The tracking errors at `t` as [`Recording::sample`] gives angles; empty without them.

@@ -14,6 +14,9 @@ use crate::image::Image;
 use crate::pipelines;
 use crate::scene::{srgb_to_linear, RobotScene};
 
+/// The reference arm's colour, sRGB, and its opacity.
+pub const GHOST_COLOR: [f32; 4] = [0.25, 0.8, 1.0, 0.4];
+
 /// Largest side of a frame \[px\].
 pub const MAX_SIZE: u32 = 8192;
 /// Smallest side of a frame \[px\].
@@ -191,6 +194,7 @@ pub struct Renderer {
     samples: u32,
     stage: Stage,
     main_pipeline: wgpu::RenderPipeline,
+    ghost_pipeline: wgpu::RenderPipeline,
     grid_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
     globals_buffer: wgpu::Buffer,
@@ -320,6 +324,7 @@ impl Renderer {
             samples,
             stage,
             main_pipeline: p.main,
+            ghost_pipeline: p.ghost,
             grid_pipeline: p.grid,
             shadow_pipeline: p.shadow,
             globals_buffer: u.globals_buffer,
@@ -460,12 +465,26 @@ impl Renderer {
         camera: &Camera,
         world_from_mesh: &[Matrix4<f64>],
     ) -> Result<Option<Image>, RenderError> {
-        if world_from_mesh.len() != self.drawables.len() {
-            return Err(RenderError::Gpu(format!(
-                "{} poses for {} drawables",
-                world_from_mesh.len(),
-                self.drawables.len()
-            )));
+        self.submit_with_ghost(camera, world_from_mesh, None)
+    }
+
+    /// As [`Renderer::submit`], with the reference arm at `ghost` (world_from_mesh per drawable) drawn
+    /// translucent in [`GHOST_COLOR`] over the scene: it casts no shadow, is hidden where the arm is
+    /// in front of it, and shows nothing where it coincides with the arm.
+    pub fn submit_with_ghost(
+        &mut self,
+        camera: &Camera,
+        world_from_mesh: &[Matrix4<f64>],
+        ghost: Option<&[Matrix4<f64>]>,
+    ) -> Result<Option<Image>, RenderError> {
+        for poses in std::iter::once(world_from_mesh).chain(ghost) {
+            if poses.len() != self.drawables.len() {
+                return Err(RenderError::Gpu(format!(
+                    "{} poses for {} drawables",
+                    poses.len(),
+                    self.drawables.len()
+                )));
+            }
         }
         let done = if self.in_flight.len() >= PIPELINE_DEPTH {
             self.finish_oldest()?
@@ -475,7 +494,27 @@ impl Renderer {
         let globals = self.globals(camera);
         let queue = &self.gpu.queue;
         queue.write_buffer(&self.globals_buffer, 0, bytemuck::bytes_of(&globals));
-        for (i, ((_, color), m)) in self.drawables.iter().zip(world_from_mesh).enumerate() {
+        let n = self.drawables.len();
+        let ghost_color = [
+            srgb_to_linear(GHOST_COLOR[0]),
+            srgb_to_linear(GHOST_COLOR[1]),
+            srgb_to_linear(GHOST_COLOR[2]),
+            GHOST_COLOR[3],
+        ];
+        let arm = self
+            .drawables
+            .iter()
+            .map(|(_, c)| *c)
+            .zip(world_from_mesh)
+            .enumerate();
+        let reference = ghost
+            .into_iter()
+            .flatten()
+            .map(|m| (ghost_color, m))
+            .enumerate()
+            .map(|(i, x)| (n + i, x));
+        for (i, (color, m)) in arm.chain(reference) {
+            let color = &color;
             let m3 = m.fixed_view::<3, 3>(0, 0).into_owned();
             let normal3 = m3.try_inverse().map(|inv| inv.transpose()).unwrap_or(m3);
             let mut normal = Matrix4::identity();
@@ -572,6 +611,10 @@ impl Renderer {
                 pass.set_bind_group(1, &self.draw_group, &[0]);
                 pass.draw(0..6, 0..1);
             }
+            if ghost.is_some() {
+                pass.set_pipeline(&self.ghost_pipeline);
+                self.draw_range(&mut pass, n);
+            }
         }
         if let Some((pipeline, group)) = &self.fxaa {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
@@ -631,9 +674,15 @@ impl Renderer {
     }
 
     fn draw_all(&self, pass: &mut wgpu::RenderPass<'_>) {
+        self.draw_range(pass, 0);
+    }
+
+    /// Every drawable, its uniforms `base` slots on (0: the arm; the drawable count: the ghost).
+    fn draw_range(&self, pass: &mut wgpu::RenderPass<'_>, base: usize) {
         for (i, (mesh, _)) in self.drawables.iter().enumerate() {
             let r = &self.meshes[*mesh];
-            pass.set_bind_group(1, &self.draw_group, &[(i as u64 * self.draw_stride) as u32]);
+            let slot = (base + i) as u64 * self.draw_stride;
+            pass.set_bind_group(1, &self.draw_group, &[slot as u32]);
             pass.draw_indexed(r.first_index..r.first_index + r.index_count, 0, 0..1);
         }
     }
@@ -686,8 +735,18 @@ impl Renderer {
         camera: &Camera,
         world_from_mesh: &[Matrix4<f64>],
     ) -> Result<Image, RenderError> {
+        self.render_with_ghost(camera, world_from_mesh, None)
+    }
+
+    /// As [`Renderer::render`], with the reference arm ([`Renderer::submit_with_ghost`]).
+    pub fn render_with_ghost(
+        &mut self,
+        camera: &Camera,
+        world_from_mesh: &[Matrix4<f64>],
+        ghost: Option<&[Matrix4<f64>]>,
+    ) -> Result<Image, RenderError> {
         let mut frames = self.flush()?;
-        frames.extend(self.submit(camera, world_from_mesh)?);
+        frames.extend(self.submit_with_ghost(camera, world_from_mesh, ghost)?);
         frames.extend(self.flush()?);
         frames
             .pop()

@@ -83,6 +83,21 @@ fn light_visibility(light: vec3<f32>) -> f32 {
 
 @fragment
 fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade(in), 1.0);
+}
+
+// The reference ("ghost") arm: lit the same way, unshadowed, its colour's alpha blended over the
+// scene.
+@fragment
+fn fs_ghost(in: VertexOut) -> @location(0) vec4<f32> {
+    return vec4<f32>(shade_lit(in, 1.0), draw.color.a);
+}
+
+fn shade(in: VertexOut) -> vec3<f32> {
+    return shade_lit(in, light_visibility(in.light));
+}
+
+fn shade_lit(in: VertexOut, vis: f32) -> vec3<f32> {
     var n = normalize(in.normal);
     let view = normalize(globals.camera_pos.xyz - in.world);
     // Two-sided: meshes with inward or inconsistent winding still shade.
@@ -96,10 +111,8 @@ fn fs_main(in: VertexOut) -> @location(0) vec4<f32> {
     let ambient = globals.params.x;
     // A soft fill from the camera side so faces turned from the light keep their shape.
     let fill = 0.15 * max(dot(n, view), 0.0);
-    let vis = light_visibility(in.light);
     let base = draw.color.rgb;
-    let rgb = base * (ambient + fill + (1.0 - ambient) * diffuse * vis) + vec3<f32>(specular * vis);
-    return vec4<f32>(rgb, 1.0);
+    return base * (ambient + fill + (1.0 - ambient) * diffuse * vis) + vec3<f32>(specular * vis);
 }
 
 struct GridOut {
