@@ -104,6 +104,26 @@ pub struct ActuatorsFile {
     pub joints: Vec<JointActuator>,
 }
 
+/// Errors attributed to `path`: (line, element, message).
+fn error_at(path: &Path) -> impl Fn(Option<u32>, String, String) -> ModelError + '_ {
+    move |line, element, message| ModelError {
+        location: Location {
+            file: path.to_path_buf(),
+            line,
+        },
+        element,
+        message,
+    }
+}
+
+/// `text` as TOML into `T`; the error names the line.
+fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, ModelError> {
+    toml::from_str(text).map_err(|e| {
+        let line = e.span().map(|s| line_of(text, s.start));
+        error_at(path)(line, "TOML".into(), e.message().trim().replace('\n', " "))
+    })
+}
+
 fn line_of(text: &str, offset: usize) -> u32 {
     text[..offset.min(text.len())].matches('\n').count() as u32 + 1
 }
@@ -124,18 +144,8 @@ impl ActuatorsFile {
 
     /// As [`Self::locked`], from `text` attributed to `path`.
     pub fn parse_locked(text: &str, path: &Path) -> Result<BTreeMap<String, f64>, ModelError> {
-        let err = |line: Option<u32>, element: String, message: String| ModelError {
-            location: Location {
-                file: path.to_path_buf(),
-                line,
-            },
-            element,
-            message,
-        };
-        let raw: RawLocked = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| line_of(text, s.start));
-            err(line, "TOML".into(), e.message().trim().replace('\n', " "))
-        })?;
+        let err = error_at(path);
+        let raw: RawLocked = parse_toml(text, path)?;
         let mut out = BTreeMap::new();
         for (name, value) in raw.locked {
             let v = match value {
@@ -163,18 +173,8 @@ impl ActuatorsFile {
 
     /// Parses `text` (attributed to `path`) against `model`.
     pub fn parse(text: &str, path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
-        let err = |line: Option<u32>, element: String, message: String| ModelError {
-            location: Location {
-                file: path.to_path_buf(),
-                line,
-            },
-            element,
-            message,
-        };
-        let raw: Raw = toml::from_str(text).map_err(|e| {
-            let line = e.span().map(|s| line_of(text, s.start));
-            err(line, "TOML".into(), e.message().trim().replace('\n', " "))
-        })?;
+        let err = error_at(path);
+        let raw: Raw = parse_toml(text, path)?;
         for name in raw.locked.keys() {
             if !model.locked_joints.iter().any(|(n, _)| n == name.get_ref()) {
                 return Err(err(

@@ -53,20 +53,7 @@ pub fn snapshot(
     camera: &CameraSpec,
     options: RenderOptions,
 ) -> Result<Image, RenderError> {
-    camera.validate()?;
-    options.validate("--size")?;
-    let scene = RobotScene::new(model)?;
-    let mut ws = scene.workspace();
-    let mut poses = Vec::new();
-    scene.pose(&mut ws, q, &mut poses);
-    let stage = Renderer::stage_for(&scene, &poses);
-    let cam = camera.resolve_box(
-        stage.lo,
-        stage.hi,
-        options.width as f64 / options.height as f64,
-    );
-    let mut r = Renderer::new(gpu, &scene, options, stage)?;
-    r.render(&cam, &poses)
+    render_still(gpu, model, q, None, camera, options)
 }
 
 /// As [`snapshot`], with the reference arm at `q_ref` drawn translucent ([`GHOST_COLOR`]) over the
@@ -79,13 +66,26 @@ pub fn snapshot_with_ghost(
     camera: &CameraSpec,
     options: RenderOptions,
 ) -> Result<Image, RenderError> {
+    render_still(gpu, model, q, Some(q_ref), camera, options)
+}
+
+fn render_still(
+    gpu: Arc<Gpu>,
+    model: &armsim_model::RobotModel,
+    q: &[f64],
+    q_ref: Option<&[f64]>,
+    camera: &CameraSpec,
+    options: RenderOptions,
+) -> Result<Image, RenderError> {
     camera.validate()?;
     options.validate("--size")?;
     let scene = RobotScene::new(model)?;
     let mut ws = scene.workspace();
     let (mut poses, mut ghost) = (Vec::new(), Vec::new());
     scene.pose(&mut ws, q, &mut poses);
-    scene.pose(&mut ws, q_ref, &mut ghost);
+    if let Some(q_ref) = q_ref {
+        scene.pose(&mut ws, q_ref, &mut ghost);
+    }
     let stage = Renderer::stage_for(&scene, &poses);
     let cam = camera.resolve_box(
         stage.lo,
@@ -93,5 +93,5 @@ pub fn snapshot_with_ghost(
         options.width as f64 / options.height as f64,
     );
     let mut r = Renderer::new(gpu, &scene, options, stage)?;
-    r.render_with_ghost(&cam, &poses, Some(&ghost))
+    r.render_with_ghost(&cam, &poses, q_ref.map(|_| ghost.as_slice()))
 }

@@ -141,28 +141,7 @@ impl Caption {
                 }
             }
         }
-        let baseline = margin + pad + ascent.round() as i32;
-        let mut pen = (margin + pad) as f32;
-        for c in text.chars() {
-            let g = self.glyph(c);
-            let x0 = pen.round() as i32 + g.dx;
-            let y0 = baseline + g.dy;
-            for gy in 0..g.h {
-                for gx in 0..g.w {
-                    let (x, y) = (x0 + gx, y0 + gy);
-                    if x < 0 || y < 0 || x >= iw || y >= ih {
-                        continue;
-                    }
-                    let a = g.coverage[(gy * g.w + gx) as usize].clamp(0.0, 1.0);
-                    let i = ((y * iw + x) * 4) as usize;
-                    for k in 0..3 {
-                        let v = img.rgba[i + k] as f32;
-                        img.rgba[i + k] = (v + (255.0 - v) * a) as u8;
-                    }
-                }
-            }
-            pen += g.advance;
-        }
+        self.draw_at(img, text, margin + pad, margin + pad, [255, 255, 255]);
     }
 }
 
