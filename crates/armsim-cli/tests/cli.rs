@@ -560,3 +560,65 @@ plots = false
     assert!(!b.status.success() && err.contains("nowhere.csv"), "{err}");
     assert!(!out2.exists());
 }
+
+/// `armsim robot init` writes a robot folder and `robot check` passes it (exit 0); a second init
+/// without `--force` is refused and keeps the folder; a drive made too weak for its load makes
+/// `robot check` exit non-zero naming the joint.
+#[test]
+fn robot_init_and_check_exit_codes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("gripper");
+    let init = || {
+        armsim()
+            .args(["robot", "init"])
+            .arg(repo("tests/fixtures/gripper_arm/robot.urdf"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let a = init();
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let stdout = String::from_utf8_lossy(&a.stdout);
+    assert!(stdout.contains("2 drives, 2 locked"), "{stdout}");
+    let check = || {
+        armsim()
+            .args(["robot", "check"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let c = check();
+    assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    let before = std::fs::read(out.join("actuators.toml")).unwrap();
+    let again = init();
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
+    assert_eq!(std::fs::read(out.join("actuators.toml")).unwrap(), before);
+    // The elbow carries ~3 N·m at the link: 0.03 N·m at the rotor plus friction; 0.01 cannot.
+    let text = String::from_utf8(before).unwrap();
+    let (head, tail) = text.split_once("[joints.elbow]").unwrap();
+    let tail = tail
+        .lines()
+        .map(|l| {
+            if l.starts_with("torque_limit") {
+                "torque_limit = 0.01".to_string()
+            } else {
+                l.to_string()
+            }
+        })
+        .collect::<Vec<_>>()
+        .join("\n");
+    std::fs::write(
+        out.join("actuators.toml"),
+        format!("{head}[joints.elbow]{tail}\n"),
+    )
+    .unwrap();
+    let c = check();
+    assert!(!c.status.success());
+    let err = String::from_utf8_lossy(&c.stderr);
+    assert!(
+        err.contains("elbow") && err.contains("cannot hold"),
+        "{err}"
+    );
+}
