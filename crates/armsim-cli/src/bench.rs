@@ -289,7 +289,10 @@ pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
     spec.repetitions = 1;
     spec.studies = false;
     spec.outputs.video = false;
-    // The default moves, then one hold filling the rest of the time.
+    // The default moves with fixed holds, then one hold filling the rest of the time.
+    for seg in &mut spec.trajectory.segments {
+        seg.hold_max = None;
+    }
     let moves: f64 = spec
         .repetition_time()
         .ok_or_else(|| anyhow!("the soak's spec has a `file` segment: no fixed duration"))?;
