@@ -36,7 +36,7 @@ pub struct MovieJob {
     /// A caption burnt into each frame after the time (`t = 12.34 s   CAPTION`), e.g. the mode
     /// and repetition; `None`: no overlay.
     pub caption: Option<String>,
-    /// A strip chart of each joint's tracking error over the last [`CHART_WINDOW`] seconds with
+    /// A sweep chart of each joint's tracking error, [`CHART_WINDOW`] seconds across, with
     /// this dead band ±\[deg\] marked (`None`: none; also none where the recording has no
     /// `JOINT.e_rad` columns).
     pub error_chart: Option<f64>,
@@ -135,6 +135,7 @@ pub fn render_recording(
                 dead_band,
                 full_scale: largest.max(2.0 * dead_band),
                 joints: scene.joint_names().to_vec(),
+                origin: t0,
             }
         });
     let mut chart_caption =

@@ -158,10 +158,13 @@ pub const CHART_COLORS: [[u8; 3]; 7] = [
 /// The dead-band marks' colour (sRGB).
 pub const DEAD_BAND_COLOR: [u8; 3] = [255, 255, 255];
 
-/// A strip chart of tracking errors over the last `window` seconds, one line per joint, on a
+/// A sweep chart of tracking errors, `window` seconds across, one line per joint, on a
 /// symmetric logarithmic axis (`sign(e)·ln(1 + |e|/e₀)`, e₀ = a fifth of the dead band) so that
 /// degrees of PD alone and hundredths of the compensated joints both show; the dead band ±`dead_band`
-/// is marked by two dotted lines, zero by a faint one.
+/// is marked by two dotted lines, zero by a faint one. Like an oscilloscope it sweeps: a cursor moves
+/// left to right over each `window`, with the current sweep behind it and the previous one ahead, so
+/// that from frame to frame only the columns the cursor passed change (a scrolling chart changed
+/// every pixel of it and made the H.264 video four times larger).
 #[derive(Debug, Clone)]
 pub struct ErrorChart {
     /// Seconds shown \[s\].
@@ -172,6 +175,8 @@ pub struct ErrorChart {
     pub full_scale: f64,
     /// Joint names, for the legend.
     pub joints: Vec<String>,
+    /// The time the sweeps count from \[s\] (the recording's start).
+    pub origin: f64,
 }
 
 /// Where the chart sits in a frame `width × height`: (x, y, w, h) \[px\].
@@ -233,7 +238,7 @@ impl ErrorChart {
         caption.draw_at(
             img,
             &format!(
-                "e [deg], last {:.0} s, dead band ±{}° (log axis to ±{:.2}°)",
+                "e [deg], {:.0} s sweeps, dead band ±{}° (log axis to ±{:.2}°)",
                 self.window, self.dead_band, self.full_scale
             ),
             x0 + 3,
@@ -266,8 +271,13 @@ impl ErrorChart {
         }
         let mut values = Vec::new();
         let mut last: Vec<Option<i32>> = vec![None; self.joints.len()];
+        let sweep = self.origin + ((t - self.origin) / self.window).floor() * self.window;
+        let cursor = x0 + (((t - sweep) / self.window) * w as f64).round() as i32;
         for px in 0..w {
-            let tx = t - self.window * (1.0 - (px as f64 + 0.5) / w as f64);
+            let mut tx = sweep + self.window * (px as f64 + 0.5) / w as f64;
+            if tx > t {
+                tx -= self.window;
+            }
             errors(tx, &mut values);
             for (j, e) in values.iter().enumerate().take(self.joints.len()) {
                 if !e.is_finite() {
@@ -282,6 +292,12 @@ impl ErrorChart {
                 }
                 last[j] = Some(y);
             }
+            if x0 + px == cursor {
+                last.fill(None);
+            }
+        }
+        for y in y0 + legend..y0 + h {
+            put(img, cursor.min(x0 + w - 1), y, [170, 170, 170]);
         }
     }
 }
@@ -290,9 +306,9 @@ impl ErrorChart {
 mod tests {
     use super::*;
 
-    /// An error falling linearly from 0.2° to −0.2° over the 5 s window: its line crosses the
-    /// +0.05° dead-band mark's row at the column of t = 1.875 s and the −0.05° mark at t = 3.125 s
-    /// (within 2 px of 160), and the marks are drawn on their rows.
+    /// An error falling linearly from 0.2° to −0.2° over a 5 s sweep (drawn at its end): its line
+    /// crosses the +0.05° dead-band mark's row at the column of t = 1.875 s and the −0.05° mark at
+    /// t = 3.125 s (within 2 px), and the marks are drawn on their rows.
     #[test]
     fn the_chart_line_crosses_the_dead_band_marks_where_the_error_does() {
         let (width, height) = (800u32, 640u32);
@@ -306,6 +322,7 @@ mod tests {
             dead_band: 0.05,
             full_scale: 0.5,
             joints: vec!["j".into()],
+            origin: 0.0,
         };
         let mut caption = Caption::new(12.0);
         let e = |t: f64| (0.2 - 0.08 * t).to_radians();
@@ -324,7 +341,8 @@ mod tests {
         };
         for (mark, t_cross) in [(0.05, 1.875), (-0.05, 3.125)] {
             let r = chart.row(mark, y0, h, legend);
-            let i = ((r * width as i32 + x0) * 4) as usize;
+            // Column x0 + 1: the cursor of a sweep that just began sits on x0.
+            let i = ((r * width as i32 + x0 + 1) * 4) as usize;
             assert_eq!(
                 img.rgba[i..i + 3],
                 DEAD_BAND_COLOR,
