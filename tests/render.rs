@@ -158,11 +158,9 @@ fn iou(a: &[bool], b: &[bool]) -> f64 {
 /// joint 1 by +90° turns the silhouette by +90° about the image centre: with the camera on the
 /// axis the perspective projection commutes with that rotation, so the masks agree up to edge
 /// pixels (IoU > 0.93), while the unturned silhouettes do not (IoU < 0.6).
-#[test]
-fn turning_joint_1_by_90_degrees_turns_the_silhouette() {
-    let gpu = gpu();
-    let model = ur5();
-    let n = 240u32;
+/// The UR5 seen from above down joint 1's axis, `n`×`n`, no shadows or grid; a pose and the same
+/// pose with joint 1 turned by +90°.
+fn top_down(n: u32) -> (CameraSpec, RenderOptions, [f64; 6], [f64; 6]) {
     let camera = CameraSpec {
         eye: Some([0.0, 0.0, 2.2]),
         target: Some([0.0, 0.0, 0.0]),
@@ -177,6 +175,15 @@ fn turning_joint_1_by_90_degrees_turns_the_silhouette() {
     let q_a = [0.0, -0.4, 0.9, -1.0, -std::f64::consts::FRAC_PI_2, 0.0];
     let mut q_b = q_a;
     q_b[0] += std::f64::consts::FRAC_PI_2;
+    (camera, opts, q_a, q_b)
+}
+
+#[test]
+fn turning_joint_1_by_90_degrees_turns_the_silhouette() {
+    let gpu = gpu();
+    let model = ur5();
+    let n = 240u32;
+    let (camera, opts, q_a, q_b) = top_down(n);
     let a = snapshot(gpu.clone(), &model, &q_a, &camera, opts).unwrap();
     let b = snapshot(gpu, &model, &q_b, &camera, opts).unwrap();
     let bg = a.pixel(0, 0);
@@ -749,20 +756,7 @@ fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
     let gpu = gpu();
     let model = ur5();
     let n = 240u32;
-    let camera = CameraSpec {
-        eye: Some([0.0, 0.0, 2.2]),
-        target: Some([0.0, 0.0, 0.0]),
-        fov_deg: Some(50.0),
-        ..Default::default()
-    };
-    let opts = RenderOptions {
-        width: n,
-        height: n,
-        ..small(false, false)
-    };
-    let q_a = [0.0, -0.4, 0.9, -1.0, -std::f64::consts::FRAC_PI_2, 0.0];
-    let mut q_b = q_a;
-    q_b[0] += std::f64::consts::FRAC_PI_2;
+    let (camera, opts, q_a, q_b) = top_down(n);
     let a = snapshot(gpu.clone(), &model, &q_a, &camera, opts).unwrap();
     let b = snapshot(gpu.clone(), &model, &q_b, &camera, opts).unwrap();
     let same = snapshot_with_ghost(gpu.clone(), &model, &q_a, &q_a, &camera, opts).unwrap();

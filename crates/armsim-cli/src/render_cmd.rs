@@ -178,9 +178,6 @@ pub struct RenderArgs<'a> {
     pub force: bool,
 }
 
-/// The dead band the strip chart marks: the fuzzy gain's (Table II's e1) \[deg\].
-const DEAD_BAND_DEG: f64 = 0.05;
-
 /// The robot of a run directory: `--urdf` (a URDF or a robot folder), else the robot its
 /// `spec.toml` names, with its actuators' and the spec's locked joints (absolute paths since robot
 /// folders; older runs' relative folders from here or from the source tree).
@@ -269,7 +266,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
                 .unwrap_or(0);
             format!("{}   repetition {rep}   {}", a.mode, model.name)
         }),
-        error_chart: (!a.no_chart).then_some(DEAD_BAND_DEG),
+        error_chart: (!a.no_chart).then(|| armsim_control::FuzzyTable::default().error_deg[0]),
         ghost: !a.no_ghost,
     };
     let gpu = open_gpu(false, a.camera.msaa)?;

@@ -308,7 +308,9 @@ mod tests {
 
     /// An error falling linearly from 0.2° to −0.2° over a 5 s sweep (drawn at its end): its line
     /// crosses the +0.05° dead-band mark's row at the column of t = 1.875 s and the −0.05° mark at
-    /// t = 3.125 s (within 2 px), and the marks are drawn on their rows.
+    /// t = 3.125 s (within 2 px: each column samples its centre, and rows are rounded, half a pixel
+    /// each, so the first column at or past the mark's row is at most one column late, plus rounding),
+    /// and the marks are drawn on their rows.
     #[test]
     fn the_chart_line_crosses_the_dead_band_marks_where_the_error_does() {
         let (width, height) = (800u32, 640u32);

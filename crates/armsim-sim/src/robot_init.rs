@@ -474,7 +474,6 @@ pub fn write_robot_folder(
     let dir = crate::io::StagedDir::create(out, force)?;
     dir.write("robot.toml", plan.robot_toml(out, package_paths).as_bytes())?;
     dir.write("actuators.toml", plan.actuators_toml().as_bytes())?;
-    dir.write("README.md", plan.readme().as_bytes())?;
     let source = out.join("experiment.toml").display().to_string();
     let spec_of = |plan: &RobotPlan| {
         let mut spec = crate::arm::spec::ExperimentSpec::parse(&plan.experiment_toml(), &source)
@@ -578,7 +577,7 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
     let home: Vec<f64> = model
         .joints
         .iter()
-        .map(|j| 0.0_f64.clamp(j.lower, j.upper))
+        .map(|j| home_of(j.lower, j.upper))
         .collect();
     let mb = Multibody::new(model, Vector3::from(armsim_dynamics::DEFAULT_GRAVITY));
     let loads = joint_loads(&mb, model, &home, LOAD_SAMPLES);

@@ -5,10 +5,10 @@
 //!
 //! Not here: writing the files (`crate::robot_init`), running anything.
 
-use armsim_actuator::{required_torque, PAPER_FRICTION_ENVELOPE};
+use armsim_actuator::required_torque;
 use armsim_control::SplitMix64;
 use armsim_dynamics::{crba, gravity, Multibody};
-use armsim_model::{JointKind, RobotModel};
+use armsim_model::RobotModel;
 use nalgebra::DMatrix;
 
 /// One size of the series: catalogue values at a gear ratio (DESIGN §12).
@@ -305,12 +305,6 @@ pub fn size_drive(
 /// Why a joint cannot be sized, naming it and what to pass instead.
 pub fn unsizable(model: &RobotModel, j: usize) -> Option<String> {
     let joint = &model.joints[j];
-    if joint.kind == JointKind::Prismatic {
-        return Some(format!(
-            "`{}` is prismatic: no harmonic drive; it is locked",
-            joint.name
-        ));
-    }
     if !(joint.effort.is_finite() && joint.effort > 0.0) {
         return Some(format!(
             "joint `{}` has effort limit {} in the URDF: expected a positive torque [N·m]; pass `--effort {}=N·m`",
@@ -324,11 +318,6 @@ pub fn unsizable(model: &RobotModel, j: usize) -> Option<String> {
         ));
     }
     None
-}
-
-/// The friction envelope of a drive of that size (0.44 N·m × friction_scale) \[N·m\], rotor side.
-pub fn friction_envelope(friction_scale: f64) -> f64 {
-    PAPER_FRICTION_ENVELOPE * friction_scale
 }
 
 #[cfg(test)]

@@ -389,8 +389,8 @@ pub fn run_repetition_into(
         .collect();
     let mut hold_end = vec![HoldEnd::Fixed; segments.len()];
     let mut extension = vec![0usize; segments.len()];
-    let mut k = 0usize;
     while state.period - state.hold_shift < steps {
+        let k = state.period;
         let t = state.time(model);
         let tau = state.trajectory_time(model);
         step(model, &mut state, engine, mode, gains)?;
@@ -399,7 +399,6 @@ pub fn run_repetition_into(
         if record_every > 0 && k.is_multiple_of(record_every) {
             sink.record(t, &state.sample);
         }
-        k += 1;
         let seg = &segments[s];
         if seg.hold_extension > 0.0 && state.period - state.hold_shift == end_period[s] {
             match metrics.hold_status(model, s) {
