@@ -21,6 +21,7 @@ mod render_cmd;
 mod robot_args;
 mod robot_cmd;
 mod run_cmd;
+mod sweep_cmd;
 
 /// armsim: robot manipulator joints with harmonic drives and neuro-fuzzy friction compensation.
 #[derive(Debug, Parser)]
@@ -166,6 +167,25 @@ enum Command {
         #[arg(long)]
         force: bool,
     },
+    /// Robustness sweeps: run an experiment over friction drift, damping, stiffness, payload, seeds
+    /// and dead band, here (`armsim sweep SPEC`) or sharded for a cluster (`plan`, `run`, `merge`).
+    #[command(args_conflicts_with_subcommands = true)]
+    Sweep {
+        #[command(subcommand)]
+        action: Option<SweepCommand>,
+        /// The sweep spec (an experiment spec with a [sweep] table): plan it in one shard, run
+        /// every point on this machine, merge. Rerun the same command to resume.
+        spec: Option<PathBuf>,
+        /// The sweep folder [default: runs/sweep-<spec name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Replace a folder that holds another sweep (its points are removed).
+        #[arg(long)]
+        force: bool,
+        /// Threads [default: one per core].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
     /// Benchmarks.
     Bench {
         #[command(subcommand)]
@@ -190,6 +210,52 @@ enum Command {
         /// Replace an existing weights file.
         #[arg(long)]
         force: bool,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum SweepCommand {
+    /// Plan a sweep in K shards: write DIR/manifest.json (the points and their shards).
+    Plan {
+        /// The sweep spec.
+        spec: PathBuf,
+        /// The number of shards (point i goes to shard i mod K).
+        #[arg(long, default_value_t = 1)]
+        shards: usize,
+        /// The sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace a folder that holds another sweep (its points are removed).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run one shard's points that have no result yet (idempotent).
+    Run {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The shard [default: $SLURM_ARRAY_TASK_ID, else $JOB_COMPLETION_INDEX].
+        #[arg(long)]
+        shard: Option<usize>,
+        /// Threads [default: one per core].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Collect the points: results.jsonl, results.csv, seed_quantiles.csv, report.md, plots/.
+    /// Names missing points and the commands that rerun them.
+    Merge {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// Merge even with points missing (the report names them).
+        #[arg(long)]
+        partial: bool,
+    },
+    /// Points done per shard.
+    Status {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// Print only the number of shards (for job scripts).
+        #[arg(long)]
+        shards: bool,
     },
 }
 
@@ -271,6 +337,15 @@ enum BenchCommand {
         /// `rapier` or `featherstone`.
         #[arg(long, default_value = "featherstone", value_parser = ["rapier", "featherstone"])]
         engine: String,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sweep points per second with 1 and with 2 threads, on the same points one after the other
+    /// (networks trained before the clock starts); checks that both give identical results.
+    Sweep {
+        /// The sweep spec [default: assets/sweeps/bench.toml, built in].
+        spec: Option<PathBuf>,
         /// Print JSON only.
         #[arg(long)]
         json: bool,
@@ -463,6 +538,34 @@ fn run() -> Result<()> {
                     json,
                 },
         } => bench::soak_cmd(seconds, &engine, json),
+        Command::Bench {
+            what: BenchCommand::Sweep { spec, json },
+        } => sweep_cmd::bench_sweep(spec.as_deref(), json),
+        Command::Sweep {
+            action,
+            spec,
+            out,
+            force,
+            threads,
+        } => match (action, spec) {
+            (Some(SweepCommand::Plan {
+                spec,
+                shards,
+                out,
+                force,
+            }), _) => sweep_cmd::plan_cmd(&spec, shards, &out, force),
+            (Some(SweepCommand::Run {
+                dir,
+                shard,
+                threads,
+            }), _) => sweep_cmd::run_shard(&dir, shard, threads, &cancel),
+            (Some(SweepCommand::Merge { dir, partial }), _) => sweep_cmd::merge_cmd(&dir, partial),
+            (Some(SweepCommand::Status { dir, shards }), _) => sweep_cmd::status_cmd(&dir, shards),
+            (None, Some(spec)) => sweep_cmd::sweep_here(&spec, out, force, threads, &cancel),
+            (None, None) => bail!(
+                "give a sweep spec (`armsim sweep SPEC`) or one of plan, run, merge, status (`armsim sweep --help`)"
+            ),
+        },
         Command::Bench {
             what: BenchCommand::Dynamics { urdf, json },
         } => bench::dynamics_cmd(urdf, json),

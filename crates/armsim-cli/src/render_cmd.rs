@@ -178,6 +178,15 @@ pub struct RenderArgs<'a> {
     pub force: bool,
 }
 
+/// The fuzzy dead band \[deg\] of the run in `run_dir` (its spec.toml's, else Table I's).
+fn run_dead_band(run_dir: &Path) -> f64 {
+    std::fs::read_to_string(run_dir.join("spec.toml"))
+        .ok()
+        .and_then(|text| armsim_sim::arm::spec::ExperimentSpec::parse(&text, "spec.toml").ok())
+        .map(|spec| spec.fuzzy_dead_band_deg)
+        .unwrap_or(armsim_control::FuzzyTable::default().error_deg[0])
+}
+
 /// The robot of a run directory: `--urdf` (a URDF or a robot folder), else the robot its
 /// `spec.toml` names, with its actuators' and the spec's locked joints (absolute paths since robot
 /// folders; older runs' relative folders from here or from the source tree).
@@ -266,7 +275,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
                 .unwrap_or(0);
             format!("{}   repetition {rep}   {}", a.mode, model.name)
         }),
-        error_chart: (!a.no_chart).then(|| armsim_control::FuzzyTable::default().error_deg[0]),
+        error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
         ghost: !a.no_ghost,
     };
     let gpu = open_gpu(false, a.camera.msaa)?;

@@ -73,6 +73,11 @@ pub fn run(
     cancel: &AtomicBool,
 ) -> Result<()> {
     let (spec, source) = load_spec(spec_path, engine)?;
+    if spec.sweep.is_some() {
+        anyhow::bail!(
+            "{source}: has a `[sweep]` table: run it with `armsim sweep {source} --out DIR` (or remove the table to run the experiment once)"
+        );
+    }
     let factory = engine_factory(spec.engine)?;
     let mut arm = prepare(&spec, &source)?;
     for w in &arm.warnings {
@@ -244,7 +249,7 @@ fn run_video(
             arm.spec.repetitions,
             arm.model.name
         )),
-        error_chart: Some(armsim_control::FuzzyTable::default().error_deg[0]),
+        error_chart: Some(arm.spec.fuzzy_dead_band_deg),
         ghost: true,
     };
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)

@@ -53,6 +53,10 @@ pub enum Style {
     Points,
     /// A polyline with a dot at every point.
     LinePoints,
+    /// Markers (filled circles of radius 4 px) without a line: scatter plots.
+    Markers,
+    /// Hollow circles of radius 5 px: a second marker kind for the same colour.
+    HollowMarkers,
 }
 
 /// One named series of (x, y) points.
@@ -210,16 +214,22 @@ pub fn draw_png(
                 .copied()
                 .filter(|(x, y)| x.is_finite() && y.is_finite())
                 .collect();
-            let anno = match s.style {
-                Style::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))),
-                Style::Points => {
-                    chart.draw_series(pts.into_iter().map(|p| Circle::new(p, 1, color.filled())))
+            let anno =
+                match s.style {
+                    Style::Line => chart.draw_series(LineSeries::new(pts, color.stroke_width(2))),
+                    Style::Points => chart
+                        .draw_series(pts.into_iter().map(|p| Circle::new(p, 1, color.filled()))),
+                    Style::LinePoints => {
+                        chart.draw_series(LineSeries::new(pts, color.stroke_width(2)).point_size(3))
+                    }
+                    Style::Markers => chart
+                        .draw_series(pts.into_iter().map(|p| Circle::new(p, 4, color.filled()))),
+                    Style::HollowMarkers => chart.draw_series(
+                        pts.into_iter()
+                            .map(|p| Circle::new(p, 5, color.stroke_width(2))),
+                    ),
                 }
-                Style::LinePoints => {
-                    chart.draw_series(LineSeries::new(pts, color.stroke_width(2)).point_size(3))
-                }
-            }
-            .map_err(|e| err(&e))?;
+                .map_err(|e| err(&e))?;
             if !s.label.is_empty() {
                 anno.label(s.label.clone()).legend(move |(x, y)| {
                     PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(3))

@@ -14,3 +14,4 @@ pub mod paper_report;
 pub mod robot;
 pub mod robot_init;
 pub mod sizing;
+pub mod sweep;

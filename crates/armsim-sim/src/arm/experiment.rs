@@ -5,9 +5,7 @@ use std::collections::BTreeMap;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use armsim_actuator::Sense;
-use armsim_control::{
-    Adaptation, BlowUp, CompensationMode, FuzzyTable, GuardedGain, WindowQuality,
-};
+use armsim_control::{Adaptation, BlowUp, CompensationMode, GuardedGain, WindowQuality};
 use rayon::prelude::*;
 use serde::Serialize;
 
@@ -244,7 +242,7 @@ pub fn run_experiment_to(
     let n = arm.joints.len();
     let total = spec.modes.len() * spec.repetitions;
     let done = AtomicUsize::new(0);
-    let table = FuzzyTable::default();
+    let table = spec.fuzzy_table();
     spec.modes
         .par_iter()
         .map(|&mode| {

@@ -19,7 +19,10 @@ use crate::engine::DriveSprings;
 /// spec in errors.
 pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupError> {
     spec.validate(source)?;
-    let (model, actuators) = load_robot(spec, source)?;
+    let (mut model, actuators) = load_robot(spec, source)?;
+    if let Some(payload) = &spec.payload {
+        add_payload(&mut model, payload, source)?;
+    }
     let names = JointNames {
         model: &model,
         source,
@@ -197,6 +200,57 @@ fn load_robot(
         })
 }
 
+/// Adds the spec's payload, a point mass in `link`'s frame, to the moving body that carries the link
+/// (and to the link itself), by the parallel-axis theorem.
+fn add_payload(
+    model: &mut RobotModel,
+    payload: &crate::arm::spec::PayloadSpec,
+    source: &str,
+) -> Result<(), SetupError> {
+    let links = || {
+        model
+            .links
+            .iter()
+            .filter(|l| l.body.is_some())
+            .map(|l| l.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let Some(index) = model.link_index(&payload.link) else {
+        return Err(SetupError::field(
+            source,
+            "payload.link",
+            format!("\"{}\"", payload.link),
+            format!("a moving link of {}: {}", model.source.display(), links()),
+        ));
+    };
+    let Some(body) = model.links[index].body else {
+        return Err(SetupError::field(
+            source,
+            "payload.link",
+            format!("\"{}\"", payload.link),
+            format!(
+                "a link that moves (this one is welded to the base): {}",
+                links()
+            ),
+        ));
+    };
+    if payload.mass == 0.0 {
+        return Ok(());
+    }
+    let point = armsim_model::MassProperties {
+        mass: payload.mass,
+        com: Vector3::from(payload.com),
+        inertia_com: nalgebra::Matrix3::zeros(),
+    };
+    let link = &mut model.links[index];
+    link.mass = link.mass.combined(&point);
+    let in_body = point.transformed(&link.body_from_link);
+    let b = &mut model.bodies[body];
+    b.mass = b.mass.combined(&in_body);
+    Ok(())
+}
+
 /// Joint names as a spec writes them, resolved against the robot.
 pub(crate) struct JointNames<'a> {
     pub(crate) model: &'a RobotModel,
@@ -293,7 +347,7 @@ fn build_joints(
             gear_ratio: a.gear_ratio,
             rotor_inertia: a.rotor_inertia,
             link_inertia,
-            stiffness: a.stiffness,
+            stiffness: a.stiffness * spec.stiffness_scale,
             damping_ratio: spec.damping_ratio.unwrap_or(a.damping_ratio),
             torque_limit: envelope,
             friction: nominal,

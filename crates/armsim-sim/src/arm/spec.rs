@@ -51,6 +51,25 @@ fn d_rest() -> f64 {
 fn d_csv_every() -> usize {
     10
 }
+fn d_one() -> f64 {
+    1.0
+}
+fn d_dead_band() -> f64 {
+    armsim_control::FuzzyTable::default().error_deg[0]
+}
+
+/// A point mass carried by a link: a payload at the end effector (or anywhere on the arm).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadSpec {
+    /// The link that carries it; it must move (not the fixed base). Required.
+    pub link: String,
+    /// Its mass \[kg\], from 0 to 10⁴. Required.
+    pub mass: f64,
+    /// Its position in the link's frame \[m\]. Default [0, 0, 0].
+    #[serde(default)]
+    pub com: [f64; 3],
+}
 
 /// The feed-forward added to PD.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
@@ -278,6 +297,18 @@ pub struct ExperimentSpec {
     /// Overrides every drive's damping ratio ζ (e.g. 0 for the undamped drive). Default: none.
     #[serde(default)]
     pub damping_ratio: Option<f64>,
+    /// Scales every drive's stiffness K (the damping follows from ζ); the networks are trained for
+    /// the scaled drive. Default 1.
+    #[serde(default = "d_one")]
+    pub stiffness_scale: f64,
+    /// A point mass on a link (`payload = { link, mass, com }`), added to the link's inertia in both
+    /// engines, the sizing checks and the networks' training drives. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub payload: Option<PayloadSpec>,
+    /// The fuzzy table's dead band e1 \[deg\]: |e_ss| below it leaves the gain alone (Table I's
+    /// first breakpoint). Above 0 and below the next breakpoint, e2 = 0.3°. Default 0.05.
+    #[serde(default = "d_dead_band")]
+    pub fuzzy_dead_band_deg: f64,
     /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
     /// never collide). Default false: no colliders at all.
     #[serde(default)]
@@ -311,6 +342,10 @@ pub struct ExperimentSpec {
     /// Training patterns. Default: [`PatternProtocol::default`].
     #[serde(default)]
     pub patterns: PatternProtocol,
+    /// A sweep over this experiment (`armsim sweep`; [`crate::sweep::SweepSpec`]). `armsim run`
+    /// refuses a spec that has one. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sweep: Option<crate::sweep::SweepSpec>,
 }
 
 /// The most physics steps one run may ask for, all modes and repetitions together: 10⁹ (about
@@ -449,6 +484,39 @@ impl ExperimentSpec {
         if let Some(z) = s.damping_ratio {
             if !(z.is_finite() && z >= 0.0) {
                 return Err(field("damping_ratio", &z, "ζ ≥ 0"));
+            }
+        }
+        if !(s.stiffness_scale.is_finite() && s.stiffness_scale > 0.0 && s.stiffness_scale <= 1e3) {
+            return Err(field(
+                "stiffness_scale",
+                &s.stiffness_scale,
+                "a positive factor up to 1000",
+            ));
+        }
+        let table = armsim_control::FuzzyTable::default();
+        let band = s.fuzzy_dead_band_deg;
+        if !(band.is_finite() && band > 0.0 && band < table.error_deg[1]) {
+            return Err(field(
+                "fuzzy_dead_band_deg",
+                &band,
+                &format!(
+                    "an error above 0 and below the next breakpoint e2 = {}°",
+                    table.error_deg[1]
+                ),
+            ));
+        }
+        if let Some(p) = &s.payload {
+            if !(p.mass.is_finite() && (0.0..=1e4).contains(&p.mass)) {
+                return Err(field("payload.mass", &p.mass, "a mass from 0 to 1e4 kg"));
+            }
+            for (i, x) in p.com.iter().enumerate() {
+                if !(x.is_finite() && x.abs() <= 100.0) {
+                    return Err(field(
+                        &format!("payload.com[{i}]"),
+                        x,
+                        "a finite offset, |x| ≤ 100 m",
+                    ));
+                }
             }
         }
         self.validate_trajectory(source)?;
@@ -713,6 +781,13 @@ impl ExperimentSpec {
             }
         }
         s
+    }
+
+    /// The fuzzy table this spec adapts its gains with: Table I with the spec's dead band.
+    pub fn fuzzy_table(&self) -> armsim_control::FuzzyTable {
+        let mut table = armsim_control::FuzzyTable::default();
+        table.error_deg[0] = self.fuzzy_dead_band_deg;
+        table
     }
 
     /// The spec with every default filled in, as TOML.
