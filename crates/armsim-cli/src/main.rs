@@ -16,6 +16,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 mod bench;
 mod dynamics_cmd;
+mod identify_cmd;
 mod inspect;
 mod render_cmd;
 mod robot_args;
@@ -185,6 +186,47 @@ enum Command {
         /// Threads [default: one per core].
         #[arg(long)]
         threads: Option<usize>,
+    },
+    /// Fit a drive's friction from a bench log (the paper's §3): plateaus of constant torque
+    /// (default) or any excitation (--method dynamic); or --synthesize a plateau log from an
+    /// actuator file to rehearse the protocol.
+    Identify {
+        /// The log: CSV with t_s, motor_torque_Nm, rotor_velocity_rad_s (rotor_angle_rad optional).
+        log: Option<PathBuf>,
+        /// plateaus or dynamic.
+        #[arg(long, default_value = "plateaus", value_parser = ["plateaus", "dynamic"])]
+        method: String,
+        /// The drive (an actuator file): its drive, PD and training go into the output; the
+        /// dynamic method takes I_eq and θ̇_lim from it [default: the paper's drive].
+        #[arg(long)]
+        drive: Option<PathBuf>,
+        /// The actuator file to write [default: LOG.actuator.toml]; with --synthesize, the log.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also write report.md, fig2.png and residuals.png into this folder.
+        #[arg(long)]
+        report: Option<PathBuf>,
+        /// A plateau slower than this is stuck [rad/s] [default: found from the gap in the speeds].
+        #[arg(long)]
+        stuck_velocity: Option<f64>,
+        /// The dynamic method's differentiator window [s].
+        #[arg(long, default_value_t = identify_cmd::default_window())]
+        window: f64,
+        /// Write a plateau log from this actuator file instead (the simulator, rigid load).
+        #[arg(long)]
+        synthesize: Option<PathBuf>,
+        /// --synthesize: encoder counts per rotor revolution.
+        #[arg(long, default_value_t = 4096)]
+        encoder_counts: u32,
+        /// --synthesize: torque noise, standard deviation as a fraction of the level.
+        #[arg(long, default_value_t = 0.01)]
+        torque_noise: f64,
+        /// --synthesize: the noise's seed.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Replace existing outputs.
+        #[arg(long)]
+        force: bool,
     },
     /// Benchmarks.
     Bench {
@@ -538,6 +580,52 @@ fn run() -> Result<()> {
                     json,
                 },
         } => bench::soak_cmd(seconds, &engine, json),
+        Command::Identify {
+            log,
+            method,
+            drive,
+            out,
+            report,
+            stuck_velocity,
+            window,
+            synthesize,
+            encoder_counts,
+            torque_noise,
+            seed,
+            force,
+        } => {
+            if !(torque_noise.is_finite() && (0.0..=1.0).contains(&torque_noise)) {
+                bail!("--torque-noise {torque_noise}: expected a fraction from 0 to 1");
+            }
+            if encoder_counts == 0 {
+                bail!("--encoder-counts 0: expected at least 1 count per revolution");
+            }
+            if !(window.is_finite() && window > 0.0) {
+                bail!("--window {window}: expected a positive time [s]");
+            }
+            if let Some(v) = stuck_velocity {
+                if !(v.is_finite() && v > 0.0) {
+                    bail!("--stuck-velocity {v}: expected a positive speed [rad/s]");
+                }
+            }
+            identify_cmd::identify(identify_cmd::IdentifyArgs {
+                log: log.as_deref(),
+                method: &method,
+                drive: drive.as_deref(),
+                out,
+                report,
+                stuck_velocity,
+                window,
+                synthesize: synthesize.as_deref(),
+                bench: armsim_sim::identify::synthesize::Bench {
+                    encoder_counts,
+                    torque_noise,
+                    seed,
+                    ..Default::default()
+                },
+                force,
+            })
+        }
         Command::Bench {
             what: BenchCommand::Sweep { spec, json },
         } => sweep_cmd::bench_sweep(spec.as_deref(), json),

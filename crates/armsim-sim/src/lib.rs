@@ -8,6 +8,7 @@
 
 pub mod arm;
 pub mod engine;
+pub mod identify;
 pub mod io;
 pub mod paper;
 pub mod paper_report;
