@@ -277,3 +277,33 @@ fn the_identified_actuator_compensates_like_the_true_one() {
         }
     }
 }
+
+/// Past the fit's junction the continuation gives the friction; plateaus there identify its
+/// high-speed slope (within 3 standard errors), and keep the polynomial's coefficients as good as
+/// without them.
+#[test]
+fn plateaus_beyond_the_junction_identify_the_high_speed_slope() {
+    let truth = FrictionParams {
+        high_speed_viscous: Some(0.003),
+        ..FrictionParams::paper()
+    };
+    let bench = Bench {
+        high_speed_levels: 4,
+        ..Bench::default()
+    };
+    let log = synthesize(&drive(truth), &bench).unwrap();
+    let id = identify(&log).unwrap();
+    let (slope, se, n) = id.high_speed.expect("the continuation was fitted");
+    assert_eq!(n, 8);
+    assert!((slope - 0.003).abs() <= 3.0 * se, "{slope} ± {se}");
+    assert_eq!(id.pos.high_speed_points + id.neg.high_speed_points, 8);
+    for (k, z) in z_scores(&truth, &id).iter().enumerate() {
+        assert!(
+            z.abs() <= 3.0,
+            "coefficient {k}: {z:.2} standard errors off"
+        );
+    }
+    // Without such plateaus nothing is fitted there.
+    let plain = identify(&synthesize(&drive(truth), &Bench::default()).unwrap()).unwrap();
+    assert!(plain.high_speed.is_none());
+}

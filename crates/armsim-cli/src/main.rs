@@ -224,6 +224,10 @@ enum Command {
         /// --synthesize: the noise's seed.
         #[arg(long, default_value_t = 1)]
         seed: u64,
+        /// --synthesize: levels per sense beyond the fit's junction (to identify the continuation's
+        /// high-speed slope; each is held 20 of its slow time constants).
+        #[arg(long, default_value_t = 0)]
+        high_speed_levels: usize,
         /// Replace existing outputs.
         #[arg(long)]
         force: bool,
@@ -592,6 +596,7 @@ fn run() -> Result<()> {
             encoder_counts,
             torque_noise,
             seed,
+            high_speed_levels,
             force,
         } => {
             if !(torque_noise.is_finite() && (0.0..=1.0).contains(&torque_noise)) {
@@ -621,6 +626,7 @@ fn run() -> Result<()> {
                     encoder_counts,
                     torque_noise,
                     seed,
+                    high_speed_levels,
                     ..Default::default()
                 },
                 force,

@@ -45,6 +45,8 @@ pub struct SenseFit {
     pub moving_torque: f64,
     /// The law's slope d|T|/d|θ̇| at θ̇_lim (must be positive) \[N·m/(rad/s)\].
     pub slope_at_limit: f64,
+    /// Stationary points beyond the junction (fitted by the continuation, not Eq. 3).
+    pub high_speed_points: usize,
 }
 
 impl SenseFit {
@@ -126,7 +128,8 @@ pub fn fit_sense(
     path: &Path,
     plateaus: &[Plateau],
     sense: Sense,
-) -> Result<SenseFit, IdentifyError> {
+    junction_fraction: f64,
+) -> Result<(SenseFit, Vec<(f64, f64)>), IdentifyError> {
     let s = sense.signum();
     let name = sense.name();
     let insufficient = |message: String| IdentifyError::Insufficient {
@@ -139,6 +142,27 @@ pub fn fit_sense(
         .collect();
     // Fastest first.
     moving.sort_by(|a, b| b.velocity.abs().total_cmp(&a.velocity.abs()));
+    // Points beyond the junction (junction_fraction × the fit's peak speed) follow the continuation,
+    // not Eq. 3: set apart, with the junction from the fit of the rest (twice, as it moves).
+    let mut high: Vec<(f64, f64)> = Vec::new();
+    for _ in 0..3 {
+        let (x, y): (Vec<f64>, Vec<f64>) = moving.iter().map(|p| (p.velocity, p.torque)).unzip();
+        let Some(q) = quadratic_fit(&x, &y) else {
+            break;
+        };
+        let a = s * q.beta[2];
+        if a >= 0.0 {
+            break;
+        }
+        let junction = junction_fraction * q.beta[1] / (2.0 * a.abs());
+        let (fast, rest): (Vec<&Plateau>, Vec<&Plateau>) =
+            moving.iter().partition(|p| p.velocity.abs() > junction);
+        if fast.is_empty() {
+            break;
+        }
+        high.extend(fast.iter().map(|p| (p.velocity, p.torque)));
+        moving = rest;
+    }
     let stuck: Vec<&Plateau> = plateaus
         .iter()
         .filter(|p| p.kind == PlateauKind::Stuck && p.torque * s > 0.0)
@@ -230,20 +254,24 @@ pub fn fit_sense(
             "the fitted law in the {name} sense falls at θ̇_lim = {velocity_limit:.5} rad/s (slope {slope_at_limit:.4} N·m/(rad/s)): no stick-slip band can be built on it; check the plateaus near breakaway"
         )));
     }
-    Ok(SenseFit {
-        dry: b[0],
-        viscous: b[1],
-        quadratic: b[2],
-        se: fit.se,
-        rms: fit.rms,
-        points: kept,
-        velocity_limit,
-        below_limit,
-        band_points: band.len(),
-        stuck_torque,
-        moving_torque,
-        slope_at_limit,
-    })
+    Ok((
+        SenseFit {
+            dry: b[0],
+            viscous: b[1],
+            quadratic: b[2],
+            se: fit.se,
+            rms: fit.rms,
+            points: kept,
+            velocity_limit,
+            below_limit,
+            band_points: band.len(),
+            stuck_torque,
+            moving_torque,
+            slope_at_limit,
+            high_speed_points: high.len(),
+        },
+        high,
+    ))
 }
 
 /// The identified law: both senses and the parameters the simulator builds f_s*, f_lim and the slip
@@ -260,6 +288,56 @@ pub struct Identified {
     /// f_s* from the breakaway brackets \[N·m\] (mean of the senses' midpoints), and half the wider
     /// bracket.
     pub stiction: (f64, f64),
+    /// The continuation's high-speed slope fitted to the plateaus beyond the junction (both senses):
+    /// slope, standard error \[N·m/(rad/s)\], points. `None` with fewer than 2 such plateaus (the
+    /// base's slope is kept).
+    pub high_speed: Option<(f64, f64, usize)>,
+}
+
+/// The high-speed slope `high_speed_viscous` (at scale 1) that fits `points` (signed velocity,
+/// torque) beyond the junction best, by golden-section search of the squared residuals over
+/// log(slope) in [1e-6, 10]; its standard error from the curvature, √(2 s² / RSS''). `None` with
+/// fewer than 2 points.
+pub fn fit_high_speed(params: &FrictionParams, points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let rss = |slope: f64| -> f64 {
+        let p = FrictionParams {
+            high_speed_viscous: Some(slope),
+            ..*params
+        };
+        match armsim_actuator::FrictionModel::new(p) {
+            Ok(m) => points
+                .iter()
+                .map(|(v, t)| (t - m.sliding(*v)).powi(2))
+                .sum(),
+            Err(_) => f64::INFINITY,
+        }
+    };
+    let (mut a, mut b) = ((1e-6f64).ln(), (10.0f64).ln());
+    let g = (5f64.sqrt() - 1.0) / 2.0;
+    let mut c = b - g * (b - a);
+    let mut d = a + g * (b - a);
+    for _ in 0..200 {
+        if rss(c.exp()) < rss(d.exp()) {
+            b = d;
+        } else {
+            a = c;
+        }
+        c = b - g * (b - a);
+        d = a + g * (b - a);
+    }
+    let x = ((a + b) / 2.0).exp();
+    let h = 1e-4 * x;
+    let curvature = (rss(x + h) - 2.0 * rss(x) + rss(x - h)) / (h * h);
+    let s2 = rss(x) / (points.len() - 1) as f64;
+    let se = if curvature > 0.0 {
+        (2.0 * s2 / curvature).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    Some((x, se))
 }
 
 /// Both senses, and the friction table built on `base` (γ, ε, the junction and the high-speed slope
@@ -269,8 +347,8 @@ pub fn identify_law(
     plateaus: &[Plateau],
     base: &FrictionParams,
 ) -> Result<Identified, IdentifyError> {
-    let pos = fit_sense(path, plateaus, Sense::Pos)?;
-    let neg = fit_sense(path, plateaus, Sense::Neg)?;
+    let (pos, high_pos) = fit_sense(path, plateaus, Sense::Pos, base.junction_fraction)?;
+    let (neg, high_neg) = fit_sense(path, plateaus, Sense::Neg, base.junction_fraction)?;
     let stiction =
         (pos.stuck_torque + pos.moving_torque + neg.stuck_torque + neg.moving_torque) / 4.0;
     let half =
@@ -293,10 +371,17 @@ pub fn identify_law(
             path: path.to_path_buf(),
             message: e.to_string(),
         })?;
+    let mut params = params;
+    let points: Vec<(f64, f64)> = high_pos.into_iter().chain(high_neg).collect();
+    let high_speed = fit_high_speed(&params, &points);
+    if let Some((slope, _)) = high_speed {
+        params.high_speed_viscous = Some(slope);
+    }
     Ok(Identified {
         pos,
         neg,
         params,
         stiction: (stiction, half),
+        high_speed: high_speed.map(|(slope, se)| (slope, se, points.len())),
     })
 }

@@ -40,12 +40,21 @@ pub fn actuator_toml(base: &ActuatorFile, id: &Identified, log: &Path, method: &
                 id.stiction.0, id.stiction.1, p.stuck_torque, p.moving_torque, n.stuck_torque, n.moving_torque
             ),
             "stick_velocity_ratio" => "γ: not identifiable from plateaus, kept from the base".into(),
+            "high_speed_viscous" => match id.high_speed {
+                Some((_, se, n)) => format!("± {se:.2e}, from {n} plateaus beyond the junction"),
+                None => return None,
+            },
             _ => return None,
         })
     };
     let mut out = format!(
-        "# Identified by `armsim identify` ({method}) from {}.\n# [drive.friction] is fitted (Eq. 3 per sense, θ̇_lim, f_s*); everything else is the base file's.\n",
-        log.display()
+        "# Identified by `armsim identify` ({method}) from {}.\n# [drive.friction] is fitted (Eq. 3 per sense, θ̇_lim, f_s*{}); everything else is the base file's.\n",
+        log.display(),
+        if id.high_speed.is_some() {
+            ", the continuation's high-speed slope"
+        } else {
+            "; no plateau beyond the fit's junction, so the continuation's high-speed slope is the base's"
+        }
     );
     let mut in_friction = false;
     for line in text.lines() {
@@ -153,6 +162,14 @@ pub fn write_report(
         model.slip_coefficient(Sense::Pos),
         model.slip_coefficient(Sense::Neg)
     );
+    match id.high_speed {
+        Some((slope, se, n)) => {
+            let _ = writeln!(md, "Beyond the fit's junction ({} plateaus): the continuation's high-speed slope {slope:.3e} ± {se:.1e} N·m/(rad/s).\n", n);
+        }
+        None => {
+            let _ = writeln!(md, "No plateau beyond the fit's junction: the continuation's high-speed slope is the base file's.\n");
+        }
+    }
     let _ = writeln!(md, "Plots: `fig2.png` (the stationary points, the fitted law per sense, the band), `residuals.png`.");
     write_atomic(&dir.join("report.md"), md.as_bytes(), force)?;
     // Fig. 2: torque against stationary velocity.

@@ -28,6 +28,10 @@ pub struct Bench {
     pub seed: u64,
     /// The torque levels \[N·m\] (magnitudes, used in both senses); `None`: [`levels`].
     pub levels: Option<Vec<f64>>,
+    /// Levels beyond the fit's junction, where the continuation gives the friction (to identify its
+    /// high-speed slope): this many per sense, from 1.02 T_j to the continuation's torque at
+    /// min(4 u_j, half the rotor speed limit), each held 20 time constants there. Default 0.
+    pub high_speed_levels: usize,
 }
 
 impl Default for Bench {
@@ -40,6 +44,7 @@ impl Default for Bench {
             hold: None,
             seed: 1,
             levels: None,
+            high_speed_levels: 0,
         }
     }
 }
@@ -105,6 +110,17 @@ pub fn synthesize(
         schedule.push((0.0, 1.0));
         for t in lv {
             schedule.push((sense.signum() * t, hold));
+        }
+        let k = friction.continuation(sense);
+        if bench.high_speed_levels > 0 && k.junction_speed.is_finite() {
+            let top_speed = (4.0 * k.junction_speed).min(0.5 * drive.rotor_speed_limit);
+            let (lo, hi) = (1.02 * k.junction_torque, k.torque(top_speed));
+            let slow = 20.0 * inertia / k.slope(top_speed).max(1e-9);
+            let n = bench.high_speed_levels;
+            for i in 0..n {
+                let t = lo + (hi - lo) * i as f64 / (n.max(2) - 1) as f64;
+                schedule.push((sense.signum() * t, slow.max(hold)));
+            }
         }
     }
     schedule.push((0.0, 1.0));
