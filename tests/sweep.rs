@@ -424,3 +424,57 @@ fn the_bundled_sweeps_plan() {
     let bench = plan(&spec(BENCH_SWEEP), "bench.toml", 1).unwrap();
     assert_eq!(bench.points.len(), 8);
 }
+
+/// With `csv = true` every point keeps its CSVs beside its result, as `armsim run` writes them,
+/// moved into place only when the point is done.
+#[test]
+fn points_keep_their_csvs_when_asked() {
+    let base = SWEEP
+        .split("[sweep]")
+        .next()
+        .unwrap()
+        .replace("modes = [\"none\", \"nn_fuzzy\"]", "modes = [\"none\"]")
+        .replace("repetitions = 2", "repetitions = 1");
+    let text = format!("{base}[sweep]\ncsv = true\n[[sweep.axes]]\nparameter = \"damping_ratio\"\nvalues = [0.05, 0.2]\n");
+    let s = spec(&text);
+    let tmp = tempfile::tempdir().unwrap();
+    let d = SweepDir::create(tmp.path(), plan(&s, "csv.toml", 1).unwrap(), false).unwrap();
+    assert_eq!(run_all(&d, 0, 2), 2);
+    let listing: Vec<String> = walk(tmp.path());
+    for i in 0..2 {
+        let csv = tmp.path().join(format!("points/{i:06}/none/rep01.csv"));
+        let rows = std::fs::read_to_string(&csv)
+            .unwrap_or_else(|e| panic!("{}: {e}; {listing:?}", csv.display()))
+            .lines()
+            .count();
+        // 28.2 s at 1 ms, every 10th control period, and the header.
+        assert!(
+            (2800..=2830).contains(&rows),
+            "{rows} rows in {}",
+            csv.display()
+        );
+    }
+    let leftovers: Vec<_> = std::fs::read_dir(tmp.path().join("points"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with('.'))
+        .collect();
+    assert!(leftovers.is_empty());
+    // The two damping ratios give different drives, so different runs.
+    assert_ne!(
+        d.read_point(0).unwrap().metrics,
+        d.read_point(1).unwrap().metrics
+    );
+}
+
+fn walk(dir: &Path) -> Vec<String> {
+    let mut out = Vec::new();
+    for e in std::fs::read_dir(dir).unwrap().filter_map(|e| e.ok()) {
+        let p = e.path();
+        out.push(p.display().to_string());
+        if p.is_dir() {
+            out.extend(walk(&p));
+        }
+    }
+    out
+}

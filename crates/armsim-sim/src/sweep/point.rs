@@ -7,8 +7,13 @@ use armsim_control::{Adaptation, CompensationMode};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::arm::experiment::{run_experiment, summarize, EngineFactory, Summary};
+use std::path::Path;
+
+use crate::arm::experiment::{
+    run_experiment, run_experiment_to, summarize, EngineFactory, ExperimentError, Summary,
+};
 use crate::arm::setup::ArmModel;
+use crate::io::OutputError;
 
 /// How a point ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -99,13 +104,41 @@ pub fn run_point(
     params: &BTreeMap<String, f64>,
     make_engine: &EngineFactory,
     cancel: &AtomicBool,
-) -> Option<PointResult> {
-    let runs = match run_experiment(arm, make_engine, cancel, &|_, _| {}) {
+    csv_dir: Option<&Path>,
+) -> Result<Option<PointResult>, OutputError> {
+    // CSVs go to a staging folder beside `csv_dir`, renamed into place once the point is done.
+    let staging = csv_dir.map(|d| {
+        let name = d
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        d.with_file_name(format!(".{name}.tmp-{}", std::process::id()))
+    });
+    if let Some(s) = &staging {
+        let _ = std::fs::remove_dir_all(s);
+    }
+    let outcome = match &staging {
+        None => {
+            run_experiment(arm, make_engine, cancel, &|_, _| {}).map_err(ExperimentError::BlowUp)
+        }
+        Some(s) => run_experiment_to(arm, make_engine, cancel, &|_, _| {}, Some(s)),
+    };
+    let discard = || {
+        if let Some(s) = &staging {
+            let _ = std::fs::remove_dir_all(s);
+        }
+    };
+    let runs = match outcome {
         Ok(runs) => runs,
-        Err(b) => {
+        Err(ExperimentError::Output(e)) => {
+            discard();
+            return Err(e);
+        }
+        Err(ExperimentError::BlowUp(b)) => {
+            discard();
             let mut metrics = BTreeMap::new();
             metrics.insert(format!("{}.nn_fuzzy.verdict", b.joint), "blow_up".into());
-            return Some(PointResult {
+            return Ok(Some(PointResult {
                 index,
                 params: params.clone(),
                 status: PointStatus::BlowUp,
@@ -114,13 +147,25 @@ pub fn run_point(
                 warnings: arm.warnings.clone(),
                 metrics,
                 summary: None,
-            });
+            }));
         }
     };
     let summary = summarize(arm, &runs, 0.0);
     if !summary.complete {
         // Interrupted: not a result.
-        return None;
+        discard();
+        return Ok(None);
+    }
+    if let (Some(s), Some(d)) = (&staging, csv_dir) {
+        let io = |source| OutputError::Io {
+            path: d.to_path_buf(),
+            source,
+        };
+        if d.exists() {
+            std::fs::remove_dir_all(d).map_err(io)?;
+        }
+        std::fs::create_dir_all(s).map_err(io)?;
+        std::fs::rename(s, d).map_err(io)?;
     }
     let metrics = metrics(&summary, arm.spec.fuzzy_dead_band_deg);
     let mut value = serde_json::to_value(&summary).unwrap_or(Value::Null);
@@ -129,7 +174,7 @@ pub fn run_point(
             map.remove(key);
         }
     }
-    Some(PointResult {
+    Ok(Some(PointResult {
         index,
         params: params.clone(),
         status: PointStatus::Ok,
@@ -138,7 +183,7 @@ pub fn run_point(
         warnings: arm.warnings.clone(),
         metrics,
         summary: Some(value),
-    })
+    }))
 }
 
 /// A refused point's result.

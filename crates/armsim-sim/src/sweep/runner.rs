@@ -278,6 +278,7 @@ impl SweepDir {
         }
         let done = AtomicUsize::new(0);
         let total = ready.len();
+        let keep_csv = self.base.sweep.as_ref().is_some_and(|s| s.csv);
         let results: Vec<Result<bool, SweepError>> = ready
             .par_iter()
             .map(|(i, key)| {
@@ -294,7 +295,9 @@ impl SweepDir {
                             joint.net = from.net.clone();
                             joint.network_quality = from.network_quality.clone();
                         }
-                        run_point(&arm, *i, params, engine.as_ref(), cancel)
+                        let csv =
+                            keep_csv.then(|| self.root.join("points").join(format!("{i:06}")));
+                        run_point(&arm, *i, params, engine.as_ref(), cancel, csv.as_deref())?
                     }
                 };
                 let Some(result) = result else {
@@ -317,11 +320,13 @@ impl SweepDir {
 
     /// Point `index`'s experiment.
     pub fn spec_of(&self, index: usize) -> ExperimentSpec {
-        point_spec(
+        let mut spec = point_spec(
             &self.base,
             &self.manifest.axes,
             &self.manifest.points[index],
-        )
+        );
+        spec.outputs.csv = self.base.sweep.as_ref().is_some_and(|s| s.csv);
+        spec
     }
 }
 

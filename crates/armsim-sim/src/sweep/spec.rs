@@ -207,6 +207,10 @@ pub struct SweepSpec {
     /// The metric families written to results.jsonl and results.csv. Default: all.
     #[serde(default = "d_metrics")]
     pub metrics: Vec<Metric>,
+    /// Keep each point's CSVs, `points/NNNNNN/<mode>/repNN.csv` (every `outputs.csv_every` control
+    /// periods). Default false: a point keeps only its summary.
+    #[serde(default)]
+    pub csv: bool,
 }
 
 impl SweepSpec {
