@@ -10,8 +10,8 @@ use std::sync::Arc;
 use armsim_model::{load_urdf, LoadOptions, PackagePaths, RobotModel};
 use armsim_render::video::EncoderKind;
 use armsim_render::{
-    render_recording, snapshot, CameraSpec, Gpu, Image, MovieJob, Recording, RenderError,
-    RenderOptions,
+    render_comparison, render_recording, snapshot, CameraSpec, Gpu, Image, MovieJob, Recording,
+    RenderError, RenderOptions,
 };
 
 fn gpu() -> Arc<Gpu> {
@@ -520,6 +520,7 @@ fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
         caption: Some("nn_fuzzy   repetition 1".into()),
         error_chart: None,
         ghost: false,
+        trail: false,
     };
     let stats = render_recording(
         gpu(),
@@ -617,6 +618,7 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
         caption: None,
         error_chart: None,
         ghost: false,
+        trail: false,
     };
     let cancel = AtomicBool::new(false);
     let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {
@@ -662,6 +664,7 @@ fn the_ffmpeg_encoder_writes_every_frame() {
         caption: Some("nn".into()),
         error_chart: None,
         ghost: false,
+        trail: false,
     };
     let stats = render_recording(
         gpu(),
@@ -813,4 +816,341 @@ fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
         "{tinted} of {} tinted",
         changed.len()
     );
+}
+
+/// A recording of `seconds` at 100 Hz whose shoulder_pan swings with `amplitude` \[rad\].
+fn swinging(dir: &Path, mode: &str, seconds: f64, amplitude: f64) -> PathBuf {
+    let names = [
+        "shoulder_pan_joint",
+        "shoulder_lift_joint",
+        "elbow_joint",
+        "wrist_1_joint",
+        "wrist_2_joint",
+        "wrist_3_joint",
+    ];
+    let mut s = String::from("t_s");
+    for n in names {
+        s += &format!(",{n}.q_rad");
+    }
+    s.push('\n');
+    for k in 0..=(seconds * 100.0).round() as usize {
+        let t = k as f64 * 0.01;
+        s += &format!("{t:.4}");
+        for (j, h) in HOME.iter().enumerate() {
+            let q = if j == 0 {
+                amplitude * (0.6 * t).sin()
+            } else {
+                *h
+            };
+            s += &format!(",{q:.7e}");
+        }
+        s.push('\n');
+    }
+    let csv = dir.join(format!("csv/{mode}/rep01.csv"));
+    std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
+    std::fs::write(&csv, s).unwrap();
+    csv
+}
+
+/// Two modes side by side: the frame has the asked size, the video as many frames as the last
+/// recording needs (10 s at 10 fps; the first lasts 8 s and holds its last pose), each half shows its
+/// own recording (the moving arm's half changes between frames, the still arm's does not), and a
+/// width that does not split in two even halves is refused.
+#[test]
+fn a_comparison_puts_two_modes_side_by_side() {
+    let dir = tempfile::tempdir().unwrap();
+    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 10.0, 0.8)).unwrap();
+    let still = Recording::read(&swinging(dir.path(), "none", 8.0, 0.0)).unwrap();
+    let frames = dir.path().join("frames");
+    let mut job = MovieJob {
+        options: RenderOptions {
+            width: 320,
+            height: 120,
+            ..Default::default()
+        },
+        camera: CameraSpec::default(),
+        fps: 10.0,
+        speed: 1.0,
+        encoder: EncoderKind::OpenH264,
+        mp4: None,
+        frames_dir: Some(frames.clone()),
+        caption: None,
+        error_chart: None,
+        ghost: false,
+        trail: false,
+    };
+    let sides = [
+        (&still, "none".to_string()),
+        (&moving, "nn_fuzzy".to_string()),
+    ];
+    let stats = render_comparison(
+        gpu(),
+        &ur5(),
+        &sides,
+        &job,
+        &AtomicBool::new(false),
+        &|_, _| {},
+    )
+    .unwrap();
+    assert_eq!(stats.video.frames, 100);
+    let mut pngs: Vec<PathBuf> = std::fs::read_dir(&frames)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    pngs.sort();
+    assert_eq!(pngs.len(), 100);
+    let a = Image::read_png(&pngs[0]).unwrap();
+    let b = Image::read_png(&pngs[25]).unwrap();
+    assert_eq!((a.width, a.height), (320, 120));
+    let half = |img: &Image, right: bool| -> Vec<u8> {
+        let mut out = Vec::new();
+        for y in 0..img.height as usize {
+            let row = &img.rgba[y * 320 * 4..(y + 1) * 320 * 4];
+            out.extend_from_slice(if right {
+                &row[160 * 4..]
+            } else {
+                &row[..160 * 4]
+            });
+        }
+        out
+    };
+    assert_eq!(
+        half(&a, false),
+        half(&b, false),
+        "the still arm's half changed"
+    );
+    let changed = half(&a, true)
+        .iter()
+        .zip(half(&b, true))
+        .filter(|(x, y)| x != &y)
+        .count();
+    assert!(
+        changed > 200,
+        "the moving arm's half changed in {changed} bytes only"
+    );
+    job.options.width = 322;
+    let err = render_comparison(
+        gpu(),
+        &ur5(),
+        &sides,
+        &job,
+        &AtomicBool::new(false),
+        &|_, _| {},
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(err.contains("even parts"), "{err}");
+}
+
+/// The end-effector trail: drawn over the frame in orange where the end effector went in the last
+/// 3 s. Against the same frame without it, every changed pixel turned towards orange (red up, blue
+/// down), a swinging arm leaves a long trail, and an arm at rest only a dot.
+#[test]
+fn the_trail_follows_the_end_effector() {
+    let dir = tempfile::tempdir().unwrap();
+    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 6.0, 0.8)).unwrap();
+    let still = Recording::read(&swinging(dir.path(), "none", 6.0, 0.0)).unwrap();
+    let frame_at_5s = |recording: &Recording, trail: bool| -> Image {
+        let frames = dir
+            .path()
+            .join(format!("f-{trail}-{}", recording.duration()));
+        let _ = std::fs::remove_dir_all(&frames);
+        let job = MovieJob {
+            options: RenderOptions {
+                width: 320,
+                height: 240,
+                ..Default::default()
+            },
+            camera: CameraSpec::default(),
+            fps: 2.0,
+            speed: 1.0,
+            encoder: EncoderKind::OpenH264,
+            mp4: None,
+            frames_dir: Some(frames.clone()),
+            caption: None,
+            error_chart: None,
+            ghost: false,
+            trail,
+        };
+        render_recording(
+            gpu(),
+            &ur5(),
+            recording,
+            &job,
+            &AtomicBool::new(false),
+            &|_, _| {},
+        )
+        .unwrap();
+        let mut pngs: Vec<PathBuf> = std::fs::read_dir(&frames)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .collect();
+        pngs.sort();
+        Image::read_png(&pngs[10]).unwrap()
+    };
+    let changed = |recording: &Recording| -> usize {
+        let (with, without) = (frame_at_5s(recording, true), frame_at_5s(recording, false));
+        let mut n = 0;
+        for (a, b) in with.rgba.chunks(4).zip(without.rgba.chunks(4)) {
+            if a[..3] != b[..3] {
+                n += 1;
+                assert!(
+                    a[0] >= b[0] && a[2] <= b[2],
+                    "a trail pixel {a:?} over {b:?} is not more orange"
+                );
+            }
+        }
+        n
+    };
+    let (long, dot) = (changed(&moving), changed(&still));
+    assert!(long > 150, "the swinging arm's trail covers {long} px");
+    assert!(dot < 40, "the still arm's trail covers {dot} px");
+}
+
+/// A red base box and, above it, a one-joint arm box. Seen from straight above.
+const BOXES_URDF: &str = r#"<?xml version="1.0"?>
+<robot name="boxes">
+  <link name="base">
+    <visual><geometry><box size="0.9 0.9 0.1"/></geometry>
+      <material name="red"><color rgba="0.8 0.1 0.1 1"/></material></visual>
+  </link>
+  <joint name="swing" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0.3"/><axis xyz="0 0 1"/>
+    <limit lower="-3" upper="3" effort="1" velocity="1"/>
+  </joint>
+  <link name="arm">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0.45 0 0"/><geometry><box size="0.9 0.16 0.05"/></geometry>
+      <material name="grey"><color rgba="0.6 0.6 0.6 1"/></material></visual>
+  </link>
+</robot>
+"#;
+
+/// Transparency composes: the translucent reference box (the arm turned by 1.9 rad, drawn as the
+/// ghost) over the opaque red base box and over the background, against a golden
+/// (`tests/golden/translucent_boxes.png`, lavapipe; `ARMSIM_BLESS=1` rewrites it; 1.5 levels as
+/// above). And the composite is a blend: on the ghost's top face, which is lit evenly (no shadows, no
+/// grid), `out = α·G + (1 − α)·under` must give the same ghost colour G from the pixels over the
+/// red box as from those over the background next to them (within 3 levels of 255: 8-bit rounding
+/// of `out` and `under`, divided by α). Before the ghost culled its back faces, both faces of a box
+/// blended (two layers) and G came out negative.
+#[test]
+fn a_translucent_box_composes_over_an_opaque_one() {
+    let model =
+        armsim_model::parse_urdf(BOXES_URDF, Path::new("boxes.urdf"), &LoadOptions::default())
+            .unwrap();
+    let camera = CameraSpec {
+        eye: Some([0.0, 0.0, 3.0]),
+        target: Some([0.0, 0.0, 0.0]),
+        fov_deg: Some(40.0),
+        ..Default::default()
+    };
+    let n = 200u32;
+    let opts = RenderOptions {
+        width: n,
+        height: n,
+        ..small(false, false)
+    };
+    let gpu = gpu();
+    let plain = snapshot(gpu.clone(), &model, &[0.0], &camera, opts).unwrap();
+    let ghosted =
+        armsim_render::snapshot_with_ghost(gpu.clone(), &model, &[0.0], &[1.9], &camera, opts)
+            .unwrap();
+    let path = PathBuf::from("tests/golden/translucent_boxes.png");
+    if std::env::var("ARMSIM_BLESS").is_ok() {
+        ghosted.write_png(&path).unwrap();
+    }
+    let golden = Image::read_png(&path).unwrap();
+    let err = ghosted.mean_abs_error(&golden).unwrap();
+    assert!(
+        err <= 1.5,
+        "translucent boxes: mean abs error {err:.3} > 1.5 levels"
+    );
+    // The ghost's pixels: changed by it, away from its edges (a 3 px margin of unchanged
+    // neighbours' influence is avoided by taking pixels whose 5×5 block all changed).
+    let idx = |x: u32, y: u32| ((y * n + x) * 4) as usize;
+    let changed = |x: u32, y: u32| {
+        plain.rgba[idx(x, y)..idx(x, y) + 3] != ghosted.rgba[idx(x, y)..idx(x, y) + 3]
+    };
+    let red = |x: u32, y: u32| {
+        let p = &plain.rgba[idx(x, y)..idx(x, y) + 3];
+        p[0] > 100 && p[1] < 60
+    };
+    let bg = plain.pixel(0, 0);
+    let is_bg = |x: u32, y: u32| plain.rgba[idx(x, y)..idx(x, y) + 3] == bg[..3];
+    let alpha = armsim_render::GHOST_COLOR[3] as f64;
+    let (mut over_red, mut over_bg) = (Vec::new(), Vec::new());
+    for y in 3..n - 3 {
+        for x in 3..n - 3 {
+            let inner = (x - 2..=x + 2).all(|a| (y - 2..=y + 2).all(|b| changed(a, b)));
+            if !inner {
+                continue;
+            }
+            let (u, o) = (
+                &plain.rgba[idx(x, y)..idx(x, y) + 3],
+                &ghosted.rgba[idx(x, y)..idx(x, y) + 3],
+            );
+            // G in linear light per channel.
+            let lin = |c: u8| {
+                let v = c as f64 / 255.0;
+                if v <= 0.04045 {
+                    v / 12.92
+                } else {
+                    ((v + 0.055) / 1.055).powf(2.4)
+                }
+            };
+            let g: Vec<f64> = (0..3)
+                .map(|c| (lin(o[c]) - (1.0 - alpha) * lin(u[c])) / alpha)
+                .collect();
+            let all_red = (x - 2..=x + 2).all(|a| (y - 2..=y + 2).all(|b| red(a, b)));
+            let all_bg = (x - 2..=x + 2).all(|a| (y - 2..=y + 2).all(|b| is_bg(a, b)));
+            // Near the red box's edge (within 12 px of the other kind), so that the ghost face's own
+            // shading (its specular term moves across the face) is the same on both sides.
+            let near = |want_red: bool| {
+                (x.saturating_sub(12)..=(x + 12).min(n - 1)).any(|a| {
+                    (y.saturating_sub(12)..=(y + 12).min(n - 1))
+                        .any(|b| changed(a, b) && if want_red { red(a, b) } else { is_bg(a, b) })
+                })
+            };
+            if all_red && near(false) {
+                over_red.push(g);
+            } else if all_bg && near(true) {
+                over_bg.push(g);
+            }
+        }
+    }
+    assert!(
+        over_red.len() > 50 && over_bg.len() > 50,
+        "{} over red, {} over the background",
+        over_red.len(),
+        over_bg.len()
+    );
+    let mean = |v: &[Vec<f64>]| -> Vec<f64> {
+        (0..3)
+            .map(|c| v.iter().map(|g| g[c]).sum::<f64>() / v.len() as f64)
+            .collect()
+    };
+    let (a, b) = (mean(&over_red), mean(&over_bg));
+    let to8 = |v: f64| {
+        255.0
+            * if v <= 0.0031308 {
+                12.92 * v
+            } else {
+                1.055 * v.powf(1.0 / 2.4) - 0.055
+            }
+    };
+    for c in 0..3 {
+        eprintln!(
+            "channel {c}: G {:.2} over red, {:.2} over the background",
+            to8(a[c]),
+            to8(b[c])
+        );
+        assert!(
+            (to8(a[c]) - to8(b[c])).abs() <= 3.0,
+            "channel {c}: the ghost's colour from over the red box {:.1} against over the background {:.1}",
+            to8(a[c]),
+            to8(b[c])
+        );
+    }
 }

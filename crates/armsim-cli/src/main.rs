@@ -130,6 +130,12 @@ enum Command {
         /// No translucent reference arm (q_ref) over the arm.
         #[arg(long)]
         no_ghost: bool,
+        /// No trail of the end effector's last 3 s.
+        #[arg(long)]
+        no_trail: bool,
+        /// Modes side by side, synchronised, e.g. none,nn_fuzzy (2 to 4; --mode is not used).
+        #[arg(long)]
+        compare: Option<String>,
         /// Replace an existing video.
         #[arg(long)]
         force: bool,
@@ -497,6 +503,8 @@ fn run() -> Result<()> {
             no_overlay,
             no_chart,
             no_ghost,
+            no_trail,
+            compare,
             force,
         } => render_cmd::render(
             render_cmd::RenderArgs {
@@ -515,6 +523,8 @@ fn run() -> Result<()> {
                 overlay: !no_overlay,
                 no_chart,
                 no_ghost,
+                no_trail,
+                compare: compare.as_deref(),
                 force,
             },
             &cancel,

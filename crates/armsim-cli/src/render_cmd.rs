@@ -175,6 +175,8 @@ pub struct RenderArgs<'a> {
     pub overlay: bool,
     pub no_chart: bool,
     pub no_ghost: bool,
+    pub no_trail: bool,
+    pub compare: Option<&'a str>,
     pub force: bool,
 }
 
@@ -255,6 +257,9 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
             );
         }
     }
+    if let Some(list) = a.compare {
+        return compare(&a, list, size, spec, encoder, out, cancel);
+    }
     let csv = Recording::csv_path(a.run_dir, a.mode, a.repetition)?;
     let recording = Recording::read(&csv)?;
     let model = run_model(a.run_dir, a.urdf.as_deref(), a.package_path)?;
@@ -277,6 +282,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
         }),
         error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
         ghost: !a.no_ghost,
+        trail: !a.no_trail,
     };
     let gpu = open_gpu(false, a.camera.msaa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;
@@ -295,6 +301,94 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
     );
     print_stats(&stats);
     Ok(())
+}
+
+/// The repetition number of a `repNN.csv` path (0 if it is not one).
+fn repetition_of(csv: &Path) -> usize {
+    csv.file_stem()
+        .and_then(|s| s.to_str())
+        .and_then(|s| s.strip_prefix("rep"))
+        .and_then(|s| s.parse::<usize>().ok())
+        .unwrap_or(0)
+}
+
+/// `armsim render RUN_DIR --compare A,B`: the modes side by side.
+fn compare(
+    a: &RenderArgs<'_>,
+    list: &str,
+    size: (u32, u32),
+    spec: CameraSpec,
+    encoder: EncoderKind,
+    out: Option<PathBuf>,
+    cancel: &AtomicBool,
+) -> Result<()> {
+    let modes: Vec<&str> = list
+        .split(',')
+        .map(str::trim)
+        .filter(|m| !m.is_empty())
+        .collect();
+    if !(2..=4).contains(&modes.len()) {
+        bail!("--compare {list}: expected 2 to 4 modes separated by commas, e.g. none,nn_fuzzy");
+    }
+    let mut recordings = Vec::new();
+    for m in &modes {
+        let csv = Recording::csv_path(a.run_dir, m, a.repetition)?;
+        recordings.push((Recording::read(&csv)?, repetition_of(&csv), *m));
+    }
+    let model = run_model(a.run_dir, a.urdf.as_deref(), a.package_path)?;
+    let job = MovieJob {
+        options: a.camera.options(size),
+        camera: spec,
+        fps: a.fps,
+        speed: a.speed,
+        encoder,
+        mp4: out.clone(),
+        frames_dir: a.frames.clone(),
+        caption: a.overlay.then(String::new),
+        error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
+        ghost: !a.no_ghost,
+        trail: !a.no_trail,
+    };
+    let sides: Vec<(&Recording, String)> = recordings
+        .iter()
+        .map(|(r, rep, m)| (r, format!("{m}   repetition {rep}   {}", model.name)))
+        .collect();
+    let gpu = open_gpu(false, a.camera.msaa)?;
+    let stats = compare_movie(gpu, &model, &sides, &job, cancel)?;
+    println!(
+        "armsim render: {} side by side ({} frames, {}x{} at {} fps) -> {}",
+        modes.join(" | "),
+        stats.video.frames,
+        size.0,
+        size.1,
+        a.fps,
+        out.as_ref()
+            .or(a.frames.as_ref())
+            .map(|p| p.display().to_string())
+            .unwrap_or_default()
+    );
+    print_stats(&stats);
+    Ok(())
+}
+
+/// As [`movie`], the recordings side by side.
+pub fn compare_movie(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    sides: &[(&Recording, String)],
+    job: &MovieJob,
+    cancel: &AtomicBool,
+) -> Result<MovieStats> {
+    let total = sides
+        .last()
+        .map(|(r, _)| armsim_render::frame_count(r.duration(), job.fps, job.speed))
+        .unwrap_or(1);
+    let pb = crate::bar(total as u64, "frames");
+    let result = armsim_render::render_comparison(gpu, model, sides, job, cancel, &|done, _| {
+        pb.set_position(done as u64)
+    });
+    pb.finish_and_clear();
+    Ok(result?)
 }
 
 /// Renders with a progress bar; an interrupt is reported as such.

@@ -220,7 +220,9 @@ fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
     );
 }
 
-/// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode.
+/// `video.mp4` in `dir` from its CSVs: the last repetition of the spec's video mode, beside the last
+/// of PD alone (`none`) where both ran (split screen, each half with its caption, ghost and error
+/// chart).
 fn run_video(
     gpu: std::sync::Arc<armsim_render::Gpu>,
     arm: &ArmModel,
@@ -230,6 +232,10 @@ fn run_video(
     let o = &arm.spec.outputs;
     let csv = armsim_render::Recording::csv_path(dir, o.video_mode.name(), None)?;
     let recording = armsim_render::Recording::read(&csv)?;
+    // PD alone beside the compensated mode, where both ran and the frame splits in two.
+    let none = armsim_control::CompensationMode::None;
+    let compare =
+        arm.spec.modes.contains(&none) && o.video_mode != none && o.video_size[0].is_multiple_of(4);
     let job = armsim_render::MovieJob {
         options: armsim_render::RenderOptions {
             width: o.video_size[0],
@@ -251,7 +257,22 @@ fn run_video(
         )),
         error_chart: Some(arm.spec.fuzzy_dead_band_deg),
         ghost: true,
+        trail: true,
     };
+    if compare {
+        let csv = armsim_render::Recording::csv_path(dir, none.name(), None)?;
+        let baseline = armsim_render::Recording::read(&csv)?;
+        let reps = arm.spec.repetitions;
+        let label = |m: armsim_control::CompensationMode| {
+            format!(
+                "{}   repetition {reps} of {reps}   {}",
+                m.name(),
+                arm.model.name
+            )
+        };
+        let sides = [(&baseline, label(none)), (&recording, label(o.video_mode))];
+        return crate::render_cmd::compare_movie(gpu, &arm.model, &sides, &job, cancel);
+    }
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
 }
 

@@ -23,6 +23,7 @@ mod pipelines;
 mod recording;
 mod renderer;
 mod scene;
+mod trail;
 pub mod video;
 
 pub use camera::{Camera, CameraSpec, DEFAULT_AZIMUTH_DEG, DEFAULT_ELEVATION_DEG, DEFAULT_FOV_DEG};
@@ -33,11 +34,15 @@ pub use geometry::{
 };
 pub use gpu::{backends_from_env, describe, open, open_with, Gpu};
 pub use image::{temp_path, write_atomic, Image};
-pub use movie::{frame_count, render_recording, MovieJob, MovieStats};
+pub use movie::{
+    frame_count, render_comparison, render_recording, MovieJob, MovieStats, TRAIL_POINTS,
+    TRAIL_WINDOW,
+};
 pub use overlay::Caption;
 pub use recording::Recording;
 pub use renderer::{parse_size, RenderOptions, Renderer, Stage, GHOST_COLOR, MAX_SIZE, MIN_SIZE};
 pub use scene::{srgb_to_linear, Bounds, Drawable, RobotScene, DEFAULT_COLOR};
+pub use trail::{draw_trail, TRAIL_COLOR};
 
 use std::sync::Arc;
 

@@ -8,9 +8,10 @@ use std::time::Instant;
 
 use armsim_model::RobotModel;
 
-use crate::camera::CameraSpec;
+use crate::camera::{Camera, CameraSpec};
 use crate::error::RenderError;
 use crate::gpu::Gpu;
+use crate::image::Image;
 use crate::recording::Recording;
 use crate::renderer::{RenderOptions, Renderer, Stage};
 use crate::scene::RobotScene;
@@ -43,7 +44,15 @@ pub struct MovieJob {
     /// The reference arm (q_ref) drawn translucent over the arm, where the recording has
     /// `JOINT.q_ref_rad` columns.
     pub ghost: bool,
+    /// The end effector's path over the last [`TRAIL_WINDOW`] seconds drawn over the frame
+    /// ([`crate::trail::draw_trail`]).
+    pub trail: bool,
 }
+
+/// Seconds of end-effector path the trail shows.
+pub const TRAIL_WINDOW: f64 = 3.0;
+/// Points per trail.
+pub const TRAIL_POINTS: usize = 90;
 
 /// Seconds of tracking error the strip chart shows.
 pub const CHART_WINDOW: f64 = 5.0;
@@ -74,6 +83,133 @@ pub fn render_recording(
     cancel: &AtomicBool,
     progress: &dyn Fn(usize, usize),
 ) -> Result<MovieStats, RenderError> {
+    render_sides(
+        gpu,
+        model,
+        &[(recording, job.caption.clone())],
+        job,
+        cancel,
+        progress,
+    )
+}
+
+/// Renders recordings of `model` side by side in one video, on one clock from their starts: each
+/// gets `job.options.width / n` of the frame (the width must divide into even parts), its own
+/// caption (`t = …   CAPTION`), ghost, trail and error chart, under one camera framing every
+/// recording's poses. The video lasts as long as the last recording (the mode of interest); the
+/// others run on the same clock, holding their last pose if shorter, and are cut where longer (PD
+/// alone's holds that go on to settle put it behind).
+pub fn render_comparison(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    sides: &[(&Recording, String)],
+    job: &MovieJob,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, usize),
+) -> Result<MovieStats, RenderError> {
+    let n = sides.len() as u32;
+    if n == 0 || !job.options.width.is_multiple_of(2 * n) {
+        return Err(RenderError::invalid(
+            "--size",
+            format!(
+                "{}x{}: the width must split into {n} even parts for a comparison",
+                job.options.width, job.options.height
+            ),
+        ));
+    }
+    let sides: Vec<(&Recording, Option<String>)> = sides
+        .iter()
+        .map(|(r, c)| (*r, job.caption.as_ref().map(|_| c.clone())))
+        .collect();
+    render_sides(gpu, model, &sides, job, cancel, progress)
+}
+
+/// The frames of `k` side-by-side images of equal height, left to right.
+fn side_by_side(frames: &[Image]) -> Image {
+    let height = frames[0].height;
+    let width: u32 = frames.iter().map(|f| f.width).sum();
+    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+    for y in 0..height as usize {
+        for f in frames {
+            let row = f.width as usize * 4;
+            rgba.extend_from_slice(&f.rgba[y * row..(y + 1) * row]);
+        }
+    }
+    Image {
+        width,
+        height,
+        rgba,
+    }
+}
+
+/// One recording's part of a movie.
+struct Side<'a> {
+    recording: &'a Recording,
+    columns: Vec<usize>,
+    renderer: Renderer,
+    caption_text: Option<String>,
+    caption: Option<crate::overlay::Caption>,
+    chart: Option<crate::overlay::ErrorChart>,
+    chart_caption: crate::overlay::Caption,
+    ghost: bool,
+    /// Frames back from the renderer, labelled, not yet written.
+    ready: std::collections::VecDeque<Image>,
+    /// Frames labelled so far (the next one's index).
+    labelled: usize,
+}
+
+impl Side<'_> {
+    fn time_of(&self, k: usize, job: &MovieJob) -> f64 {
+        self.recording.times[0] + k as f64 * job.speed / job.fps
+    }
+
+    fn label(&mut self, mut frame: Image, job: &MovieJob, trail: Option<(&RobotScene, &Camera)>) {
+        let k = self.labelled;
+        self.labelled += 1;
+        let t0 = self.recording.times[0];
+        let t = self.time_of(k, job);
+        if let Some((scene, camera)) = trail {
+            let mut ws = scene.workspace();
+            let mut q = Vec::new();
+            let start = (t - TRAIL_WINDOW).max(t0);
+            let points: Vec<(f32, f32)> = (0..TRAIL_POINTS)
+                .filter_map(|i| {
+                    let ti = start + (t - start) * i as f64 / (TRAIL_POINTS - 1) as f64;
+                    self.recording.sample(ti, &self.columns, &mut q);
+                    let p = scene.end_effector_position(&mut ws, &q);
+                    self.renderer.project(camera, &p)
+                })
+                .collect();
+            let width = (frame.height as f32 / 240.0).max(1.5);
+            crate::trail::draw_trail(&mut frame, &points, width);
+        }
+        if let (Some(c), Some(text)) = (self.caption.as_mut(), self.caption_text.as_ref()) {
+            c.draw(&mut frame, &format!("t = {:6.2} s   {text}", t - t0));
+        }
+        if let Some(chart) = &self.chart {
+            let (recording, columns) = (self.recording, &self.columns);
+            chart.draw(&mut frame, &mut self.chart_caption, t, &mut |t, out| {
+                // Before the recording starts there is nothing to draw.
+                if t < t0 {
+                    out.clear();
+                    out.resize(columns.len(), f64::NAN);
+                } else {
+                    recording.sample_errors(t, columns, out);
+                }
+            });
+        }
+        self.ready.push_back(frame);
+    }
+}
+
+fn render_sides(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    sides: &[(&Recording, Option<String>)],
+    job: &MovieJob,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, usize),
+) -> Result<MovieStats, RenderError> {
     let start = Instant::now();
     job.camera.validate()?;
     job.options.validate("--size")?;
@@ -92,74 +228,94 @@ pub fn render_recording(
     };
     config.validate()?;
     let scene = RobotScene::new(model)?;
-    let columns = recording.columns_for(scene.joint_names())?;
-    let total = frame_count(recording.duration(), job.fps, job.speed);
-    let t0 = recording.times[0];
-    let time_of = |k: usize| t0 + k as f64 * job.speed / job.fps;
-
-    // Frame the union of the poses at 32 instants so that the whole motion stays in view.
+    // The last side's recording sets the length (the mode of interest, after its baseline); the
+    // others run on the same clock and hold their last pose if they are shorter.
+    let total = sides
+        .last()
+        .map(|(r, _)| frame_count(r.duration(), job.fps, job.speed))
+        .unwrap_or(1);
+    let part = RenderOptions {
+        width: job.options.width / sides.len().max(1) as u32,
+        ..job.options
+    };
+    // Frame the union of every recording's poses at 32 instants so that the whole motion stays in
+    // view.
     let mut ws = scene.workspace();
     let (mut q, mut poses) = (Vec::new(), Vec::new());
-    let bounds: Vec<_> = (0..32)
-        .filter_map(|s| {
-            recording.sample(time_of(s * (total - 1).max(1) / 31), &columns, &mut q);
+    let mut bounds = Vec::new();
+    let mut columns_of = Vec::new();
+    for (recording, _) in sides {
+        let columns = recording.columns_for(scene.joint_names())?;
+        let t0 = recording.times[0];
+        for s in 0..32 {
+            let k = s * (total - 1).max(1) / 31;
+            recording.sample(t0 + k as f64 * job.speed / job.fps, &columns, &mut q);
             scene.pose(&mut ws, &q, &mut poses);
-            scene.bounds(&poses)
-        })
-        .collect();
-    let stage = Stage::covering(&bounds);
-    let camera = job.camera.resolve_box(
-        stage.lo,
-        stage.hi,
-        job.options.width as f64 / job.options.height as f64,
-    );
-    let mut renderer = Renderer::new(gpu, &scene, job.options, stage)?;
-    let mut writer = VideoWriter::create(job.mp4.as_deref(), job.frames_dir.as_deref(), config)?;
-    let mut caption = job
-        .caption
-        .as_ref()
-        .map(|_| crate::overlay::Caption::for_height(job.options.height));
-    let chart = job
-        .error_chart
-        .filter(|_| recording.errors.is_some())
-        .map(|dead_band| {
-            let largest = recording
-                .errors
-                .iter()
-                .flatten()
-                .flat_map(|row| columns.iter().map(move |&c| row[c].abs()))
-                .fold(0.0_f64, f64::max)
-                .to_degrees();
-            crate::overlay::ErrorChart {
-                window: CHART_WINDOW,
-                dead_band,
-                full_scale: largest.max(2.0 * dead_band),
-                joints: scene.joint_names().to_vec(),
-                origin: t0,
-            }
-        });
-    let mut chart_caption =
-        crate::overlay::Caption::new((job.options.height as f32 / 50.0).max(9.0));
-    let mut label = |frame: &mut crate::image::Image, k: usize| {
-        if let (Some(c), Some(text)) = (caption.as_mut(), job.caption.as_ref()) {
-            let t = time_of(k) - t0;
-            c.draw(frame, &format!("t = {t:6.2} s   {text}"));
+            bounds.extend(scene.bounds(&poses));
         }
-        if let Some(chart) = &chart {
-            chart.draw(frame, &mut chart_caption, time_of(k), &mut |t, out| {
-                // Before the recording starts there is nothing to draw.
-                if t < t0 {
-                    out.clear();
-                    out.resize(columns.len(), f64::NAN);
-                } else {
-                    recording.sample_errors(t, &columns, out);
+        columns_of.push(columns);
+    }
+    let stage = Stage::covering(&bounds);
+    let camera = job
+        .camera
+        .resolve_box(stage.lo, stage.hi, part.width as f64 / part.height as f64);
+    let mut parts: Vec<Side> = Vec::new();
+    for ((recording, caption_text), columns) in sides.iter().zip(columns_of) {
+        let chart = job
+            .error_chart
+            .filter(|_| recording.errors.is_some())
+            .map(|dead_band| {
+                // One scale for every side, so that the charts compare.
+                let largest = sides
+                    .iter()
+                    .filter_map(|(r, _)| r.errors.as_ref())
+                    .flatten()
+                    .flat_map(|row| columns.iter().map(move |&c| row[c].abs()))
+                    .fold(0.0_f64, f64::max)
+                    .to_degrees();
+                crate::overlay::ErrorChart {
+                    window: CHART_WINDOW,
+                    dead_band,
+                    full_scale: largest.max(2.0 * dead_band),
+                    joints: scene.joint_names().to_vec(),
+                    origin: recording.times[0],
                 }
             });
-        }
-    };
-    let ghost = job.ghost && recording.q_ref.is_some();
+        parts.push(Side {
+            recording,
+            renderer: Renderer::new(gpu.clone(), &scene, part, stage)?,
+            caption: caption_text
+                .as_ref()
+                .map(|_| crate::overlay::Caption::for_height(part.height)),
+            caption_text: caption_text.clone(),
+            chart,
+            chart_caption: crate::overlay::Caption::new((part.height as f32 / 50.0).max(9.0)),
+            ghost: job.ghost && recording.q_ref.is_some(),
+            columns,
+            ready: Default::default(),
+            labelled: 0,
+        });
+    }
+    let mut writer = VideoWriter::create(job.mp4.as_deref(), job.frames_dir.as_deref(), config)?;
     let (mut q_ref, mut ghost_poses) = (Vec::new(), Vec::new());
     let mut render_s = 0.0;
+    let write_ready =
+        |parts: &mut Vec<Side>, writer: &mut VideoWriter| -> Result<(), RenderError> {
+            while parts.iter().all(|p| !p.ready.is_empty()) {
+                let frames: Vec<Image> = parts
+                    .iter_mut()
+                    .map(|p| p.ready.pop_front().expect("checked"))
+                    .collect();
+                let frame = if frames.len() == 1 {
+                    frames.into_iter().next().expect("one")
+                } else {
+                    side_by_side(&frames)
+                };
+                writer.push(frame)?;
+                progress(writer.frames(), total);
+            }
+            Ok(())
+        };
     for k in 0..total {
         if cancel.load(Ordering::SeqCst) {
             return Err(RenderError::Interrupted {
@@ -168,30 +324,34 @@ pub fn render_recording(
             });
         }
         let t = Instant::now();
-        recording.sample(time_of(k), &columns, &mut q);
-        scene.pose(&mut ws, &q, &mut poses);
-        let done = if ghost {
-            recording.sample_reference(time_of(k), &columns, &mut q_ref);
-            scene.pose(&mut ws, &q_ref, &mut ghost_poses);
-            renderer.submit_with_ghost(&camera, &poses, Some(&ghost_poses))?
-        } else {
-            renderer.submit(&camera, &poses)?
-        };
-        render_s += t.elapsed().as_secs_f64();
-        if let Some(mut frame) = done {
-            label(&mut frame, writer.frames());
-            writer.push(frame)?;
-            progress(writer.frames(), total);
+        for side in parts.iter_mut() {
+            let time = side.time_of(k, job);
+            side.recording.sample(time, &side.columns, &mut q);
+            scene.pose(&mut ws, &q, &mut poses);
+            let done = if side.ghost {
+                side.recording
+                    .sample_reference(time, &side.columns, &mut q_ref);
+                scene.pose(&mut ws, &q_ref, &mut ghost_poses);
+                side.renderer
+                    .submit_with_ghost(&camera, &poses, Some(&ghost_poses))?
+            } else {
+                side.renderer.submit(&camera, &poses)?
+            };
+            if let Some(frame) = done {
+                side.label(frame, job, job.trail.then_some((&scene, &camera)));
+            }
         }
+        render_s += t.elapsed().as_secs_f64();
+        write_ready(&mut parts, &mut writer)?;
     }
     let t = Instant::now();
-    let rest = renderer.flush()?;
-    render_s += t.elapsed().as_secs_f64();
-    for mut frame in rest {
-        label(&mut frame, writer.frames());
-        writer.push(frame)?;
-        progress(writer.frames(), total);
+    for side in parts.iter_mut() {
+        for frame in side.renderer.flush()? {
+            side.label(frame, job, job.trail.then_some((&scene, &camera)));
+        }
     }
+    render_s += t.elapsed().as_secs_f64();
+    write_ready(&mut parts, &mut writer)?;
     if cancel.load(Ordering::SeqCst) {
         return Err(RenderError::Interrupted {
             frames: writer.frames(),

@@ -269,7 +269,12 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
             compilation_options: Default::default(),
             buffers: &[Some(vertex_layout.clone())],
         },
-        primitive: wgpu::PrimitiveState::default(),
+        // Only the faces towards the camera: a translucent solid is one layer over what is behind
+        // it, not its front and back faces blended twice in whichever order they come.
+        primitive: wgpu::PrimitiveState {
+            cull_mode: Some(wgpu::Face::Back),
+            ..Default::default()
+        },
         depth_stencil: Some(wgpu::DepthStencilState {
             depth_write_enabled: Some(false),
             ..depth_state(wgpu::CompareFunction::Less)

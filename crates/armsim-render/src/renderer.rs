@@ -387,7 +387,8 @@ impl Renderer {
         }
     }
 
-    fn globals(&self, camera: &Camera) -> Globals {
+    /// The camera's view-projection as the frames use it (the stage fixes near and far).
+    fn view_projection(&self, camera: &Camera) -> Matrix4<f64> {
         let o = &self.options;
         let aspect = o.width as f64 / o.height as f64;
         let s = &self.stage;
@@ -396,7 +397,29 @@ impl Renderer {
         let near = (dist - 3.0 * s.radius).max(dist * 0.01).max(1e-3);
         let grid_extent = (3.0 * s.radius).max(1.0);
         let far = dist + 2.0 * grid_extent + 2.0 * s.radius;
-        let view_proj = camera.projection(aspect, near, far) * camera.view();
+        camera.projection(aspect, near, far) * camera.view()
+    }
+
+    /// Where the world point `p` lands in the frame \[px, from the top-left\]; `None` behind the
+    /// camera.
+    pub fn project(&self, camera: &Camera, p: &Vector3<f64>) -> Option<(f32, f32)> {
+        let c = self.view_projection(camera) * nalgebra::Vector4::new(p.x, p.y, p.z, 1.0);
+        if c.w <= 1e-9 {
+            return None;
+        }
+        let (x, y) = (c.x / c.w, c.y / c.w);
+        Some((
+            ((x + 1.0) / 2.0 * self.options.width as f64) as f32,
+            ((1.0 - y) / 2.0 * self.options.height as f64) as f32,
+        ))
+    }
+
+    fn globals(&self, camera: &Camera) -> Globals {
+        let o = &self.options;
+        let s = &self.stage;
+        let centre = Vector3::from(s.centre);
+        let grid_extent = (3.0 * s.radius).max(1.0);
+        let view_proj = self.view_projection(camera);
         // The light: behind the camera's shoulder, high (about 55° up), fixed in the camera's
         // horizontal frame so that any view is lit from the front-left.
         let back = camera.eye.coords - camera.target.coords;

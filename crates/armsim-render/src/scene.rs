@@ -36,6 +36,7 @@ pub struct RobotScene {
     mesh_bounds: Vec<Option<([f32; 3], [f32; 3])>>,
     multibody: Multibody,
     joint_names: Vec<String>,
+    end_effector: usize,
 }
 
 /// sRGB to linear, per channel.
@@ -140,12 +141,22 @@ impl RobotScene {
             drawables,
             multibody,
             joint_names: model.joints.iter().map(|j| j.name.clone()).collect(),
+            end_effector: model
+                .link_index(model.default_end_effector())
+                .unwrap_or(model.links.len().saturating_sub(1)),
         })
     }
 
     /// The joints, in the order of a configuration vector.
     pub fn joint_names(&self) -> &[String] {
         &self.joint_names
+    }
+
+    /// The world position of the end effector (the URDF's last link of its longest chain) at `q`
+    /// \[m\].
+    pub fn end_effector_position(&self, ws: &mut Workspace, q: &[f64]) -> Vector3<f64> {
+        forward_kinematics(&self.multibody, ws, q);
+        link_pose(&self.multibody, ws, self.end_effector).pos
     }
 
     /// A fresh workspace for [`RobotScene::pose`].

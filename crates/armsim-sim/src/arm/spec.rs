@@ -195,8 +195,9 @@ pub struct OutputSpec {
     /// PNG plots and report.md. Default true.
     #[serde(default = "d_true")]
     pub plots: bool,
-    /// An MP4 (`video.mp4`) of the last repetition of `video_mode`, rendered headless from the
-    /// CSVs (so `csv` must be on). Default false.
+    /// An MP4 (`video.mp4`) of the last repetition of `video_mode`, beside the last repetition of
+    /// `none` (split screen) where both ran and the width splits into even halves, rendered headless
+    /// from the CSVs (so `csv` must be on). Default false.
     #[serde(default)]
     pub video: bool,
     /// Video frame size \[px\], [width, height], even, 16 to 8192. Default [1280, 720].
