@@ -230,7 +230,7 @@ fn sampling_rules_draw_reproducible_points() {
 
 #[test]
 fn bad_sweep_specs_name_the_field() {
-    let cases: [(&str, &str, &str); 8] = [
+    let cases: [(&str, &str, &str); 10] = [
         ("[sweep]\n", "[sweep]\nsampels = 3\n", "sampels"),
         (
             "values = [0.9, 1.3]",
@@ -258,6 +258,16 @@ fn bad_sweep_specs_name_the_field() {
             "values = [0.9, 1.3]",
             "range = [0.9, 1.3]",
             "sweep.axes[0].steps",
+        ),
+        (
+            "repetitions = 2\n",
+            "repetitions = 2\nfuzzy_hunting_step = 0.9\n",
+            "fuzzy_hunting_step",
+        ),
+        (
+            "values = [1, 2]\n",
+            "values = [1, 2]\n[[sweep.axes]]\nparameter = \"hunting_step\"\nvalues = [0.5]\n",
+            "sweep.axes[2].values[0]",
         ),
     ];
     for (from, to, expected) in cases {

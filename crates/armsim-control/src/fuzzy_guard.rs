@@ -35,6 +35,9 @@ pub enum Adaptation {
     AtBound,
     /// The window's joint had not settled (e_ss was still drifting): the gain stays.
     Unsettled,
+    /// The window hunted (a limit cycle of an over-compensating drive) and the guard's hunting step
+    /// is set ([`GuardedGain::hunting_step`]): the gain was divided by it.
+    Hunting,
 }
 
 /// How trustworthy the window an update learns from is.
@@ -44,6 +47,8 @@ pub struct WindowQuality {
     pub saturated: bool,
     /// The joint was at rest over the whole window (see the arm's metrics).
     pub settled: bool,
+    /// The window had not settled because the sliding rotor kept reversing: a limit cycle.
+    pub hunting: bool,
 }
 
 /// One joint's gain in one sense, with the guards' memory.
@@ -55,6 +60,10 @@ pub struct GuardedGain {
     pub status: Adaptation,
     previous: Option<(f64, f64)>,
     raises_stopped: bool,
+    /// Where set (> 1), a hunting window divides the gain by it (at most down to the lower bound):
+    /// the paper's rule learns nothing from an unsettled window, and a limit cycle of
+    /// over-compensation does not end by itself. `None` (the default): the gain stays.
+    pub hunting_step: Option<f64>,
 }
 
 impl GuardedGain {
@@ -65,6 +74,7 @@ impl GuardedGain {
             status: Adaptation::Initial,
             previous: None,
             raises_stopped: false,
+            hunting_step: None,
         }
     }
 
@@ -78,6 +88,14 @@ impl GuardedGain {
         window: WindowQuality,
     ) -> f64 {
         let abs = error_deg.abs();
+        // A limit cycle of over-compensation drives the command into its clamp itself, so a
+        // hunting window is judged before the saturation guard.
+        if let (true, false, Some(step)) = (window.hunting, window.settled, self.hunting_step) {
+            self.gain = (self.gain / step).max(GAIN_BOUNDS[0]);
+            self.previous = None;
+            self.status = Adaptation::Hunting;
+            return self.gain;
+        }
         if window.saturated || !error_deg.is_finite() {
             self.status = Adaptation::Saturated;
             return self.gain;
@@ -125,6 +143,7 @@ mod tests {
     const SETTLED: WindowQuality = WindowQuality {
         saturated: false,
         settled: true,
+        hunting: false,
     };
 
     #[test]
@@ -134,6 +153,7 @@ mod tests {
         let w = WindowQuality {
             saturated: true,
             settled: true,
+            hunting: false,
         };
         assert_eq!(g.update(&t, 2.0, 1.0, w), 1.0);
         assert_eq!(g.status, Adaptation::Saturated);
@@ -173,9 +193,43 @@ mod tests {
             WindowQuality {
                 saturated: false,
                 settled: false,
+                hunting: false,
             },
         );
         assert_eq!(kept, 1.0);
         assert_eq!(g.status, Adaptation::Unsettled);
+    }
+
+    #[test]
+    fn a_hunting_window_lowers_the_gain_only_with_a_hunting_step() {
+        let t = FuzzyTable::default();
+        let hunting = WindowQuality {
+            saturated: false,
+            settled: false,
+            hunting: true,
+        };
+        // The paper's rule: nothing is learned from it.
+        let mut g = GuardedGain::new(1.0);
+        assert_eq!(g.update(&t, 0.4, 1.0, hunting), 1.0);
+        assert_eq!(g.status, Adaptation::Unsettled);
+        // With a step: divided by it, down to the lower bound and no further.
+        let mut g = GuardedGain::new(1.0);
+        g.hunting_step = Some(1.05);
+        assert!((g.update(&t, 0.4, 1.0, hunting) - 1.0 / 1.05).abs() < 1e-15);
+        assert_eq!(g.status, Adaptation::Hunting);
+        let mut g = GuardedGain::new(0.51);
+        g.hunting_step = Some(1.05);
+        assert_eq!(g.update(&t, 0.4, 1.0, hunting), GAIN_BOUNDS[0]);
+        // A settled window afterwards adapts as usual.
+        assert!(g.update(&t, 0.4, 1.0, SETTLED) > GAIN_BOUNDS[0]);
+        // A hunting window that also saturated (the limit cycle drives the command into its
+        // clamp) lowers it too.
+        let mut g = GuardedGain::new(1.0);
+        g.hunting_step = Some(1.05);
+        let both = WindowQuality {
+            saturated: true,
+            ..hunting
+        };
+        assert!(g.update(&t, 0.4, 1.0, both) < 1.0);
     }
 }

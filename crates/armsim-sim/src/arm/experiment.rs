@@ -246,7 +246,9 @@ pub fn run_experiment_to(
     spec.modes
         .par_iter()
         .map(|&mode| {
-            let mut guards = vec![[GuardedGain::new(1.0); 2]; n];
+            let mut guard = GuardedGain::new(1.0);
+            guard.hunting_step = spec.fuzzy_hunting_step;
+            let mut guards = vec![[guard; 2]; n];
             let mut gains = vec![vec![[1.0f64; 2]; n]];
             let mut adaptation = Vec::new();
             let mut reps: Vec<Repetition> = Vec::new();
@@ -295,6 +297,7 @@ pub fn run_experiment_to(
                                 let window = WindowQuality {
                                     saturated: rep.window_saturated[j][si].unwrap_or(false),
                                     settled: rep.settled[j][si].unwrap_or(true),
+                                    hunting: rep.window_hunting[j][si].unwrap_or(false),
                                 };
                                 next[j][si] = guards[j][si].update(
                                     &table,

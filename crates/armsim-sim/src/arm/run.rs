@@ -33,6 +33,8 @@ pub struct Repetition {
     pub window_drift: Vec<[Option<f64>; 2]>,
     /// Per joint and sense, whether the motor torque command was clamped in the window.
     pub window_saturated: Vec<[Option<bool>; 2]>,
+    /// Per joint and sense: no window settled and one hunted (a limit cycle).
+    pub window_hunting: Vec<[Option<bool>; 2]>,
     /// Per segment, the tracking during its motion (from its start to the start of its hold).
     pub segments: Vec<MotionMetrics>,
     /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
@@ -312,11 +314,13 @@ fn per_sense(
     Vec<[Option<bool>; 2]>,
     Vec<[Option<f64>; 2]>,
     Vec<[Option<bool>; 2]>,
+    Vec<[Option<bool>; 2]>,
 ) {
     let mut e = vec![[None; 2]; n];
     let mut settled = vec![[None; 2]; n];
     let mut drift = vec![[None; 2]; n];
     let mut saturated = vec![[None; 2]; n];
+    let mut hunting = vec![[None; 2]; n];
     for j in 0..n {
         for si in 0..2 {
             let all: Vec<&HoldWindow> = holds
@@ -334,9 +338,10 @@ fn per_sense(
             settled[j][si] = Some(!good.is_empty());
             drift[j][si] = used.last().map(|w| w.drift);
             saturated[j][si] = Some(used.iter().any(|w| w.saturated));
+            hunting[j][si] = Some(good.is_empty() && all.iter().any(|w| w.hunting()));
         }
     }
-    (e, settled, drift, saturated)
+    (e, settled, drift, saturated, hunting)
 }
 
 /// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
@@ -415,7 +420,7 @@ pub fn run_repetition_into(
         }
     }
     let holds = metrics.holds(model);
-    let (steady_state_error, settled, window_drift, window_saturated) =
+    let (steady_state_error, settled, window_drift, window_saturated, window_hunting) =
         per_sense(&holds, model.joints.len());
     let periods = state.period;
     Ok(Repetition {
@@ -423,6 +428,7 @@ pub fn run_repetition_into(
         settled,
         window_drift,
         window_saturated,
+        window_hunting,
         holds,
         hold_time: segments
             .iter()

@@ -310,6 +310,11 @@ pub struct ExperimentSpec {
     /// first breakpoint). Above 0 and below the next breakpoint, e2 = 0.3°. Default 0.05.
     #[serde(default = "d_dead_band")]
     pub fuzzy_dead_band_deg: f64,
+    /// Where set (in (1, 2]), a sense whose holds hunted (a limit cycle: the compensation exceeds
+    /// the friction while sliding) has its nn_fuzzy gain divided by this after the repetition. Not
+    /// in the paper, whose rule learns nothing from an unsettled window. Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fuzzy_hunting_step: Option<f64>,
     /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
     /// never collide). Default false: no colliders at all.
     #[serde(default)]
@@ -505,6 +510,15 @@ impl ExperimentSpec {
                     table.error_deg[1]
                 ),
             ));
+        }
+        if let Some(step) = s.fuzzy_hunting_step {
+            if !(step.is_finite() && step > 1.0 && step <= 2.0) {
+                return Err(field(
+                    "fuzzy_hunting_step",
+                    &step,
+                    "a factor above 1 and at most 2",
+                ));
+            }
         }
         if let Some(p) = &s.payload {
             if !(p.mass.is_finite() && (0.0..=1e4).contains(&p.mass)) {

@@ -166,6 +166,7 @@ pub fn point_spec(
             }
             Parameter::Seed => spec.seed = v as u64,
             Parameter::DeadBand => spec.fuzzy_dead_band_deg = v,
+            Parameter::HuntingStep => spec.fuzzy_hunting_step = (v > 1.0).then_some(v),
         }
     }
     spec

@@ -166,6 +166,7 @@ pub fn write_report(
             ),
             Parameter::Seed => "network seed".into(),
             Parameter::DeadBand => "fuzzy dead band [deg]".into(),
+            Parameter::HuntingStep => "fuzzy hunting step (1: none)".into(),
         };
         let mut d = v.clone();
         d.dedup();

@@ -27,6 +27,8 @@ pub enum Parameter {
     Seed,
     /// `fuzzy_dead_band_deg` \[deg\], in (0, 0.3).
     DeadBand,
+    /// `fuzzy_hunting_step`, in [1, 2]; 1 means none (the paper's rule).
+    HuntingStep,
 }
 
 impl Parameter {
@@ -39,6 +41,7 @@ impl Parameter {
             Parameter::PayloadMass => "payload_mass",
             Parameter::Seed => "seed",
             Parameter::DeadBand => "dead_band",
+            Parameter::HuntingStep => "hunting_step",
         }
     }
 
@@ -52,6 +55,7 @@ impl Parameter {
                 Parameter::PayloadMass => (0.0..=1e4).contains(&v),
                 Parameter::Seed => v >= 0.0 && v.fract() == 0.0 && v <= 9.007_199_254_740_992e15,
                 Parameter::DeadBand => v > 0.0 && v < 0.3,
+                Parameter::HuntingStep => (1.0..=2.0).contains(&v),
             };
         if ok {
             return Ok(());
@@ -63,6 +67,7 @@ impl Parameter {
             Parameter::PayloadMass => "a mass from 0 to 1e4 kg",
             Parameter::Seed => "a whole number from 0 to 2^53",
             Parameter::DeadBand => "a dead band in (0, 0.3) degrees",
+            Parameter::HuntingStep => "a hunting step in [1, 2] (1: none)",
         })
     }
 }
