@@ -408,6 +408,11 @@ fn a_point_the_drives_cannot_hold_is_refused_and_reported() {
     assert_eq!(heavy.status, armsim_sim::sweep::point::PointStatus::Refused);
     let message = heavy.message.unwrap();
     assert!(message.contains("torque"), "{message}");
+    // It names the spec, not the folder the sweep ran in (results must not depend on it).
+    assert!(
+        message.contains("heavy.toml") && !message.contains(&tmp.path().display().to_string()),
+        "{message}"
+    );
     let report = std::fs::read_to_string(tmp.path().join("report.md")).unwrap();
     assert!(
         report.contains("1 ran, 1 refused before running"),

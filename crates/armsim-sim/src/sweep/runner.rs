@@ -241,7 +241,9 @@ impl SweepDir {
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<usize, SweepError> {
         let todo = self.missing(indices);
-        let source = manifest_path(&self.root).display().to_string();
+        // Messages name the spec as it was planned, not this folder: a point's result must not
+        // depend on where the sweep runs.
+        let source = self.manifest.source.clone();
         let engine = engine_factory(self.base.engine);
         if todo.is_empty() {
             return Ok(0);
