@@ -307,3 +307,27 @@ fn plateaus_beyond_the_junction_identify_the_high_speed_slope() {
     let plain = identify(&synthesize(&drive(truth), &Bench::default()).unwrap()).unwrap();
     assert!(plain.high_speed.is_none());
 }
+
+/// A drive whose fit never peaks (a quadratic term that bends upwards) still gets a protocol up to
+/// useful speeds, and comes back.
+#[test]
+fn a_fit_that_never_peaks_gets_a_protocol_too() {
+    let truth = FrictionParams {
+        quadratic_pos: 0.01,
+        quadratic_neg: -0.01,
+        ..FrictionParams::paper()
+    };
+    let log = synthesize(&drive(truth), &Bench::default()).unwrap();
+    let top = log
+        .rotor_velocity
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    assert!(top > 1.0, "the fastest level reached {top} rad/s");
+    let id = identify(&log).unwrap();
+    for (k, z) in z_scores(&truth, &id).iter().enumerate() {
+        assert!(
+            z.abs() <= 3.0,
+            "coefficient {k}: {z:.2} standard errors off"
+        );
+    }
+}

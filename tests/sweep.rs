@@ -493,3 +493,30 @@ fn walk(dir: &Path) -> Vec<String> {
     }
     out
 }
+
+/// A manifest edited by hand that drops an axis from a point is refused when the folder is opened,
+/// naming the point, instead of failing inside a shard.
+#[test]
+fn a_manifest_edited_by_hand_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = SweepDir::create(
+        tmp.path(),
+        plan(&spec(SWEEP), "sweep.toml", 2).unwrap(),
+        false,
+    )
+    .unwrap();
+    let path = tmp.path().join("manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m["points"][2]["params"]
+        .as_object_mut()
+        .unwrap()
+        .remove("seed");
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    let err = SweepDir::open(tmp.path()).unwrap_err().to_string();
+    assert!(
+        err.contains("point 2") && err.contains("manifest.json"),
+        "{err}"
+    );
+    drop(d);
+}

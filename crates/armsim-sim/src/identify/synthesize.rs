@@ -59,7 +59,14 @@ pub fn levels(friction: &FrictionModel, sense: Sense) -> Vec<f64> {
         .polynomial(sense.signum() * friction.velocity_limit())
         .abs();
     let k = friction.continuation(sense);
-    let top = (0.9 * friction.peak_torque(sense).abs()).min(k.junction_torque);
+    // A fit that never peaks has no junction: up to its torque at 30 θ̇_lim instead.
+    let top = if k.junction_speed.is_finite() {
+        (0.9 * friction.peak_torque(sense).abs()).min(k.junction_torque)
+    } else {
+        friction
+            .polynomial(sense.signum() * 30.0 * friction.velocity_limit())
+            .abs()
+    };
     let mut l: Vec<f64> = (0..13).map(|i| fs * (0.97 + 0.005 * i as f64)).collect();
     l.extend((0..11).map(|i| at_limit * (0.985 + 0.003 * i as f64)));
     let start = 1.05 * at_limit;

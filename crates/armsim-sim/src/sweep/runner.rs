@@ -200,6 +200,23 @@ impl SweepDir {
         if manifest.shards == 0 {
             return Err(bad("`shards` is 0".into()));
         }
+        // A manifest edited by hand must still name every axis at every point, in order.
+        for (i, p) in manifest.points.iter().enumerate() {
+            let keys: Vec<&String> = p.params.keys().collect();
+            let mut axes: Vec<&String> = manifest.axes.iter().map(|a| &a.name).collect();
+            axes.sort();
+            if p.index != i || keys != axes || p.params.values().any(|v| !v.is_finite()) {
+                return Err(bad(format!(
+                    "point {i}: expected index {i} and a finite value for each of the axes {}: plan it again",
+                    manifest
+                        .axes
+                        .iter()
+                        .map(|a| a.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )));
+            }
+        }
         let base = ExperimentSpec::parse(&manifest.experiment, &path.display().to_string())?;
         Ok(SweepDir {
             root: dir.to_path_buf(),
