@@ -28,6 +28,18 @@ fn drive(friction: FrictionParams) -> DriveParams {
     }
 }
 
+/// The default bench's log of a drive with friction `truth`, noise seeded with `seed`.
+fn bench_log(truth: FrictionParams, seed: u64) -> BenchLog {
+    synthesize(
+        &drive(truth),
+        &Bench {
+            seed,
+            ..Bench::default()
+        },
+    )
+    .unwrap()
+}
+
 fn asymmetric() -> FrictionParams {
     FrictionParams {
         dry_neg: -0.16,
@@ -57,14 +69,7 @@ fn z_scores(truth: &FrictionParams, id: &Identified) -> Vec<f64> {
 /// within 3 of its reported standard errors (the calibration test below measures their spread),
 /// f_s* and θ̇_lim within 5%.
 fn round_trip(truth: FrictionParams, seed: u64) {
-    let log = synthesize(
-        &drive(truth),
-        &Bench {
-            seed,
-            ..Bench::default()
-        },
-    )
-    .unwrap();
+    let log = bench_log(truth, seed);
     let id = identify(&log).unwrap();
     for (k, z) in z_scores(&truth, &id).iter().enumerate() {
         assert!(
@@ -112,15 +117,10 @@ fn standard_errors_are_calibrated_over_seeds() {
     let mut z = Vec::new();
     for truth in [FrictionParams::paper(), asymmetric()] {
         for seed in 1..=8 {
-            let log = synthesize(
-                &drive(truth),
-                &Bench {
-                    seed,
-                    ..Bench::default()
-                },
-            )
-            .unwrap();
-            z.extend(z_scores(&truth, &identify(&log).unwrap()));
+            z.extend(z_scores(
+                &truth,
+                &identify(&bench_log(truth, seed)).unwrap(),
+            ));
         }
     }
     let rms = (z.iter().map(|x| x * x).sum::<f64>() / z.len() as f64).sqrt();

@@ -468,32 +468,7 @@ fn child<'a>(data: &'a [u8], path: &[&str]) -> &'a [u8] {
 
 fn recording_10s(dir: &Path) -> PathBuf {
     // 10 s at 100 Hz, joint 1 swinging: what `armsim run` writes (t_s and JOINT.q_rad columns).
-    let names = [
-        "shoulder_pan_joint",
-        "shoulder_lift_joint",
-        "elbow_joint",
-        "wrist_1_joint",
-        "wrist_2_joint",
-        "wrist_3_joint",
-    ];
-    let mut s = String::from("t_s");
-    for n in names {
-        s += &format!(",{n}.q_rad,{n}.e_rad");
-    }
-    s.push('\n');
-    for k in 0..1000 {
-        let t = k as f64 * 0.01;
-        s += &format!("{t:.4}");
-        for (j, h) in HOME.iter().enumerate() {
-            let q = if j == 0 { 0.6 * (0.6 * t).sin() } else { *h };
-            s += &format!(",{q:.7e},0");
-        }
-        s.push('\n');
-    }
-    let csv = dir.join("csv/nn_fuzzy/rep01.csv");
-    std::fs::create_dir_all(csv.parent().unwrap()).unwrap();
-    std::fs::write(&csv, s).unwrap();
-    csv
+    swinging(dir, "nn_fuzzy", 1000, 0.6, true)
 }
 
 /// A 10 s recording at 30 fps gives an MP4 of 300 H.264 frames at the asked size: ftyp, then
@@ -818,8 +793,9 @@ fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
     );
 }
 
-/// A recording of `seconds` at 100 Hz whose shoulder_pan swings with `amplitude` \[rad\].
-fn swinging(dir: &Path, mode: &str, seconds: f64, amplitude: f64) -> PathBuf {
+/// `rows` samples at 100 Hz of the UR5 at HOME, its shoulder_pan swinging as amplitude·sin(0.6 t)
+/// \[rad\], written as `RUN/csv/MODE/rep01.csv`; with `errors`, zero `JOINT.e_rad` columns too.
+fn swinging(dir: &Path, mode: &str, rows: usize, amplitude: f64, errors: bool) -> PathBuf {
     let names = [
         "shoulder_pan_joint",
         "shoulder_lift_joint",
@@ -831,9 +807,12 @@ fn swinging(dir: &Path, mode: &str, seconds: f64, amplitude: f64) -> PathBuf {
     let mut s = String::from("t_s");
     for n in names {
         s += &format!(",{n}.q_rad");
+        if errors {
+            s += &format!(",{n}.e_rad");
+        }
     }
     s.push('\n');
-    for k in 0..=(seconds * 100.0).round() as usize {
+    for k in 0..rows {
         let t = k as f64 * 0.01;
         s += &format!("{t:.4}");
         for (j, h) in HOME.iter().enumerate() {
@@ -843,6 +822,9 @@ fn swinging(dir: &Path, mode: &str, seconds: f64, amplitude: f64) -> PathBuf {
                 *h
             };
             s += &format!(",{q:.7e}");
+            if errors {
+                s += ",0";
+            }
         }
         s.push('\n');
     }
@@ -859,8 +841,8 @@ fn swinging(dir: &Path, mode: &str, seconds: f64, amplitude: f64) -> PathBuf {
 #[test]
 fn a_comparison_puts_two_modes_side_by_side() {
     let dir = tempfile::tempdir().unwrap();
-    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 10.0, 0.8)).unwrap();
-    let still = Recording::read(&swinging(dir.path(), "none", 8.0, 0.0)).unwrap();
+    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 1001, 0.8, false)).unwrap();
+    let still = Recording::read(&swinging(dir.path(), "none", 801, 0.0, false)).unwrap();
     let frames = dir.path().join("frames");
     let mut job = MovieJob {
         options: RenderOptions {
@@ -944,12 +926,15 @@ fn a_comparison_puts_two_modes_side_by_side() {
 
 /// The end-effector trail: drawn over the frame in orange where the end effector went in the last
 /// 3 s. Against the same frame without it, every changed pixel turned towards orange (red up, blue
-/// down), a swinging arm leaves a long trail, and an arm at rest only a dot.
+/// down), a swinging arm leaves a long trail, and an arm at rest only a dot. Bounds: at 320×240 the
+/// trail is 1.5 px wide with a 1 px soft edge, so a dot covers about π·1.25² ≈ 5 px (40 allows for
+/// the soft edge on any sub-pixel position); the swinging flange sweeps tens of centimetres in 3 s,
+/// a path of well over 100 px at this framing, ≥ 150 px of trail (measured: 182 px, and 6 px at rest).
 #[test]
 fn the_trail_follows_the_end_effector() {
     let dir = tempfile::tempdir().unwrap();
-    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 6.0, 0.8)).unwrap();
-    let still = Recording::read(&swinging(dir.path(), "none", 6.0, 0.0)).unwrap();
+    let moving = Recording::read(&swinging(dir.path(), "nn_fuzzy", 601, 0.8, false)).unwrap();
+    let still = Recording::read(&swinging(dir.path(), "none", 601, 0.0, false)).unwrap();
     let frame_at_5s = |recording: &Recording, trail: bool| -> Image {
         let frames = dir
             .path()
@@ -1003,6 +988,7 @@ fn the_trail_follows_the_end_effector() {
         n
     };
     let (long, dot) = (changed(&moving), changed(&still));
+    eprintln!("trail: {long} px swinging, {dot} px at rest");
     assert!(long > 150, "the swinging arm's trail covers {long} px");
     assert!(dot < 40, "the still arm's trail covers {dot} px");
 }

@@ -263,27 +263,15 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
     let csv = Recording::csv_path(a.run_dir, a.mode, a.repetition)?;
     let recording = Recording::read(&csv)?;
     let model = run_model(a.run_dir, a.urdf.as_deref(), a.package_path)?;
-    let job = MovieJob {
-        options: a.camera.options(size),
-        camera: spec,
-        fps: a.fps,
-        speed: a.speed,
-        encoder,
-        mp4: out.clone(),
-        frames_dir: a.frames.clone(),
-        caption: a.overlay.then(|| {
-            let rep = csv
-                .file_stem()
-                .and_then(|s| s.to_str())
-                .and_then(|s| s.strip_prefix("rep"))
-                .and_then(|s| s.parse::<usize>().ok())
-                .unwrap_or(0);
-            format!("{}   repetition {rep}   {}", a.mode, model.name)
-        }),
-        error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
-        ghost: !a.no_ghost,
-        trail: !a.no_trail,
-    };
+    let caption = a.overlay.then(|| {
+        format!(
+            "{}   repetition {}   {}",
+            a.mode,
+            repetition_of(&csv),
+            model.name
+        )
+    });
+    let job = movie_job(&a, size, spec, encoder, out.clone(), caption);
     let gpu = open_gpu(false, a.camera.msaa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;
     println!(
@@ -294,13 +282,42 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
         size.0,
         size.1,
         a.fps,
-        out.as_ref()
-            .or(a.frames.as_ref())
-            .map(|p| p.display().to_string())
-            .unwrap_or_default()
+        destination(&out, &a.frames)
     );
     print_stats(&stats);
     Ok(())
+}
+
+/// The movie `a` asks for: its size, camera, rate, encoder, outputs and overlays, with `caption`.
+fn movie_job(
+    a: &RenderArgs<'_>,
+    size: (u32, u32),
+    camera: CameraSpec,
+    encoder: EncoderKind,
+    mp4: Option<PathBuf>,
+    caption: Option<String>,
+) -> MovieJob {
+    MovieJob {
+        options: a.camera.options(size),
+        camera,
+        fps: a.fps,
+        speed: a.speed,
+        encoder,
+        mp4,
+        frames_dir: a.frames.clone(),
+        caption,
+        error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
+        ghost: !a.no_ghost,
+        trail: !a.no_trail,
+    }
+}
+
+/// Where a render went: the MP4, else the frames folder.
+fn destination(mp4: &Option<PathBuf>, frames: &Option<PathBuf>) -> String {
+    mp4.as_ref()
+        .or(frames.as_ref())
+        .map(|p| p.display().to_string())
+        .unwrap_or_default()
 }
 
 /// The repetition number of a `repNN.csv` path (0 if it is not one).
@@ -336,19 +353,14 @@ fn compare(
         recordings.push((Recording::read(&csv)?, repetition_of(&csv), *m));
     }
     let model = run_model(a.run_dir, a.urdf.as_deref(), a.package_path)?;
-    let job = MovieJob {
-        options: a.camera.options(size),
-        camera: spec,
-        fps: a.fps,
-        speed: a.speed,
+    let job = movie_job(
+        a,
+        size,
+        spec,
         encoder,
-        mp4: out.clone(),
-        frames_dir: a.frames.clone(),
-        caption: a.overlay.then(String::new),
-        error_chart: (!a.no_chart).then(|| run_dead_band(a.run_dir)),
-        ghost: !a.no_ghost,
-        trail: !a.no_trail,
-    };
+        out.clone(),
+        a.overlay.then(String::new),
+    );
     let sides: Vec<(&Recording, String)> = recordings
         .iter()
         .map(|(r, rep, m)| (r, format!("{m}   repetition {rep}   {}", model.name)))
@@ -362,10 +374,7 @@ fn compare(
         size.0,
         size.1,
         a.fps,
-        out.as_ref()
-            .or(a.frames.as_ref())
-            .map(|p| p.display().to_string())
-            .unwrap_or_default()
+        destination(&out, &a.frames)
     );
     print_stats(&stats);
     Ok(())

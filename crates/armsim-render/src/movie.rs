@@ -156,6 +156,9 @@ struct Side<'a> {
     ready: std::collections::VecDeque<Image>,
     /// Frames labelled so far (the next one's index).
     labelled: usize,
+    /// Scratch for the trail's forward kinematics.
+    trail_ws: armsim_dynamics::Workspace,
+    trail_q: Vec<f64>,
 }
 
 impl Side<'_> {
@@ -169,17 +172,14 @@ impl Side<'_> {
         let t0 = self.recording.times[0];
         let t = self.time_of(k, job);
         if let Some((scene, camera)) = trail {
-            let mut ws = scene.workspace();
-            let mut q = Vec::new();
             let start = (t - TRAIL_WINDOW).max(t0);
-            let points: Vec<(f32, f32)> = (0..TRAIL_POINTS)
-                .filter_map(|i| {
-                    let ti = start + (t - start) * i as f64 / (TRAIL_POINTS - 1) as f64;
-                    self.recording.sample(ti, &self.columns, &mut q);
-                    let p = scene.end_effector_position(&mut ws, &q);
-                    self.renderer.project(camera, &p)
-                })
-                .collect();
+            let mut points = Vec::with_capacity(TRAIL_POINTS);
+            for i in 0..TRAIL_POINTS {
+                let ti = start + (t - start) * i as f64 / (TRAIL_POINTS - 1) as f64;
+                self.recording.sample(ti, &self.columns, &mut self.trail_q);
+                let p = scene.end_effector_position(&mut self.trail_ws, &self.trail_q);
+                points.extend(self.renderer.project(camera, &p));
+            }
             let width = (frame.height as f32 / 240.0).max(1.5);
             crate::trail::draw_trail(&mut frame, &points, width);
         }
@@ -294,6 +294,8 @@ fn render_sides(
             columns,
             ready: Default::default(),
             labelled: 0,
+            trail_ws: scene.workspace(),
+            trail_q: Vec::new(),
         });
     }
     let mut writer = VideoWriter::create(job.mp4.as_deref(), job.frames_dir.as_deref(), config)?;

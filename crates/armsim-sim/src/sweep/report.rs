@@ -236,11 +236,22 @@ pub fn write_report(
         )?;
     }
     if has_fuzzy && !joints.is_empty() {
-        gain_plot(&plots.join("gain.png"), &ok, &joints, axes, spec)?;
+        draw_gains(&plots.join("gain.png"), &ok, &joints, axes, spec)?;
     }
+    let gain_plot = has_fuzzy && !joints.is_empty();
     let _ = writeln!(
         md,
-        "Plots: `plots/<joint>.png` (per axis: log₁₀ of the worst |e_ss| over the senses, settled windows apart from unsettled ones, and the RMS tracking error of the last repetition; per mode), `plots/gain.png` (the final nn_fuzzy gains against each joint's friction variation). Per-point figures: `results.jsonl`, `results.csv`; quantiles over seeds: `seed_quantiles.csv`."
+        "Plots: `plots/<joint>.png` (per axis: log₁₀ of the worst |e_ss| over the senses, settled windows apart from unsettled ones, and the RMS tracking error of the last repetition; per mode){}. Per-point figures: `results.jsonl`, `results.csv`{}.",
+        if gain_plot {
+            ", `plots/gain.png` (the final nn_fuzzy gains against each joint's friction variation)"
+        } else {
+            ""
+        },
+        if axes.iter().any(|a| a.parameter == Parameter::Seed) {
+            "; quantiles over seeds: `seed_quantiles.csv`"
+        } else {
+            ""
+        }
     );
     write_atomic(&dir.root.join("report.md"), md.as_bytes(), true)?;
     Ok(())
@@ -625,7 +636,7 @@ fn joint_plot(
     draw(path, &panels)
 }
 
-fn gain_plot(
+fn draw_gains(
     path: &Path,
     ok: &[&PointResult],
     joints: &[String],
