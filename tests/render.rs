@@ -148,6 +148,23 @@ fn mask(img: &Image, background: [u8; 4]) -> Vec<bool> {
         .collect()
 }
 
+/// `m` (a `side`×`side` mask) grown by one pixel in each of the 8 directions.
+fn dilate(m: &[bool], side: usize) -> Vec<bool> {
+    (0..m.len())
+        .map(|i| {
+            let (x, y) = ((i % side) as i64, (i / side) as i64);
+            (-1..=1).any(|dy| {
+                (-1..=1).any(|dx| {
+                    let (u, v) = (x + dx, y + dy);
+                    (0..side as i64).contains(&u)
+                        && (0..side as i64).contains(&v)
+                        && m[(v * side as i64 + u) as usize]
+                })
+            })
+        })
+        .collect()
+}
+
 fn iou(a: &[bool], b: &[bool]) -> f64 {
     let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count() as f64;
     let union = a.iter().zip(b).filter(|(x, y)| **x || **y).count() as f64;
@@ -725,8 +742,8 @@ fn a_placeholder_mesh_material_gives_way_to_the_urdf_colour() {
 
 /// The reference ("ghost") arm: where q = q_ref it coincides with the arm and changes no pixel
 /// (its depth equals the arm's, which it does not pass); with joint 1 at +90° in the reference it
-/// shows where the arm at that pose would be and nowhere else (every changed pixel inside that
-/// pose's silhouette, and it covers ≥ 90% of the part of that silhouette over the background), tinted
+/// shows where the arm at that pose would be and nowhere else (every changed pixel within a pixel of
+/// that pose's silhouette, and it covers ≥ 90% of the part of that silhouette over the background), tinted
 /// toward its cyan (blue rises more than red in ≥ 95% of the changed pixels).
 #[test]
 fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
@@ -758,7 +775,10 @@ fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
     let changed: Vec<usize> = (0..(n * n) as usize)
         .filter(|&i| px(&a, i) != px(&off, i))
         .collect();
-    let outside = changed.iter().filter(|&&i| !mb[i]).count();
+    // Edge smoothing (4× MSAA, or the smoothing pass where the backend has none) tints pixels up
+    // to one pixel past the silhouette's thresholded mask: count those as inside.
+    let near_b = dilate(&mb, n as usize);
+    let outside = changed.iter().filter(|&&i| !near_b[i]).count();
     let over_background: Vec<usize> = (0..(n * n) as usize).filter(|&i| mb[i] && !ma[i]).collect();
     let covered = over_background
         .iter()
