@@ -10,10 +10,12 @@ hands it a copy whose collisions are the visuals), the 640x480 frame, the poses 
 sinusoidally), a camera at azimuth 45 and elevation 25 degrees framing the bounding sphere with a 10%
 margin, and the machine (both on Mesa: armsim on the adapter it picks, MuJoCo through EGL).
 What differs: the looks. armsim draws its default look (a directional light with shadow mapping, a
-ground grid, 4x MSAA on Vulkan or a smoothing pass on GL) and reads every frame back; MuJoCo draws
+ground grid, and `--aa auto`: 4x MSAA on a GPU, a CPU smoothing pass on a software rasteriser) and
+reads every frame back; it is also timed with 4x MSAA (`--aa msaa`, lavapipe; GL has none). MuJoCo draws
 its default look (a headlight, no shadows or floor in a bare URDF, 4x multisampling by default) and
 reads every frame back into numpy. armsim also tessellates primitives its own way. The script also
 times armsim's cheapest look (no shadows, no grid, one sample) for the like-for-like comparison.
+WGPU_BACKEND=gl (or vulkan) picks armsim's backend: run it once with each.
 """
 import json
 import math
@@ -75,10 +77,7 @@ def armsim_fps(armsim, urdf, frames):
         text=True,
     ).stdout
     value = json.loads(out)
-    cases = {
-        (c["size"], c["look"]): c["render_fps"]
-        for c in value["cases"]
-    }
+    cases = {(c["size"], c["look"]): c for c in value["cases"]}
     return value["adapter"], cases
 
 
@@ -93,12 +92,19 @@ def main():
     text = open(a.urdf).read()
     adapter, cases = armsim_fps(a.armsim, a.urdf, a.frames)
     mj, ngeom = mujoco_fps(text, a.frames)
-    default = cases.get(("640x480", "default (shadows, grid, 4x MSAA)"))
-    cheap = cases.get(("640x480", "no shadows, no grid, 1 sample"))
+    default = cases[("640x480", "default (shadows, grid, --aa auto)")]
+    msaa = cases[("640x480", "shadows, grid, --aa msaa")]
+    cheap = cases[("640x480", "no shadows, no grid, --aa off")]
     print(f"{a.urdf}: {a.frames} frames at 640x480, one after the other")
-    print(f"  armsim ({adapter}): default look {default:.0f} fps, no shadows/grid/1 sample {cheap:.0f} fps")
-    print(f"  MuJoCo {mujoco.__version__} ({os.environ['MUJOCO_GL']}, {ngeom} geoms): {mj:.0f} fps")
-    print(f"  armsim / MuJoCo: {default / mj:.2f} (default look), {cheap / mj:.2f} (cheapest look)")
+    print(f"  armsim ({adapter}):")
+    for name, c in [("default look", default), ("--aa msaa", msaa), ("no shadows/grid/AA", cheap)]:
+        print(f"    {name:<20} {c['edge_smoothing']:<16} {c['render_fps']:5.0f} fps")
+    print(f"  MuJoCo {mujoco.__version__} ({os.environ['MUJOCO_GL']}, {ngeom} geoms, 4x multisampled): {mj:.0f} fps")
+    print(
+        f"  armsim / MuJoCo: {default['render_fps'] / mj:.2f} (default look, {default['edge_smoothing']}), "
+        f"{msaa['render_fps'] / mj:.2f} (--aa msaa, {msaa['edge_smoothing']}), "
+        f"{cheap['render_fps'] / mj:.2f} (cheapest look)"
+    )
 
 
 if __name__ == "__main__":

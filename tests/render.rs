@@ -31,8 +31,69 @@ fn small(shadows: bool, grid: bool) -> RenderOptions {
         height: 192,
         shadows,
         grid,
+        // The goldens are 4× MSAA on lavapipe (GL has none: the smoothing pass stands in).
+        antialias: armsim_render::Antialias::Msaa4,
         ..Default::default()
     }
+}
+
+/// The smoothing pass (`--aa smooth`, the default on a software rasteriser) moves a one-sample
+/// frame toward the 4× MSAA frame where they differ: over the pixels where one sample and 4×
+/// MSAA differ by more than 24 levels (summed over RGB), the mean distance to the MSAA frame falls
+/// to at most ¾ of the one-sample frame's (measured: 84 → 44 levels at 640×480, so about half),
+/// and it changes no pixel of the flat sky. Where the adapter has no MSAA (GL), nothing to compare.
+#[test]
+fn the_smoothing_pass_moves_edges_toward_4x_msaa() {
+    use armsim_render::{Antialias, EdgeSmoothing, Renderer};
+    let gpu = gpu();
+    let model = ur5();
+    let look = |antialias| RenderOptions {
+        width: 320,
+        height: 240,
+        antialias,
+        ..Default::default()
+    };
+    let scene = armsim_render::RobotScene::new(&model).unwrap();
+    let mut ws = scene.workspace();
+    let mut poses = Vec::new();
+    scene.pose(&mut ws, &HOME, &mut poses);
+    let stage = Renderer::stage_for(&scene, &poses);
+    let msaa = Renderer::new(gpu.clone(), &scene, look(Antialias::Msaa4), stage).unwrap();
+    if msaa.edge_smoothing() != EdgeSmoothing::Msaa4 {
+        eprintln!(
+            "no 4x MSAA on {}: skipped",
+            armsim_render::describe(&gpu.info)
+        );
+        return;
+    }
+    let shot = |aa| snapshot(gpu.clone(), &model, &HOME, &CameraSpec::default(), look(aa)).unwrap();
+    let (off, smooth, reference) = (
+        shot(Antialias::Off),
+        shot(Antialias::Smooth),
+        shot(Antialias::Msaa4),
+    );
+    let dist = |a: &Image, b: &Image, i: usize| -> i32 {
+        (0..3)
+            .map(|k| (a.rgba[4 * i + k] as i32 - b.rgba[4 * i + k] as i32).abs())
+            .sum()
+    };
+    let n = (off.width * off.height) as usize;
+    let edges: Vec<usize> = (0..n).filter(|&i| dist(&off, &reference, i) > 24).collect();
+    let mean = |img: &Image| {
+        edges
+            .iter()
+            .map(|&i| dist(img, &reference, i) as f64)
+            .sum::<f64>()
+            / edges.len() as f64
+    };
+    let (before, after) = (mean(&off), mean(&smooth));
+    eprintln!(
+        "{} edge pixels: one sample {before:.1} levels from 4x MSAA, smoothed {after:.1}",
+        edges.len()
+    );
+    assert!(edges.len() > 200, "{} edge pixels", edges.len());
+    assert!(after <= 0.75 * before, "{after:.1} vs {before:.1}");
+    assert_eq!(smooth.pixel(2, 2), off.pixel(2, 2));
 }
 
 /// Golden images: rendered by this renderer on Mesa's lavapipe (Vulkan, 4× MSAA) and committed;
@@ -120,7 +181,7 @@ fn gl_backend_renders_the_same_scene() {
     eprintln!("GL vs golden: {err:.3}");
     assert!(err <= 3.0, "GL vs golden: {err:.3}");
     let one = RenderOptions {
-        msaa: 1,
+        antialias: armsim_render::Antialias::Off,
         ..small(true, true)
     };
     let raw = snapshot(gl, &model, &HOME, &CameraSpec::default(), one).unwrap();

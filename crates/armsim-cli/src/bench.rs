@@ -79,7 +79,7 @@ pub fn bench_render(
     model: &RobotModel,
     sizes: &[(u32, u32)],
     frames: usize,
-    looks: &[(&str, bool, bool, u32)],
+    looks: &[(&str, bool, bool, armsim_render::Antialias)],
 ) -> anyhow::Result<serde_json::Value> {
     use armsim_render::video::{EncoderKind, VideoConfig, VideoWriter};
     use armsim_render::{CameraSpec, RenderOptions, Renderer, RobotScene};
@@ -95,13 +95,13 @@ pub fn bench_render(
     let stage = Renderer::stage_for(&scene, &poses);
     let mut cases = Vec::new();
     for &(w, h) in sizes {
-        for &(look, shadows, grid, msaa) in looks {
+        for &(look, shadows, grid, antialias) in looks {
             let options = RenderOptions {
                 width: w,
                 height: h,
                 shadows,
                 grid,
-                msaa,
+                antialias,
                 ..Default::default()
             };
             let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, w as f64 / h as f64);
@@ -149,6 +149,7 @@ pub fn bench_render(
                 "size": format!("{w}x{h}"),
                 "look": look,
                 "samples": r.samples(),
+                "edge_smoothing": r.edge_smoothing().describe(),
                 "render_fps": render_fps,
                 "render_encode_fps": frames as f64 / wall,
                 "convert_fps": frames as f64 / stats.convert_s.max(1e-9),
@@ -196,16 +197,28 @@ pub fn render_cmd(
 ) -> anyhow::Result<()> {
     let urdf = urdf.unwrap_or_else(crate::robot_args::default_urdf);
     let model = crate::robot_args::load(&urdf, &[], !json)?;
+    use armsim_render::Antialias;
     let value = bench_render(
         &model,
         &[(640, 480), (1280, 720)],
         frames.max(1),
         &[
-            ("default (shadows, grid, 4x MSAA)", true, true, 4),
-            ("shadows, grid, 1 sample", true, true, 1),
-            ("no shadows, 4x MSAA", false, true, 4),
-            ("no shadows, 1 sample", false, true, 1),
-            ("no shadows, no grid, 1 sample", false, false, 1),
+            (
+                "default (shadows, grid, --aa auto)",
+                true,
+                true,
+                Antialias::Auto,
+            ),
+            ("shadows, grid, --aa msaa", true, true, Antialias::Msaa4),
+            ("shadows, grid, --aa smooth", true, true, Antialias::Smooth),
+            ("shadows, grid, --aa off", true, true, Antialias::Off),
+            ("no shadows, --aa smooth", false, true, Antialias::Smooth),
+            (
+                "no shadows, no grid, --aa off",
+                false,
+                false,
+                Antialias::Off,
+            ),
         ],
     )?;
     if json {
@@ -217,12 +230,13 @@ pub fn render_cmd(
             value["adapter"].as_str().unwrap_or(""),
             frames
         );
-        println!("  size      look                          render fps   render+encode fps   (convert, encode alone)");
+        println!("  size      look                               edges              render fps   render+encode fps   (convert, encode alone)");
         for c in value["cases"].as_array().into_iter().flatten() {
             println!(
-                "  {:<9} {:<29} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
+                "  {:<9} {:<34} {:<16} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
                 c["size"].as_str().unwrap_or(""),
                 c["look"].as_str().unwrap_or(""),
+                c["edge_smoothing"].as_str().unwrap_or(""),
                 c["render_fps"].as_f64().unwrap_or(f64::NAN),
                 c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
                 c["convert_fps"].as_f64().unwrap_or(f64::NAN),

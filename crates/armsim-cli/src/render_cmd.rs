@@ -8,8 +8,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use armsim_model::RobotModel;
 use armsim_render::video::EncoderKind;
 use armsim_render::{
-    describe, parse_size, render_recording, CameraSpec, Gpu, MovieJob, MovieStats, Recording,
-    RenderOptions,
+    describe, parse_size, render_recording, Antialias, CameraSpec, Gpu, MovieJob, MovieStats,
+    Recording, RenderOptions,
 };
 use clap::Args;
 
@@ -40,9 +40,10 @@ pub struct CameraArgs {
     /// No ground grid.
     #[arg(long)]
     pub no_grid: bool,
-    /// Samples per pixel (4: anti-aliased; 1: faster).
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=4))]
-    pub msaa: u32,
+    /// Anti-aliasing: auto (4x MSAA on a GPU, the post-process smoothing pass on a software
+    /// rasteriser), msaa (4x MSAA where the adapter has it), smooth (the smoothing pass) or off.
+    #[arg(long, default_value = "auto", value_parser = parse_antialias)]
+    pub aa: Antialias,
 }
 
 impl CameraArgs {
@@ -63,7 +64,7 @@ impl CameraArgs {
         RenderOptions {
             width: size.0,
             height: size.1,
-            msaa: self.msaa,
+            antialias: self.aa,
             shadows: !self.no_shadows,
             grid: !self.no_grid,
             ..Default::default()
@@ -82,15 +83,29 @@ pub fn parse_joint_value(s: &str) -> Result<(String, f64), String> {
     }
 }
 
-/// Opens the GPU (software or real), naming it on stderr.
-pub fn open_gpu(quiet: bool, msaa: u32) -> Result<Arc<Gpu>> {
+fn parse_antialias(s: &str) -> Result<Antialias, String> {
+    s.parse()
+}
+
+/// Opens the GPU (software or real), naming it and how `antialias` smooths edges on it on
+/// stderr.
+pub fn open_gpu(quiet: bool, antialias: Antialias) -> Result<Arc<Gpu>> {
     let gpu = armsim_render::open()?;
     if !quiet {
         eprintln!("rendering on {}", describe(&gpu.info));
-        if msaa > 1 && gpu.info.backend == wgpu_backend_gl() {
+        let is_gl = gpu.info.backend == wgpu_backend_gl();
+        if antialias == Antialias::Msaa4 && is_gl {
             eprintln!(
                 "note: on the GL backend edges are smoothed by a post-process pass instead of 4x \
-                 MSAA (Vulkan has MSAA: install mesa-vulkan-drivers for lavapipe; --msaa 1 is faster)"
+                 MSAA (Vulkan has MSAA: install mesa-vulkan-drivers for lavapipe)"
+            );
+        } else if antialias == Antialias::Auto
+            && gpu.info.device_type == armsim_render::DeviceType::Cpu
+        {
+            eprintln!(
+                "note: a software rasteriser: edges are smoothed by a post-process pass (`--aa \
+                 msaa` for 4x MSAA{}, about 3x slower here)",
+                if is_gl { ", not on GL" } else { "" }
             );
         }
     }
@@ -144,7 +159,7 @@ pub fn snapshot(
     refuse_existing(out, force)?;
     let model = crate::robot_args::load(urdf, package_path, true)?;
     let q = configuration(&model, q)?;
-    let gpu = open_gpu(false, camera.msaa)?;
+    let gpu = open_gpu(false, camera.aa)?;
     let img = armsim_render::snapshot(gpu, &model, &q, &spec, camera.options(size))
         .with_context(|| format!("rendering {}", urdf.display()))?;
     img.write_png(out)?;
@@ -272,7 +287,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
         )
     });
     let job = movie_job(&a, size, spec, encoder, out.clone(), caption);
-    let gpu = open_gpu(false, a.camera.msaa)?;
+    let gpu = open_gpu(false, a.camera.aa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;
     println!(
         "armsim render: {} of {} ({} frames, {}x{} at {} fps) -> {}",
@@ -365,7 +380,7 @@ fn compare(
         .iter()
         .map(|(r, rep, m)| (r, format!("{m}   repetition {rep}   {}", model.name)))
         .collect();
-    let gpu = open_gpu(false, a.camera.msaa)?;
+    let gpu = open_gpu(false, a.camera.aa)?;
     let stats = compare_movie(gpu, &model, &sides, &job, cancel)?;
     println!(
         "armsim render: {} side by side ({} frames, {}x{} at {} fps) -> {}",

@@ -88,7 +88,7 @@ pub fn run(
     // rather than after the simulation.
     let gpu = if spec.outputs.video {
         Some(
-            crate::render_cmd::open_gpu(false, armsim_render::RenderOptions::default().msaa)
+            crate::render_cmd::open_gpu(false, armsim_render::RenderOptions::default().antialias)
                 .with_context(|| {
                     format!("{source}: `outputs.video = true` needs a graphics adapter (set it to false to run without a video)")
                 })?,

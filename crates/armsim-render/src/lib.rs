@@ -4,13 +4,15 @@
 //! llvmpipe through GL, or lavapipe through Vulkan, serve on machines without one; a real GPU is
 //! used when present). A [`RobotScene`] holds the robot's visuals (tessellated primitives and
 //! meshes read once from STL, COLLADA and OBJ files); a [`Renderer`] draws it at a joint
-//! configuration with depth, 4× MSAA, a directional light with ambient, shadows and a ground
-//! grid, and reads the frame back as RGBA8. [`video`] turns a sequence of frames into H.264 in
+//! configuration with depth, anti-aliasing ([`Antialias`]: 4× MSAA on a GPU, a post-process
+//! smoothing pass on a software rasteriser), a directional light with ambient, shadows and a
+//! ground grid, and reads the frame back as RGBA8. [`video`] turns a sequence of frames into H.264 in
 //! MP4 (openh264 + muxide, no system packages), through `ffmpeg` on request, or into PNG files,
 //! with rendering, colour conversion and encoding on separate threads.
 //!
-//! It is not an interactive viewer and has no textures, transparency or reflections: colours
-//! come from URDF materials and from mesh files' diffuse colours.
+//! It is not an interactive viewer and has no textures or reflections, and its only transparency is
+//! the one-layer reference ("ghost") arm: colours come from URDF materials and from mesh files'
+//! diffuse colours.
 
 mod camera;
 mod error;
@@ -23,6 +25,7 @@ mod pipelines;
 mod recording;
 mod renderer;
 mod scene;
+pub mod smoothing;
 mod trail;
 pub mod video;
 
@@ -40,14 +43,17 @@ pub use movie::{
 };
 pub use overlay::Caption;
 pub use recording::Recording;
-pub use renderer::{parse_size, RenderOptions, Renderer, Stage, GHOST_COLOR, MAX_SIZE, MIN_SIZE};
+pub use renderer::{
+    parse_size, Antialias, EdgeSmoothing, RenderOptions, Renderer, Stage, GHOST_COLOR, MAX_SIZE,
+    MIN_SIZE,
+};
 pub use scene::{srgb_to_linear, Bounds, Drawable, RobotScene, DEFAULT_COLOR};
 pub use trail::{draw_trail, TRAIL_COLOR};
 
 use std::sync::Arc;
 
 /// wgpu's backend names, for callers that report the adapter.
-pub use wgpu::{Backend, Backends};
+pub use wgpu::{Backend, Backends, DeviceType};
 
 /// Renders `model` at `q` (one angle per joint, in the model's order) with `camera`: the whole
 /// snapshot path in one call.

@@ -29,9 +29,8 @@ pub struct RenderOptions {
     pub width: u32,
     /// Height \[px\].
     pub height: u32,
-    /// Samples per pixel: 4 (default) or 1. Where the adapter has no working 4× MSAA (wgpu's GL
-    /// here) 4 means one sample and a post-process edge-smoothing pass.
-    pub msaa: u32,
+    /// How edges are smoothed. Default [`Antialias::Auto`].
+    pub antialias: Antialias,
     /// Shadows from the directional light. Default true.
     pub shadows: bool,
     /// The ground grid. Default true.
@@ -47,7 +46,7 @@ impl Default for RenderOptions {
         RenderOptions {
             width: 1280,
             height: 720,
-            msaa: 4,
+            antialias: Antialias::Auto,
             shadows: true,
             grid: true,
             background: [0.86, 0.89, 0.93],
@@ -70,13 +69,88 @@ impl RenderOptions {
                 ));
             }
         }
-        if self.msaa != 1 && self.msaa != 4 {
-            return Err(RenderError::invalid(
-                "msaa",
-                format!("{}: expected 1 or 4 samples", self.msaa),
-            ));
-        }
         Ok(())
+    }
+}
+
+/// How a frame's edges are smoothed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Antialias {
+    /// 4× MSAA on a hardware GPU; the post-process smoothing pass on a software rasteriser
+    /// (lavapipe, llvmpipe), where 4× MSAA rasterises, shades and resolves four samples per pixel
+    /// (`armsim bench render`: lavapipe's full look at 640×480 falls from 160 to 54 fps), and
+    /// wherever the adapter has no working 4× MSAA.
+    #[default]
+    Auto,
+    /// 4× MSAA where the adapter has it (not wgpu's GL here), else the smoothing pass.
+    Msaa4,
+    /// One sample and the post-process smoothing pass (FXAA-like: an edge direction from the
+    /// diagonal neighbours' luma, a blend along it).
+    Smooth,
+    /// One sample, no smoothing: the fastest look.
+    Off,
+}
+
+impl Antialias {
+    /// The names `--aa` takes.
+    pub const NAMES: &'static str = "auto, msaa, smooth or off";
+}
+
+impl std::str::FromStr for Antialias {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "auto" => Ok(Antialias::Auto),
+            "msaa" | "msaa4" => Ok(Antialias::Msaa4),
+            "smooth" | "fxaa" => Ok(Antialias::Smooth),
+            "off" | "none" => Ok(Antialias::Off),
+            _ => Err(format!("`{s}`: expected {}", Antialias::NAMES)),
+        }
+    }
+}
+
+/// What a renderer does for [`Antialias`] on an adapter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum EdgeSmoothing {
+    /// 4× multisampling, resolved.
+    Msaa4,
+    /// One sample and the post-process smoothing pass.
+    Pass,
+    /// Nothing.
+    None,
+}
+
+impl EdgeSmoothing {
+    /// What `antialias` becomes on an adapter of `backend` and `device_type` that has (`msaa4`) or
+    /// lacks working 4× MSAA for the colour and depth formats.
+    pub fn choose(
+        antialias: Antialias,
+        backend: wgpu::Backend,
+        device_type: wgpu::DeviceType,
+        msaa4: bool,
+    ) -> EdgeSmoothing {
+        // wgpu 30's GL backend reads back zeros from a 4× target on Mesa's llvmpipe (its resolve
+        // blit and a shader resolve alike): GL never multisamples.
+        let has_msaa = msaa4 && backend != wgpu::Backend::Gl;
+        match antialias {
+            Antialias::Off => EdgeSmoothing::None,
+            Antialias::Smooth => EdgeSmoothing::Pass,
+            Antialias::Msaa4 if has_msaa => EdgeSmoothing::Msaa4,
+            Antialias::Msaa4 => EdgeSmoothing::Pass,
+            Antialias::Auto if has_msaa && device_type != wgpu::DeviceType::Cpu => {
+                EdgeSmoothing::Msaa4
+            }
+            Antialias::Auto => EdgeSmoothing::Pass,
+        }
+    }
+
+    /// Its name in reports.
+    pub fn describe(self) -> &'static str {
+        match self {
+            EdgeSmoothing::Msaa4 => "4x MSAA",
+            EdgeSmoothing::Pass => "smoothing pass",
+            EdgeSmoothing::None => "no anti-aliasing",
+        }
     }
 }
 
@@ -192,6 +266,7 @@ pub struct Renderer {
     gpu: Arc<Gpu>,
     options: RenderOptions,
     samples: u32,
+    smoothing: EdgeSmoothing,
     stage: Stage,
     main_pipeline: wgpu::RenderPipeline,
     ghost_pipeline: wgpu::RenderPipeline,
@@ -217,8 +292,8 @@ pub struct Renderer {
     spare: Vec<wgpu::Buffer>,
     error: Arc<Mutex<Option<String>>>,
     draw_scratch: Vec<u8>,
-    /// The edge-smoothing pass (pipeline, bind group of the frame) where 4× MSAA is missing.
-    fxaa: Option<(wgpu::RenderPipeline, wgpu::BindGroup)>,
+    /// Luma scratch of the CPU smoothing pass ([`crate::smoothing`]).
+    smoothing_scratch: crate::smoothing::Scratch,
 }
 
 pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
@@ -250,14 +325,14 @@ impl Renderer {
         let device = &gpu.device;
         let features = gpu.adapter.get_texture_format_features(COLOR_FORMAT);
         let depth_features = gpu.adapter.get_texture_format_features(DEPTH_FORMAT);
-        // wgpu 30's GL backend reads back zeros from a 4× target on Mesa's llvmpipe (its resolve
-        // blit and a shader resolve alike), so GL renders one sample and, when 4× was asked, the
-        // smoothing pass below; Vulkan (lavapipe or a GPU) has MSAA.
-        let samples = if options.msaa == 4
-            && gpu.info.backend != wgpu::Backend::Gl
-            && features.flags.sample_count_supported(4)
-            && depth_features.flags.sample_count_supported(4)
-        {
+        let smoothing = EdgeSmoothing::choose(
+            options.antialias,
+            gpu.info.backend,
+            gpu.info.device_type,
+            features.flags.sample_count_supported(4)
+                && depth_features.flags.sample_count_supported(4),
+        );
+        let samples = if smoothing == EdgeSmoothing::Msaa4 {
             4
         } else {
             1
@@ -291,20 +366,13 @@ impl Renderer {
                 view_formats: &[],
             })
         };
-        // Asked for 4x but the adapter has none: a post-process edge smoothing pass instead.
-        let fxaa = options.msaa == 4 && samples == 1;
         let color = target_texture(
             "colour",
             COLOR_FORMAT,
             samples,
-            if fxaa {
-                wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::TEXTURE_BINDING
-            } else {
-                wgpu::TextureUsages::RENDER_ATTACHMENT
-            },
+            wgpu::TextureUsages::RENDER_ATTACHMENT,
         );
         let color_view = color.create_view(&Default::default());
-        let fxaa = fxaa.then(|| pipelines::smoothing_pass(device, &color_view));
         let resolve_texture = target_texture(
             "resolved",
             COLOR_FORMAT,
@@ -322,6 +390,7 @@ impl Renderer {
         let renderer = Renderer {
             options,
             samples,
+            smoothing,
             stage,
             main_pipeline: p.main,
             ghost_pipeline: p.ghost,
@@ -339,7 +408,7 @@ impl Renderer {
             meshes,
             drawables: scene.drawables.iter().map(|d| (d.mesh, d.color)).collect(),
             color_view,
-            fxaa,
+            smoothing_scratch: Default::default(),
             resolve_view: resolve_texture.create_view(&Default::default()),
             resolve_texture,
             depth_view: depth.create_view(&Default::default()),
@@ -364,9 +433,14 @@ impl Renderer {
         self.stage
     }
 
-    /// Samples per pixel in use (4, or 1 where the adapter has no working 4× MSAA).
+    /// Samples per pixel in use (4 with 4× MSAA, else 1).
     pub fn samples(&self) -> u32 {
         self.samples
+    }
+
+    /// How edges are smoothed on this adapter.
+    pub fn edge_smoothing(&self) -> EdgeSmoothing {
+        self.smoothing
     }
 
     /// The options.
@@ -585,8 +659,6 @@ impl Renderer {
             let bg = globals.background;
             let (view, resolve) = if self.samples > 1 {
                 (&self.color_view, Some(&self.resolve_view))
-            } else if self.fxaa.is_some() {
-                (&self.color_view, None)
             } else {
                 (&self.resolve_view, None)
             };
@@ -638,27 +710,6 @@ impl Renderer {
                 pass.set_pipeline(&self.ghost_pipeline);
                 self.draw_range(&mut pass, n);
             }
-        }
-        if let Some((pipeline, group)) = &self.fxaa {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("fxaa"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view: &self.resolve_view,
-                    depth_slice: None,
-                    resolve_target: None,
-                    ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color::BLACK),
-                        store: wgpu::StoreOp::Store,
-                    },
-                })],
-                depth_stencil_attachment: None,
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            pass.set_pipeline(pipeline);
-            pass.set_bind_group(0, group, &[]);
-            pass.draw(0..3, 0..1);
         }
         let buffer = self.spare.pop().unwrap_or_else(|| {
             device.create_buffer(&wgpu::BufferDescriptor {
@@ -735,6 +786,9 @@ impl Renderer {
         }
         rb.buffer.unmap();
         self.spare.push(rb.buffer);
+        if self.smoothing == EdgeSmoothing::Pass {
+            crate::smoothing::smooth_edges(&mut rgba, w, h, &mut self.smoothing_scratch);
+        }
         self.check()?;
         Ok(Some(Image {
             width: self.options.width,
