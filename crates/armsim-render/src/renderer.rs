@@ -830,3 +830,92 @@ impl Renderer {
             .ok_or_else(|| RenderError::Gpu("no frame came back".into()))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{Antialias, EdgeSmoothing};
+    use wgpu::{Backend, DeviceType};
+
+    /// `auto` multisamples on hardware only; `msaa` wherever it works; GL never multisamples;
+    /// `smooth` and `off` are what they say everywhere.
+    #[test]
+    fn edge_smoothing_follows_the_adapter() {
+        use EdgeSmoothing::*;
+        let cases = [
+            (
+                Antialias::Auto,
+                Backend::Vulkan,
+                DeviceType::DiscreteGpu,
+                true,
+                Msaa4,
+            ),
+            (
+                Antialias::Auto,
+                Backend::Vulkan,
+                DeviceType::Cpu,
+                true,
+                Pass,
+            ),
+            (
+                Antialias::Auto,
+                Backend::Gl,
+                DeviceType::IntegratedGpu,
+                true,
+                Pass,
+            ),
+            (
+                Antialias::Auto,
+                Backend::Vulkan,
+                DeviceType::DiscreteGpu,
+                false,
+                Pass,
+            ),
+            (
+                Antialias::Msaa4,
+                Backend::Vulkan,
+                DeviceType::Cpu,
+                true,
+                Msaa4,
+            ),
+            (Antialias::Msaa4, Backend::Gl, DeviceType::Cpu, true, Pass),
+            (
+                Antialias::Smooth,
+                Backend::Vulkan,
+                DeviceType::DiscreteGpu,
+                true,
+                Pass,
+            ),
+            (
+                Antialias::Off,
+                Backend::Vulkan,
+                DeviceType::DiscreteGpu,
+                true,
+                None,
+            ),
+        ];
+        for (aa, backend, kind, msaa4, want) in cases {
+            assert_eq!(
+                EdgeSmoothing::choose(aa, backend, kind, msaa4),
+                want,
+                "{aa:?} on {backend:?} {kind:?} (MSAA {msaa4})"
+            );
+        }
+    }
+
+    #[test]
+    fn antialias_names_parse_and_others_are_refused() {
+        for (name, want) in [
+            ("auto", Antialias::Auto),
+            ("msaa", Antialias::Msaa4),
+            ("smooth", Antialias::Smooth),
+            ("off", Antialias::Off),
+        ] {
+            assert_eq!(name.parse::<Antialias>(), Ok(want));
+        }
+        let err = "8x".parse::<Antialias>().unwrap_err();
+        assert!(
+            err.contains("`8x`") && err.contains("auto, msaa, smooth or off"),
+            "{err}"
+        );
+    }
+}
