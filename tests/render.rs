@@ -1221,3 +1221,49 @@ fn a_translucent_box_composes_over_an_opaque_one() {
         );
     }
 }
+
+/// A frame whose poses did not move (by `REPEAT_TOLERANCE_PX` of a pixel and of a shadow texel)
+/// since the last drawn one repeats it instead of drawing: the same pose twice is one frame drawn
+/// and one repeated, bit-identical; a pose 1e-7 rad away on the shoulder (about 1e-7 m at the
+/// tool, a few ten-thousandths of a pixel here) is repeated too, and the repeat is within 0.64
+/// levels (mean) of that pose drawn fresh (≤ 5% of the pixels on edges, each off by at most
+/// 0.05 of a pixel's coverage, 13 levels); a 0.01 rad turn is drawn and changes the frame.
+#[test]
+fn a_still_frame_repeats_the_last_drawn_one() {
+    use armsim_render::Renderer;
+    let gpu = gpu();
+    let model = ur5();
+    let scene = armsim_render::RobotScene::new(&model).unwrap();
+    let mut ws = scene.workspace();
+    let pose = |q: &[f64], ws: &mut armsim_dynamics::Workspace| {
+        let mut poses = Vec::new();
+        scene.pose(ws, q, &mut poses);
+        poses
+    };
+    let home = pose(&HOME, &mut ws);
+    let stage = Renderer::stage_for(&scene, &home);
+    let opts = small(true, true);
+    let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, 256.0 / 192.0);
+    let mut r = Renderer::new(gpu.clone(), &scene, opts, stage).unwrap();
+    let a = r.render(&camera, &home).unwrap();
+    let b = r.render(&camera, &home).unwrap();
+    assert_eq!((r.frames_drawn(), r.frames_repeated()), (1, 1));
+    assert!(a.rgba == b.rgba);
+    let mut q = HOME;
+    q[1] += 1e-7;
+    let nudged = pose(&q, &mut ws);
+    let c = r.render(&camera, &nudged).unwrap();
+    assert_eq!((r.frames_drawn(), r.frames_repeated()), (1, 2));
+    let fresh = Renderer::new(gpu, &scene, opts, stage)
+        .unwrap()
+        .render(&camera, &nudged)
+        .unwrap();
+    let err = c.mean_abs_error(&fresh).unwrap();
+    eprintln!("a repeat against its pose drawn fresh: {err:.4} levels");
+    assert!(err <= 0.64, "{err}");
+    q[1] += 0.01;
+    let moved = pose(&q, &mut ws);
+    let d = r.render(&camera, &moved).unwrap();
+    assert_eq!((r.frames_drawn(), r.frames_repeated()), (2, 2));
+    assert!(d.rgba != a.rgba);
+}

@@ -66,6 +66,11 @@ pub struct MovieStats {
     pub render_s: f64,
     /// Seconds in all.
     pub wall_s: f64,
+    /// Frames (of every side) the GPU drew.
+    pub frames_drawn: usize,
+    /// Frames (of every side) that repeated that side's last drawn frame, nothing having moved by
+    /// [`crate::renderer::REPEAT_TOLERANCE_PX`] of a pixel.
+    pub frames_repeated: usize,
 }
 
 /// Frames for a recording of `duration` seconds: `round(duration · fps / speed)`, at least 1.
@@ -365,5 +370,7 @@ fn render_sides(
         video,
         render_s,
         wall_s: start.elapsed().as_secs_f64(),
+        frames_drawn: parts.iter().map(|p| p.renderer.frames_drawn()).sum(),
+        frames_repeated: parts.iter().map(|p| p.renderer.frames_repeated()).sum(),
     })
 }

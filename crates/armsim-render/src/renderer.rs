@@ -215,6 +215,23 @@ struct Readback {
     submission: wgpu::SubmissionIndex,
 }
 
+/// A frame in flight: drawn by the GPU, or the last drawn frame again.
+enum Pending {
+    Drawn(Readback),
+    Repeat,
+}
+
+/// What the last drawn frame was drawn from.
+struct DrawnInputs {
+    globals: Globals,
+    poses: Vec<Matrix4<f64>>,
+    ghost: Option<Vec<Matrix4<f64>>>,
+}
+
+/// Fraction of a pixel (and of a shadow-map texel) that a vertex may move, since the last drawn
+/// frame, for that frame to be repeated instead of drawn.
+pub const REPEAT_TOLERANCE_PX: f64 = 0.05;
+
 /// Where the ground and the light sit for a scene: fixed for a renderer's life so that a video
 /// does not shimmer.
 #[derive(Debug, Clone, Copy)]
@@ -288,7 +305,12 @@ pub struct Renderer {
     resolve_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
     padded_row: u32,
-    in_flight: VecDeque<Readback>,
+    in_flight: VecDeque<Pending>,
+    drawn: Option<DrawnInputs>,
+    last_image: Option<Image>,
+    radii: Vec<f64>,
+    frames_drawn: usize,
+    frames_repeated: usize,
     spare: Vec<wgpu::Buffer>,
     error: Arc<Mutex<Option<String>>>,
     draw_scratch: Vec<u8>,
@@ -414,6 +436,11 @@ impl Renderer {
             depth_view: depth.create_view(&Default::default()),
             padded_row,
             in_flight: VecDeque::new(),
+            drawn: None,
+            last_image: None,
+            radii: scene.drawable_radii(),
+            frames_drawn: 0,
+            frames_repeated: 0,
             spare: Vec::new(),
             error,
             draw_scratch: vec![0u8; (u.draw_stride * u.n_draws) as usize],
@@ -589,6 +616,17 @@ impl Renderer {
             None
         };
         let globals = self.globals(camera);
+        if self.unmoved(camera, &globals, world_from_mesh, ghost) {
+            self.in_flight.push_back(Pending::Repeat);
+            self.frames_repeated += 1;
+            return Ok(done);
+        }
+        self.drawn = Some(DrawnInputs {
+            globals,
+            poses: world_from_mesh.to_vec(),
+            ghost: ghost.map(|g| g.to_vec()),
+        });
+        self.frames_drawn += 1;
         let queue = &self.gpu.queue;
         queue.write_buffer(&self.globals_buffer, 0, bytemuck::bytes_of(&globals));
         let n = self.drawables.len();
@@ -742,7 +780,8 @@ impl Renderer {
         );
         let submission = queue.submit([encoder.finish()]);
         buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        self.in_flight.push_back(Readback { buffer, submission });
+        self.in_flight
+            .push_back(Pending::Drawn(Readback { buffer, submission }));
         self.check()?;
         Ok(done)
     }
@@ -762,8 +801,13 @@ impl Renderer {
     }
 
     fn finish_oldest(&mut self) -> Result<Option<Image>, RenderError> {
-        let Some(rb) = self.in_flight.pop_front() else {
-            return Ok(None);
+        let rb = match self.in_flight.pop_front() {
+            None => return Ok(None),
+            Some(Pending::Repeat) => {
+                // Frames come back in order: the last one back is the last one drawn.
+                return Ok(self.last_image.clone());
+            }
+            Some(Pending::Drawn(rb)) => rb,
         };
         self.gpu
             .device
@@ -790,11 +834,68 @@ impl Renderer {
             crate::smoothing::smooth_edges(&mut rgba, w, h, &mut self.smoothing_scratch);
         }
         self.check()?;
-        Ok(Some(Image {
+        let image = Image {
             width: self.options.width,
             height: self.options.height,
             rgba,
-        }))
+        };
+        self.last_image = Some(image.clone());
+        Ok(Some(image))
+    }
+
+    /// Whether a frame from `globals` and these poses would differ from the last drawn one by less
+    /// than [`REPEAT_TOLERANCE_PX`]: the same camera, light and look, and no vertex of the arm or
+    /// the ghost moved more than that fraction of the smaller of a pixel (at the robot's nearest
+    /// possible depth) and a shadow-map texel. A vertex at `r` from its mesh frame's origin moves
+    /// at most `‖ΔR‖_F·r + ‖Δt‖` when the frame's pose changes by (ΔR, Δt).
+    fn unmoved(
+        &self,
+        camera: &Camera,
+        globals: &Globals,
+        poses: &[Matrix4<f64>],
+        ghost: Option<&[Matrix4<f64>]>,
+    ) -> bool {
+        let Some(drawn) = &self.drawn else {
+            return false;
+        };
+        if bytemuck::bytes_of(globals) != bytemuck::bytes_of(&drawn.globals)
+            || ghost.is_some() != drawn.ghost.is_some()
+        {
+            return false;
+        }
+        let s = &self.stage;
+        let dist = (camera.eye.coords - Vector3::from(s.centre)).norm();
+        let nearest = (dist - s.radius).max(dist * 0.01).max(1e-3);
+        let pixel = 2.0 * nearest * (camera.fov_y * 0.5).tan() / self.options.height as f64;
+        let texel = 2.0 * (1.6 * s.radius + 0.2) / self.options.shadow_map_size.max(1) as f64;
+        let tolerance = REPEAT_TOLERANCE_PX * pixel.min(texel);
+        let moved = |a: &[Matrix4<f64>], b: &[Matrix4<f64>]| {
+            a.iter().zip(b).zip(&self.radii).any(|((m, n), r)| {
+                let d = m - n;
+                let rotation = d.fixed_view::<3, 3>(0, 0).norm();
+                let translation = d.fixed_view::<3, 1>(0, 3).norm();
+                // NaN counts as moved.
+                (rotation * r + translation).partial_cmp(&tolerance)
+                    != Some(std::cmp::Ordering::Less)
+            })
+        };
+        if moved(poses, &drawn.poses) {
+            return false;
+        }
+        match (ghost, &drawn.ghost) {
+            (Some(g), Some(h)) => !moved(g, h),
+            _ => true,
+        }
+    }
+
+    /// Frames drawn by the GPU so far.
+    pub fn frames_drawn(&self) -> usize {
+        self.frames_drawn
+    }
+
+    /// Frames that repeated the last drawn one (nothing moved by [`REPEAT_TOLERANCE_PX`]).
+    pub fn frames_repeated(&self) -> usize {
+        self.frames_repeated
     }
 
     /// Waits for every frame in flight and returns them in order.

@@ -62,6 +62,21 @@ fn iso_matrix(iso: &nalgebra::Isometry3<f64>) -> Matrix4<f64> {
 }
 
 impl RobotScene {
+    /// Per drawable, the largest distance of its mesh's vertices from the mesh frame's origin
+    /// (over its box's corners) \[m\]; 0 for an empty mesh.
+    pub(crate) fn drawable_radii(&self) -> Vec<f64> {
+        self.drawables
+            .iter()
+            .map(|d| match self.mesh_bounds[d.mesh] {
+                Some((lo, hi)) => (0..3)
+                    .map(|k| (lo[k].abs().max(hi[k].abs()) as f64).powi(2))
+                    .sum::<f64>()
+                    .sqrt(),
+                None => 0.0,
+            })
+            .collect()
+    }
+
     /// Tessellates the primitives and reads the mesh files of `model`'s visuals (each file once).
     /// Colours: a mesh file's own material where it has one that is not an exporter's placeholder
     /// ([`crate::geometry::is_placeholder_material`]), else the URDF material, else the file's
