@@ -559,21 +559,10 @@ fn a_10_s_run_at_30_fps_is_an_mp4_with_300_frames() {
     let mp4 = dir.path().join("video.mp4");
     let frames = dir.path().join("frames");
     let job = MovieJob {
-        options: RenderOptions {
-            width: 160,
-            height: 120,
-            ..Default::default()
-        },
-        camera: CameraSpec::default(),
-        fps: 30.0,
-        speed: 1.0,
-        encoder: EncoderKind::OpenH264,
         mp4: Some(mp4.clone()),
         frames_dir: Some(frames.clone()),
         caption: Some("nn_fuzzy   repetition 1".into()),
-        error_chart: None,
-        ghost: false,
-        trail: false,
+        ..bare_job(160, 120, 30.0)
     };
     let stats = render_recording(
         gpu(),
@@ -657,21 +646,8 @@ fn an_interrupted_render_leaves_no_partial_mp4() {
     let mp4 = dir.path().join("video.mp4");
     std::fs::write(&mp4, b"an earlier video").unwrap();
     let job = MovieJob {
-        options: RenderOptions {
-            width: 96,
-            height: 64,
-            ..Default::default()
-        },
-        camera: CameraSpec::default(),
-        fps: 30.0,
-        speed: 1.0,
-        encoder: EncoderKind::OpenH264,
         mp4: Some(mp4.clone()),
-        frames_dir: None,
-        caption: None,
-        error_chart: None,
-        ghost: false,
-        trail: false,
+        ..bare_job(96, 64, 30.0)
     };
     let cancel = AtomicBool::new(false);
     let e = render_recording(gpu(), &ur5(), &recording, &job, &cancel, &|done, _| {
@@ -703,21 +679,11 @@ fn the_ffmpeg_encoder_writes_every_frame() {
     let recording = Recording::read(&recording_10s(dir.path())).unwrap();
     let mp4 = dir.path().join("ff.mp4");
     let job = MovieJob {
-        options: RenderOptions {
-            width: 128,
-            height: 96,
-            ..Default::default()
-        },
-        camera: CameraSpec::default(),
-        fps: 24.0,
         speed: 5.0,
         encoder: EncoderKind::Ffmpeg,
         mp4: Some(mp4.clone()),
-        frames_dir: None,
         caption: Some("nn".into()),
-        error_chart: None,
-        ghost: false,
-        trail: false,
+        ..bare_job(128, 96, 24.0)
     };
     let stats = render_recording(
         gpu(),
@@ -874,6 +840,28 @@ fn the_ghost_arm_coincides_at_the_reference_and_shows_an_offset() {
     );
 }
 
+/// A movie of `width`×`height` at `fps`, real speed, openh264, no outputs and nothing drawn over
+/// the frames: each test sets what it checks.
+fn bare_job(width: u32, height: u32, fps: f64) -> MovieJob {
+    MovieJob {
+        options: RenderOptions {
+            width,
+            height,
+            ..Default::default()
+        },
+        camera: CameraSpec::default(),
+        fps,
+        speed: 1.0,
+        encoder: EncoderKind::OpenH264,
+        mp4: None,
+        frames_dir: None,
+        caption: None,
+        error_chart: None,
+        ghost: false,
+        trail: false,
+    }
+}
+
 /// `rows` samples at 100 Hz of the UR5 at HOME, its shoulder_pan swinging as amplitude·sin(0.6 t)
 /// \[rad\], written as `RUN/csv/MODE/rep01.csv`; with `errors`, zero `JOINT.e_rad` columns too.
 fn swinging(dir: &Path, mode: &str, rows: usize, amplitude: f64, errors: bool) -> PathBuf {
@@ -926,21 +914,8 @@ fn a_comparison_puts_two_modes_side_by_side() {
     let still = Recording::read(&swinging(dir.path(), "none", 801, 0.0, false)).unwrap();
     let frames = dir.path().join("frames");
     let mut job = MovieJob {
-        options: RenderOptions {
-            width: 320,
-            height: 120,
-            ..Default::default()
-        },
-        camera: CameraSpec::default(),
-        fps: 10.0,
-        speed: 1.0,
-        encoder: EncoderKind::OpenH264,
-        mp4: None,
         frames_dir: Some(frames.clone()),
-        caption: None,
-        error_chart: None,
-        ghost: false,
-        trail: false,
+        ..bare_job(320, 120, 10.0)
     };
     let sides = [
         (&still, "none".to_string()),
@@ -1022,21 +997,9 @@ fn the_trail_follows_the_end_effector() {
             .join(format!("f-{trail}-{}", recording.duration()));
         let _ = std::fs::remove_dir_all(&frames);
         let job = MovieJob {
-            options: RenderOptions {
-                width: 320,
-                height: 240,
-                ..Default::default()
-            },
-            camera: CameraSpec::default(),
-            fps: 2.0,
-            speed: 1.0,
-            encoder: EncoderKind::OpenH264,
-            mp4: None,
             frames_dir: Some(frames.clone()),
-            caption: None,
-            error_chart: None,
-            ghost: false,
             trail,
+            ..bare_job(320, 240, 2.0)
         };
         render_recording(
             gpu(),
@@ -1224,10 +1187,12 @@ fn a_translucent_box_composes_over_an_opaque_one() {
 
 /// A frame whose poses did not move (by `REPEAT_TOLERANCE_PX` of a pixel and of a shadow texel)
 /// since the last drawn one repeats it instead of drawing: the same pose twice is one frame drawn
-/// and one repeated, bit-identical; a pose 1e-7 rad away on the shoulder (about 1e-7 m at the
-/// tool, a few ten-thousandths of a pixel here) is repeated too, and the repeat is within 0.64
-/// levels (mean) of that pose drawn fresh (≤ 5% of the pixels on edges, each off by at most
-/// 0.05 of a pixel's coverage, 13 levels); a 0.01 rad turn is drawn and changes the frame.
+/// and one repeated, bit-identical; a pose 1e-7 rad away on the shoulder (under 1e-7 m at the
+/// tool, about 1e-5 of a pixel here) is repeated too, and the repeat is within 0.64 levels (mean)
+/// of that pose drawn fresh. Bound: a motion of δ px changes a pixel by about δ·|∇I|; this frame's
+/// mean |∇I| (x plus y, mean over RGB) is 5.4 levels per px, so even a repeat at the full 0.05 px
+/// tolerance would be off by about 0.27 on average; 0.64 is over twice that. A 0.01 rad turn is
+/// drawn and changes the frame.
 #[test]
 fn a_still_frame_repeats_the_last_drawn_one() {
     use armsim_render::Renderer;

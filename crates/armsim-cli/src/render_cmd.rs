@@ -104,7 +104,7 @@ pub fn open_gpu(quiet: bool, antialias: Antialias) -> Result<Arc<Gpu>> {
         {
             eprintln!(
                 "note: a software rasteriser: edges are smoothed by a post-process pass (`--aa \
-                 msaa` for 4x MSAA{}, about 3x slower here)",
+                 msaa` for 4x MSAA{}, about 2x slower here)",
                 if is_gl { ", not on GL" } else { "" }
             );
         }
