@@ -22,10 +22,12 @@ def compare(armsim, spec, count=20, seed=3):
     parts = spec.split("=", 1)
     urdf = parts[0]
     pkg = ["--package-path", parts[1]] if len(parts) > 1 else []
-    model = pin.buildModelFromUrdf(urdf)
+    # mimic=True: a <mimic> follower is no degree of freedom (JointModelMimic, nq = 0), as in armsim.
+    model = pin.buildModelFromUrdf(urdf, mimic=True)
     data = model.createData()
     rng = np.random.default_rng(seed)
-    names = [model.names[j] for j in range(1, model.njoints)]
+    names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]
+    has_mimic = len(names) < model.njoints - 1
     states, pin_states = [], []
     for _ in range(count):
         theta = rng.uniform(-2.5, 2.5, model.nv)
@@ -37,6 +39,8 @@ def compare(armsim, spec, count=20, seed=3):
         q = pin.neutral(model)
         for j in range(1, model.njoints):
             jm = model.joints[j]
+            if jm.nq == 0:
+                continue  # a mimic follower: its leader's coordinate moves it
             if jm.nq == 2:
                 q[jm.idx_q], q[jm.idx_q + 1] = np.cos(theta[jm.idx_v]), np.sin(theta[jm.idx_v])
             else:
@@ -58,9 +62,20 @@ def compare(armsim, spec, count=20, seed=3):
         worst["gravity"] = max(worst["gravity"], rel(s["gravity"], pin.computeGeneralizedGravity(model, data, q)))
         worst["rnea"] = max(worst["rnea"], rel(s["rnea"], pin.rnea(model, data, q, qd, qdd)))
         worst["nle"] = max(worst["nle"], rel(s["nle"], pin.nonLinearEffects(model, data, q, qd)))
-        worst["aba"] = max(worst["aba"], rel(s["aba"], pin.aba(model, data, q, qd, tau)))
         M = pin.crba(model, data, q)
         M = np.triu(M) + np.triu(M, 1).T
+        if has_mimic:
+            # Pinocchio 4.1's CRBA disagrees with its own RNEA where a mimicked joint is prismatic
+            # and unaligned (tests/fixtures/mimic_arm's fingers: a yaw-finger term of up to 3e-2 that
+            # RNEA's columns do not have): M from RNEA's columns, M e_i = rnea(q, 0, e_i) - g(q).
+            g = pin.rnea(model, data, q, np.zeros(model.nv), np.zeros(model.nv))
+            from_rnea = np.column_stack([pin.rnea(model, data, q, np.zeros(model.nv), e) - g for e in np.eye(model.nv)])
+            worst["pin_crba_vs_own_rnea"] = max(worst.get("pin_crba_vs_own_rnea", 0.0), rel(M, from_rnea))
+            M = from_rnea  # Pinocchio's ABA refuses mimic joints: M⁻¹ (τ − h) from its CRBA and NLE
+            aba_ref = np.linalg.solve(M, tau - pin.nonLinearEffects(model, data, q, qd))
+        else:
+            aba_ref = pin.aba(model, data, q, qd, tau)
+        worst["aba"] = max(worst["aba"], rel(s["aba"], aba_ref))
         worst["mass_matrix"] = max(worst["mass_matrix"], rel(s["mass_matrix"], M))
         pin.forwardKinematics(model, data, q)
         pin.updateFramePlacements(model, data)
@@ -68,8 +83,13 @@ def compare(armsim, spec, count=20, seed=3):
             if model.existFrame(link, pin.BODY):
                 oMf = data.oMf[model.getFrameId(link, pin.BODY)]
                 worst["fk"] = max(worst["fk"], rel(pose["p"], oMf.translation), rel(pose["R"], oMf.rotation))
-        ke = pin.computeKineticEnergy(model, data, q, qd)
-        pe = pin.computePotentialEnergy(model, data, q)
+        if has_mimic:  # Pinocchio's energies refuse mimic joints: ½ q̇ᵀ M q̇ and −m g·c from its CRBA and CoM
+            ke = 0.5 * qd @ M @ qd
+            pe = -sum(model.inertias[j].mass * float(model.gravity.linear @ (data.oMi[j] * model.inertias[j].lever))
+                      for j in range(1, model.njoints))
+        else:
+            ke = pin.computeKineticEnergy(model, data, q, qd)
+            pe = pin.computePotentialEnergy(model, data, q)
         worst["kinetic_energy"] = max(worst["kinetic_energy"], abs(s["kinetic_energy"] - ke) / max(1.0, abs(ke)))
         worst["potential_energy"] = max(worst["potential_energy"], abs(s["potential_energy"] - pe) / max(1.0, abs(pe)))
     return {"urdf": urdf.split("/")[-1], "dof": model.nv, "states": count, "max_rel": worst}

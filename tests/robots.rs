@@ -76,7 +76,8 @@ fn locked_fingers_are_merged_at_their_position() {
         },
     )
     .unwrap();
-    assert_eq!((free.dof(), fixed.dof()), (4, 2));
+    // Free, finger_joint2 follows finger_joint1 (<mimic>): three degrees of freedom.
+    assert_eq!((free.dof(), fixed.dof()), (3, 2));
     assert_eq!(fixed.locked_joints.len(), 2);
     ActuatorsFile::load(&dir.join("actuators.toml"), &fixed).unwrap();
     let (mf, ml) = (
@@ -87,8 +88,8 @@ fn locked_fingers_are_merged_at_their_position() {
     let finger = |m: &armsim_model::RobotModel| m.link_index("finger2").unwrap();
     for k in 0..20 {
         let (a, b) = (-2.0 + 0.2 * k as f64, 1.5 - 0.15 * k as f64);
-        let (mut gf, mut gl) = (vec![0.0; 4], vec![0.0; 2]);
-        gravity(&mf, &mut wf, &[a, b, 0.02, 0.02], &mut gf);
+        let (mut gf, mut gl) = (vec![0.0; 3], vec![0.0; 2]);
+        gravity(&mf, &mut wf, &[a, b, 0.02], &mut gf);
         gravity(&ml, &mut wl, &[a, b], &mut gl);
         for j in 0..2 {
             assert!(
@@ -98,7 +99,7 @@ fn locked_fingers_are_merged_at_their_position() {
                 gl[j]
             );
         }
-        forward_kinematics(&mf, &mut wf, &[a, b, 0.02, 0.02]);
+        forward_kinematics(&mf, &mut wf, &[a, b, 0.02]);
         forward_kinematics(&ml, &mut wl, &[a, b]);
         let (pf, pl) = (
             link_pose(&mf, &wf, finger(&free)).pos,
@@ -277,4 +278,85 @@ fn an_unresolved_torsion_mode_is_a_warning_naming_the_joint() {
     )
     .unwrap();
     assert!(arm.warnings.is_empty(), "{:?}", arm.warnings);
+}
+
+/// A `<mimic>` follower is honoured on both engines (issue 12): the parallelogram fixture (`level`
+/// follows `lift` with multiplier −1, finger_right follows the locked finger_left) has two drives;
+/// one repetition of PD alone (a 2 s move of both drives, a 4 s hold) on rapier, whose coupling is
+/// a spring with its reaction one step late, follows Featherstone's exact constraint. The gap is the
+/// spring's and the engines' own (rapier's implicit gyroscopic term), shrinking with dt: measured
+/// 1.57e-3° on the trajectories at 1 ms, 9.9e-4° at 0.5 ms (ratio 1.59: O(dt) with a smaller
+/// part that is not), 2.6e-7° on e_ss. Bounds: 0.01° (a fifth of the dead band), 1e-5°, and a
+/// ratio above 1.4.
+#[test]
+fn a_mimic_follower_runs_on_both_engines_and_they_agree() {
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    let compare = |dt: f64| {
+        let text = format!(
+            "robot = \"{}\"\nengine = \"featherstone\"\nphysics_dt = {dt}\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 2.0\nhold = 4.0\ntargets = {{ yaw = 0.35, lift = 0.24 }}\n[outputs]\ncsv = false\nplots = false\n",
+            root.join("tests/fixtures/mimic_arm").display()
+        );
+        let spec = ExperimentSpec::parse(&text, "s.toml").unwrap();
+        let arm = prepare(&spec, "s.toml").unwrap();
+        assert_eq!(arm.joints.len(), 2);
+        assert_eq!(arm.model.mimic_joints.len(), 1);
+        let mode = armsim_control::CompensationMode::None;
+        let gains = vec![[1.0; 2]; 2];
+        let mut f = armsim_sim::engine::FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
+        let a = armsim_sim::arm::run::run_repetition(&arm, &mut f, mode, &gains, 1).unwrap();
+        let mut r = armsim_sim::arm::setup::rapier_engine(&arm).unwrap();
+        let b = armsim_sim::arm::run::run_repetition(&arm, &mut r, mode, &gains, 1).unwrap();
+        let mut dq = 0.0f64;
+        for ((_, x), (_, y)) in a.samples.iter().zip(&b.samples) {
+            for j in 0..2 {
+                dq = dq.max((x[j].q - y[j].q).abs().to_degrees());
+            }
+        }
+        let mut de = 0.0f64;
+        for j in 0..2 {
+            let (x, y) = (
+                a.steady_state_error[j][0].unwrap(),
+                b.steady_state_error[j][0].unwrap(),
+            );
+            de = de.max((x - y).abs().to_degrees());
+        }
+        (dq, de, a.steady_state_error[1][0].unwrap().to_degrees())
+    };
+    let (dq1, de1, ess) = compare(1e-3);
+    let (dq2, _, _) = compare(5e-4);
+    eprintln!("dq {dq1:.3e} deg (0.5 ms: {dq2:.3e}), de {de1:.3e} deg, lift e_ss {ess:.4} deg");
+    assert!(dq1 < 0.01, "trajectories differ by {dq1} deg");
+    assert!(de1 < 1e-5, "e_ss differ by {de1} deg");
+    assert!(
+        dq1 / dq2 > 1.4,
+        "difference not shrinking with dt: {dq1} vs {dq2}"
+    );
+}
+
+/// A drive table for a `<mimic>` follower is refused, saying it follows its leader and what to do.
+#[test]
+fn a_drive_table_for_a_mimic_follower_is_refused() {
+    let dir = std::path::Path::new("tests/fixtures/mimic_arm");
+    let locked = ActuatorsFile::locked(&dir.join("actuators.toml")).unwrap();
+    let model = load_urdf(
+        &dir.join("robot.urdf"),
+        &LoadOptions {
+            locked,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let text = std::fs::read_to_string(dir.join("actuators.toml")).unwrap()
+        + "\n[joints.level]\ngear_ratio = 100\nrotor_inertia = 1e-4\nstiffness = 1e4\ntorque_limit = 0.3\nkp = 2.5\n";
+    let e = ActuatorsFile::parse(&text, Path::new("a.toml"), &model)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("a.toml:")
+            && e.contains("`level` mimics `lift`")
+            && e.contains("remove this table"),
+        "{e}"
+    );
 }

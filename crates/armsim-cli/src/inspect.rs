@@ -21,13 +21,17 @@ pub fn inspect_json(model: &RobotModel) -> Value {
             "effort": j.effort, "velocity": j.velocity, "damping": j.damping, "friction": j.friction,
             "mimic": j.mimic,
         })).collect::<Vec<_>>(),
+        "mimic_joints": model.mimic_joints.iter().map(|m| json!({
+            "name": m.joint.name, "type": m.joint.kind.name(), "leader": m.leader,
+            "multiplier": m.multiplier, "offset": m.offset,
+        })).collect::<Vec<_>>(),
         "fixed_joints": model.fixed_joints,
         "links": model.links.iter().map(|l| json!({
             "name": l.name, "mass_kg": l.mass.mass,
             "body": l.body.map(|b| model.bodies[b].name.clone()),
             "visuals": l.visuals.len(), "collisions": l.collisions.len(),
         })).collect::<Vec<_>>(),
-        "mimic_note": "mimic joints are simulated as independent joints",
+        "mimic_note": "mimic_joints follow their leader (q = multiplier * q_leader + offset) and are no degree of freedom; a joint's `mimic` names a leader that could not be coupled (simulated as independent)",
         "warnings": model.warnings.iter().map(|w| w.to_string()).collect::<Vec<_>>(),
     })
 }
@@ -84,6 +88,18 @@ pub fn inspect_text(model: &RobotModel) -> String {
                 .as_ref()
                 .map(|m| format!("  mimics `{m}` (simulated as independent)"))
                 .unwrap_or_default()
+        );
+    }
+    for m in &model.mimic_joints {
+        let _ = writeln!(
+            s,
+            "  {:<24} {:<10} follows `{}`: q = {} q_{} + {} (no degree of freedom of its own)",
+            m.joint.name,
+            m.joint.kind.name(),
+            m.leader,
+            m.multiplier,
+            m.leader,
+            m.offset
         );
     }
     if !model.fixed_joints.is_empty() {

@@ -19,15 +19,53 @@ fn base_acceleration(mb: &Multibody) -> Motion {
 }
 
 fn set_positions(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         ws.x[i] = mb.joint_transform(i, q[i]);
     }
 }
 
+/// Runs `f` with the per-body joint positions of `q` (and, given, velocities and accelerations):
+/// `q` itself without a coupling, else the workspace's expansion `G q + c`.
+fn with_body_values<R>(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: Option<&[f64]>,
+    qdd: Option<&[f64]>,
+    f: impl FnOnce(&mut Workspace, &[f64], &[f64], &[f64]) -> R,
+) -> R {
+    let Some(c) = &mb.coupling else {
+        return f(ws, q, qd.unwrap_or(&[]), qdd.unwrap_or(&[]));
+    };
+    let (mut qb, mut qdb, mut qddb) = (
+        std::mem::take(&mut ws.q_body),
+        std::mem::take(&mut ws.qd_body),
+        std::mem::take(&mut ws.qdd_body),
+    );
+    c.expand(q, &mut qb, true);
+    if let Some(qd) = qd {
+        c.expand(qd, &mut qdb, false);
+    }
+    if let Some(qdd) = qdd {
+        c.expand(qdd, &mut qddb, false);
+    }
+    let r = f(ws, &qb, &qdb, &qddb);
+    ws.q_body = qb;
+    ws.qd_body = qdb;
+    ws.qdd_body = qddb;
+    r
+}
+
 /// world_from_body of every body into `ws.world`.
 pub fn forward_kinematics(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
+    with_body_values(mb, ws, q, None, None, |ws, qb, _, _| {
+        forward_kinematics_bodies(mb, ws, qb)
+    });
+}
+
+fn forward_kinematics_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
     set_positions(mb, ws, q);
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         ws.world[i] = match mb.parent[i] {
             Some(p) => ws.world[p].compose(&ws.x[i]),
             None => ws.x[i],
@@ -45,7 +83,8 @@ pub fn link_pose(mb: &Multibody, ws: &Workspace, link: usize) -> Transform {
 }
 
 /// Geometric Jacobian of link `link`'s origin in world axes: rows 0-2 linear velocity, 3-5 angular
-/// (after [`forward_kinematics`]). `jac` is 6 × n.
+/// (after [`forward_kinematics`]). `jac` is 6 × n (one column per degree of freedom: a follower's
+/// column adds to its leader's, times its multiplier).
 pub fn link_jacobian(mb: &Multibody, ws: &Workspace, link: usize, jac: &mut DMatrix<f64>) {
     jac.fill(0.0);
     let p = link_pose(mb, ws, link).pos;
@@ -53,15 +92,19 @@ pub fn link_jacobian(mb: &Multibody, ws: &Workspace, link: usize, jac: &mut DMat
     while let Some(k) = body {
         let z = ws.world[k].rot * mb.axis[k];
         let o = ws.world[k].pos;
+        let (col, m) = match &mb.coupling {
+            Some(c) => (c.dof[k], c.multiplier[k]),
+            None => (k, 1.0),
+        };
         if mb.prismatic[k] {
             for r in 0..3 {
-                jac[(r, k)] = z[r];
+                jac[(r, col)] += m * z[r];
             }
         } else {
             let lin = z.cross(&(p - o));
             for r in 0..3 {
-                jac[(r, k)] = lin[r];
-                jac[(r + 3, k)] = z[r];
+                jac[(r, col)] += m * lin[r];
+                jac[(r + 3, col)] += m * z[r];
             }
         }
         body = mb.parent[k];
@@ -77,9 +120,28 @@ pub fn rnea(
     qdd: &[f64],
     tau: &mut [f64],
 ) {
+    let Some(c) = &mb.coupling else {
+        return rnea_bodies(mb, ws, q, qd, qdd, tau);
+    };
+    let mut tb = std::mem::take(&mut ws.tau_body);
+    with_body_values(mb, ws, q, Some(qd), Some(qdd), |ws, qb, qdb, qddb| {
+        rnea_bodies(mb, ws, qb, qdb, qddb, &mut tb)
+    });
+    c.project(&tb, tau);
+    ws.tau_body = tb;
+}
+
+fn rnea_bodies(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: &mut [f64],
+) {
     set_positions(mb, ws, q);
     let a0 = base_acceleration(mb);
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let s = mb.subspace(i);
         let vj = s * qd[i];
         let (vp, ap) = match mb.parent[i] {
@@ -94,7 +156,7 @@ pub fn rnea(
         ws.v[i] = v;
         ws.a[i] = a;
     }
-    for i in (0..mb.n).rev() {
+    for i in (0..mb.nb).rev() {
         tau[i] = mb.subspace(i).dot(&ws.f[i]);
         if let Some(p) = mb.parent[i] {
             let fp = ws.x[i].force_to_parent(&ws.f[i]);
@@ -135,8 +197,26 @@ fn with_zeros<R>(n: usize, f: impl FnOnce(&[f64]) -> R) -> R {
 /// composite inertias are then plain sums over subtrees, and `M_ij = S_jᵀ (Ic_i S_i)` needs no
 /// transform along the chain.
 pub fn crba(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
-    forward_kinematics(mb, ws, q);
-    for i in 0..mb.n {
+    let Some(c) = &mb.coupling else {
+        return crba_bodies(mb, ws, q, m);
+    };
+    let mut mb_full = std::mem::take(&mut ws.m_body);
+    with_body_values(mb, ws, q, None, None, |ws, qb, _, _| {
+        crba_bodies(mb, ws, qb, &mut mb_full)
+    });
+    // M_z = Gᵀ M G, G[b][dof[b]] = multiplier[b].
+    m.fill(0.0);
+    for a in 0..mb.nb {
+        for b in 0..mb.nb {
+            m[(c.dof[a], c.dof[b])] += c.multiplier[a] * c.multiplier[b] * mb_full[(a, b)];
+        }
+    }
+    ws.m_body = mb_full;
+}
+
+fn crba_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
+    forward_kinematics_bodies(mb, ws, q);
+    for i in 0..mb.nb {
         ws.composite[i] = mb.inertia[i].to_parent(&ws.world[i]);
         let w = &ws.world[i];
         let z = w.rot * mb.axis[i];
@@ -152,13 +232,13 @@ pub fn crba(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>)
             }
         };
     }
-    for i in (0..mb.n).rev() {
+    for i in (0..mb.nb).rev() {
         if let Some(p) = mb.parent[i] {
             let ci = ws.composite[i];
             ws.composite[p] += ci;
         }
     }
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let f = ws.composite[i].mul_motion(&ws.c[i]);
         m[(i, i)] = ws.c[i].dot(&f);
         let mut j = i;
@@ -208,7 +288,9 @@ fn force6(f: &Force) -> Vector6<f64> {
     Vector6::new(f.n.x, f.n.y, f.n.z, f.f.x, f.f.y, f.f.z)
 }
 
-/// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − g)` (articulated-body algorithm), into `qdd`.
+/// Forward dynamics `q̈ = M⁻¹ (τ − C q̇ − g)` (articulated-body algorithm), into `qdd`. With a
+/// coupling (`<mimic>` followers, several bodies per degree of freedom) the articulated-body
+/// recursion does not apply: `M_z q̈ = τ − h_z` is solved by Cholesky from CRBA and RNEA instead.
 pub fn aba(
     mb: &Multibody,
     ws: &mut Workspace,
@@ -217,8 +299,35 @@ pub fn aba(
     tau: &[f64],
     qdd: &mut [f64],
 ) {
+    if mb.coupling.is_none() {
+        return aba_bodies(mb, ws, q, qd, tau, qdd);
+    }
+    let n = mb.n;
+    let mut m = DMatrix::zeros(n, n);
+    crba(mb, ws, q, &mut m);
+    let mut h = vec![0.0; n];
+    nonlinear_effects(mb, ws, q, qd, &mut h);
+    let rhs = nalgebra::DVector::from_iterator(n, (0..n).map(|i| tau[i] - h[i]));
+    let x = match m.clone().cholesky() {
+        Some(ch) => ch.solve(&rhs),
+        None => m
+            .lu()
+            .solve(&rhs)
+            .unwrap_or_else(|| nalgebra::DVector::from_element(n, f64::NAN)),
+    };
+    qdd.copy_from_slice(x.as_slice());
+}
+
+fn aba_bodies(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut [f64],
+) {
     set_positions(mb, ws, q);
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let s = mb.subspace(i);
         let vj = s * qd[i];
         let vp = match mb.parent[i] {
@@ -231,7 +340,7 @@ pub fn aba(
         ws.art[i] = inertia_matrix(&mb.inertia[i]);
         ws.bias[i] = force6(&v.cross_force(&mb.inertia[i].mul_motion(&v)));
     }
-    for i in (0..mb.n).rev() {
+    for i in (0..mb.nb).rev() {
         let s = to6(&mb.subspace(i));
         let u_vec = ws.art[i] * s;
         let d = s.dot(&u_vec);
@@ -249,7 +358,7 @@ pub fn aba(
         }
     }
     let a0 = to6(&base_acceleration(mb));
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let ap = match mb.parent[i] {
             Some(p) => to6(&ws.a[p]),
             None => a0,
@@ -263,9 +372,15 @@ pub fn aba(
 
 /// Kinetic energy `½ Σ vᵢ·(Iᵢ vᵢ)` \[J\].
 pub fn kinetic_energy(mb: &Multibody, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
+    with_body_values(mb, ws, q, Some(qd), None, |ws, qb, qdb, _| {
+        kinetic_energy_bodies(mb, ws, qb, qdb)
+    })
+}
+
+fn kinetic_energy_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64], qd: &[f64]) -> f64 {
     set_positions(mb, ws, q);
     let mut e = 0.0;
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let vp = match mb.parent[i] {
             Some(p) => ws.v[p],
             None => Motion::zero(),
@@ -280,7 +395,7 @@ pub fn kinetic_energy(mb: &Multibody, ws: &mut Workspace, q: &[f64], qd: &[f64])
 /// Potential energy `−Σ m (g · c)` over the moving bodies \[J\] (after [`forward_kinematics`]).
 pub fn potential_energy(mb: &Multibody, ws: &Workspace) -> f64 {
     let mut e = 0.0;
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let inertia = &mb.inertia[i];
         if inertia.m > 0.0 {
             let c = ws.world[i].pos + ws.world[i].rot * (inertia.h / inertia.m);
@@ -290,9 +405,9 @@ pub fn potential_energy(mb: &Multibody, ws: &Workspace) -> f64 {
     e
 }
 
-/// Centres of mass of every body in the world (3 × n), after [`forward_kinematics`].
+/// Centres of mass of every body in the world (3 × nb), after [`forward_kinematics`].
 pub fn body_coms(mb: &Multibody, ws: &Workspace, out: &mut Matrix3xX<f64>) {
-    for i in 0..mb.n {
+    for i in 0..mb.nb {
         let inertia = &mb.inertia[i];
         let c = ws.world[i].pos + ws.world[i].rot * (inertia.h / inertia.m.max(1e-300));
         out.set_column(i, &c);

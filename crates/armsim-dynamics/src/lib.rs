@@ -4,7 +4,9 @@
 //! forward kinematics, link Jacobians, RNEA (inverse dynamics, gravity, nonlinear effects), CRBA
 //! (mass matrix), ABA (forward dynamics), kinetic and potential energy. An immutable [`Multibody`]
 //! holds the tree's constants; a [`Workspace`] is written by every call, so nothing is allocated
-//! after setup.
+//! after setup. `<mimic>` followers are bodies moved by their leader's degree of freedom
+//! ([`Coupling`]): every algorithm takes and returns degree-of-freedom vectors, the constraint exact
+//! (`M_z = Gᵀ M G`, `τ_z = Gᵀ τ`); ABA then solves `M_z z̈ = τ − h_z` by Cholesky.
 //!
 //! It is **not** a simulator: no integrator, contacts or actuators (see armsim-sim).
 //!
@@ -32,4 +34,4 @@ pub use algorithms::{
     aba, body_coms, crba, forward_kinematics, gravity, kinetic_energy, link_jacobian, link_pose,
     nonlinear_effects, potential_energy, rnea,
 };
-pub use multibody::{Multibody, Workspace, DEFAULT_GRAVITY};
+pub use multibody::{Coupling, Multibody, Workspace, DEFAULT_GRAVITY};

@@ -9,11 +9,18 @@ use crate::spatial::{Force, Inertia, Motion, Transform};
 /// Standard gravity, −z \[m/s²\].
 pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
 
-/// Per-body constants of the tree. Body `i` is moved by joint `i`; `parent[i] < i`.
+/// Per-body constants of the tree; `parent[i] < i`. Without `<mimic>` followers body `i` is moved by
+/// degree of freedom `i`; with them, [`Coupling`] maps bodies to degrees of freedom and every
+/// algorithm takes and returns degree-of-freedom vectors (the follower's constraint exact:
+/// `M_z = Gᵀ M G`, `τ_z = Gᵀ τ`).
 #[derive(Debug, Clone)]
 pub struct Multibody {
-    /// Number of bodies = degrees of freedom.
+    /// Degrees of freedom (the length of q).
     pub n: usize,
+    /// Moving bodies (`n` unless some follow another's degree of freedom).
+    pub nb: usize,
+    /// How bodies follow the degrees of freedom, when some body is a `<mimic>` follower.
+    pub coupling: Option<Coupling>,
     /// Parent body (`None`: the fixed base).
     pub parent: Vec<Option<usize>>,
     /// Joint frame in the parent body frame at q = 0.
@@ -32,6 +39,35 @@ pub struct Multibody {
     pub links: Vec<(Option<usize>, Transform)>,
 }
 
+/// `q_body[b] = multiplier[b] · q[dof[b]] + offset[b]`: the linear map `q_body = G q + c`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coupling {
+    /// Per body, its degree of freedom.
+    pub dof: Vec<usize>,
+    /// Per body, d(q_body)/d(q\[dof\]).
+    pub multiplier: Vec<f64>,
+    /// Per body, q_body at q\[dof\] = 0 \[rad or m\].
+    pub offset: Vec<f64>,
+}
+
+impl Coupling {
+    /// Body positions (`with_offset`) or velocities/accelerations (without) from DOF values.
+    pub fn expand(&self, z: &[f64], out: &mut [f64], with_offset: bool) {
+        for b in 0..self.dof.len() {
+            out[b] = self.multiplier[b] * z[self.dof[b]]
+                + if with_offset { self.offset[b] } else { 0.0 };
+        }
+    }
+
+    /// Generalized forces on the degrees of freedom from per-body ones: `τ_z = Gᵀ τ`.
+    pub fn project(&self, tau_body: &[f64], tau: &mut [f64]) {
+        tau.fill(0.0);
+        for b in 0..self.dof.len() {
+            tau[self.dof[b]] += self.multiplier[b] * tau_body[b];
+        }
+    }
+}
+
 impl Multibody {
     /// Builds the constants from `model` with `gravity` \[m/s²\] in the world frame.
     pub fn new(model: &RobotModel, gravity: Vector3<f64>) -> Self {
@@ -39,25 +75,36 @@ impl Multibody {
             rot: *iso.rotation.to_rotation_matrix().matrix(),
             pos: iso.translation.vector,
         };
+        let coupling = model.is_coupled().then(|| Coupling {
+            dof: model.bodies.iter().map(|b| b.joint.dof).collect(),
+            multiplier: model.bodies.iter().map(|b| b.joint.multiplier).collect(),
+            offset: model.bodies.iter().map(|b| b.joint.offset).collect(),
+        });
         Multibody {
             n: model.dof(),
+            nb: model.bodies.len(),
+            coupling,
             parent: model.bodies.iter().map(|b| b.parent).collect(),
             parent_from_joint: model
                 .bodies
                 .iter()
                 .map(|b| to_t(&b.parent_from_joint))
                 .collect(),
-            axis: model.joints.iter().map(|j| j.axis.into_inner()).collect(),
-            prismatic: model
-                .joints
+            axis: model
+                .bodies
                 .iter()
-                .map(|j| j.kind == JointKind::Prismatic)
+                .map(|b| b.joint.axis.into_inner())
+                .collect(),
+            prismatic: model
+                .bodies
+                .iter()
+                .map(|b| b.joint.kind == JointKind::Prismatic)
                 .collect(),
             principal_axis: model
-                .joints
+                .bodies
                 .iter()
-                .map(|j| {
-                    let a = j.axis.into_inner();
+                .map(|b| {
+                    let a = b.joint.axis.into_inner();
                     (0..3).find_map(|k| {
                         let others = (0..3).filter(|&o| o != k).all(|o| a[o] == 0.0);
                         (others && a[k].abs() == 1.0).then_some((k, a[k]))
@@ -124,8 +171,14 @@ impl Multibody {
 
     /// A workspace sized for this tree.
     pub fn workspace(&self) -> Workspace {
-        let n = self.n;
+        let n = self.nb;
+        let coupled = if self.coupling.is_some() { n } else { 0 };
         Workspace {
+            q_body: vec![0.0; coupled],
+            qd_body: vec![0.0; coupled],
+            qdd_body: vec![0.0; coupled],
+            tau_body: vec![0.0; coupled],
+            m_body: nalgebra::DMatrix::zeros(coupled, coupled),
             x: vec![Transform::identity(); n],
             world: vec![Transform::identity(); n],
             v: vec![Motion::zero(); n],
@@ -163,6 +216,13 @@ pub struct Workspace {
     pub(crate) d: Vec<f64>,
     pub(crate) u: Vec<f64>,
     pub(crate) c: Vec<Motion>,
+    /// Per-body joint positions, velocities, accelerations and forces, and the per-body mass matrix
+    /// (coupled models only; empty otherwise).
+    pub(crate) q_body: Vec<f64>,
+    pub(crate) qd_body: Vec<f64>,
+    pub(crate) qdd_body: Vec<f64>,
+    pub(crate) tau_body: Vec<f64>,
+    pub(crate) m_body: nalgebra::DMatrix<f64>,
 }
 
 /// `[h]×`, the cross-product matrix.

@@ -198,6 +198,16 @@ impl ActuatorsFile {
                     format!("`{joint}` is locked at {v}: a locked joint has no drive; remove this table or the lock"),
                 ));
             }
+            if let Some(m) = model.mimic_joints.iter().find(|m| m.joint.name == joint) {
+                return Err(err(
+                    Some(line),
+                    format!("[joints.{joint}]"),
+                    format!(
+                        "`{joint}` mimics `{}` (q = {} q_{} + {}): it follows its leader's drive and has none of its own; remove this table, or lock it (`[locked] {joint} = VALUE`)",
+                        m.leader, m.multiplier, m.leader, m.offset
+                    ),
+                ));
+            }
             if model.joint_index(&joint).is_none() {
                 let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
                 return Err(err(

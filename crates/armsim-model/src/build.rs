@@ -6,7 +6,10 @@ use std::path::Path;
 use nalgebra::{Isometry3, Matrix3, SymmetricEigen, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::error::{Location, ModelError, ModelWarning};
-use crate::model::{Body, Geometry, Joint, JointKind, Link, MassProperties, RobotModel, Shape};
+use crate::model::{
+    Body, BodyJoint, Geometry, Joint, JointKind, Link, MassProperties, MimicJoint, RobotModel,
+    Shape,
+};
 use crate::paths::PackagePaths;
 use crate::xml_check;
 
@@ -149,6 +152,84 @@ pub fn parse_urdf(
             at = next;
         }
     }
+    // Each follower's chain of mimics, composed down to the joint that mimics none:
+    // q_f = m1 (m2 q_r + o2) + o1 = (m1 m2) q_r + (m1 o2 + o1).
+    let mimic_data: BTreeMap<&str, (&str, f64, f64)> = robot
+        .joints
+        .iter()
+        .filter_map(|j| {
+            j.mimic.as_ref().map(|m| {
+                (
+                    j.name.as_str(),
+                    (
+                        m.joint.as_str(),
+                        m.multiplier.unwrap_or(1.0),
+                        m.offset.unwrap_or(0.0),
+                    ),
+                )
+            })
+        })
+        .collect();
+    let is_moving = |name: &str| {
+        robot
+            .joints
+            .iter()
+            .any(|k| k.name == name && !matches!(k.joint_type, urdf_rs::JointType::Fixed))
+    };
+    let mut couplings: BTreeMap<String, (String, f64, f64)> = BTreeMap::new();
+    for (&follower, &(leader, m1, o1)) in &mimic_data {
+        if !is_moving(follower) {
+            continue;
+        }
+        if !is_moving(leader) {
+            if robot.joints.iter().any(|k| k.name == leader) {
+                warnings.push(ModelWarning {
+                    location: at(joint_line(follower)),
+                    element: format!("<joint name=\"{follower}\">"),
+                    message: format!(
+                        "<mimic joint=\"{leader}\">: `{leader}` is a fixed joint; the joint is simulated as independent"
+                    ),
+                });
+            }
+            continue;
+        }
+        let j = robot
+            .joints
+            .iter()
+            .find(|k| k.name == follower)
+            .expect("listed");
+        if !(m1.is_finite() && o1.is_finite()) {
+            return Err(joint_err(
+                j,
+                format!("<mimic multiplier=\"{m1}\" offset=\"{o1}\">: expected finite numbers"),
+            ));
+        }
+        let (mut root, mut m, mut o) = (leader, m1, o1);
+        while let Some(&(next, m2, o2)) = mimic_data.get(root) {
+            if !is_moving(next) {
+                break;
+            }
+            o += m * o2;
+            m *= m2;
+            root = next;
+        }
+        couplings.insert(follower.to_string(), (root.to_string(), m, o));
+    }
+    // A follower of a locked joint is locked with it (unless it is locked itself).
+    let mut locked_at = options.locked.clone();
+    for (follower, (leader, m, o)) in &couplings {
+        if let (false, Some(&v)) = (locked_at.contains_key(follower), options.locked.get(leader)) {
+            locked_at.insert(follower.clone(), m * v + o);
+            warnings.push(ModelWarning {
+                location: at(joint_line(follower)),
+                element: format!("<joint name=\"{follower}\">"),
+                message: format!(
+                    "mimics `{leader}`, which is locked at {v}: locked with it at {}",
+                    m * v + o
+                ),
+            });
+        }
+    }
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&i| parent_joint[i].is_none())
         .collect();
@@ -261,7 +342,7 @@ pub fn parse_urdf(
                     ))
                 }
             };
-            let locked = kind.and_then(|k| options.locked.get(&j.name).map(|&v| (k, v)));
+            let locked = kind.and_then(|k| locked_at.get(&j.name).map(|&v| (k, v)));
             if let Some((kind, value)) = locked {
                 let (lower, upper) = match kind {
                     JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
@@ -322,14 +403,6 @@ pub fn parse_urdf(
                         });
                         std::mem::swap(&mut lower, &mut upper);
                     }
-                    if j.mimic.is_some() {
-                        warnings.push(ModelWarning {
-                            location: at(joint_line(&j.name)),
-                            element: format!("<joint name=\"{}\">", j.name),
-                            message: "<mimic> is ignored: the joint is simulated as independent"
-                                .into(),
-                        });
-                    }
                     let (damping, friction) = j
                         .dynamics
                         .as_ref()
@@ -344,7 +417,11 @@ pub fn parse_urdf(
                         velocity: j.limit.velocity,
                         damping,
                         friction,
-                        mimic: j.mimic.as_ref().map(|m| m.joint.clone()),
+                        mimic: j
+                            .mimic
+                            .as_ref()
+                            .filter(|_| !couplings.contains_key(&j.name))
+                            .map(|m| m.joint.clone()),
                         parent_link: j.parent.link.clone(),
                         child_link: j.child.link.clone(),
                     });
@@ -353,6 +430,14 @@ pub fn parse_urdf(
                         parent: body,
                         parent_from_joint: body_from_link * origin,
                         mass: MassProperties::zero(),
+                        joint: BodyJoint {
+                            name: j.name.clone(),
+                            kind,
+                            axis,
+                            dof: 0,
+                            multiplier: 1.0,
+                            offset: 0.0,
+                        },
                     });
                     next.push((c, Some(bodies.len() - 1), Isometry3::identity(), Some(li)));
                 }
@@ -392,6 +477,34 @@ pub fn parse_urdf(
             });
         }
     }
+    // Split the moving joints (one per body) into degrees of freedom and mimic followers.
+    let moving = std::mem::take(&mut joints);
+    let mut mimic_joints = Vec::new();
+    for (b, j) in moving.iter().enumerate() {
+        if !couplings.contains_key(&j.name) {
+            bodies[b].joint.dof = joints.len();
+            joints.push(j.clone());
+        }
+    }
+    for (b, j) in moving.iter().enumerate() {
+        let Some((leader, m, o)) = couplings.get(&j.name) else {
+            continue;
+        };
+        let dof = joints
+            .iter()
+            .position(|k| k.name == *leader)
+            .expect("a coupled follower's leader is a moving joint that is not locked");
+        bodies[b].joint.dof = dof;
+        bodies[b].joint.multiplier = *m;
+        bodies[b].joint.offset = *o;
+        mimic_joints.push(MimicJoint {
+            joint: j.clone(),
+            leader: leader.clone(),
+            multiplier: *m,
+            offset: *o,
+            body: b,
+        });
+    }
     // A body is created when its parent link is visited, after that link's own body: a parent body
     // always precedes its children. A massless moving body is fine when its subtree has mass (a
     // virtual link between two joints); a massless leaf would make the dynamics singular.
@@ -413,14 +526,14 @@ pub fn parse_urdf(
                 element,
                 message: format!(
                     "moves with joint `{}` but neither it nor the links it carries have mass: expected a positive <mass value>, or lock the joint (`[locked]` in actuators.toml)",
-                    joints[b].name
+                    body.joint.name
                 ),
             });
         }
         warnings.push(ModelWarning {
             location,
             element,
-            message: format!("massless link moved by joint `{}`; the links it carries give the joint its inertia", joints[b].name),
+            message: format!("massless link moved by joint `{}`; the links it carries give the joint its inertia", body.joint.name),
         });
     }
     let links: Vec<Link> = links
@@ -433,6 +546,7 @@ pub fn parse_urdf(
         root_link: robot.links[root].name.clone(),
         joints,
         bodies,
+        mimic_joints,
         links,
         fixed_joints,
         locked_joints,

@@ -6,8 +6,11 @@
 //! with resolved mesh paths; and the per-joint harmonic-drive parameters of `actuators.toml`.
 //!
 //! Errors name the file, the line (from a light XML pass, since urdf-rs gives none) and the element.
-//! Not supported: xacro (refused with a hint), floating/planar/spherical joints, `<mimic>` (the joint
-//! is simulated as independent, with a warning), transmissions and Gazebo tags (ignored).
+//! `<mimic>` followers are no degree of freedom: each body records the degree of freedom that moves it
+//! and the mimic's multiplier and offset ([`BodyJoint`]); a mimic of a joint that is not there is
+//! simulated as independent, with a warning; a follower of a locked joint is locked with it.
+//! Not supported: xacro (refused with a hint), floating/planar/spherical joints, transmissions and
+//! Gazebo tags (ignored).
 
 mod actuators;
 mod build;
@@ -19,7 +22,10 @@ mod xml_check;
 pub use actuators::{ActuatorsFile, JointActuator};
 pub use build::{load_urdf, parse_urdf, LoadOptions};
 pub use error::{Location, ModelError, ModelWarning};
-pub use model::{Body, Geometry, Joint, JointKind, Link, MassProperties, RobotModel, Shape};
+pub use model::{
+    Body, BodyJoint, Geometry, Joint, JointKind, Link, MassProperties, MimicJoint, RobotModel,
+    Shape,
+};
 pub use paths::PackagePaths;
 
 /// The pose type of the model (nalgebra's, f64).

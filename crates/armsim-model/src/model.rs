@@ -49,7 +49,8 @@ pub struct Joint {
     pub damping: f64,
     /// `<dynamics friction>` \[N·m\].
     pub friction: f64,
-    /// The joint this one mimics, if any (treated as independent).
+    /// A `<mimic>` leader that this model could not couple it to (no such moving joint): the joint
+    /// is then its own degree of freedom. Coupled followers are in [`RobotModel::mimic_joints`].
     pub mimic: Option<String>,
     /// The parent link's name.
     pub parent_link: String,
@@ -175,7 +176,34 @@ pub struct Link {
     pub collisions: Vec<Shape>,
 }
 
-/// A moving rigid body: one per moving joint; body `i` is moved by joint `i`.
+/// The joint that moves a body, and how it follows the degrees of freedom: its position is
+/// `multiplier · q[dof] + offset` (1 and 0 for a degree of freedom's own joint; a `<mimic>`
+/// follower's multiplier and offset, composed along a chain of mimics, otherwise).
+#[derive(Debug, Clone, PartialEq)]
+pub struct BodyJoint {
+    /// The URDF joint name.
+    pub name: String,
+    /// Revolute, continuous or prismatic.
+    pub kind: JointKind,
+    /// Unit axis in the joint (child body) frame.
+    pub axis: Unit<Vector3<f64>>,
+    /// The degree of freedom that moves it (an index into [`RobotModel::joints`]).
+    pub dof: usize,
+    /// d(joint position)/d(q\[dof\]).
+    pub multiplier: f64,
+    /// Joint position at q\[dof\] = 0 \[rad or m\].
+    pub offset: f64,
+}
+
+impl BodyJoint {
+    /// Whether the body's joint is its degree of freedom's own (not a follower).
+    pub fn is_own(&self) -> bool {
+        self.multiplier == 1.0 && self.offset == 0.0
+    }
+}
+
+/// A moving rigid body: one per moving joint. Without `<mimic>` followers body `i` is moved by
+/// degree of freedom `i`; a follower's body is moved by its leader's degree of freedom.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Body {
     /// Name of the link that starts the body.
@@ -187,6 +215,25 @@ pub struct Body {
     pub parent_from_joint: Isometry3<f64>,
     /// Mass properties of the body with every link merged into it, in the body frame.
     pub mass: MassProperties,
+    /// The joint that moves it.
+    pub joint: BodyJoint,
+}
+
+/// A joint that mimics another (`<mimic joint multiplier offset>`): no degree of freedom of its own,
+/// its position is `multiplier · q[leader] + offset`, the constraint exact in the Featherstone
+/// engine.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MimicJoint {
+    /// The joint as the URDF gives it (limits, effort).
+    pub joint: Joint,
+    /// The degree of freedom it follows (the end of its chain of mimics), by name.
+    pub leader: String,
+    /// Its multiplier, composed along the chain.
+    pub multiplier: f64,
+    /// Its offset, composed along the chain \[rad or m\].
+    pub offset: f64,
+    /// Its body.
+    pub body: usize,
 }
 
 /// An immutable robot: the tree from the root link (welded to the world at identity).
@@ -198,10 +245,12 @@ pub struct RobotModel {
     pub source: PathBuf,
     /// The root link's name.
     pub root_link: String,
-    /// Moving joints in tree order (index = degree of freedom = body).
+    /// The degrees of freedom: moving joints in tree order, `<mimic>` followers left out.
     pub joints: Vec<Joint>,
-    /// Moving bodies (index = joint).
+    /// Moving bodies in tree order (parents first); without followers, index = degree of freedom.
     pub bodies: Vec<Body>,
+    /// Joints coupled to a leader by `<mimic>` (not locked): no degree of freedom of their own.
+    pub mimic_joints: Vec<MimicJoint>,
     /// Every link.
     pub links: Vec<Link>,
     /// Names of fixed joints (merged).
@@ -217,6 +266,19 @@ impl RobotModel {
     /// Degrees of freedom.
     pub fn dof(&self) -> usize {
         self.joints.len()
+    }
+
+    /// Whether some body follows another's degree of freedom (`<mimic>`).
+    pub fn is_coupled(&self) -> bool {
+        !self.mimic_joints.is_empty()
+    }
+
+    /// Every body's joint position at the degrees of freedom `q` (one per body).
+    pub fn body_positions(&self, q: &[f64]) -> Vec<f64> {
+        self.bodies
+            .iter()
+            .map(|b| b.joint.multiplier * q[b.joint.dof] + b.joint.offset)
+            .collect()
     }
 
     /// Index of the joint named `name`.

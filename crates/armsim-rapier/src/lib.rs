@@ -15,6 +15,16 @@
 //! Collision shapes (box, cylinder, sphere, capsule) come from the URDF's `<collision>` elements when
 //! self-collision is switched on (off by default: then there are no colliders at all); jointed
 //! neighbours never collide, mesh collision shapes are skipped, and there is no ground or environment.
+//!
+//! A `<mimic>` follower (a body whose joint follows another degree of freedom, `q_f = m q_l + o`)
+//! is its own rapier DOF held to `m q_l + o` by a stiff implicit spring whose torque λ (from the
+//! step before) is applied to the leader as `−m λ`: the constraint force of the exact coupling, one
+//! step late. rapier has no joint-to-joint coupling for multibodies; the Featherstone engine
+//! enforces the constraint exactly. The reaction is explicit, so the spring is sized for the
+//! leader's side: `K = κ J/dt²`, `D = 2√κ J/dt` with `J = min(J_f, J_l/m²)` and κ =
+//! [`MIMIC_STIFFNESS`] (J_f: the follower's subtree about its axis, J_l: the leader's subtree less
+//! the follower's, at the zero pose), which keeps the explicit loop's `m² K dt²/J_l ≤ κ` and
+//! `m² D dt/J_l ≤ 2√κ` inside symplectic Euler's bounds (4 and 2).
 //! Not supported: prismatic joints (refused).
 
 use armsim_model::{Geometry, JointKind, RobotModel};
@@ -76,6 +86,28 @@ impl Default for RapierArmOptions {
     }
 }
 
+/// κ of a mimic follower's coupling spring, `K = κ J/dt²` (the crate docs): (ω·dt)² at the smaller
+/// of the two sides' inertias.
+pub const MIMIC_STIFFNESS: f64 = 0.25;
+
+/// A `<mimic>` follower's coupling, per [`RapierArm`] body indices.
+#[derive(Debug, Clone)]
+struct Follower {
+    /// The follower's body.
+    body: usize,
+    /// Its leader's degree of freedom.
+    dof: usize,
+    /// q_f = multiplier · q_l + offset.
+    multiplier: f64,
+    offset: f64,
+    /// J = min(J_f, J_l/m²) \[kg·m²\].
+    inertia: f64,
+    /// The coupling torque of the last step \[N·m\].
+    last_torque: f64,
+    /// The leader's velocity at the start of the last step \[rad/s\].
+    last_leader_velocity: f64,
+}
+
 /// Index of a revolute joint's angle in rapier's 6-DOF spatial layout (angular X).
 const ANG_X: usize = 3;
 
@@ -101,6 +133,9 @@ pub struct RapierArm {
     joints: Vec<MultibodyJointHandle>,
     parents: Vec<Option<usize>>,
     axes: Vec<DVec3>,
+    /// Per degree of freedom, its body.
+    dof_body: Vec<usize>,
+    followers: Vec<Follower>,
     q: Vec<f64>,
     qd: Vec<f64>,
     torque: Vec<f64>,
@@ -146,7 +181,8 @@ impl RapierArm {
         let mut bodies = Vec::with_capacity(model.dof());
         let mut joints = Vec::with_capacity(model.dof());
         let mut axes = Vec::with_capacity(model.dof());
-        for (body, joint) in model.bodies.iter().zip(&model.joints) {
+        for body in &model.bodies {
+            let joint = &body.joint;
             if joint.kind == JointKind::Prismatic {
                 return Err(RapierError::Prismatic {
                     joint: joint.name.clone(),
@@ -217,6 +253,40 @@ impl RapierArm {
             }
         }
         let n = model.dof();
+        let mut dof_body = vec![0; n];
+        for (b, body) in model.bodies.iter().enumerate() {
+            if body.joint.is_own() {
+                dof_body[body.joint.dof] = b;
+            }
+        }
+        let followers = model
+            .bodies
+            .iter()
+            .enumerate()
+            .filter(|(_, body)| !body.joint.is_own())
+            .map(|(b, body)| {
+                let j = &body.joint;
+                let leader = dof_body[j.dof];
+                let follower_side = subtree(model, b);
+                let leader_side: Vec<usize> = subtree(model, leader)
+                    .into_iter()
+                    .filter(|x| !follower_side.contains(x))
+                    .collect();
+                let j_f = inertia_about_axis(model, b, &follower_side);
+                let j_l = inertia_about_axis(model, leader, &leader_side);
+                Follower {
+                    body: b,
+                    dof: j.dof,
+                    multiplier: j.multiplier,
+                    offset: j.offset,
+                    inertia: j_f
+                        .min(j_l / (j.multiplier * j.multiplier).max(1e-12))
+                        .max(1e-9),
+                    last_torque: 0.0,
+                    last_leader_velocity: 0.0,
+                }
+            })
+            .collect();
         let mut arm = RapierArm {
             world,
             base,
@@ -224,6 +294,8 @@ impl RapierArm {
             joints,
             parents: model.bodies.iter().map(|b| b.parent).collect(),
             axes,
+            dof_body,
+            followers,
             q: vec![0.0; n],
             qd: vec![0.0; n],
             torque: vec![0.0; n],
@@ -237,7 +309,11 @@ impl RapierArm {
             mb.set_self_contacts_enabled(self_collision);
         }
         for (j, d) in damping.iter().enumerate() {
-            if let Some((mb, link)) = arm.world.multibody_joints.get_mut(arm.joints[j]) {
+            if let Some((mb, link)) = arm
+                .world
+                .multibody_joints
+                .get_mut(arm.joints[arm.dof_body[j]])
+            {
                 let idx = mb.link(link).map(|l| l.assembly_id());
                 if let Some(idx) = idx {
                     mb.damping_mut()[idx] = *d;
@@ -291,28 +367,57 @@ impl RapierArm {
         let Some((mb, _)) = self.world.multibody_joints.get_mut(*first) else {
             return;
         };
+        // Per body: its degree of freedom's value, or its leader's times the mimic's multiplier.
+        let mut q_body: Vec<f64> = self.dof_body.iter().map(|_| 0.0).collect();
+        q_body.resize(self.bodies.len(), 0.0);
+        let mut qd_body = q_body.clone();
+        for (j, &b) in self.dof_body.iter().enumerate() {
+            q_body[b] = q[j];
+            qd_body[b] = qd[j];
+        }
+        for f in &self.followers {
+            q_body[f.body] = f.multiplier * q[f.dof] + f.offset;
+            qd_body[f.body] = f.multiplier * qd[f.dof];
+        }
         let mut disp = vec![0.0; mb.ndofs()];
-        for (j, id) in ids.iter().enumerate() {
+        for (b, id) in ids.iter().enumerate() {
             if let Some((idx, current)) = id {
-                disp[*idx] = q[j] - current;
+                disp[*idx] = q_body[b] - current;
             }
         }
         mb.apply_displacements(&disp);
         {
             let mut v = mb.generalized_velocity_mut();
-            for (j, id) in ids.iter().enumerate() {
+            for (b, id) in ids.iter().enumerate() {
                 if let Some((idx, _)) = id {
-                    v[*idx] = qd[j];
+                    v[*idx] = qd_body[b];
                 }
             }
         }
         mb.forward_kinematics(&self.world.bodies, true);
         mb.update_rigid_bodies(&mut self.world.bodies, true);
+        for f in &mut self.followers {
+            f.last_torque = 0.0;
+            f.last_leader_velocity = qd[f.dof];
+        }
         self.read_state();
     }
 
+    /// A body's joint position and velocity.
+    fn body_state(&self, b: usize) -> (f64, f64) {
+        self.world
+            .multibody_joints
+            .get(self.joints[b])
+            .and_then(|(mb, l)| {
+                mb.link(l)
+                    .map(|link| (link.joint().coords()[ANG_X], mb.joint_velocity(link)[0]))
+            })
+            .unwrap_or((0.0, 0.0))
+    }
+
     fn read_state(&mut self) {
-        for (j, &h) in self.joints.iter().enumerate() {
+        for (j, &b) in self.dof_body.iter().enumerate() {
+            let h = self.joints[b];
             if let Some((mb, l)) = self.world.multibody_joints.get(h) {
                 if let Some(link) = mb.link(l) {
                     self.q[j] = link.joint().coords()[ANG_X];
@@ -336,18 +441,38 @@ impl RapierArm {
                 rb.reset_torques(false);
             }
         }
-        for (j, &h) in self.joints.iter().enumerate() {
-            if let Some((mb, l)) = self.world.multibody_joints.get_mut(h) {
-                if let Some(link) = mb.link_mut(l) {
-                    link.joint.set_spring(ANG_X, stiffness[j], target_q[j]);
-                }
-            }
-            let tau = self.torque[j] + extra_torque[j];
+        // Joint torque per body: the degrees of freedom's own, then each follower's coupling spring
+        // (implicit, toward m q_l + o; its damping's m·q̇_l part explicit) and its reaction −m λ on
+        // the leader, λ from the step before.
+        let mut body_torque = vec![0.0; self.bodies.len()];
+        for j in 0..self.dof_body.len() {
+            let b = self.dof_body[j];
+            self.set_spring(b, stiffness[j], target_q[j], None);
+            body_torque[b] += self.torque[j] + extra_torque[j];
+        }
+        // The spring pulls toward the leader's position at the end of the step, predicted from its
+        // velocity extrapolated by the last step's change (the spring is implicit: it acts at q⁺);
+        // toward its position now, the lag m·q̇_l·dt would act on the leader as a damping of K·m²·dt
+        // (measured: the parallelogram's lift four times too slow).
+        let mut applied = Vec::with_capacity(self.followers.len());
+        for i in 0..self.followers.len() {
+            let f = self.followers[i].clone();
+            let (k, d) = Self::coupling_spring(f.inertia, dt);
+            let v_next = 2.0 * self.qd[f.dof] - f.last_leader_velocity;
+            let target = f.multiplier * (self.q[f.dof] + dt * v_next) + f.offset;
+            let target_qd = f.multiplier * v_next;
+            self.set_spring(f.body, k, target, Some(d));
+            body_torque[f.body] += d * target_qd;
+            body_torque[self.dof_body[f.dof]] -= f.multiplier * f.last_torque;
+            self.followers[i].last_leader_velocity = self.qd[f.dof];
+            applied.push((k, d, target, target_qd));
+        }
+        for (b, &tau) in body_torque.iter().enumerate() {
             if tau != 0.0 {
-                let rot = self.world.bodies[self.bodies[j]].position().rotation;
-                let axis = rot * self.axes[j];
-                self.world.bodies[self.bodies[j]].add_torque(axis * tau, false);
-                let parent = self.parents[j].map_or(self.base, |p| self.bodies[p]);
+                let rot = self.world.bodies[self.bodies[b]].position().rotation;
+                let axis = rot * self.axes[b];
+                self.world.bodies[self.bodies[b]].add_torque(axis * tau, false);
+                let parent = self.parents[b].map_or(self.base, |p| self.bodies[p]);
                 if parent != self.base {
                     self.world.bodies[parent].add_torque(-axis * tau, false);
                 }
@@ -355,5 +480,72 @@ impl RapierArm {
         }
         self.world.step();
         self.read_state();
+        // λ: what the spring applied over the step (implicit: at the follower's end-of-step state).
+        for (i, (k, d, target, target_qd)) in applied.into_iter().enumerate() {
+            let (qf, qdf) = self.body_state(self.followers[i].body);
+            self.followers[i].last_torque = k * (target - qf) + d * (target_qd - qdf);
+        }
     }
+
+    /// A follower's coupling spring (K, D) at J = `inertia` and step `dt` (the crate docs).
+    fn coupling_spring(inertia: f64, dt: f64) -> (f64, f64) {
+        let w = MIMIC_STIFFNESS.sqrt() / dt;
+        (inertia * w * w, 2.0 * inertia * w)
+    }
+
+    /// Body `b`'s implicit joint spring, and (given) its implicit damping.
+    fn set_spring(&mut self, b: usize, stiffness: f64, target: f64, damping: Option<f64>) {
+        if let Some((mb, l)) = self.world.multibody_joints.get_mut(self.joints[b]) {
+            let idx = mb.link(l).map(|x| x.assembly_id());
+            if let Some(link) = mb.link_mut(l) {
+                link.joint.set_spring(ANG_X, stiffness, target);
+            }
+            if let (Some(d), Some(idx)) = (damping, idx) {
+                mb.damping_mut()[idx] = d;
+            }
+        }
+    }
+
+    /// Each `<mimic>` follower's joint position less `m q_l + o`, the coupling's error \[rad\].
+    pub fn coupling_errors(&self) -> Vec<f64> {
+        self.followers
+            .iter()
+            .map(|f| self.body_state(f.body).0 - (f.multiplier * self.q[f.dof] + f.offset))
+            .collect()
+    }
+}
+
+/// Body `b` and every body it carries.
+fn subtree(model: &RobotModel, b: usize) -> Vec<usize> {
+    let mut out = vec![b];
+    for (i, body) in model.bodies.iter().enumerate().skip(b + 1) {
+        if body.parent.is_some_and(|p| out.contains(&p)) {
+            out.push(i);
+        }
+    }
+    out
+}
+
+/// The moment of inertia of `bodies` about body `b`'s joint axis, every joint at zero \[kg·m²\].
+fn inertia_about_axis(model: &RobotModel, b: usize, bodies: &[usize]) -> f64 {
+    let mut world = Vec::with_capacity(model.bodies.len());
+    for body in &model.bodies {
+        let parent = body
+            .parent
+            .map_or(armsim_model::IsometryF64::identity(), |p| world[p]);
+        world.push(parent * body.parent_from_joint);
+    }
+    let origin = world[b].translation.vector;
+    let axis = world[b].rotation * model.bodies[b].joint.axis.into_inner();
+    bodies
+        .iter()
+        .map(|&i| {
+            let m = &model.bodies[i].mass;
+            let com = world[i].translation.vector + world[i].rotation * m.com;
+            let d = com - origin;
+            let r2 = d.dot(&d) - axis.dot(&d).powi(2);
+            let a_body = world[i].rotation.inverse() * axis;
+            a_body.dot(&(m.inertia_com * a_body)) + m.mass * r2
+        })
+        .sum()
 }

@@ -139,13 +139,17 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
         }
     }
     let mut locked = Vec::new();
-    for j in &free.joints {
+    let followers = free
+        .mimic_joints
+        .iter()
+        .map(|m| (&m.joint, Some(&m.leader)));
+    for (j, leader) in free.joints.iter().map(|j| (j, None)).chain(followers) {
         let why = if j.kind == JointKind::Prismatic {
             Some("prismatic (a gripper finger or a linear axis): no harmonic drive".to_string())
         } else {
-            j.mimic
-                .as_ref()
-                .map(|leader| format!("mimics `{leader}`: held instead of coupled"))
+            leader.map(|leader| {
+                format!("mimics `{leader}`: held (delete this line to couple it to `{leader}`)")
+            })
         };
         if let Some(why) = why {
             let value = 0.0_f64.clamp(j.lower, j.upper);
