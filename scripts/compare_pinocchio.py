@@ -23,7 +23,10 @@ def compare(armsim, spec, count=20, seed=3):
     urdf = parts[0]
     pkg = ["--package-path", parts[1]] if len(parts) > 1 else []
     # mimic=True: a <mimic> follower is no degree of freedom (JointModelMimic, nq = 0), as in armsim.
-    model = pin.buildModelFromUrdf(urdf, mimic=True)
+    try:
+        model = pin.buildModelFromUrdf(urdf, mimic=True)
+    except ValueError as e:  # e.g. a mimic of a joint that is not in the file (armsim: independent)
+        return {"urdf": urdf, "error": f"pinocchio: {e}"}
     data = model.createData()
     rng = np.random.default_rng(seed)
     names = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nq > 0]

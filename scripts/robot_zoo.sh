@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # `armsim robot init` + `armsim run` on published arms from the example-robot-data PyPI package, on both
 # engines, and a table of the results (README, "Adding your robot in two commands"). Nothing of the
-# package is committed: it is installed into a scratch venv.
-#   python3 -m venv /tmp/erd && /tmp/erd/bin/pip install example-robot-data
+# package is committed: it is installed into a scratch venv. With pybullet in the same venv, its
+# xArm6 with gripper (a revolute gripper drive whose five knuckles and fingers mimic it) runs too.
+#   python3 -m venv /tmp/erd && /tmp/erd/bin/pip install example-robot-data [pybullet]
 #   scripts/robot_zoo.sh /tmp/erd [OUT]        (release build of armsim first)
+#   ZOO_ONLY="xarm6_with_gripper" scripts/robot_zoo.sh /tmp/erd   (a subset; the table skips the rest)
 set -euo pipefail
 venv=${1:?usage: robot_zoo.sh VENV [OUT]}
 out=${2:-/tmp/zoo}
@@ -11,13 +13,20 @@ armsim=${ARMSIM:-target/release/armsim}
 pkg=$(ls -d "$venv"/lib/python3*/site-packages/cmeel.prefix/share/example-robot-data)
 robots="$pkg/robots"
 mkdir -p "$out"
+urdfs=""
 for u in ur_description/urdf/ur5_robot.urdf ur_description/urdf/ur10_robot.urdf \
          panda_description/urdf/panda.urdf kinova_description/robots/kinova.urdf \
          z1_description/urdf/z1.urdf so_arm_description/urdf/so100.urdf \
          xarm_description/urdf/xarm7.urdf; do
-  name=$(basename "$u" .urdf)
+  urdfs="$urdfs $robots/$u"
+done
+bullet=$(ls -d "$venv"/lib/python3*/site-packages/pybullet_data 2>/dev/null || true)
+if [ -n "$bullet" ]; then urdfs="$urdfs $bullet/xarm/xarm6_with_gripper.urdf"; fi
+for urdf in $urdfs; do
+  name=$(basename "$urdf" .urdf)
+  if [ -n "${ZOO_ONLY:-}" ] && ! [[ " $ZOO_ONLY " == *" $name "* ]]; then continue; fi
   rm -rf "$out/$name" "$out/run_$name" "$out/run_${name}_featherstone"
-  "$armsim" robot init "$robots/$u" --package-path "example-robot-data=$pkg" --out "$out/$name" \
+  "$armsim" robot init "$urdf" --package-path "example-robot-data=$pkg" --out "$out/$name" \
     > "$out/$name.init.log" 2>&1
   "$armsim" robot check "$out/$name" > "$out/$name.check.log" 2>&1
   /usr/bin/time -f "%e" -o "$out/$name.rapier.time" \
@@ -32,9 +41,11 @@ python3 - "$out" <<'PY'
 import json, sys, os
 out = sys.argv[1]
 rows = []
-for name in ["ur5_robot", "ur10_robot", "panda", "kinova", "z1", "so100", "xarm7"]:
+for name in ["ur5_robot", "ur10_robot", "panda", "kinova", "z1", "so100", "xarm7", "xarm6_with_gripper"]:
     for eng in ["rapier", "featherstone"]:
         d = f"{out}/run_{name}" + ("" if eng == "rapier" else "_featherstone")
+        if not os.path.exists(f"{d}/summary.json"):
+            continue
         s = json.load(open(f"{d}/summary.json"))
         wall = open(f"{out}/{name}.{eng}.time").read().strip()
         worst = max(j["drive"]["peak_motor_torque"] for j in s["joints"])

@@ -183,3 +183,74 @@ fn what_cannot_be_sized_is_refused_naming_the_joint() {
         "{e}"
     );
 }
+
+/// `robot init` of the parallelogram fixture couples `level` to `lift` (it mimics a drive) instead
+/// of locking it, locks the prismatic finger and its follower with it, and sizes `lift` for the
+/// coupled load: the forearm as a point mass at the level joint, 5.62 N·m (link side) by hand
+/// (9.81 × (1.5 × 0.15 + 1.16 × 0.3) = 5.62), below the 7.48 N·m of `level` locked straight. The
+/// folder passes `robot check`, and its experiment runs one repetition of PD alone on both engines
+/// with every hold settled.
+#[test]
+fn a_mimic_of_a_drive_is_coupled_by_robot_init() {
+    use armsim_sim::arm::experiment::run_experiment;
+    use armsim_sim::arm::run::HoldEnd;
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let mut plan = plan_robot(
+        Path::new("tests/fixtures/mimic_arm/robot.urdf"),
+        &InitOptions::default(),
+    )
+    .unwrap();
+    let locked: Vec<&str> = plan.locked.iter().map(|(n, _, _)| n.as_str()).collect();
+    assert_eq!(locked, ["finger_left", "finger_right"]);
+    let drives: Vec<&str> = plan.drives.iter().map(|d| d.name.as_str()).collect();
+    assert_eq!(drives, ["yaw", "lift"]);
+    let lift_load = plan.drives[1].load.worst_gravity_load.abs();
+    let by_hand = 9.81 * (1.5 * 0.15 + (0.8 + 0.3 + 0.06) * 0.3);
+    assert!(
+        (lift_load - by_hand).abs() < 0.01 * by_hand,
+        "{lift_load} vs {by_hand}"
+    );
+    assert!(plan
+        .warnings
+        .iter()
+        .any(|w| w.contains("level") && w.contains("coupled")));
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("mimic");
+    write_robot_folder(&mut plan, &out, &[], false).unwrap();
+    for c in check_robot(&out, None, &[], 1e-3).unwrap() {
+        assert!(c.holds_load, "{}: {c:?}", c.name);
+    }
+    let text = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
+    for engine in [
+        armsim_sim::engine::EngineKind::Featherstone,
+        armsim_sim::engine::EngineKind::Rapier,
+    ] {
+        let mut spec = ExperimentSpec::parse(&text, "experiment.toml").unwrap();
+        spec.spec_dir = out.clone();
+        spec.engine = engine;
+        spec.modes = vec![armsim_control::CompensationMode::None];
+        spec.repetitions = 1;
+        spec.outputs.video = false;
+        let arm = prepare(&spec, "experiment.toml").unwrap();
+        assert_eq!(arm.model.mimic_joints.len(), 1);
+        let make = move |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
+            match engine {
+                armsim_sim::engine::EngineKind::Featherstone => Box::new(
+                    armsim_sim::engine::FeatherstoneEngine::new(arm.multibody.clone(), &arm.home),
+                ),
+                armsim_sim::engine::EngineKind::Rapier => {
+                    Box::new(armsim_sim::arm::setup::rapier_engine(arm).unwrap())
+                }
+            }
+        };
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let runs = run_experiment(&arm, &make, &cancel, &|_, _| {}).unwrap();
+        let rep = &runs[0].repetitions[0];
+        assert_eq!(
+            rep.hold_end,
+            vec![HoldEnd::Settled, HoldEnd::Settled],
+            "{engine:?}"
+        );
+    }
+}

@@ -314,7 +314,8 @@ enum SweepCommand {
 #[derive(Debug, Subcommand)]
 enum RobotCommand {
     /// Write a robot folder for a URDF (never copied): actuators.toml sized from the URDF,
-    /// experiment.toml, README.md; prismatic and mimicking joints locked.
+    /// experiment.toml, README.md; prismatic joints locked (and what mimics them), a mimic of a
+    /// drive coupled to it.
     Init {
         /// The URDF.
         urdf: PathBuf,

@@ -437,6 +437,7 @@ pub fn parse_urdf(
                             dof: 0,
                             multiplier: 1.0,
                             offset: 0.0,
+                            follower: false,
                         },
                     });
                     next.push((c, Some(bodies.len() - 1), Isometry3::identity(), Some(li)));
@@ -497,6 +498,7 @@ pub fn parse_urdf(
         bodies[b].joint.dof = dof;
         bodies[b].joint.multiplier = *m;
         bodies[b].joint.offset = *o;
+        bodies[b].joint.follower = true;
         mimic_joints.push(MimicJoint {
             joint: j.clone(),
             leader: leader.clone(),

@@ -193,12 +193,15 @@ pub struct BodyJoint {
     pub multiplier: f64,
     /// Joint position at q\[dof\] = 0 \[rad or m\].
     pub offset: f64,
+    /// Whether it is a `<mimic>` follower (multiplier 1 and offset 0 do not say: a finger that
+    /// mimics another one-to-one is still a follower).
+    pub follower: bool,
 }
 
 impl BodyJoint {
     /// Whether the body's joint is its degree of freedom's own (not a follower).
     pub fn is_own(&self) -> bool {
-        self.multiplier == 1.0 && self.offset == 0.0
+        !self.follower
     }
 }
 

@@ -21,10 +21,11 @@
 //! step before) is applied to the leader as `−m λ`: the constraint force of the exact coupling, one
 //! step late. rapier has no joint-to-joint coupling for multibodies; the Featherstone engine
 //! enforces the constraint exactly. The reaction is explicit, so the spring is sized for the
-//! leader's side: `K = κ J/dt²`, `D = 2√κ J/dt` with `J = min(J_f, J_l/m²)` and κ =
+//! leader's side: `K = κ J/dt²`, `D = 2√κ J/dt` with `J = min(J_f, J_l/(N m²))` and κ =
 //! [`MIMIC_STIFFNESS`] (J_f: the follower's subtree about its axis, J_l: the leader's subtree less
-//! the follower's, at the zero pose), which keeps the explicit loop's `m² K dt²/J_l ≤ κ` and
-//! `m² D dt/J_l ≤ 2√κ` inside symplectic Euler's bounds (4 and 2).
+//! its followers', at the zero pose, N: the leader's followers), which keeps the sum of the explicit
+//! loops, `Σ m² K dt²/J_l ≤ κ` and `Σ m² D dt/J_l ≤ 2√κ`, inside the bounds of a one-step-late
+//! feedback.
 //! Not supported: prismatic joints (refused).
 
 use armsim_model::{Geometry, JointKind, RobotModel};
@@ -259,32 +260,16 @@ impl RapierArm {
                 dof_body[body.joint.dof] = b;
             }
         }
-        let followers = model
-            .bodies
-            .iter()
-            .enumerate()
-            .filter(|(_, body)| !body.joint.is_own())
-            .map(|(b, body)| {
-                let j = &body.joint;
-                let leader = dof_body[j.dof];
-                let follower_side = subtree(model, b);
-                let leader_side: Vec<usize> = subtree(model, leader)
-                    .into_iter()
-                    .filter(|x| !follower_side.contains(x))
-                    .collect();
-                let j_f = inertia_about_axis(model, b, &follower_side);
-                let j_l = inertia_about_axis(model, leader, &leader_side);
-                Follower {
-                    body: b,
-                    dof: j.dof,
-                    multiplier: j.multiplier,
-                    offset: j.offset,
-                    inertia: j_f
-                        .min(j_l / (j.multiplier * j.multiplier).max(1e-12))
-                        .max(1e-9),
-                    last_torque: 0.0,
-                    last_leader_velocity: 0.0,
-                }
+        let followers = coupling_springs(model)
+            .into_iter()
+            .map(|c| Follower {
+                body: c.body,
+                dof: model.bodies[c.body].joint.dof,
+                multiplier: model.bodies[c.body].joint.multiplier,
+                offset: model.bodies[c.body].joint.offset,
+                inertia: c.inertia,
+                last_torque: 0.0,
+                last_leader_velocity: 0.0,
             })
             .collect();
         let mut arm = RapierArm {
@@ -515,6 +500,112 @@ impl RapierArm {
     }
 }
 
+/// How rapier couples one `<mimic>` follower (the crate docs).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CouplingSpring {
+    /// The follower's body.
+    pub body: usize,
+    /// The follower's joint name.
+    pub follower: String,
+    /// Its leader's name.
+    pub leader: String,
+    /// J = min(J_f, J_l/(N m²)) \[kg·m²\]: K = κ J/dt².
+    pub inertia: f64,
+    /// J_f, the follower's subtree about its axis \[kg·m²\].
+    pub follower_inertia: f64,
+    /// The follower subtree's largest gravity torque about its axis, |m g| times its centre of
+    /// mass's distance from the axis, at 9.81 m/s² \[N·m\].
+    pub gravity_torque: f64,
+}
+
+impl CouplingSpring {
+    /// The coupling's stiffness K at step `dt` \[N·m/rad\].
+    pub fn stiffness(&self, dt: f64) -> f64 {
+        MIMIC_STIFFNESS * self.inertia / (dt * dt)
+    }
+
+    /// The follower's lag behind `m q_l + o` under its own gravity torque alone, `τ_g/K` \[rad\]:
+    /// large where the leader's side limits K (a light gripper drive carrying heavier fingers).
+    pub fn gravity_lag(&self, dt: f64) -> f64 {
+        self.gravity_torque / self.stiffness(dt)
+    }
+}
+
+/// The coupling spring of every `<mimic>` follower of `model`, in body order.
+pub fn coupling_springs(model: &RobotModel) -> Vec<CouplingSpring> {
+    let mut dof_body = vec![0; model.dof()];
+    for (b, body) in model.bodies.iter().enumerate() {
+        if body.joint.is_own() {
+            dof_body[body.joint.dof] = b;
+        }
+    }
+    let follower_bodies: Vec<usize> = (0..model.bodies.len())
+        .filter(|&b| !model.bodies[b].joint.is_own())
+        .collect();
+    follower_bodies
+        .iter()
+        .map(|&b| {
+            let j = &model.bodies[b].joint;
+            let leader = dof_body[j.dof];
+            // The leader's explicit budget is shared by its followers, and its side excludes every
+            // one of their subtrees.
+            let siblings: Vec<usize> = follower_bodies
+                .iter()
+                .copied()
+                .filter(|&f| model.bodies[f].joint.dof == j.dof)
+                .collect();
+            let follower_sides: Vec<usize> =
+                siblings.iter().flat_map(|&f| subtree(model, f)).collect();
+            let leader_side: Vec<usize> = subtree(model, leader)
+                .into_iter()
+                .filter(|x| !follower_sides.contains(x))
+                .collect();
+            let own = subtree(model, b);
+            let j_f = inertia_about_axis(model, b, &own);
+            let j_l = inertia_about_axis(model, leader, &leader_side);
+            let share = siblings.len() as f64 * (j.multiplier * j.multiplier).max(1e-12);
+            CouplingSpring {
+                body: b,
+                follower: j.name.clone(),
+                leader: model.joints[j.dof].name.clone(),
+                inertia: j_f.min(j_l / share).max(1e-9),
+                follower_inertia: j_f,
+                gravity_torque: gravity_torque_about_axis(model, b, &own),
+            }
+        })
+        .collect()
+}
+
+/// World poses of every body with every joint at zero.
+fn zero_pose(model: &RobotModel) -> Vec<armsim_model::IsometryF64> {
+    let mut world: Vec<armsim_model::IsometryF64> = Vec::with_capacity(model.bodies.len());
+    for body in &model.bodies {
+        let parent = body
+            .parent
+            .map_or(armsim_model::IsometryF64::identity(), |p| world[p]);
+        world.push(parent * body.parent_from_joint);
+    }
+    world
+}
+
+/// |m g| × the distance of `bodies`' centre of mass from body `b`'s axis, at the zero pose \[N·m\].
+fn gravity_torque_about_axis(model: &RobotModel, b: usize, bodies: &[usize]) -> f64 {
+    let world = zero_pose(model);
+    let origin = world[b].translation.vector;
+    let axis = world[b].rotation * model.bodies[b].joint.axis.into_inner();
+    let (mut m, mut first) = (0.0, origin * 0.0);
+    for &i in bodies {
+        let mass = &model.bodies[i].mass;
+        m += mass.mass;
+        first += (world[i].translation.vector + world[i].rotation * mass.com) * mass.mass;
+    }
+    if m <= 0.0 {
+        return 0.0;
+    }
+    let d = first / m - origin;
+    9.81 * m * (d.dot(&d) - axis.dot(&d).powi(2)).max(0.0).sqrt()
+}
+
 /// Body `b` and every body it carries.
 fn subtree(model: &RobotModel, b: usize) -> Vec<usize> {
     let mut out = vec![b];
@@ -528,13 +619,7 @@ fn subtree(model: &RobotModel, b: usize) -> Vec<usize> {
 
 /// The moment of inertia of `bodies` about body `b`'s joint axis, every joint at zero \[kg·m²\].
 fn inertia_about_axis(model: &RobotModel, b: usize, bodies: &[usize]) -> f64 {
-    let mut world = Vec::with_capacity(model.bodies.len());
-    for body in &model.bodies {
-        let parent = body
-            .parent
-            .map_or(armsim_model::IsometryF64::identity(), |p| world[p]);
-        world.push(parent * body.parent_from_joint);
-    }
+    let world = zero_pose(model);
     let origin = world[b].translation.vector;
     let axis = world[b].rotation * model.bodies[b].joint.axis.into_inner();
     bodies

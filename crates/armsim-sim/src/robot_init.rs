@@ -2,8 +2,8 @@
 //! edited; the folder's `robot.toml` refers to it. It holds `actuators.toml` (every drive sized by
 //! [`crate::sizing`], each value with a comment saying where it came from), `experiment.toml` (every
 //! drive out and back, holds until settled, +20% friction on the two most loaded joints, all three
-//! modes) and `README.md` (the numbers and the warnings). Prismatic joints and joints that mimic
-//! another are locked.
+//! modes) and `README.md` (the numbers and the warnings). Prismatic joints are locked; a joint that
+//! mimics another is locked with it where its leader is locked, and is coupled to it otherwise.
 //!
 //! And `armsim robot check`: per joint, the gravity load against the torque limit, the torsion mode
 //! against the step, the friction size against the torque limit, and the networks' expected range.
@@ -138,22 +138,36 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
             }
         }
     }
-    let mut locked = Vec::new();
-    let followers = free
-        .mimic_joints
-        .iter()
-        .map(|m| (&m.joint, Some(&m.leader)));
-    for (j, leader) in free.joints.iter().map(|j| (j, None)).chain(followers) {
-        let why = if j.kind == JointKind::Prismatic {
-            Some("prismatic (a gripper finger or a linear axis): no harmonic drive".to_string())
-        } else {
-            leader.map(|leader| {
-                format!("mimics `{leader}`: held (delete this line to couple it to `{leader}`)")
-            })
-        };
-        if let Some(why) = why {
+    // Prismatic joints are locked at their zero within the limits; a `<mimic>` follower is locked
+    // with its leader where the leader is locked (at m·v + o, what the loader would do), and is
+    // otherwise coupled to it (the leader's drive then carries it).
+    let mut locked: Vec<(String, f64, String)> = Vec::new();
+    for j in &free.joints {
+        if j.kind == JointKind::Prismatic {
             let value = 0.0_f64.clamp(j.lower, j.upper);
-            locked.push((j.name.clone(), value, why));
+            let why = "prismatic (a gripper finger or a linear axis): no harmonic drive";
+            locked.push((j.name.clone(), value, why.to_string()));
+        }
+    }
+    let mut coupled = Vec::new();
+    for m in &free.mimic_joints {
+        match locked
+            .iter()
+            .find(|(n, _, _)| *n == m.leader)
+            .map(|(_, v, _)| *v)
+        {
+            Some(v) => {
+                let value = m.multiplier * v + m.offset;
+                let why = format!(
+                    "mimics `{}`, which is locked at {v}: locked with it",
+                    m.leader
+                );
+                locked.push((m.joint.name.clone(), value, why));
+            }
+            None => coupled.push(format!(
+                "{}: follows `{}` (q = {} q_{} + {}), coupled: `{}`'s drive carries it",
+                m.joint.name, m.leader, m.multiplier, m.leader, m.offset, m.leader
+            )),
         }
     }
     let lock_map: BTreeMap<String, f64> = locked.iter().map(|(n, v, _)| (n.clone(), *v)).collect();
@@ -208,6 +222,7 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
             warnings.push(format!("{}: {n}", d.name));
         }
     }
+    warnings.extend(coupled);
     for (name, v, why) in &locked {
         warnings.push(format!("{name}: locked at {v} ({why})"));
     }

@@ -73,6 +73,9 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
     warnings.extend(torsion_warnings(
         spec, &model, &multibody, &springs, &home, &actuators,
     ));
+    if spec.engine == crate::engine::EngineKind::Rapier {
+        warnings.extend(coupling_warnings(&model, spec.physics_dt));
+    }
     Ok(ArmModel {
         spec: spec.clone(),
         model,
@@ -88,6 +91,33 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         needs,
         warnings,
     })
+}
+
+/// A `<mimic>` follower that rapier's coupling spring lets lag more than this behind
+/// `m q_l + o` under its own weight is warned of \[rad\] (0.057°, about the dead band).
+pub const COUPLING_LAG_WARNING: f64 = 1e-3;
+
+/// Followers whose rapier coupling is soft: the leader's side limits the spring (a light gripper
+/// drive carrying heavier knuckles and fingers), so the follower lags under its own weight.
+fn coupling_warnings(model: &RobotModel, dt: f64) -> Vec<String> {
+    armsim_rapier::coupling_springs(model)
+        .iter()
+        .filter(|c| c.gravity_lag(dt) > COUPLING_LAG_WARNING)
+        .map(|c| {
+            format!(
+                "warning: {}: follows `{}` (<mimic>); rapier couples it by a spring of {:.3e} N·m/rad{}, which lets it lag up to {:.3}° behind its leader under its own weight; engine = \"featherstone\" couples it exactly",
+                c.follower,
+                c.leader,
+                c.stiffness(dt),
+                if c.inertia < c.follower_inertia {
+                    format!(" (limited by `{}`'s side, whose inertia bounds the reaction rapier applies one step late)", c.leader)
+                } else {
+                    String::new()
+                },
+                c.gravity_lag(dt).to_degrees()
+            )
+        })
+        .collect()
 }
 
 /// Poses sampled for the torsion check of [`prepare`] (besides home).
