@@ -179,6 +179,17 @@ pub struct ErrorChart {
     pub origin: f64,
 }
 
+/// An error chart's legend, as [`ErrorChart::legend`] lays it out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Legend {
+    /// (joint, x offset \[px\], row under the title) of each name shown.
+    pub names: Vec<(usize, i32, i32)>,
+    /// "+N more" for the names that did not fit: (text, x offset, row).
+    pub more: Option<(String, i32, i32)>,
+    /// The legend's height, title included \[px\].
+    pub height: i32,
+}
+
 /// Where the chart sits in a frame `width × height`: (x, y, w, h) \[px\].
 pub fn chart_rect(width: u32, height: u32) -> (i32, i32, i32, i32) {
     let (w, h) = (width as i32, height as i32);
@@ -204,6 +215,56 @@ impl ErrorChart {
         (mid - self.axis(e_deg) * half).round() as i32
     }
 
+    /// The legend of a chart `w × h` \[px\]: each joint's name as (joint, x offset, row), wrapped
+    /// onto as many rows under the title as it takes, at most as many as leave half the chart to the
+    /// plot; the names that do not fit are counted in a last "+N more" (its text, x offset, row); and
+    /// the legend's height, title included \[px\].
+    pub fn legend(&self, caption: &mut Caption, w: i32, h: i32) -> Legend {
+        let line = caption.line_height().ceil() as i32 + 1;
+        let room = w - 6;
+        let max_rows = ((h / 2) / line - 1).max(1);
+        let mut names = Vec::new();
+        let (mut dx, mut row) = (0, 0);
+        for (j, name) in self.joints.iter().enumerate() {
+            let width = caption.width(name).ceil() as i32;
+            if dx > 0 && dx + width > room {
+                dx = 0;
+                row += 1;
+            }
+            if row >= max_rows {
+                break;
+            }
+            names.push((j, dx, row));
+            dx += width + 8;
+        }
+        let mut more = None;
+        let left = self.joints.len() - names.len();
+        if left > 0 {
+            // Make room for the count on the last row by dropping names from its end.
+            let mut text = format!("+{left} more");
+            while let Some(&(_, x, r)) = names.last() {
+                let end = names
+                    .iter()
+                    .filter(|n| n.2 == r)
+                    .map(|n| n.1 + caption.width(&self.joints[n.0]).ceil() as i32 + 8)
+                    .max()
+                    .unwrap_or(0);
+                if end + caption.width(&text).ceil() as i32 <= room || x == 0 {
+                    more = Some((text.clone(), end, r));
+                    break;
+                }
+                names.pop();
+                text = format!("+{} more", self.joints.len() - names.len());
+            }
+        }
+        let rows = names.iter().map(|n| n.2 + 1).max().unwrap_or(1);
+        Legend {
+            names,
+            more,
+            height: (1 + rows) * line + 1,
+        }
+    }
+
     /// Draws the chart into `img` at time `t` \[s\]: `errors(t, out)` fills each joint's e \[rad\]
     /// at `t` (empty where unknown); `caption` draws the legend.
     pub fn draw(
@@ -224,16 +285,29 @@ impl ErrorChart {
             }
         }
         let line = caption.line_height().ceil() as i32 + 1;
-        let legend = 2 * line + 1;
-        let mut pen = x0 + 3;
-        for (j, name) in self.joints.iter().enumerate() {
+        let Legend {
+            names,
+            more,
+            height: legend,
+        } = self.legend(caption, w, h);
+        for &(j, dx, row) in &names {
             let c = CHART_COLORS[j % CHART_COLORS.len()];
-            let width = caption.width(name).ceil() as i32;
-            if pen + width > x0 + w {
-                break;
-            }
-            caption.draw_at(img, name, pen, y0 + 1 + line, c);
-            pen += width + 8;
+            caption.draw_at(
+                img,
+                &self.joints[j],
+                x0 + 3 + dx,
+                y0 + 1 + (1 + row) * line,
+                c,
+            );
+        }
+        if let Some((text, dx, row)) = more {
+            caption.draw_at(
+                img,
+                &text,
+                x0 + 3 + dx,
+                y0 + 1 + (1 + row) * line,
+                [235, 235, 235],
+            );
         }
         caption.draw_at(
             img,
@@ -333,7 +407,7 @@ mod tests {
             out.push(e(t));
         });
         let (x0, y0, w, h) = chart_rect(width, height);
-        let legend = 2 * (caption.line_height().ceil() as i32 + 1) + 1;
+        let legend = chart.legend(&mut caption, w, h).height;
         let color = CHART_COLORS[0];
         let curve_row = |x: i32| {
             (y0..y0 + h).find(|&y| {
@@ -359,6 +433,46 @@ mod tests {
                 "mark {mark}: crossed at x = {x_cross}, the error at x = {expected:.1}"
             );
         }
+    }
+
+    /// The legend wraps instead of dropping names: pybullet's xArm6 (seven joints) in the chart of a
+    /// 640×720 side (256 px wide) shows every name, each inside the chart; with more names than half
+    /// the chart's height holds, the rest are counted in "+N more", N the names left out.
+    #[test]
+    fn the_legend_wraps_and_counts_what_does_not_fit() {
+        let mut caption = Caption::new(12.0);
+        let chart = |joints: Vec<String>| ErrorChart {
+            window: 5.0,
+            dead_band: 0.05,
+            full_scale: 0.5,
+            joints,
+            origin: 0.0,
+        };
+        let (_, _, w, h) = chart_rect(640, 720);
+        let xarm: Vec<String> = (1..=6)
+            .map(|i| format!("joint{i}"))
+            .chain(["drive_joint".to_string()])
+            .collect();
+        let c = chart(xarm.clone());
+        let Legend {
+            names,
+            more,
+            height: legend,
+        } = c.legend(&mut caption, w, h);
+        assert_eq!(names.len(), 7, "{names:?}");
+        assert!(more.is_none());
+        assert!(
+            names.iter().any(|n| n.2 > 0),
+            "one row would not hold them: {names:?}"
+        );
+        for &(j, dx, _) in &names {
+            assert!(dx + caption.width(&xarm[j]).ceil() as i32 <= w - 6, "{j}");
+        }
+        assert!(legend < h / 2 + caption.line_height().ceil() as i32 + 2);
+        let many: Vec<String> = (0..60).map(|i| format!("a_long_joint_name_{i}")).collect();
+        let Legend { names, more, .. } = chart(many.clone()).legend(&mut caption, w, h);
+        let (text, _, _) = more.expect("a count of the names left out");
+        assert_eq!(text, format!("+{} more", many.len() - names.len()));
     }
 
     #[test]
