@@ -3,7 +3,8 @@
 //! (proptest reports a panic as a failure, with the shrunk input), a hang or an abort.
 //!
 //! Targets and their seed corpora (committed files):
-//! - the URDF loader: robots/*/robot.urdf and crates/armsim-model/tests/broken/*.urdf;
+//! - the URDF loader: robots/*/robot.urdf, the gripper and parallelogram fixtures (mimics) and
+//!   crates/armsim-model/tests/broken/*.urdf; what loads also goes through gravity and CRBA;
 //! - the actuators.toml reader: robots/*/actuators.toml, against the UR5 model;
 //! - the spec reader with its validation and setup: assets/experiments/*.toml and tests/bad_specs/;
 //! - the recorded-CSV reader: a recorded run's CSV header and rows, and broken ones.
@@ -180,14 +181,27 @@ fn fuzz_urdf_loader() {
     let mut seeds = corpus(&[
         PathBuf::from("robots/ur5/robot.urdf"),
         PathBuf::from("robots/puma560/robot.urdf"),
+        PathBuf::from("tests/fixtures/mimic_arm/robot.urdf"),
+        PathBuf::from("tests/fixtures/gripper_arm/robot.urdf"),
     ]);
     seeds.extend(corpus(&files("crates/armsim-model/tests/broken", "urdf")));
     fuzz("urdf", seeds, |input| {
-        let _ = parse_urdf(
+        let parsed = parse_urdf(
             &text(input),
             Path::new("fuzz.urdf"),
             &LoadOptions::default(),
         );
+        // What loads must also give dynamics without a panic (mimic couplings included).
+        if let Ok(model) = parsed {
+            let mb =
+                armsim_dynamics::Multibody::new(&model, nalgebra::Vector3::new(0.0, 0.0, -9.81));
+            let mut ws = mb.workspace();
+            let q = vec![0.1; mb.n];
+            let mut tau = vec![0.0; mb.n];
+            armsim_dynamics::gravity(&mb, &mut ws, &q, &mut tau);
+            let mut m = nalgebra::DMatrix::zeros(mb.n, mb.n);
+            armsim_dynamics::crba(&mb, &mut ws, &q, &mut m);
+        }
     });
 }
 
