@@ -30,19 +30,23 @@ fn mimic_arm(multiplier: Option<f64>) -> RobotModel {
     parse_urdf(&text, p.as_ref(), &options).unwrap()
 }
 
-/// (worst |z_rapier − z_exact| over the swing [rad], worst coupling error [rad]) for a free swing of
-/// `duration` from yaw 0.4, lift 0.9 at rest, at step `dt`; the exact side integrates semi-implicit
-/// Euler like rapier.
-fn swing(multiplier: Option<f64>, dt: f64, duration: f64) -> (f64, f64) {
-    let model = mimic_arm(multiplier);
+/// (worst |z_rapier − z_exact| over the first `compared` coordinates [rad], worst coupling error
+/// [rad]) for a free swing of `model` under gravity from `z0` at rest, `steps` steps of `dt`; the
+/// exact side (armsim-dynamics, the followers' constraint exact) integrates semi-implicit Euler like
+/// rapier.
+fn free_swing(
+    model: &RobotModel,
+    z0: &[f64],
+    dt: f64,
+    steps: usize,
+    compared: usize,
+) -> (f64, f64) {
     let n = model.dof();
     let g = [0.0, 0.0, -9.81];
-    let mb = Multibody::new(&model, Vector3::from(g));
+    let mb = Multibody::new(model, Vector3::from(g));
     let mut ws = mb.workspace();
-    let z0 = [0.4, 0.9, -0.9];
-    let z0 = &z0[..n];
     let mut arm = RapierArm::new(
-        &model,
+        model,
         &RapierArmOptions {
             gravity: g,
             initial_pose: z0.to_vec(),
@@ -52,7 +56,7 @@ fn swing(multiplier: Option<f64>, dt: f64, duration: f64) -> (f64, f64) {
     .unwrap();
     let (mut z, mut zd) = (z0.to_vec(), vec![0.0; n]);
     let (mut worst, mut coupling) = (0.0f64, 0.0f64);
-    for _ in 0..(duration / dt).round() as usize {
+    for _ in 0..steps {
         let mut zdd = vec![0.0; n];
         aba(&mb, &mut ws, &z, &zd, &vec![0.0; n], &mut zdd);
         for j in 0..n {
@@ -60,8 +64,8 @@ fn swing(multiplier: Option<f64>, dt: f64, duration: f64) -> (f64, f64) {
             z[j] += dt * zd[j];
         }
         arm.step(&vec![0.0; n], &vec![0.0; n], &vec![0.0; n], dt);
-        for j in 0..2 {
-            worst = worst.max((arm.q()[j] - z[j]).abs());
+        for (a, b) in arm.q().iter().zip(&z).take(compared) {
+            worst = worst.max((a - b).abs());
         }
         coupling = arm
             .coupling_errors()
@@ -69,6 +73,14 @@ fn swing(multiplier: Option<f64>, dt: f64, duration: f64) -> (f64, f64) {
             .fold(coupling, |c, e| c.max(e.abs()));
     }
     (worst, coupling)
+}
+
+/// The fixture's swing of `duration` from yaw 0.4, lift 0.9 (and level −0.9 where it is free).
+fn swing(multiplier: Option<f64>, dt: f64, duration: f64) -> (f64, f64) {
+    let model = mimic_arm(multiplier);
+    let z0 = [0.4, 0.9, -0.9];
+    let steps = (duration / dt).round() as usize;
+    free_swing(&model, &z0[..model.dof()], dt, steps, 2)
 }
 
 /// Over a 1 s free swing (lift from 0.9 rad, peak speed about 3 rad/s), rapier's coupled arm stays
@@ -188,38 +200,7 @@ fn followers_of_one_leader_share_its_budget() {
     };
     let diff = |coupled: bool| {
         let model = parse_urdf(&text(coupled), "g.urdf".as_ref(), &LoadOptions::default()).unwrap();
-        let n = model.dof();
-        let g = [0.0, 0.0, -9.81];
-        let mb = Multibody::new(&model, Vector3::from(g));
-        let mut ws = mb.workspace();
-        let z0 = vec![0.4; n];
-        let mut arm = RapierArm::new(
-            &model,
-            &RapierArmOptions {
-                gravity: g,
-                initial_pose: z0.clone(),
-                ..Default::default()
-            },
-        )
-        .unwrap();
-        let (mut z, mut zd) = (z0, vec![0.0; n]);
-        let (mut worst, mut coupling) = (0.0f64, 0.0f64);
-        let dt = 1e-3;
-        for _ in 0..500 {
-            let mut zdd = vec![0.0; n];
-            aba(&mb, &mut ws, &z, &zd, &vec![0.0; n], &mut zdd);
-            for j in 0..n {
-                zd[j] += dt * zdd[j];
-                z[j] += dt * zd[j];
-            }
-            arm.step(&vec![0.0; n], &vec![0.0; n], &vec![0.0; n], dt);
-            worst = worst.max((arm.q()[0] - z[0]).abs());
-            coupling = arm
-                .coupling_errors()
-                .iter()
-                .fold(coupling, |c, e| c.max(e.abs()));
-        }
-        (worst, coupling)
+        free_swing(&model, &vec![0.4; model.dof()], 1e-3, 500, 1)
     };
     let (coupled, coupling) = diff(true);
     let (free, _) = diff(false);
