@@ -107,6 +107,9 @@ struct Follower {
     last_torque: f64,
     /// The leader's velocity at the start of the last step \[rad/s\].
     last_leader_velocity: f64,
+    /// The spring's target position and velocity in the current step \[rad, rad/s\].
+    target: f64,
+    target_velocity: f64,
 }
 
 /// Index of a revolute joint's angle in rapier's 6-DOF spatial layout (angular X).
@@ -137,6 +140,8 @@ pub struct RapierArm {
     /// Per degree of freedom, its body.
     dof_body: Vec<usize>,
     followers: Vec<Follower>,
+    /// Per body, the joint torque of the current step (scratch).
+    body_torque: Vec<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
     torque: Vec<f64>,
@@ -270,6 +275,8 @@ impl RapierArm {
                 inertia: c.inertia,
                 last_torque: 0.0,
                 last_leader_velocity: 0.0,
+                target: 0.0,
+                target_velocity: 0.0,
             })
             .collect();
         let mut arm = RapierArm {
@@ -281,6 +288,7 @@ impl RapierArm {
             axes,
             dof_body,
             followers,
+            body_torque: vec![0.0; model.bodies.len()],
             q: vec![0.0; n],
             qd: vec![0.0; n],
             torque: vec![0.0; n],
@@ -353,9 +361,8 @@ impl RapierArm {
             return;
         };
         // Per body: its degree of freedom's value, or its leader's times the mimic's multiplier.
-        let mut q_body: Vec<f64> = self.dof_body.iter().map(|_| 0.0).collect();
-        q_body.resize(self.bodies.len(), 0.0);
-        let mut qd_body = q_body.clone();
+        let mut q_body = vec![0.0; self.bodies.len()];
+        let mut qd_body = vec![0.0; self.bodies.len()];
         for (j, &b) in self.dof_body.iter().enumerate() {
             q_body[b] = q[j];
             qd_body[b] = qd[j];
@@ -429,7 +436,8 @@ impl RapierArm {
         // Joint torque per body: the degrees of freedom's own, then each follower's coupling spring
         // (implicit, toward m q_l + o; its damping's m·q̇_l part explicit) and its reaction −m λ on
         // the leader, λ from the step before.
-        let mut body_torque = vec![0.0; self.bodies.len()];
+        let mut body_torque = std::mem::take(&mut self.body_torque);
+        body_torque.fill(0.0);
         for j in 0..self.dof_body.len() {
             let b = self.dof_body[j];
             self.set_spring(b, stiffness[j], target_q[j], None);
@@ -439,7 +447,6 @@ impl RapierArm {
         // velocity extrapolated by the last step's change (the spring is implicit: it acts at q⁺);
         // toward its position now, the lag m·q̇_l·dt would act on the leader as a damping of K·m²·dt
         // (measured: the parallelogram's lift four times too slow).
-        let mut applied = Vec::with_capacity(self.followers.len());
         for i in 0..self.followers.len() {
             let f = self.followers[i].clone();
             let (k, d) = Self::coupling_spring(f.inertia, dt);
@@ -449,8 +456,10 @@ impl RapierArm {
             self.set_spring(f.body, k, target, Some(d));
             body_torque[f.body] += d * target_qd;
             body_torque[self.dof_body[f.dof]] -= f.multiplier * f.last_torque;
-            self.followers[i].last_leader_velocity = self.qd[f.dof];
-            applied.push((k, d, target, target_qd));
+            let follower = &mut self.followers[i];
+            follower.last_leader_velocity = self.qd[f.dof];
+            follower.target = target;
+            follower.target_velocity = target_qd;
         }
         for (b, &tau) in body_torque.iter().enumerate() {
             if tau != 0.0 {
@@ -463,12 +472,15 @@ impl RapierArm {
                 }
             }
         }
+        self.body_torque = body_torque;
         self.world.step();
         self.read_state();
         // λ: what the spring applied over the step (implicit: at the follower's end-of-step state).
-        for (i, (k, d, target, target_qd)) in applied.into_iter().enumerate() {
+        for i in 0..self.followers.len() {
             let (qf, qdf) = self.body_state(self.followers[i].body);
-            self.followers[i].last_torque = k * (target - qf) + d * (target_qd - qdf);
+            let f = &mut self.followers[i];
+            let (k, d) = Self::coupling_spring(f.inertia, dt);
+            f.last_torque = k * (f.target - qf) + d * (f.target_velocity - qdf);
         }
     }
 
