@@ -215,6 +215,31 @@ impl ErrorChart {
         (mid - self.axis(e_deg) * half).round() as i32
     }
 
+    /// The chart's title for a chart `w` px wide: the first of its forms that fits (the sweep length
+    /// dropped, then the words shortened, then the log axis's reach dropped, where they overflow).
+    pub fn title(&self, caption: &mut Caption, w: i32) -> String {
+        let forms = [
+            format!(
+                "e [deg], {:.0} s sweeps, dead band ±{}° (log axis to ±{:.2}°)",
+                self.window, self.dead_band, self.full_scale
+            ),
+            format!(
+                "e [deg], dead band ±{}° (log axis to ±{:.2}°)",
+                self.dead_band, self.full_scale
+            ),
+            format!(
+                "e [deg], band ±{}°, log to ±{:.2}°",
+                self.dead_band, self.full_scale
+            ),
+            format!("e [deg], dead band ±{}°", self.dead_band),
+        ];
+        let last = forms[forms.len() - 1].clone();
+        forms
+            .into_iter()
+            .find(|f| caption.width(f).ceil() as i32 <= w - 6)
+            .unwrap_or(last)
+    }
+
     /// The legend of a chart `w × h` \[px\]: each joint's name as (joint, x offset, row), wrapped
     /// onto as many rows under the title as it takes, at most as many as leave half the chart to the
     /// plot; the names that do not fit are counted in a last "+N more" (its text, x offset, row); and
@@ -309,16 +334,8 @@ impl ErrorChart {
                 [235, 235, 235],
             );
         }
-        caption.draw_at(
-            img,
-            &format!(
-                "e [deg], {:.0} s sweeps, dead band ±{}° (log axis to ±{:.2}°)",
-                self.window, self.dead_band, self.full_scale
-            ),
-            x0 + 3,
-            y0 + 1,
-            [235, 235, 235],
-        );
+        let title = self.title(caption, w);
+        caption.draw_at(img, &title, x0 + 3, y0 + 1, [235, 235, 235]);
         let put = |img: &mut Image, x: i32, y: i32, c: [u8; 3]| {
             if x >= x0
                 && x < x0 + w
@@ -437,7 +454,8 @@ mod tests {
 
     /// The legend wraps instead of dropping names: pybullet's xArm6 (seven joints) in the chart of a
     /// 640×720 side (256 px wide) shows every name, each inside the chart; with more names than half
-    /// the chart's height holds, the rest are counted in "+N more", N the names left out.
+    /// the chart's height holds, the rest are counted in "+N more", N the names left out; the title
+    /// is shortened to fit.
     #[test]
     fn the_legend_wraps_and_counts_what_does_not_fit() {
         let mut caption = Caption::new(12.0);
@@ -473,6 +491,10 @@ mod tests {
         let Legend { names, more, .. } = chart(many.clone()).legend(&mut caption, w, h);
         let (text, _, _) = more.expect("a count of the names left out");
         assert_eq!(text, format!("+{} more", many.len() - names.len()));
+        // The title fits too, shortened where it must; on a wide chart it is whole.
+        let title = c.title(&mut caption, w);
+        assert!(caption.width(&title).ceil() as i32 <= w - 6, "{title}");
+        assert!(c.title(&mut caption, 2000).contains("s sweeps"));
     }
 
     #[test]
