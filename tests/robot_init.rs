@@ -3,7 +3,13 @@
 
 use std::path::{Path, PathBuf};
 
+use armsim_sim::arm::experiment::run_experiment;
+use armsim_sim::arm::run::HoldEnd;
+use armsim_sim::arm::setup::{prepare, ArmModel};
+use armsim_sim::arm::spec::ExperimentSpec;
+use armsim_sim::engine::EngineKind;
 use armsim_sim::robot_init::{check_robot, plan_robot, write_robot_folder, InitOptions};
+use armsim_sim::sweep::runner::engine_factory;
 
 /// For each bundled robot: init writes a folder whose experiment passes `armsim run`'s checks (the
 /// write does them), whose every drive holds its worst gravity load with the sizing rule's margin and
@@ -56,10 +62,6 @@ fn bundled_robots_are_sized_to_pass_their_checks() {
 /// every hold ends settled) with the fingers merged.
 #[test]
 fn a_gripper_is_locked_and_its_arm_runs() {
-    use armsim_sim::arm::experiment::run_experiment;
-    use armsim_sim::arm::run::HoldEnd;
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
     let mut plan = plan_robot(
         Path::new("tests/fixtures/gripper_arm/robot.urdf"),
         &InitOptions::default(),
@@ -71,27 +73,26 @@ fn a_gripper_is_locked_and_its_arm_runs() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("gripper");
     write_robot_folder(&mut plan, &out, &[], false).unwrap();
-    let path = out.join("experiment.toml");
-    let mut spec =
-        ExperimentSpec::parse(&std::fs::read_to_string(&path).unwrap(), "experiment.toml").unwrap();
-    spec.spec_dir = out.clone();
-    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    let (arm, hold_end) = run_written_experiment(&out, EngineKind::Featherstone);
+    assert_eq!(arm.model.locked_joints.len(), 2);
+    assert_eq!(hold_end, vec![HoldEnd::Settled, HoldEnd::Settled]);
+}
+
+/// One repetition of PD alone of the experiment `robot init` wrote into `out`, on `engine`, without
+/// a video: the prepared arm and how each hold ended.
+fn run_written_experiment(out: &Path, engine: EngineKind) -> (ArmModel, Vec<HoldEnd>) {
+    let text = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
+    let mut spec = ExperimentSpec::parse(&text, "experiment.toml").unwrap();
+    spec.spec_dir = out.to_path_buf();
+    spec.engine = engine;
     spec.modes = vec![armsim_control::CompensationMode::None];
     spec.repetitions = 1;
     spec.outputs.video = false;
     let arm = prepare(&spec, "experiment.toml").unwrap();
-    assert_eq!(arm.model.locked_joints.len(), 2);
-    let featherstone =
-        |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
-            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
-                arm.multibody.clone(),
-                &arm.home,
-            ))
-        };
     let cancel = std::sync::atomic::AtomicBool::new(false);
-    let runs = run_experiment(&arm, &featherstone, &cancel, &|_, _| {}).unwrap();
-    let rep = &runs[0].repetitions[0];
-    assert_eq!(rep.hold_end, vec![HoldEnd::Settled, HoldEnd::Settled]);
+    let runs = run_experiment(&arm, &*engine_factory(engine), &cancel, &|_, _| {}).unwrap();
+    let hold_end = runs[0].repetitions[0].hold_end.clone();
+    (arm, hold_end)
 }
 
 fn write_urdf(dir: &Path, joints: &str) -> PathBuf {
@@ -192,10 +193,6 @@ fn what_cannot_be_sized_is_refused_naming_the_joint() {
 /// with every hold settled.
 #[test]
 fn a_mimic_of_a_drive_is_coupled_by_robot_init() {
-    use armsim_sim::arm::experiment::run_experiment;
-    use armsim_sim::arm::run::HoldEnd;
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
     let mut plan = plan_robot(
         Path::new("tests/fixtures/mimic_arm/robot.urdf"),
         &InitOptions::default(),
@@ -221,34 +218,11 @@ fn a_mimic_of_a_drive_is_coupled_by_robot_init() {
     for c in check_robot(&out, None, &[], 1e-3).unwrap() {
         assert!(c.holds_load, "{}: {c:?}", c.name);
     }
-    let text = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
-    for engine in [
-        armsim_sim::engine::EngineKind::Featherstone,
-        armsim_sim::engine::EngineKind::Rapier,
-    ] {
-        let mut spec = ExperimentSpec::parse(&text, "experiment.toml").unwrap();
-        spec.spec_dir = out.clone();
-        spec.engine = engine;
-        spec.modes = vec![armsim_control::CompensationMode::None];
-        spec.repetitions = 1;
-        spec.outputs.video = false;
-        let arm = prepare(&spec, "experiment.toml").unwrap();
+    for engine in [EngineKind::Featherstone, EngineKind::Rapier] {
+        let (arm, hold_end) = run_written_experiment(&out, engine);
         assert_eq!(arm.model.mimic_joints.len(), 1);
-        let make = move |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
-            match engine {
-                armsim_sim::engine::EngineKind::Featherstone => Box::new(
-                    armsim_sim::engine::FeatherstoneEngine::new(arm.multibody.clone(), &arm.home),
-                ),
-                armsim_sim::engine::EngineKind::Rapier => {
-                    Box::new(armsim_sim::arm::setup::rapier_engine(arm).unwrap())
-                }
-            }
-        };
-        let cancel = std::sync::atomic::AtomicBool::new(false);
-        let runs = run_experiment(&arm, &make, &cancel, &|_, _| {}).unwrap();
-        let rep = &runs[0].repetitions[0];
         assert_eq!(
-            rep.hold_end,
+            hold_end,
             vec![HoldEnd::Settled, HoldEnd::Settled],
             "{engine:?}"
         );

@@ -101,7 +101,7 @@ struct Follower {
     /// q_f = multiplier · q_l + offset.
     multiplier: f64,
     offset: f64,
-    /// J = min(J_f, J_l/m²) \[kg·m²\].
+    /// J = min(J_f, J_l/(N m²)) \[kg·m²\] ([`CouplingSpring::inertia`]).
     inertia: f64,
     /// The coupling torque of the last step \[N·m\].
     last_torque: f64,
@@ -259,12 +259,7 @@ impl RapierArm {
             }
         }
         let n = model.dof();
-        let mut dof_body = vec![0; n];
-        for (b, body) in model.bodies.iter().enumerate() {
-            if body.joint.is_own() {
-                dof_body[body.joint.dof] = b;
-            }
-        }
+        let dof_body = dof_bodies(model);
         let followers = coupling_springs(model)
             .into_iter()
             .map(|c| Follower {
@@ -545,12 +540,8 @@ impl CouplingSpring {
 
 /// The coupling spring of every `<mimic>` follower of `model`, in body order.
 pub fn coupling_springs(model: &RobotModel) -> Vec<CouplingSpring> {
-    let mut dof_body = vec![0; model.dof()];
-    for (b, body) in model.bodies.iter().enumerate() {
-        if body.joint.is_own() {
-            dof_body[body.joint.dof] = b;
-        }
-    }
+    let dof_body = dof_bodies(model);
+    let world = zero_pose(model);
     let follower_bodies: Vec<usize> = (0..model.bodies.len())
         .filter(|&b| !model.bodies[b].joint.is_own())
         .collect();
@@ -573,8 +564,8 @@ pub fn coupling_springs(model: &RobotModel) -> Vec<CouplingSpring> {
                 .filter(|x| !follower_sides.contains(x))
                 .collect();
             let own = subtree(model, b);
-            let j_f = inertia_about_axis(model, b, &own);
-            let j_l = inertia_about_axis(model, leader, &leader_side);
+            let j_f = inertia_about_axis(model, &world, b, &own);
+            let j_l = inertia_about_axis(model, &world, leader, &leader_side);
             let share = siblings.len() as f64 * (j.multiplier * j.multiplier).max(1e-12);
             CouplingSpring {
                 body: b,
@@ -582,10 +573,21 @@ pub fn coupling_springs(model: &RobotModel) -> Vec<CouplingSpring> {
                 leader: model.joints[j.dof].name.clone(),
                 inertia: j_f.min(j_l / share).max(1e-9),
                 follower_inertia: j_f,
-                gravity_torque: gravity_torque_about_axis(model, b, &own),
+                gravity_torque: gravity_torque_about_axis(model, &world, b, &own),
             }
         })
         .collect()
+}
+
+/// Per degree of freedom, the body its own joint moves.
+fn dof_bodies(model: &RobotModel) -> Vec<usize> {
+    let mut dof_body = vec![0; model.dof()];
+    for (b, body) in model.bodies.iter().enumerate() {
+        if body.joint.is_own() {
+            dof_body[body.joint.dof] = b;
+        }
+    }
+    dof_body
 }
 
 /// World poses of every body with every joint at zero.
@@ -600,9 +602,14 @@ fn zero_pose(model: &RobotModel) -> Vec<armsim_model::IsometryF64> {
     world
 }
 
-/// |m g| × the distance of `bodies`' centre of mass from body `b`'s axis, at the zero pose \[N·m\].
-fn gravity_torque_about_axis(model: &RobotModel, b: usize, bodies: &[usize]) -> f64 {
-    let world = zero_pose(model);
+/// |m g| × the distance of `bodies`' centre of mass from body `b`'s axis, at the zero pose `world`
+/// \[N·m\].
+fn gravity_torque_about_axis(
+    model: &RobotModel,
+    world: &[armsim_model::IsometryF64],
+    b: usize,
+    bodies: &[usize],
+) -> f64 {
     let origin = world[b].translation.vector;
     let axis = world[b].rotation * model.bodies[b].joint.axis.into_inner();
     let (mut m, mut first) = (0.0, origin * 0.0);
@@ -629,9 +636,14 @@ fn subtree(model: &RobotModel, b: usize) -> Vec<usize> {
     out
 }
 
-/// The moment of inertia of `bodies` about body `b`'s joint axis, every joint at zero \[kg·m²\].
-fn inertia_about_axis(model: &RobotModel, b: usize, bodies: &[usize]) -> f64 {
-    let world = zero_pose(model);
+/// The moment of inertia of `bodies` about body `b`'s joint axis at the zero pose `world`
+/// \[kg·m²\].
+fn inertia_about_axis(
+    model: &RobotModel,
+    world: &[armsim_model::IsometryF64],
+    b: usize,
+    bodies: &[usize],
+) -> f64 {
     let origin = world[b].translation.vector;
     let axis = world[b].rotation * model.bodies[b].joint.axis.into_inner();
     bodies

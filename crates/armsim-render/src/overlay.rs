@@ -267,13 +267,9 @@ impl ErrorChart {
         if left > 0 {
             // Make room for the count on the last row by dropping names from its end.
             let mut text = format!("+{left} more");
-            while let Some(&(_, x, r)) = names.last() {
-                let end = names
-                    .iter()
-                    .filter(|n| n.2 == r)
-                    .map(|n| n.1 + caption.width(&self.joints[n.0]).ceil() as i32 + 8)
-                    .max()
-                    .unwrap_or(0);
+            while let Some(&(j, x, r)) = names.last() {
+                // The last name is its row's rightmost: the row ends after it.
+                let end = x + caption.width(&self.joints[j]).ceil() as i32 + 8;
                 if end + caption.width(&text).ceil() as i32 <= room || x == 0 {
                     more = Some((text.clone(), end, r));
                     break;
