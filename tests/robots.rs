@@ -42,7 +42,8 @@ fn actuators_hold_the_worst_gravity_load_with_margin() {
                 gmax[j] = gmax[j].max(g[j].abs());
             }
         }
-        for (j, a) in act.joints.iter().enumerate() {
+        for (j, drive) in act.joints.iter().enumerate() {
+            let a = drive.harmonic().expect("a harmonic drive");
             let load = gmax[j] / a.gear_ratio;
             let need = (1.5 * load).max(load + 0.44 * a.friction_scale);
             assert!(
@@ -359,4 +360,197 @@ fn a_drive_table_for_a_mimic_follower_is_refused() {
             && e.contains("remove this table"),
         "{e}"
     );
+}
+
+/// An arm whose joints are all `ideal` (position servos, no drive model) moves as its reference
+/// prescribes, and the servos' torques are the reference's inverse dynamics, on both engines.
+///
+/// Each servo is K = M_jj ω², D = 2 M_jj ω with ω = 1/dt, fed forward with g_j(q) + M_jj q̈_ref; what
+/// that misses, τ_u (the coupling Σ_k≠j M_jk q̈_k, Coriolis terms, M_jj's change from home), moves the
+/// link by τ_u/K with no overshoot (critical damping). So |e_j| ≤ 1.2 max|τ_u,j|/K_j, with τ_u taken
+/// from RNEA along the reference and 20% for the discrete step and the other joints' own lags
+/// (measured: 1.00 of max|τ_u|/K on both engines). The servo's torque over a step then equals
+/// RNEA(q_ref, q̇_ref, q̈_ref) at the step's start up to what e and the step's half-step velocity
+/// change, O(dt) of the torque's rate: within 0.5% of the joint's peak torque (measured 0.17%, on
+/// the lightest wrist as it stops).
+#[test]
+fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
+    use armsim_dynamics::rnea;
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    for engine in ["featherstone", "rapier"] {
+        let text = format!(
+            "robot = \"{}\"\nengine = \"{engine}\"\nideal = [\"shoulder_pan_joint\", \"shoulder_lift_joint\", \"elbow_joint\", \"wrist_1_joint\", \"wrist_2_joint\", \"wrist_3_joint\"]\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.5\nhold = 0.5\ntargets = {{ shoulder_pan_joint = 0.6, shoulder_lift_joint = -0.5, elbow_joint = 0.7, wrist_1_joint = -0.4, wrist_2_joint = 0.5, wrist_3_joint = 0.8 }}\n[outputs]\ncsv = false\nplots = false\n",
+            root.join("robots/ur5").display()
+        );
+        let spec = ExperimentSpec::parse(&text, "s.toml").unwrap();
+        let arm = prepare(&spec, "s.toml").unwrap();
+        let n = arm.joints.len();
+        assert!(arm.joints.iter().all(|j| j.is_ideal()));
+        let mode = armsim_control::CompensationMode::None;
+        let gains = vec![[1.0; 2]; n];
+        let mut eng = armsim_sim::sweep::runner::engine_factory(arm.spec.engine)(&arm);
+        let rep =
+            armsim_sim::arm::run::run_repetition(&arm, eng.as_mut(), mode, &gains, 1).unwrap();
+        // The reference at `t` and its inverse dynamics.
+        let mut ws = arm.multibody.workspace();
+        let reference = |t: f64| {
+            let seg = &arm.trajectory.segments[arm.trajectory.segment_at(t)];
+            let r: Vec<_> = (0..n).map(|j| seg.moves[j].sample(t)).collect();
+            r
+        };
+        let (mut tau, mut g) = (vec![0.0; n], vec![0.0; n]);
+        let mut missed = vec![0.0f64; n];
+        let mut peak = vec![0.0f64; n];
+        for (t, _) in &rep.samples {
+            let r = reference(*t);
+            let q: Vec<f64> = r.iter().map(|x| x.position).collect();
+            let qd: Vec<f64> = r.iter().map(|x| x.velocity).collect();
+            let qdd: Vec<f64> = r.iter().map(|x| x.acceleration).collect();
+            rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
+            armsim_dynamics::gravity(&arm.multibody, &mut ws, &q, &mut g);
+            for j in 0..n {
+                let ff = g[j] + arm.joints[j].link_inertia * qdd[j];
+                missed[j] = missed[j].max((tau[j] - ff).abs());
+                peak[j] = peak[j].max(tau[j].abs());
+            }
+        }
+        let mut worst_e = 0.0f64;
+        let mut worst_torque = 0.0f64;
+        for (t, x) in &rep.samples {
+            let r = reference(*t);
+            let q: Vec<f64> = r.iter().map(|x| x.position).collect();
+            let qd: Vec<f64> = r.iter().map(|x| x.velocity).collect();
+            let qdd: Vec<f64> = r.iter().map(|x| x.acceleration).collect();
+            rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
+            for j in 0..n {
+                let k = arm.joints[j].ideal.unwrap().stiffness;
+                let bound = 1.2 * missed[j] / k + 1e-12;
+                assert!(
+                    x[j].e.abs() <= bound,
+                    "{engine} {} at {t}: |e| {} > {bound}",
+                    arm.joints[j].name,
+                    x[j].e.abs()
+                );
+                worst_e = worst_e.max(x[j].e.abs() / bound.max(1e-300));
+                let dtau = (x[j].motor_torque - tau[j]).abs() / peak[j];
+                worst_torque = worst_torque.max(dtau);
+                assert!(
+                    dtau < 5e-3,
+                    "{engine} {} at {t}: servo torque {} against RNEA {} (peak {})",
+                    arm.joints[j].name,
+                    x[j].motor_torque,
+                    tau[j],
+                    peak[j]
+                );
+            }
+        }
+        eprintln!(
+            "{engine}: worst |e| at {:.3} of its bound 1.2 max|τ_u|/K; servo torque against RNEA: {:.2e} of the peak; Σ servo torques {:.15e}",
+            worst_e, worst_torque, rep.samples.iter().map(|(_, x)| x[1].motor_torque).sum::<f64>()
+        );
+    }
+}
+
+/// `ideal` in actuators.toml: the listed joint needs no table and becomes ideal; a table for it, a
+/// locked joint, a follower, an unknown name or a repeat are refused naming the line; the spec's
+/// `ideal` overrides a table (warned), refuses friction variation on an ideal joint, and the report
+/// lists the joint as ideal, outside the modes' comparison.
+#[test]
+fn ideal_joints_from_the_file_or_the_spec() {
+    use armsim_model::JointDrive;
+    let dir = std::path::Path::new("tests/fixtures/mimic_arm");
+    let original = std::fs::read_to_string(dir.join("actuators.toml")).unwrap();
+    let locked = ActuatorsFile::parse_locked(&original, Path::new("a.toml")).unwrap();
+    let model = load_urdf(
+        &dir.join("robot.urdf"),
+        &LoadOptions {
+            locked,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    // The file's own list, with lift's table taken out.
+    let start = original.find("[joints.lift]").unwrap();
+    let end = original.find("\n[locked]").unwrap();
+    let without_lift = format!(
+        "ideal = [\"lift\"]\n{}{}",
+        &original[..start],
+        &original[end..]
+    );
+    let file = ActuatorsFile::parse(&without_lift, Path::new("a.toml"), &model).unwrap();
+    let lift = model.joint_index("lift").unwrap();
+    assert_eq!(file.joints[lift], JointDrive::Ideal);
+    assert!(file.drive(lift).is_none() && file.drive(1 - lift).is_some());
+    let refused = |text: String, expect: &[&str]| {
+        let e = ActuatorsFile::parse(&text, Path::new("a.toml"), &model)
+            .unwrap_err()
+            .to_string();
+        assert!(expect.iter().all(|x| e.contains(x)), "{e}");
+    };
+    refused(
+        format!("ideal = [\"lift\"]\n{original}"),
+        &["a.toml:", "[joints.lift]", "listed in `ideal`"],
+    );
+    refused(
+        format!("ideal = [\"finger_left\"]\n{original}"),
+        &["a.toml:1", "finger_left", "locked"],
+    );
+    refused(
+        format!("ideal = [\"level\"]\n{original}"),
+        &["a.toml:1", "`level` mimics `lift`", "make `lift` ideal"],
+    );
+    refused(
+        format!("ideal = [\"elbow\"]\n{original}"),
+        &["a.toml:1", "no moving joint `elbow`", "yaw, lift"],
+    );
+    refused(
+        without_lift.replace("ideal = [\"lift\"]", "ideal = [\"lift\", \"lift\"]"),
+        &["a.toml:1", "listed twice"],
+    );
+    refused(
+        original[..start].to_string() + &original[end..],
+        &["[joints.lift]", "missing", "ideal = [\"lift\"]"],
+    );
+    // The spec's list overrides the file's table; friction variation on it is refused.
+    use armsim_sim::arm::setup::prepare;
+    use armsim_sim::arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    let text = |extra: &str| {
+        format!(
+            "robot = \"{}\"\nengine = \"featherstone\"\nideal = [\"lift\"]\nmodes = [\"none\"]\nrepetitions = 1\n{extra}[trajectory]\n[[trajectory.segments]]\nduration = 1.0\nhold = 1.0\ntargets = {{ yaw = 0.2, lift = 0.2 }}\n[outputs]\ncsv = false\nplots = false\n",
+            root.join(dir).display()
+        )
+    };
+    let e = prepare(
+        &ExperimentSpec::parse(&text("friction_variation = { lift = 1.2 }\n"), "s.toml").unwrap(),
+        "s.toml",
+    )
+    .map(|_| ())
+    .unwrap_err()
+    .to_string();
+    assert!(
+        e.contains("s.toml") && e.contains("friction_variation.lift") && e.contains("ideal"),
+        "{e}"
+    );
+    let spec = ExperimentSpec::parse(&text(""), "s.toml").unwrap();
+    let arm = prepare(&spec, "s.toml").unwrap();
+    assert!(arm.joints[lift].is_ideal() && arm.joints[1 - lift].is_drive());
+    assert!(
+        arm.warnings
+            .iter()
+            .any(|w| w.contains("lift") && w.contains("not used")),
+        "{:?}",
+        arm.warnings
+    );
+    let factory = armsim_sim::sweep::runner::engine_factory(arm.spec.engine);
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let runs =
+        armsim_sim::arm::experiment::run_experiment(&arm, &*factory, &cancel, &|_, _| {}).unwrap();
+    let summary = armsim_sim::arm::experiment::summarize(&arm, &runs, 1.0);
+    assert!(summary.joints[lift].ideal && summary.joints[lift].drive.is_none());
+    let report = armsim_sim::arm::report::report_markdown(&arm, &summary);
+    assert!(report.contains("| lift | ideal |"), "{report}");
+    assert!(report.contains("Ideal joints, position servos"), "{report}");
 }

@@ -377,7 +377,8 @@ plots = false
         let runs = run_experiment(&arm, engine, &cancel, &|_, _| {}).expect("no blow-up");
         let s = summarize(&arm, &runs, 1.0);
         let lift = &s.joints[1];
-        assert!(lift.drive.peak_rotor_speed > 150.0, "{:?}", lift.drive);
+        let drive = lift.drive.as_ref().expect("a drive");
+        assert!(drive.peak_rotor_speed > 150.0, "{drive:?}");
         assert!(lift.beyond_fit_fraction["none"] > 0.1);
         ["none", "nn", "nn_fuzzy"].map(|m| lift.motion_rms_error_deg[m])
     };

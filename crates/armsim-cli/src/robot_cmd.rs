@@ -108,6 +108,13 @@ pub fn check(
             "fit ends"
         );
         for c in &checks {
+            if c.ideal {
+                println!(
+                    "  {:<24} {:>10.4}  ideal: a position servo without a drive model (load link side, N·m); nothing to check",
+                    c.name, c.gravity_load
+                );
+                continue;
+            }
             println!(
                 "  {:<24} {:>10.4} {:>10.4} {:>9.4}{} {:>9.0} {:>9.0}{} {:>7.0}%  {:>9.1} {:>9.2}{}",
                 c.name,

@@ -201,9 +201,13 @@ fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
         let (c, d) = get("nn");
         let (e, g) = get("nn_fuzzy");
         println!(
-            "  {:<22} x{:<4} {} {}  {} {}  {} {}  {} {}",
+            "  {:<22} {:<5} {} {}  {} {}  {} {}  {} {}",
             j.name,
-            j.friction_variation,
+            if j.ideal {
+                "ideal".to_string()
+            } else {
+                format!("x{}", j.friction_variation)
+            },
             f(a),
             f(b),
             f(c),

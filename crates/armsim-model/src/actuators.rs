@@ -16,6 +16,13 @@
 //! finger_joint = 0.02     # [rad or m], within the joint's limits; no [joints.*] table
 //! ```
 //!
+//! A joint that is not a harmonic drive but follows its reference ideally (a position-controlled
+//! servo: no rotor, no friction, no network) is listed before the tables, and has none:
+//!
+//! ```toml
+//! ideal = ["wrist_roll"]  # no [joints.wrist_roll] table
+//! ```
+//!
 //! Locked joints are read first ([`ActuatorsFile::locked`]): they shape the model the rest is
 //! matched against.
 
@@ -83,6 +90,9 @@ impl JointActuator {
 #[derive(Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
 struct Raw {
+    #[serde(default)]
+    ideal: Vec<toml::Spanned<String>>,
+    #[serde(default)]
     joints: BTreeMap<toml::Spanned<String>, toml::Spanned<JointActuator>>,
     #[serde(default)]
     locked: BTreeMap<toml::Spanned<String>, f64>,
@@ -95,13 +105,46 @@ struct RawLocked {
     locked: BTreeMap<String, toml::Value>,
 }
 
+/// What moves a joint: a harmonic drive, or an ideal position servo.
+#[derive(Debug, Clone, PartialEq)]
+pub enum JointDrive {
+    /// The paper's harmonic drive, with its table.
+    Harmonic(JointActuator),
+    /// Follows its reference ideally: no drive model (`ideal = [...]` in the file or the spec).
+    Ideal,
+}
+
+impl JointDrive {
+    /// The harmonic drive's table, `None` for an ideal joint.
+    pub fn harmonic(&self) -> Option<&JointActuator> {
+        match self {
+            JointDrive::Harmonic(a) => Some(a),
+            JointDrive::Ideal => None,
+        }
+    }
+
+    /// Whether the joint is ideal.
+    pub fn is_ideal(&self) -> bool {
+        matches!(self, JointDrive::Ideal)
+    }
+}
+
 /// Every moving joint's actuator, in the model's joint order.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ActuatorsFile {
     /// The file.
     pub path: PathBuf,
     /// One per moving joint, in `RobotModel::joints` order.
-    pub joints: Vec<JointActuator>,
+    pub joints: Vec<JointDrive>,
+    /// Joints made ideal by the caller (a spec's `ideal`) whose table in this file is not used.
+    pub overridden: Vec<String>,
+}
+
+impl ActuatorsFile {
+    /// The harmonic drive of joint `j`, `None` where it is ideal.
+    pub fn drive(&self, j: usize) -> Option<&JointActuator> {
+        self.joints.get(j).and_then(JointDrive::harmonic)
+    }
 }
 
 /// Errors attributed to `path`: (line, element, message).
@@ -131,8 +174,18 @@ fn line_of(text: &str, offset: usize) -> u32 {
 impl ActuatorsFile {
     /// Reads `path` and matches it against `model`'s joints.
     pub fn load(path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
+        Self::load_with_ideal(path, model, &[])
+    }
+
+    /// As [`Self::load`], with the joints `ideal` (a spec's `ideal`) ideal as well as the file's own;
+    /// a table the file has for one of them is not used (listed in [`Self::overridden`]).
+    pub fn load_with_ideal(
+        path: &Path,
+        model: &RobotModel,
+        ideal: &[String],
+    ) -> Result<Self, ModelError> {
         let text = crate::error::read_text(path)?;
-        Self::parse(&text, path, model)
+        Self::parse_with_ideal(&text, path, model, ideal)
     }
 
     /// The `[locked]` table of the file at `path` (empty where it has none): name → position
@@ -173,8 +226,64 @@ impl ActuatorsFile {
 
     /// Parses `text` (attributed to `path`) against `model`.
     pub fn parse(text: &str, path: &Path, model: &RobotModel) -> Result<Self, ModelError> {
+        Self::parse_with_ideal(text, path, model, &[])
+    }
+
+    /// As [`Self::parse`], with the joints `extra_ideal` ideal too ([`Self::load_with_ideal`]).
+    pub fn parse_with_ideal(
+        text: &str,
+        path: &Path,
+        model: &RobotModel,
+        extra_ideal: &[String],
+    ) -> Result<Self, ModelError> {
         let err = error_at(path);
         let raw: Raw = parse_toml(text, path)?;
+        let mut ideal: BTreeMap<String, Option<u32>> = BTreeMap::new();
+        for name in &raw.ideal {
+            let line = line_of(text, name.span().start);
+            if ideal.insert(name.get_ref().clone(), Some(line)).is_some() {
+                return Err(err(
+                    Some(line),
+                    format!("ideal \"{}\"", name.get_ref()),
+                    "listed twice".into(),
+                ));
+            }
+        }
+        for name in extra_ideal {
+            ideal.entry(name.clone()).or_insert(None);
+        }
+        for (name, line) in &ideal {
+            let element = format!("ideal \"{name}\"");
+            if let Some((_, v)) = model.locked_joints.iter().find(|(n, _)| n == name) {
+                return Err(err(
+                    *line,
+                    element,
+                    format!("`{name}` is locked at {v}: a joint is locked or ideal, not both"),
+                ));
+            }
+            if let Some(m) = model.mimic_joints.iter().find(|m| m.joint.name == *name) {
+                return Err(err(
+                    *line,
+                    element,
+                    format!(
+                        "`{name}` mimics `{}`: it follows its leader and cannot be ideal on its own; make `{}` ideal, or lock it",
+                        m.leader, m.leader
+                    ),
+                ));
+            }
+            if model.joint_index(name).is_none() {
+                let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+                return Err(err(
+                    *line,
+                    element,
+                    format!(
+                        "no moving joint `{name}` in {}: expected one of {}",
+                        model.source.display(),
+                        known.join(", ")
+                    ),
+                ));
+            }
+        }
         for name in raw.locked.keys() {
             if !model.locked_joints.iter().any(|(n, _)| n == name.get_ref()) {
                 return Err(err(
@@ -220,6 +329,15 @@ impl ActuatorsFile {
                     ),
                 ));
             }
+            if let Some(own) = ideal.get(&joint) {
+                if own.is_some() {
+                    return Err(err(
+                        Some(line),
+                        format!("[joints.{joint}]"),
+                        format!("`{joint}` is listed in `ideal`: an ideal joint has no drive; remove this table or the `ideal` entry"),
+                    ));
+                }
+            }
             let spec_line = line_of(text, spec.span().start);
             let a = spec.into_inner();
             validate(&a).map_err(|(field, value, expected)| {
@@ -232,16 +350,26 @@ impl ActuatorsFile {
             by_name.insert(joint, (line, a));
         }
         let mut joints = Vec::with_capacity(model.dof());
+        let mut overridden = Vec::new();
         for j in &model.joints {
-            match by_name.remove(&j.name) {
-                Some((_, a)) => joints.push(a),
+            let table = by_name.remove(&j.name);
+            if ideal.contains_key(&j.name) {
+                if table.is_some() {
+                    overridden.push(j.name.clone());
+                }
+                joints.push(JointDrive::Ideal);
+                continue;
+            }
+            match table {
+                Some((_, a)) => joints.push(JointDrive::Harmonic(a)),
                 None => {
                     return Err(err(
                         None,
                         format!("[joints.{}]", j.name),
                         format!(
-                            "missing: every moving joint of {} needs an actuator",
-                            model.source.display()
+                            "missing: every moving joint of {} needs an actuator, or `ideal = [\"{}\"]` for a joint without a drive model",
+                            model.source.display(),
+                            j.name
                         ),
                     ))
                 }
@@ -250,6 +378,7 @@ impl ActuatorsFile {
         Ok(ActuatorsFile {
             path: path.to_path_buf(),
             joints,
+            overridden,
         })
     }
 }

@@ -19,7 +19,7 @@ mod model;
 mod paths;
 mod xml_check;
 
-pub use actuators::{ActuatorsFile, JointActuator};
+pub use actuators::{ActuatorsFile, JointActuator, JointDrive};
 pub use build::{load_urdf, parse_urdf, LoadOptions};
 pub use error::{Location, ModelError, ModelWarning};
 pub use model::{

@@ -183,10 +183,11 @@ impl RobotSource {
     }
 
     /// Loads the URDF (locked joints applied) and its actuators file; the actuators file is
-    /// required.
+    /// required. `extra_ideal` (a spec's `ideal`) are ideal joints besides the file's own.
     pub fn load(
         &self,
         extra_locked: &BTreeMap<String, f64>,
+        extra_ideal: &[String],
     ) -> Result<(RobotModel, ActuatorsFile), RobotError> {
         let model = self.load_model(self.locked(extra_locked)?)?;
         let Some(path) = &self.actuators else {
@@ -195,7 +196,7 @@ impl RobotSource {
                 message: "no actuators file".into(),
             });
         };
-        let actuators = ActuatorsFile::load(path, &model)?;
+        let actuators = ActuatorsFile::load_with_ideal(path, &model, extra_ideal)?;
         Ok((model, actuators))
     }
 }

@@ -558,7 +558,9 @@ pub fn write_robot_folder(
 pub struct JointCheck {
     /// Joint name.
     pub name: String,
-    /// Worst gravity load over the range \[N·m\], rotor side.
+    /// An ideal joint (no drive model): only its load is reported, link side; nothing is checked.
+    pub ideal: bool,
+    /// Worst gravity load over the range \[N·m\], rotor side (link side for an ideal joint).
     pub gravity_load: f64,
     /// The sizing rule's torque at that load \[N·m\], rotor side.
     pub required_torque: f64,
@@ -587,7 +589,7 @@ pub fn check_robot(
     physics_dt: f64,
 ) -> Result<Vec<JointCheck>, RobotError> {
     let source = resolve_robot(robot, actuators, package_paths, &[], true)?;
-    let (model, file) = source.load(&BTreeMap::new())?;
+    let (model, file) = source.load(&BTreeMap::new(), &[])?;
     Ok(check_model(&model, &file, physics_dt))
 }
 
@@ -605,7 +607,23 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
         .iter()
         .zip(&file.joints)
         .zip(&loads)
-        .map(|((joint, a), load)| {
+        .map(|((joint, drive), load)| {
+            let Some(a) = drive.harmonic() else {
+                return JointCheck {
+                    name: joint.name.clone(),
+                    ideal: true,
+                    gravity_load: load.worst_gravity_load,
+                    required_torque: 0.0,
+                    torque_limit: 0.0,
+                    holds_load: true,
+                    torsion_frequency: 0.0,
+                    resolved_frequency: crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS * 1e-3
+                        / physics_dt,
+                    friction_share: 0.0,
+                    rotor_speed_limit: joint.velocity,
+                    fit_junction_speed: 0.0,
+                };
+            };
             let g = load.worst_gravity_load / a.gear_ratio;
             let required = armsim_actuator::required_torque(g, a.friction_scale);
             let junction = armsim_actuator::FrictionModel::new(a.scaled_friction())
@@ -613,6 +631,7 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
                 .unwrap_or(f64::NAN);
             JointCheck {
                 name: joint.name.clone(),
+                ideal: false,
                 gravity_load: g,
                 required_torque: required,
                 torque_limit: a.torque_limit,

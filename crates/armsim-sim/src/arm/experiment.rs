@@ -70,13 +70,17 @@ pub struct DriveDemand {
 pub struct JointSummary {
     /// Joint name.
     pub name: String,
+    /// An ideal joint (a position servo without a drive model): no drive, network or fuzzy gain;
+    /// its errors are the servo's, outside the modes' comparison.
+    pub ideal: bool,
     /// The experiment's friction variation on this joint (1 = nominal, 1.2 = +20%), on top of the
     /// actuator's friction.
     pub friction_variation: f64,
     /// The actuator's friction size factor (`friction_scale` in actuators.toml).
     pub friction_scale: f64,
-    /// What the reference asks of the drive (peak rotor speed, peak motor torque) and its bounds.
-    pub drive: DriveDemand,
+    /// What the reference asks of the drive (peak rotor speed, peak motor torque) and its bounds
+    /// (`null` for an ideal joint).
+    pub drive: Option<DriveDemand>,
     /// How well the joint's network fits its training patterns (`null` if it was not trained).
     pub network: Option<crate::arm::model::NetworkQuality>,
     /// e_ss per mode.
@@ -291,7 +295,8 @@ pub fn run_experiment_to(
                 let mut next = current.clone();
                 if mode == CompensationMode::NnFuzzy {
                     let mut status = vec![[Adaptation::Initial; 2]; n];
-                    for j in 0..n {
+                    // An ideal joint has no network: its gains stay at 1.
+                    for j in (0..n).filter(|&j| arm.joints[j].is_drive()) {
                         for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
                             if let Some(e) = rep.steady_state_error[j][si] {
                                 let window = WindowQuality {
@@ -389,15 +394,16 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
         }
         joints.push(JointSummary {
             name: jt.name.clone(),
+            ideal: jt.is_ideal(),
             friction_variation: jt.friction_variation,
             friction_scale: jt.friction_scale,
-            drive: DriveDemand {
+            drive: jt.is_drive().then(|| DriveDemand {
                 peak_rotor_speed: arm.needs.peak_rotor_speed[j],
                 rotor_speed_limit: jt.rotor_speed_limit(),
                 peak_motor_torque: arm.needs.motor_torque[j].0,
                 torque_limit: jt.bounds.torque_limit,
                 friction_envelope: jt.bounds.friction_envelope,
-            },
+            }),
             network: jt.network_quality.clone(),
             e_ss_deg: e_ss,
             gain,

@@ -26,11 +26,52 @@ pub struct NetworkQuality {
     pub from_cache: bool,
 }
 
+/// ω·dt of an ideal joint's servo: its bandwidth ω = 1/dt at the physics step dt.
+pub const IDEAL_SERVO_BANDWIDTH_STEPS: f64 = 1.0;
+
+/// An ideal joint's position servo (`ideal` in actuators.toml or the spec): no rotor, friction,
+/// network or fuzzy gain. It is the drive spring of the engines, critically damped, pulling the link
+/// toward `q_ref(t + dt) + τ_ff/K` with the reference's mean velocity over the step, where the
+/// feed-forward τ_ff is `g_j(q) + M_jj q̈_ref` (the reference's inverse dynamics with
+/// `feedforward = "inverse_dynamics"`).
+/// Both engines integrate it implicitly, so it is stable at any bandwidth; with ω = 1/dt a
+/// disturbance left over by the feed-forward, τ_u, displaces the link by τ_u/K and decays by about
+/// half per step.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct IdealServo {
+    /// The link inertia it is tuned for, M_jj at home \[kg·m²\].
+    pub inertia: f64,
+    /// K = M_jj ω² \[N·m/rad\], link side.
+    pub stiffness: f64,
+    /// D = 2 M_jj ω \[N·m·s/rad\], link side (critical damping).
+    pub damping: f64,
+}
+
+impl IdealServo {
+    /// The servo of a link of inertia `inertia` at physics step `dt`, ω·dt =
+    /// [`IDEAL_SERVO_BANDWIDTH_STEPS`].
+    pub fn new(inertia: f64, dt: f64) -> Self {
+        let omega = IDEAL_SERVO_BANDWIDTH_STEPS / dt;
+        IdealServo {
+            inertia,
+            stiffness: inertia * omega * omega,
+            damping: 2.0 * inertia * omega,
+        }
+    }
+}
+
 /// One joint of the arm, everything the step needs.
+///
+/// An ideal joint ([`Self::ideal`]) has a neutral drive in the drive fields that nothing reads as a
+/// drive: gear ratio 1, its servo's K and D as the elastic coupling, no torque bounds, no network;
+/// its "rotor" is the servo's set-point (`θ_r = q_ref + τ_ff/K`) and its motor torque the torque the
+/// servo exerts, link side.
 #[derive(Debug, Clone)]
 pub struct ArmJoint {
     /// Joint name.
     pub name: String,
+    /// `Some` for an ideal joint (no drive model), `None` for a harmonic drive.
+    pub ideal: Option<IdealServo>,
     /// The elastic coupling: gear ratio n, rotor inertia I_r \[kg·m²\], K and D (link side).
     pub elastic: ElasticDrive,
     /// The plant's friction: the actuator's (its `friction_scale`) times the experiment's
@@ -61,6 +102,16 @@ pub struct ArmJoint {
 }
 
 impl ArmJoint {
+    /// Whether the joint is ideal (no drive model).
+    pub fn is_ideal(&self) -> bool {
+        self.ideal.is_some()
+    }
+
+    /// Whether the joint is a harmonic drive (the paper's joint, with its network and fuzzy gain).
+    pub fn is_drive(&self) -> bool {
+        self.ideal.is_none()
+    }
+
     /// The rotor speed limit (the drive's input-speed rating) \[rad/s\].
     pub fn rotor_speed_limit(&self) -> f64 {
         self.training_drive.rotor_speed_limit

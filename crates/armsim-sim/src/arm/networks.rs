@@ -27,8 +27,9 @@ fn cache_name(key: &serde_json::Value) -> String {
     format!("net-{}.json", &hash.to_hex()[..32])
 }
 
-/// Trains (or loads from `cache`) every joint's network, in parallel, and records how well each
-/// fits. Returns per joint whether it came from the cache.
+/// Trains (or loads from `cache`) every drive's network, in parallel, and records how well each
+/// fits. Returns per joint whether it came from the cache (false for an ideal joint, which has no
+/// network).
 ///
 /// The cache key holds everything that determines the weights: the weights format, the code version
 /// of the friction law, the patterns and the trainer ([`armsim_control::NETWORK_CODE_VERSION`]), the
@@ -36,11 +37,14 @@ fn cache_name(key: &serde_json::Value) -> String {
 /// used only if it parses and says it was trained for exactly that drive, PD, protocol and seed.
 pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bool>, SetupError> {
     let spec = &arm.spec;
-    let results: Vec<Result<(TrainedWeights, bool), SetupError>> = arm
+    let results: Vec<Result<Option<(TrainedWeights, bool)>, SetupError>> = arm
         .joints
         .par_iter()
         .enumerate()
         .map(|(j, joint)| {
+            if joint.is_ideal() {
+                return Ok(None);
+            }
             let seed = spec.seed.wrapping_add(1_000_003 * j as u64);
             let range = joint.operating_range;
             let key = serde_json::json!({
@@ -63,7 +67,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                             && w.range == range
                             && w.pattern_seed == seed;
                         if same {
-                            return Ok((w, true));
+                            return Ok(Some((w, true)));
                         }
                     }
                 }
@@ -85,12 +89,15 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                 // A cache that cannot be written only costs a retrain next time.
                 let _ = crate::io::write_atomic(f, w.to_json().as_bytes(), true);
             }
-            Ok((w, false))
+            Ok(Some((w, false)))
         })
         .collect();
     let mut cached = Vec::new();
     for (joint, r) in arm.joints.iter_mut().zip(results) {
-        let (w, hit) = r?;
+        let Some((w, hit)) = r? else {
+            cached.push(false);
+            continue;
+        };
         joint.network_quality = Some(NetworkQuality {
             accuracy: w.accuracy,
             dnn_dtorque_at_rest: w.dnn_dtorque_at_rest,

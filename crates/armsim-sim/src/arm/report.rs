@@ -394,6 +394,14 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
         let (a, b) = get("none");
         let (c, d) = get("nn");
         let (e, f) = get("nn_fuzzy");
+        if j.ideal {
+            let _ = writeln!(
+                r,
+                "| {} | ideal | {a} | {b} | {c} | {d} | {e} | {f} | – | – |",
+                j.name
+            );
+            continue;
+        }
         let _ = writeln!(
             r,
             "| {} | ×{} | {a} | {b} | {c} | {d} | {e} | {f} | {} | {} |",
@@ -401,6 +409,28 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             j.friction_variation,
             fmt(j.gain.pos.last().copied()),
             fmt(j.gain.neg.last().copied())
+        );
+    }
+    let ideal: Vec<String> = arm
+        .joints
+        .iter()
+        .filter_map(|jt| {
+            jt.ideal.map(|servo| {
+                format!(
+                    "`{}` (K = {:.3e} N·m/rad, D = {:.3e} N·m·s/rad)",
+                    jt.name, servo.stiffness, servo.damping
+                )
+            })
+        })
+        .collect();
+    if !ideal.is_empty() {
+        let _ = writeln!(
+            r,
+            "\nIdeal joints, position servos without a drive model (no rotor, friction, network or fuzzy gain; critically \
+             damped at ω = {:.0} rad/s, with the gravity and M_jj·q̈_ref feed-forward): {}. Their errors are the servo's; they \
+             are outside the modes' comparison.",
+            crate::arm::model::IDEAL_SERVO_BANDWIDTH_STEPS / spec.physics_dt,
+            ideal.join(", ")
         );
     }
     if unsettled > 0 {
@@ -414,6 +444,7 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
         let tau: Vec<String> = arm
             .joints
             .iter()
+            .filter(|jt| jt.is_drive())
             .map(|jt| {
                 let slip = jt
                     .friction
@@ -453,7 +484,7 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
     let adaptations: Vec<String> = s
         .joints
         .iter()
-        .filter(|j| !j.adaptation.pos.is_empty() || !j.adaptation.neg.is_empty())
+        .filter(|j| !j.ideal && (!j.adaptation.pos.is_empty() || !j.adaptation.neg.is_empty()))
         .map(|j| {
             let name = |a: Option<&armsim_control::Adaptation>| {
                 a.map_or("–".to_string(), |a| {
@@ -686,6 +717,7 @@ fn motion_tables(r: &mut String, s: &Summary) {
         };
         let ess = ess_ratio(j, none, fuzzy);
         let lower = match (rms_ratio, ess) {
+            _ if j.ideal => "– (ideal)",
             (Some(x), Some((y, true))) => {
                 if x < 1.0 && y < 1.0 {
                     "yes"

@@ -217,10 +217,12 @@ impl Metrics {
             if in_window && seg.senses[j].is_some() {
                 let w = &mut self.windows[state.segment][j];
                 let jt = &model.joints[j];
-                let stuck = matches!(
-                    state.friction[j].branch,
-                    FrictionBranch::Stick | FrictionBranch::FinalStick
-                ) && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
+                let stuck = jt.is_drive()
+                    && matches!(
+                        state.friction[j].branch,
+                        FrictionBranch::Stick | FrictionBranch::FinalStick
+                    )
+                    && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
                 if w.n == 0 {
                     w.first = e;
                     w.all_stuck = true;

@@ -45,6 +45,18 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
     })?;
     let multibody = Multibody::new(&model, Vector3::from(spec.gravity));
     let (mut joints, springs) = build_joints(spec, &model, &actuators, &multibody, &home)?;
+    for name in spec.friction_variation.keys() {
+        if joints.iter().any(|jt| jt.is_ideal() && jt.name == *name) {
+            return Err(SetupError::field(
+                source,
+                format!("friction_variation.{name}"),
+                spec.friction_variation[name],
+                format!(
+                    "a harmonic drive's joint: `{name}` is ideal (no drive, no friction to vary)"
+                ),
+            ));
+        }
+    }
     let (trajectory, needs) =
         resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
     spec.check_work(source, trajectory.max_total_time())?;
@@ -54,6 +66,9 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
             .iter()
             .zip(&needs.peak_rotor_speed),
     ) {
+        if jt.is_ideal() {
+            continue;
+        }
         jt.operating_range =
             armsim_control::OperatingRange::for_speed(&jt.nominal_friction, *speed);
         // The envelope covers what the reference asks beyond the load, never less than the
@@ -73,6 +88,12 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
     warnings.extend(torsion_warnings(
         spec, &model, &multibody, &springs, &home, &actuators,
     ));
+    warnings.extend(actuators.overridden.iter().map(|name| {
+        format!(
+            "warning: {name}: ideal by the spec's `ideal`; its [joints.{name}] table in {} is not used",
+            actuators.path.display()
+        )
+    }));
     if spec.engine == crate::engine::EngineKind::Rapier {
         warnings.extend(coupling_warnings(&model, spec.physics_dt));
     }
@@ -140,7 +161,9 @@ fn torsion_warnings(
         .iter()
         .zip(&loads)
         .zip(&springs.stiffness)
-        .filter_map(|((joint, load), &k)| {
+        .zip(&actuators.joints)
+        .filter(|(_, drive)| !drive.is_ideal())
+        .filter_map(|(((joint, load), &k), _)| {
             let omega = (k / load.inertia[0].max(1e-300)).sqrt();
             (omega * spec.physics_dt > 1.0).then(|| {
                 format!(
@@ -172,6 +195,9 @@ fn check_sizing(
 ) -> Result<Vec<String>, SetupError> {
     let mut warnings = Vec::new();
     for (jt, load) in joints.iter().zip(&needs.worst_gravity_load) {
+        if jt.is_ideal() {
+            continue;
+        }
         let need = armsim_actuator::required_torque(*load, jt.friction_scale);
         let limit = jt.bounds.torque_limit;
         if limit < need {
@@ -194,7 +220,7 @@ fn check_sizing(
         }
     }
     for (jt, &(motor, segment, time)) in joints.iter().zip(&needs.motor_torque) {
-        if motor > jt.bounds.torque_limit {
+        if jt.is_drive() && motor > jt.bounds.torque_limit {
             let error = SetupError::Conflict {
                 spec: source.into(),
                 message: format!(
@@ -220,7 +246,7 @@ fn load_robot(
     source: &str,
 ) -> Result<(RobotModel, ActuatorsFile), SetupError> {
     spec.robot_source(source, &[])?
-        .load(&spec.locked)
+        .load(&spec.locked, &spec.ideal)
         .map_err(|e| match e {
             crate::robot::RobotError::Model(m) => SetupError::Model(m),
             e => SetupError::Robot {
@@ -360,8 +386,21 @@ fn build_joints(
         stiffness: vec![0.0; n],
         damping: vec![0.0; n],
     };
-    for (j, a) in actuators.joints.iter().enumerate() {
+    for (j, drive) in actuators.joints.iter().enumerate() {
         let name = model.joints[j].name.clone();
+        let link_inertia = m[(j, j)];
+        let Some(a) = drive.harmonic() else {
+            let joint = ideal_joint(
+                name,
+                link_inertia,
+                model.joints[j].velocity,
+                spec.physics_dt,
+            );
+            springs.stiffness[j] = joint.elastic.stiffness;
+            springs.damping[j] = joint.elastic.damping;
+            joints.push(joint);
+            continue;
+        };
         let actuator_error = |error| SetupError::Actuator {
             file: actuators.path.clone(),
             joint: name.clone(),
@@ -371,7 +410,6 @@ fn build_joints(
         let nominal = a.scaled_friction();
         let friction = FrictionModel::new(nominal.scaled(variation)).map_err(actuator_error)?;
         let nominal_friction = FrictionModel::new(nominal).map_err(actuator_error)?;
-        let link_inertia = m[(j, j)];
         let envelope = a.friction_envelope();
         let training_drive = armsim_actuator::DriveParams {
             gear_ratio: a.gear_ratio,
@@ -389,6 +427,7 @@ fn build_joints(
         springs.damping[j] = elastic.damping;
         joints.push(ArmJoint {
             name,
+            ideal: None,
             elastic,
             friction,
             nominal_friction,
@@ -407,6 +446,52 @@ fn build_joints(
         });
     }
     Ok((joints, springs))
+}
+
+/// An ideal joint (no drive model) of link inertia `link_inertia` (M_jj at home): its servo
+/// ([`crate::arm::model::IdealServo`]) as a neutral drive of gear ratio 1 whose speed limit is the
+/// URDF's `velocity_limit` (none where it gives 0). The friction fields hold the paper's law, which
+/// nothing steps.
+fn ideal_joint(name: String, link_inertia: f64, velocity_limit: f64, dt: f64) -> ArmJoint {
+    let servo = crate::arm::model::IdealServo::new(link_inertia, dt);
+    let training_drive = armsim_actuator::DriveParams {
+        gear_ratio: 1.0,
+        rotor_inertia: link_inertia,
+        link_inertia,
+        stiffness: servo.stiffness,
+        damping_ratio: 1.0,
+        torque_limit: 0.0,
+        friction: armsim_actuator::FrictionParams::paper(),
+        rotor_speed_limit: if velocity_limit > 0.0 {
+            velocity_limit
+        } else {
+            f64::INFINITY
+        },
+    };
+    ArmJoint {
+        name,
+        ideal: Some(servo),
+        elastic: armsim_actuator::ElasticDrive {
+            gear_ratio: 1.0,
+            rotor_inertia: link_inertia,
+            stiffness: servo.stiffness,
+            damping: servo.damping,
+        },
+        friction: FrictionModel::paper(),
+        nominal_friction: FrictionModel::paper(),
+        friction_variation: 1.0,
+        friction_scale: 0.0,
+        bounds: TorqueBounds {
+            torque_limit: f64::INFINITY,
+            friction_envelope: 0.0,
+        },
+        pd: PdGains { kp: 0.0, kd: 0.0 },
+        link_inertia,
+        net: None,
+        network_quality: None,
+        operating_range: armsim_control::OperatingRange::paper(),
+        training_drive,
+    }
 }
 
 /// A rapier engine for `arm` at home, with the spec's self-collision setting.

@@ -255,6 +255,11 @@ pub struct ExperimentSpec {
     /// the actuators file's `[locked]` table.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub locked: BTreeMap<String, f64>,
+    /// Joints that follow their reference ideally (position servos without a drive model: no rotor,
+    /// friction, network or fuzzy gain), on top of the actuators file's `ideal` list; a table the
+    /// file has for one of them is not used. Default none.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub ideal: Vec<String>,
     /// `rapier` or `featherstone`. Default rapier.
     #[serde(default = "d_engine")]
     pub engine: EngineKind,

@@ -76,6 +76,8 @@ pub struct ArmState {
     pub(crate) qd_ref: Vec<f64>,
     pub(crate) qdd_ref: Vec<f64>,
     pub(crate) feedforward_torque: Vec<f64>,
+    /// Per joint, the sum over the period's physics steps of the friction (a drive) or of the
+    /// servo's torque (an ideal joint) \[N·m\].
     pub(crate) friction_sum: Vec<f64>,
     pub(crate) target_q: Vec<f64>,
     pub(crate) target_qd: Vec<f64>,

@@ -10,6 +10,10 @@
 //! 5. **check**: after every physics step, a non-finite or runaway q, q̇ or θ̇_r stops the run with
 //!    the time, the joint and the quantity.
 //!
+//! An ideal joint (no drive model, [`crate::arm::model::IdealServo`]) skips stages 2-4's drive: its
+//! servo spring pulls toward `q_ref(t + dt) + τ_ff/K` at every physics step, and it records the
+//! servo's torque (link side) as its motor torque, with no control torque, network or friction.
+//!
 //! Recording and metrics are outside: they read [`ArmState::sample`] after the step.
 //!
 //! [`Compensator`]: armsim_control::Compensator
@@ -53,7 +57,7 @@ pub fn step(
     let t = state.time(model);
     sense(model, state, engine, state.trajectory_time(model));
     control_and_compensate(model, state, mode, gains);
-    drive(model, state, engine, t)?;
+    drive(model, state, engine, t, state.trajectory_time(model))?;
     for (c, next) in state.compensators.iter_mut().zip(&state.next_motor_torque) {
         c.motor_torque = *next;
     }
@@ -118,6 +122,21 @@ fn control_and_compensate(
         let r = state.reference[j];
         let (q, qd) = (state.q[j], state.qd[j]);
         let e = r.position - q;
+        if jt.is_ideal() {
+            let rotor = state.rotors[j];
+            state.saturated[j] = false;
+            state.next_motor_torque[j] = state.compensators[j].motor_torque;
+            state.sample[j] = JointSample {
+                q_ref: r.position,
+                q,
+                e,
+                rotor_angle: rotor.angle,
+                rotor_velocity: rotor.velocity,
+                gain: 1.0,
+                ..JointSample::default()
+            };
+            continue;
+        }
         let ng = jt.gear_ratio();
         let load = state.gravity_torque[j] / ng;
         let mut control = jt.pd.torque(e, r.velocity - qd);
@@ -164,12 +183,36 @@ fn control_and_compensate(
     }
 }
 
-/// Stages 4 and 5: the physics sub-steps, links then rotors, each checked.
+/// An ideal joint's servo set-point for the physics step from trajectory time `time` to
+/// `time + dt`: `(q_ref(time + dt) + τ_ff/K, (q_ref(time + dt) − q_ref(time))/dt)`, with
+/// `τ_ff = g_j(q) + M_jj q̈_ref(time)`, or the reference's inverse dynamics with that feed-forward.
+///
+/// The velocity set-point is the reference's mean velocity over the step, because that is what the
+/// semi-implicit step's velocity is (`q⁺ = q + dt q̇⁺`): with q̇_ref(time + dt) instead, the damping
+/// would see a lag of q̈_ref dt/2 and hold the link q̈_ref dt² behind (2.6e-6 rad on the UR5's wrist).
+fn servo_target(model: &ArmModel, state: &ArmState, j: usize, time: f64, dt: f64) -> (f64, f64) {
+    let at = |t: f64| model.trajectory.segments[model.trajectory.segment_at(t)].moves[j].sample(t);
+    let (now, next) = (at(time), at(time + dt));
+    let jt = &model.joints[j];
+    let feedforward = if model.settings.inverse_dynamics {
+        state.feedforward_torque[j]
+    } else {
+        state.gravity_torque[j] + jt.link_inertia * now.acceleration
+    };
+    (
+        next.position + feedforward / jt.elastic.stiffness,
+        (next.position - now.position) / dt,
+    )
+}
+
+/// Stages 4 and 5: the physics sub-steps, links then rotors, each checked. `t` is the time and
+/// `t_trajectory` the trajectory's clock at the start of the period.
 fn drive(
     model: &ArmModel,
     state: &mut ArmState,
     engine: &mut dyn LinkEngine,
     t: f64,
+    t_trajectory: f64,
 ) -> Result<(), BlowUp> {
     let substeps = model.substeps();
     let dt = model.settings.physics_dt;
@@ -177,6 +220,11 @@ fn drive(
     state.friction_sum.fill(0.0);
     for s in 0..substeps {
         for j in 0..n {
+            if model.joints[j].is_ideal() {
+                let (angle, velocity) =
+                    servo_target(model, state, j, t_trajectory + s as f64 * dt, dt);
+                state.rotors[j] = armsim_actuator::RotorState { angle, velocity };
+            }
             let ng = model.joints[j].gear_ratio();
             state.target_q[j] = state.rotors[j].angle / ng;
             state.target_qd[j] = state.rotors[j].velocity / ng;
@@ -186,6 +234,13 @@ fn drive(
         for j in 0..n {
             let jt = &model.joints[j];
             let rotor = &mut state.rotors[j];
+            if jt.is_ideal() {
+                // The servo's torque as the implicit step applied it (at the step's end state).
+                state.friction_sum[j] +=
+                    jt.elastic
+                        .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
+                continue;
+            }
             let link_torque = jt
                 .elastic
                 .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
@@ -205,7 +260,12 @@ fn drive(
         check(model, state, engine, t + (s + 1) as f64 * dt)?;
     }
     for j in 0..n {
-        state.sample[j].friction = state.friction_sum[j] / substeps as f64;
+        let mean = state.friction_sum[j] / substeps as f64;
+        if model.joints[j].is_ideal() {
+            state.sample[j].motor_torque = mean;
+        } else {
+            state.sample[j].friction = mean;
+        }
     }
     Ok(())
 }

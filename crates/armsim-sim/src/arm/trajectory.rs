@@ -576,6 +576,13 @@ impl Check<'_> {
                         ),
                     ));
                 }
+                if jt.is_ideal() {
+                    // No drive to check: the servo follows; only its load is recorded (link side).
+                    if g[j].abs() > needs.worst_gravity_load[j].abs() {
+                        needs.worst_gravity_load[j] = g[j];
+                    }
+                    continue;
+                }
                 let ng = jt.gear_ratio();
                 let rotor_speed = ng * qd[j].abs();
                 if rotor_speed > jt.rotor_speed_limit() {

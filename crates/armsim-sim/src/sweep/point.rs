@@ -250,7 +250,7 @@ pub fn metrics(s: &Summary, dead_band: f64) -> BTreeMap<String, Value> {
                 put("max_error_deg", (*x).into());
             }
             put("hunting", hunting.into());
-            if mode == fuzzy {
+            if mode == fuzzy && !joint.ideal {
                 if let Some(g) = joint.gain.pos.last() {
                     put("gain_pos", (*g).into());
                 }

@@ -76,7 +76,12 @@ pub fn plan(spec: &ExperimentSpec, source: &str, shards: usize) -> Result<Manife
     let mut base = spec.clone();
     base.sweep = None;
     let arm = prepare(&base, source)?;
-    let drives: Vec<String> = arm.joints.iter().map(|j| j.name.clone()).collect();
+    let drives: Vec<String> = arm
+        .joints
+        .iter()
+        .filter(|j| j.is_drive())
+        .map(|j| j.name.clone())
+        .collect();
     let mut axes = Vec::new();
     for (k, axis) in sweep.axes.iter().enumerate() {
         for j in &axis.joints {
