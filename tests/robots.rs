@@ -336,19 +336,21 @@ fn a_mimic_follower_runs_on_both_engines_and_they_agree() {
     );
 }
 
+/// The parallelogram fixture's folder and its model with the actuators file's locks.
+fn mimic_fixture() -> (&'static Path, armsim_model::RobotModel) {
+    let dir = Path::new("tests/fixtures/mimic_arm");
+    let locked = ActuatorsFile::locked(&dir.join("actuators.toml")).unwrap();
+    let options = LoadOptions {
+        locked,
+        ..Default::default()
+    };
+    (dir, load_urdf(&dir.join("robot.urdf"), &options).unwrap())
+}
+
 /// A drive table for a `<mimic>` follower is refused, saying it follows its leader and what to do.
 #[test]
 fn a_drive_table_for_a_mimic_follower_is_refused() {
-    let dir = std::path::Path::new("tests/fixtures/mimic_arm");
-    let locked = ActuatorsFile::locked(&dir.join("actuators.toml")).unwrap();
-    let model = load_urdf(
-        &dir.join("robot.urdf"),
-        &LoadOptions {
-            locked,
-            ..Default::default()
-        },
-    )
-    .unwrap();
+    let (dir, model) = mimic_fixture();
     let text = std::fs::read_to_string(dir.join("actuators.toml")).unwrap()
         + "\n[joints.level]\ngear_ratio = 100\nrotor_inertia = 1e-4\nstiffness = 1e4\ntorque_limit = 0.3\nkp = 2.5\n";
     let e = ActuatorsFile::parse(&text, Path::new("a.toml"), &model)
@@ -393,37 +395,38 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
         let mut eng = armsim_sim::sweep::runner::engine_factory(arm.spec.engine)(&arm);
         let rep =
             armsim_sim::arm::run::run_repetition(&arm, eng.as_mut(), mode, &gains, 1).unwrap();
-        // The reference at `t` and its inverse dynamics.
+        // Per sample, the reference's inverse dynamics τ and the servo's feed-forward g + M_jj q̈_ref.
         let mut ws = arm.multibody.workspace();
-        let reference = |t: f64| {
-            let seg = &arm.trajectory.segments[arm.trajectory.segment_at(t)];
-            let r: Vec<_> = (0..n).map(|j| seg.moves[j].sample(t)).collect();
-            r
-        };
-        let (mut tau, mut g) = (vec![0.0; n], vec![0.0; n]);
+        let mut g = vec![0.0; n];
+        let inverse: Vec<(Vec<f64>, Vec<f64>)> = rep
+            .samples
+            .iter()
+            .map(|(t, _)| {
+                let seg = &arm.trajectory.segments[arm.trajectory.segment_at(*t)];
+                let r: Vec<_> = (0..n).map(|j| seg.moves[j].sample(*t)).collect();
+                let q: Vec<f64> = r.iter().map(|x| x.position).collect();
+                let qd: Vec<f64> = r.iter().map(|x| x.velocity).collect();
+                let qdd: Vec<f64> = r.iter().map(|x| x.acceleration).collect();
+                let mut tau = vec![0.0; n];
+                rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
+                armsim_dynamics::gravity(&arm.multibody, &mut ws, &q, &mut g);
+                let ff = (0..n)
+                    .map(|j| g[j] + arm.joints[j].link_inertia * qdd[j])
+                    .collect();
+                (tau, ff)
+            })
+            .collect();
         let mut missed = vec![0.0f64; n];
         let mut peak = vec![0.0f64; n];
-        for (t, _) in &rep.samples {
-            let r = reference(*t);
-            let q: Vec<f64> = r.iter().map(|x| x.position).collect();
-            let qd: Vec<f64> = r.iter().map(|x| x.velocity).collect();
-            let qdd: Vec<f64> = r.iter().map(|x| x.acceleration).collect();
-            rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
-            armsim_dynamics::gravity(&arm.multibody, &mut ws, &q, &mut g);
+        for (tau, ff) in &inverse {
             for j in 0..n {
-                let ff = g[j] + arm.joints[j].link_inertia * qdd[j];
-                missed[j] = missed[j].max((tau[j] - ff).abs());
+                missed[j] = missed[j].max((tau[j] - ff[j]).abs());
                 peak[j] = peak[j].max(tau[j].abs());
             }
         }
         let mut worst_e = 0.0f64;
         let mut worst_torque = 0.0f64;
-        for (t, x) in &rep.samples {
-            let r = reference(*t);
-            let q: Vec<f64> = r.iter().map(|x| x.position).collect();
-            let qd: Vec<f64> = r.iter().map(|x| x.velocity).collect();
-            let qdd: Vec<f64> = r.iter().map(|x| x.acceleration).collect();
-            rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
+        for ((t, x), (tau, _)) in rep.samples.iter().zip(&inverse) {
             for j in 0..n {
                 let k = arm.joints[j].ideal.unwrap().stiffness;
                 let bound = 1.2 * missed[j] / k + 1e-12;
@@ -447,8 +450,7 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
             }
         }
         eprintln!(
-            "{engine}: worst |e| at {:.3} of its bound 1.2 max|τ_u|/K; servo torque against RNEA: {:.2e} of the peak; Σ servo torques {:.15e}",
-            worst_e, worst_torque, rep.samples.iter().map(|(_, x)| x[1].motor_torque).sum::<f64>()
+            "{engine}: worst |e| at {worst_e:.3} of its bound 1.2 max|τ_u|/K; servo torque against RNEA: {worst_torque:.2e} of the peak"
         );
     }
 }
@@ -460,17 +462,8 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
 #[test]
 fn ideal_joints_from_the_file_or_the_spec() {
     use armsim_model::JointDrive;
-    let dir = std::path::Path::new("tests/fixtures/mimic_arm");
+    let (dir, model) = mimic_fixture();
     let original = std::fs::read_to_string(dir.join("actuators.toml")).unwrap();
-    let locked = ActuatorsFile::parse_locked(&original, Path::new("a.toml")).unwrap();
-    let model = load_urdf(
-        &dir.join("robot.urdf"),
-        &LoadOptions {
-            locked,
-            ..Default::default()
-        },
-    )
-    .unwrap();
     // The file's own list, with lift's table taken out.
     let start = original.find("[joints.lift]").unwrap();
     let end = original.find("\n[locked]").unwrap();
@@ -483,36 +476,38 @@ fn ideal_joints_from_the_file_or_the_spec() {
     let lift = model.joint_index("lift").unwrap();
     assert_eq!(file.joints[lift], JointDrive::Ideal);
     assert!(file.drive(lift).is_none() && file.drive(1 - lift).is_some());
-    let refused = |text: String, expect: &[&str]| {
+    let cases: [(String, &[&str]); 6] = [
+        (
+            format!("ideal = [\"lift\"]\n{original}"),
+            &["a.toml:", "[joints.lift]", "listed in `ideal`"],
+        ),
+        (
+            format!("ideal = [\"finger_left\"]\n{original}"),
+            &["a.toml:1", "finger_left", "locked"],
+        ),
+        (
+            format!("ideal = [\"level\"]\n{original}"),
+            &["a.toml:1", "`level` mimics `lift`", "make `lift` ideal"],
+        ),
+        (
+            format!("ideal = [\"elbow\"]\n{original}"),
+            &["a.toml:1", "no moving joint `elbow`", "yaw, lift"],
+        ),
+        (
+            without_lift.replace("ideal = [\"lift\"]", "ideal = [\"lift\", \"lift\"]"),
+            &["a.toml:1", "listed twice"],
+        ),
+        (
+            original[..start].to_string() + &original[end..],
+            &["[joints.lift]", "missing", "ideal = [\"lift\"]"],
+        ),
+    ];
+    for (text, expect) in cases {
         let e = ActuatorsFile::parse(&text, Path::new("a.toml"), &model)
             .unwrap_err()
             .to_string();
         assert!(expect.iter().all(|x| e.contains(x)), "{e}");
-    };
-    refused(
-        format!("ideal = [\"lift\"]\n{original}"),
-        &["a.toml:", "[joints.lift]", "listed in `ideal`"],
-    );
-    refused(
-        format!("ideal = [\"finger_left\"]\n{original}"),
-        &["a.toml:1", "finger_left", "locked"],
-    );
-    refused(
-        format!("ideal = [\"level\"]\n{original}"),
-        &["a.toml:1", "`level` mimics `lift`", "make `lift` ideal"],
-    );
-    refused(
-        format!("ideal = [\"elbow\"]\n{original}"),
-        &["a.toml:1", "no moving joint `elbow`", "yaw, lift"],
-    );
-    refused(
-        without_lift.replace("ideal = [\"lift\"]", "ideal = [\"lift\", \"lift\"]"),
-        &["a.toml:1", "listed twice"],
-    );
-    refused(
-        original[..start].to_string() + &original[end..],
-        &["[joints.lift]", "missing", "ideal = [\"lift\"]"],
-    );
+    }
     // The spec's list overrides the file's table; friction variation on it is refused.
     use armsim_sim::arm::setup::prepare;
     use armsim_sim::arm::spec::ExperimentSpec;
