@@ -196,7 +196,12 @@ fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
                 })
                 .unwrap_or((None, None))
         };
-        let f = |x: Option<f64>| x.map_or("    –   ".into(), |v| format!("{v:>8.4}"));
+        let f = |x: Option<f64>| match x {
+            None => "    –   ".to_string(),
+            Some(v) if j.ideal => format!("{v:>8.1e}"),
+            Some(v) => format!("{v:>8.4}"),
+        };
+        let gain = |x: Option<&f64>| if j.ideal { f(None) } else { f(x.copied()) };
         let (a, b) = get("none");
         let (c, d) = get("nn");
         let (e, g) = get("nn_fuzzy");
@@ -214,8 +219,8 @@ fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
             f(d),
             f(e),
             f(g),
-            f(j.gain.pos.last().copied()),
-            f(j.gain.neg.last().copied())
+            gain(j.gain.pos.last()),
+            gain(j.gain.neg.last())
         );
     }
     println!(

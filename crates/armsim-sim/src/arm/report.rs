@@ -368,6 +368,11 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
     let _ = writeln!(r, "| joint | friction | none + | none − | nn + | nn − | nn×fuzzy + | nn×fuzzy − | g + | g − |\n|---|---|---|---|---|---|---|---|---|---|");
     let mut unsettled = 0usize;
     for j in &s.joints {
+        // An ideal joint's servo errors are far below the drives': shown in exponent form.
+        let fmt = |x: Option<f64>| match x {
+            Some(v) if j.ideal => format!("{v:.1e}"),
+            _ => fmt(x),
+        };
         let mut get = |m: &str| {
             let e = j
                 .e_ss_deg
