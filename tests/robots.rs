@@ -371,7 +371,10 @@ fn a_drive_table_for_a_mimic_follower_is_refused() {
 /// that misses, τ_u (the coupling Σ_k≠j M_jk q̈_k, Coriolis terms, M_jj's change from home), moves the
 /// link by τ_u/K with no overshoot (critical damping). So |e_j| ≤ 1.2 max|τ_u,j|/K_j, with τ_u taken
 /// from RNEA along the reference and 20% for the discrete step and the other joints' own lags
-/// (measured: 1.00 of max|τ_u|/K on both engines). The servo's torque over a step then equals
+/// (measured: 1.00 of max|τ_u|/K on both engines). With `feedforward = "inverse_dynamics"` τ_u is
+/// gone but for the feed-forward being held over a step from its start, a lag of τ̇ dt/2 that moves
+/// the link by Δτ/(2K), Δτ the needed torque's change per step: bound max|Δτ_j|/K_j, twice that
+/// (measured 0.15 of it, 1.1e-8 rad against 1.2e-5 with gravity alone). The servo's torque over a step then equals
 /// RNEA(q_ref, q̇_ref, q̈_ref) at the step's start up to what e and the step's half-step velocity
 /// change, O(dt) of the torque's rate: within 0.5% of the joint's peak torque (measured 0.17%, on
 /// the lightest wrist as it stops).
@@ -381,9 +384,15 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
     use armsim_sim::arm::setup::prepare;
     use armsim_sim::arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
-    for engine in ["featherstone", "rapier"] {
+    for (engine, feedforward) in [
+        ("featherstone", "gravity"),
+        ("rapier", "gravity"),
+        ("featherstone", "inverse_dynamics"),
+        ("rapier", "inverse_dynamics"),
+    ] {
+        let inverse_dynamics = feedforward == "inverse_dynamics";
         let text = format!(
-            "robot = \"{}\"\nengine = \"{engine}\"\nideal = [\"shoulder_pan_joint\", \"shoulder_lift_joint\", \"elbow_joint\", \"wrist_1_joint\", \"wrist_2_joint\", \"wrist_3_joint\"]\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.5\nhold = 0.5\ntargets = {{ shoulder_pan_joint = 0.6, shoulder_lift_joint = -0.5, elbow_joint = 0.7, wrist_1_joint = -0.4, wrist_2_joint = 0.5, wrist_3_joint = 0.8 }}\n[outputs]\ncsv = false\nplots = false\n",
+            "robot = \"{}\"\nengine = \"{engine}\"\nfeedforward = \"{feedforward}\"\nideal = [\"shoulder_pan_joint\", \"shoulder_lift_joint\", \"elbow_joint\", \"wrist_1_joint\", \"wrist_2_joint\", \"wrist_3_joint\"]\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.5\nhold = 0.5\ntargets = {{ shoulder_pan_joint = 0.6, shoulder_lift_joint = -0.5, elbow_joint = 0.7, wrist_1_joint = -0.4, wrist_2_joint = 0.5, wrist_3_joint = 0.8 }}\n[outputs]\ncsv = false\nplots = false\n",
             root.join("robots/ur5").display()
         );
         let spec = ExperimentSpec::parse(&text, "s.toml").unwrap();
@@ -410,26 +419,39 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
                 let mut tau = vec![0.0; n];
                 rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
                 armsim_dynamics::gravity(&arm.multibody, &mut ws, &q, &mut g);
-                let ff = (0..n)
-                    .map(|j| g[j] + arm.joints[j].link_inertia * qdd[j])
-                    .collect();
+                let ff = if inverse_dynamics {
+                    tau.clone()
+                } else {
+                    (0..n)
+                        .map(|j| g[j] + arm.joints[j].link_inertia * qdd[j])
+                        .collect()
+                };
                 (tau, ff)
             })
             .collect();
         let mut missed = vec![0.0f64; n];
         let mut peak = vec![0.0f64; n];
-        for (tau, ff) in &inverse {
+        let mut step_change = vec![0.0f64; n];
+        for (k, (tau, ff)) in inverse.iter().enumerate() {
             for j in 0..n {
                 missed[j] = missed[j].max((tau[j] - ff[j]).abs());
                 peak[j] = peak[j].max(tau[j].abs());
+                if k > 0 {
+                    step_change[j] = step_change[j].max((tau[j] - inverse[k - 1].0[j]).abs());
+                }
             }
         }
         let mut worst_e = 0.0f64;
+        let mut max_e = 0.0f64;
         let mut worst_torque = 0.0f64;
         for ((t, x), (tau, _)) in rep.samples.iter().zip(&inverse) {
             for j in 0..n {
                 let k = arm.joints[j].ideal.unwrap().stiffness;
-                let bound = 1.2 * missed[j] / k + 1e-12;
+                let bound = if inverse_dynamics {
+                    step_change[j] / k + 1e-12
+                } else {
+                    1.2 * missed[j] / k + 1e-12
+                };
                 assert!(
                     x[j].e.abs() <= bound,
                     "{engine} {} at {t}: |e| {} > {bound}",
@@ -437,6 +459,7 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
                     x[j].e.abs()
                 );
                 worst_e = worst_e.max(x[j].e.abs() / bound.max(1e-300));
+                max_e = max_e.max(x[j].e.abs());
                 let dtau = (x[j].motor_torque - tau[j]).abs() / peak[j];
                 worst_torque = worst_torque.max(dtau);
                 assert!(
@@ -450,7 +473,7 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
             }
         }
         eprintln!(
-            "{engine}: worst |e| at {worst_e:.3} of its bound 1.2 max|τ_u|/K; servo torque against RNEA: {worst_torque:.2e} of the peak"
+            "{engine}, {feedforward}: worst |e| {max_e:.2e} rad, at {worst_e:.3} of its bound; servo torque against RNEA: {worst_torque:.2e} of the peak"
         );
     }
 }

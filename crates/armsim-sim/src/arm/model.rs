@@ -32,8 +32,8 @@ pub const IDEAL_SERVO_BANDWIDTH_STEPS: f64 = 1.0;
 /// An ideal joint's position servo (`ideal` in actuators.toml or the spec): no rotor, friction,
 /// network or fuzzy gain. It is the drive spring of the engines, critically damped, pulling the link
 /// toward `q_ref(t + dt) + τ_ff/K` with the reference's mean velocity over the step, where the
-/// feed-forward τ_ff is `g_j(q) + M_jj q̈_ref` (the reference's inverse dynamics with
-/// `feedforward = "inverse_dynamics"`).
+/// feed-forward τ_ff is `g_j(q) + M_jj q̈_ref` (with `feedforward = "inverse_dynamics"`: the
+/// reference's inverse dynamics, its gravity swapped for g_j(q)).
 /// Both engines integrate it implicitly, so it is stable at any bandwidth; with ω = 1/dt a
 /// disturbance left over by the feed-forward, τ_u, displaces the link by τ_u/K and decays by about
 /// half per step.

@@ -76,6 +76,8 @@ pub struct ArmState {
     pub(crate) qd_ref: Vec<f64>,
     pub(crate) qdd_ref: Vec<f64>,
     pub(crate) feedforward_torque: Vec<f64>,
+    /// g(q_ref) \[N·m\], link side: an ideal joint's inverse-dynamics feed-forward swaps it for g(q).
+    pub(crate) gravity_at_reference: Vec<f64>,
     /// Per joint, the sum over the period's physics steps of the friction (a drive) or of the
     /// servo's torque (an ideal joint) \[N·m\].
     pub(crate) friction_sum: Vec<f64>,
@@ -130,6 +132,7 @@ impl ArmState {
             qd_ref: vec![0.0; n],
             qdd_ref: vec![0.0; n],
             feedforward_torque: vec![0.0; n],
+            gravity_at_reference: vec![0.0; n],
             friction_sum: vec![0.0; n],
             target_q: vec![0.0; n],
             target_qd: vec![0.0; n],

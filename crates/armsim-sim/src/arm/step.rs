@@ -106,6 +106,14 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
             &state.qdd_ref,
             &mut state.feedforward_torque,
         );
+        if model.joints.iter().any(|jt| jt.is_ideal()) {
+            gravity(
+                &model.multibody,
+                &mut state.workspace,
+                &state.q_ref,
+                &mut state.gravity_at_reference,
+            );
+        }
     }
 }
 
@@ -185,7 +193,8 @@ fn control_and_compensate(
 
 /// An ideal joint's servo set-point for the physics step from trajectory time `time` to
 /// `time + dt`: `(q_ref(time + dt) + τ_ff/K, (q_ref(time + dt) − q_ref(time))/dt)`, with
-/// `τ_ff = g_j(q) + M_jj q̈_ref(time)`, or the reference's inverse dynamics with that feed-forward.
+/// `τ_ff = g_j(q) + M_jj q̈_ref(time)`, or with that feed-forward the reference's inverse dynamics
+/// less its gravity, plus g_j(q).
 ///
 /// The velocity set-point is the reference's mean velocity over the step, because that is what the
 /// semi-implicit step's velocity is (`q⁺ = q + dt q̇⁺`): with q̇_ref(time + dt) instead, the damping
@@ -195,7 +204,9 @@ fn servo_target(model: &ArmModel, state: &ArmState, j: usize, time: f64, dt: f64
     let (now, next) = (at(time), at(time + dt));
     let jt = &model.joints[j];
     let feedforward = if model.settings.inverse_dynamics {
-        state.feedforward_torque[j]
+        // The reference's dynamics with the gravity of the arm as it is: where other joints lag
+        // their references, g_j(q_ref) would leave the servo (g_j(q) − g_j(q_ref))/K off.
+        state.feedforward_torque[j] - state.gravity_at_reference[j] + state.gravity_torque[j]
     } else {
         state.gravity_torque[j] + jt.link_inertia * now.acceleration
     };
