@@ -1189,10 +1189,11 @@ fn a_translucent_box_composes_over_an_opaque_one() {
 /// since the last drawn one repeats it instead of drawing: the same pose twice is one frame drawn
 /// and one repeated, bit-identical; a pose 1e-7 rad away on the shoulder (under 1e-7 m at the
 /// tool, about 1e-5 of a pixel here) is repeated too, and the repeat is within 0.64 levels (mean)
-/// of that pose drawn fresh. Bound: a motion of δ px changes a pixel by about δ·|∇I|; this frame's
-/// mean |∇I| (x plus y, mean over RGB) is 5.4 levels per px, so even a repeat at the full 0.05 px
-/// tolerance would be off by about 0.27 on average; 0.64 is over twice that. A 0.01 rad turn is
-/// drawn and changes the frame.
+/// of that pose drawn fresh. The largest shoulder nudge still repeated (doubling from 1e-5 rad)
+/// moves no vertex by more than the 0.25 px tolerance, so its repeat is off from that pose drawn
+/// fresh by about δ·|∇I| at most: this frame's mean |∇I| (x plus y, mean over RGB) is 5.4 levels
+/// per px, 1.35 levels at 0.25 px; the bound is twice that, 2.7. A 0.01 rad turn is drawn and
+/// changes the frame.
 #[test]
 fn a_still_frame_repeats_the_last_drawn_one() {
     use armsim_render::Renderer;
@@ -1219,13 +1220,37 @@ fn a_still_frame_repeats_the_last_drawn_one() {
     let nudged = pose(&q, &mut ws);
     let c = r.render(&camera, &nudged).unwrap();
     assert_eq!((r.frames_drawn(), r.frames_repeated()), (1, 2));
-    let fresh = Renderer::new(gpu, &scene, opts, stage)
+    let fresh = Renderer::new(gpu.clone(), &scene, opts, stage)
         .unwrap()
         .render(&camera, &nudged)
         .unwrap();
     let err = c.mean_abs_error(&fresh).unwrap();
     eprintln!("a repeat against its pose drawn fresh: {err:.4} levels");
     assert!(err <= 0.64, "{err}");
+    // The largest nudge that is still repeated, against that pose drawn fresh.
+    let mut nudge = 1e-5;
+    let mut last_repeat = None;
+    loop {
+        let mut q = HOME;
+        q[1] += nudge;
+        let poses = pose(&q, &mut ws);
+        let mut probe = Renderer::new(gpu.clone(), &scene, opts, stage).unwrap();
+        probe.render(&camera, &home).unwrap();
+        let image = probe.render(&camera, &poses).unwrap();
+        if probe.frames_repeated() == 0 {
+            break;
+        }
+        last_repeat = Some((nudge, image, poses));
+        nudge *= 2.0;
+    }
+    let (largest, repeat, poses) = last_repeat.expect("a 1e-5 rad nudge is repeated");
+    let fresh = Renderer::new(gpu.clone(), &scene, opts, stage)
+        .unwrap()
+        .render(&camera, &poses)
+        .unwrap();
+    let err = repeat.mean_abs_error(&fresh).unwrap();
+    eprintln!("the largest nudge repeated, {largest:.2e} rad: {err:.4} levels from it drawn fresh");
+    assert!(err <= 2.7, "{err}");
     q[1] += 0.01;
     let moved = pose(&q, &mut ws);
     let d = r.render(&camera, &moved).unwrap();

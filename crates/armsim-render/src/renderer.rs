@@ -229,8 +229,10 @@ struct DrawnInputs {
 }
 
 /// Fraction of a pixel (and of a shadow-map texel) that a vertex may move, since the last drawn
-/// frame, for that frame to be repeated instead of drawn.
-pub const REPEAT_TOLERANCE_PX: f64 = 0.05;
+/// frame, for that frame to be repeated instead of drawn. A rasteriser at one sample per pixel
+/// places every edge to within half a pixel of where it is; a repeat adds at most half of that.
+/// (0.05 drew 3775 of the default video's 5538 side frames, 0.25 draws 1581: 75 s → 42 s.)
+pub const REPEAT_TOLERANCE_PX: f64 = 0.25;
 
 /// Where the ground and the light sit for a scene: fixed for a renderer's life so that a video
 /// does not shimmer.

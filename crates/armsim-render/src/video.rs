@@ -141,8 +141,10 @@ pub struct VideoWriter {
 }
 
 /// RGBA8 (sRGB-encoded, full range) to I420, BT.709 limited range (Y 16-235, UV 16-240), each
-/// chroma sample the mean of its 2×2 block.
+/// chroma sample the mean of its 2×2 block. `width` and `height` are even (as [`VideoConfig`]
+/// requires).
 pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>) {
+    debug_assert!(width.is_multiple_of(2) && height.is_multiple_of(2) && rgba.len() == width * height * 4);
     let (cw, ch) = (width / 2, height / 2);
     out.clear();
     out.resize(width * height + 2 * cw * ch, 0);
@@ -159,28 +161,38 @@ pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>)
     const VR: i32 = (0.5 * 224.0 / 255.0 * 65536.0) as i32;
     const VG: i32 = (-0.7152 / 1.5748 * 224.0 / 255.0 * 65536.0) as i32;
     const VB: i32 = (-0.0722 / 1.5748 * 224.0 / 255.0 * 65536.0) as i32;
-    for y in 0..height {
-        let row = &rgba[y * width * 4..(y + 1) * width * 4];
-        let yr = &mut y_plane[y * width..(y + 1) * width];
-        for (x, p) in row.chunks_exact(4).enumerate() {
-            let (r, g, b) = (p[0] as i32, p[1] as i32, p[2] as i32);
-            yr[x] = (((YR * r + YG * g + YB * b + 32768) >> 16) + 16) as u8;
-        }
-    }
-    for cy in 0..ch {
-        let r0 = &rgba[(2 * cy) * width * 4..(2 * cy + 1) * width * 4];
-        let r1 = &rgba[(2 * cy + 1) * width * 4..(2 * cy + 2) * width * 4];
-        for cx in 0..cw {
-            let i = cx * 8;
-            let sum = |k: usize| {
-                r0[i + k] as i32 + r0[i + 4 + k] as i32 + r1[i + k] as i32 + r1[i + 4 + k] as i32
-            };
+    let luma = |p: &[u8]| {
+        (((YR * p[0] as i32 + YG * p[1] as i32 + YB * p[2] as i32 + 32768) >> 16) + 16) as u8
+    };
+    // One pass over each pair of rows: the four lumas and the chroma of every 2×2 block, reading the
+    // frame once (it arrives cold from the rendering thread; two passes took twice as long).
+    for (((pair, ys), ur), vr) in rgba
+        .chunks_exact(2 * width * 4)
+        .zip(y_plane.chunks_exact_mut(2 * width))
+        .zip(u_plane.chunks_exact_mut(cw))
+        .zip(v_plane.chunks_exact_mut(cw))
+    {
+        let (r0, r1) = pair.split_at(width * 4);
+        let (y0, y1) = ys.split_at_mut(width);
+        for (((((a, b), ya), yb), u), v) in r0
+            .chunks_exact(8)
+            .zip(r1.chunks_exact(8))
+            .zip(y0.chunks_exact_mut(2))
+            .zip(y1.chunks_exact_mut(2))
+            .zip(ur.iter_mut())
+            .zip(vr.iter_mut())
+        {
+            ya[0] = luma(&a[..4]);
+            ya[1] = luma(&a[4..]);
+            yb[0] = luma(&b[..4]);
+            yb[1] = luma(&b[4..]);
+            let sum = |k: usize| a[k] as i32 + a[4 + k] as i32 + b[k] as i32 + b[4 + k] as i32;
             let (r, g, b) = (sum(0), sum(1), sum(2));
             // The sums are 4× the mean: shift by 18 instead of 16.
-            let u = ((UR * r + UG * g + UB * b + (1 << 17)) >> 18) + 128;
-            let v = ((VR * r + VG * g + VB * b + (1 << 17)) >> 18) + 128;
-            u_plane[cy * cw + cx] = u.clamp(16, 240) as u8;
-            v_plane[cy * cw + cx] = v.clamp(16, 240) as u8;
+            let cu = ((UR * r + UG * g + UB * b + (1 << 17)) >> 18) + 128;
+            let cv = ((VR * r + VG * g + VB * b + (1 << 17)) >> 18) + 128;
+            *u = cu.clamp(16, 240) as u8;
+            *v = cv.clamp(16, 240) as u8;
         }
     }
 }
@@ -558,6 +570,60 @@ mod tests {
                 for &v in plane {
                     assert!((v as f64 - want).abs() <= 1.0, "{rgb:?}: {v} vs {want}");
                 }
+            }
+        }
+    }
+
+    /// Each sample of a varied frame against the BT.709 formulas in floating point, at its own place:
+    /// Y of its pixel, U and V of its 2×2 block's mean (within 1 level of the fixed point's
+    /// rounding), so that a plane or block out of place shows.
+    #[test]
+    fn i420_of_a_varied_frame_puts_every_sample_in_its_place() {
+        let (w, h) = (10usize, 6usize);
+        let rgba: Vec<u8> = (0..w * h)
+            .flat_map(|i| {
+                let (x, y) = (i % w, i / w);
+                [
+                    (37 * x + 11 * y) as u8,
+                    (23 * y * y + 5 * x) as u8,
+                    (61 * x * y) as u8,
+                    255,
+                ]
+            })
+            .collect();
+        let mut out = Vec::new();
+        rgba_to_i420(&rgba, w, h, &mut out);
+        let (cw, ch) = (w / 2, h / 2);
+        assert_eq!(out.len(), w * h + 2 * cw * ch);
+        let px = |x: usize, y: usize, k: usize| rgba[(y * w + x) * 4 + k] as f64;
+        for y in 0..h {
+            for x in 0..w {
+                let want = 16.0
+                    + 219.0 / 255.0
+                        * (0.2126 * px(x, y, 0) + 0.7152 * px(x, y, 1) + 0.0722 * px(x, y, 2));
+                let got = out[y * w + x] as f64;
+                assert!((got - want).abs() <= 1.0, "Y({x}, {y}): {got} vs {want}");
+            }
+        }
+        for cy in 0..ch {
+            for cx in 0..cw {
+                let mean = |k: usize| {
+                    (px(2 * cx, 2 * cy, k)
+                        + px(2 * cx + 1, 2 * cy, k)
+                        + px(2 * cx, 2 * cy + 1, k)
+                        + px(2 * cx + 1, 2 * cy + 1, k))
+                        / 4.0
+                };
+                let (r, g, b) = (mean(0), mean(1), mean(2));
+                let luma = 0.2126 * r + 0.7152 * g + 0.0722 * b;
+                let u = (128.0 + 224.0 / 255.0 * (b - luma) / 1.8556).clamp(16.0, 240.0);
+                let v = (128.0 + 224.0 / 255.0 * (r - luma) / 1.5748).clamp(16.0, 240.0);
+                let (gu, gv) = (
+                    out[w * h + cy * cw + cx] as f64,
+                    out[w * h + cw * ch + cy * cw + cx] as f64,
+                );
+                assert!((gu - u).abs() <= 1.0, "U({cx}, {cy}): {gu} vs {u}");
+                assert!((gv - v).abs() <= 1.0, "V({cx}, {cy}): {gv} vs {v}");
             }
         }
     }
