@@ -144,7 +144,9 @@ pub struct VideoWriter {
 /// chroma sample the mean of its 2×2 block. `width` and `height` are even (as [`VideoConfig`]
 /// requires).
 pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>) {
-    debug_assert!(width.is_multiple_of(2) && height.is_multiple_of(2) && rgba.len() == width * height * 4);
+    debug_assert!(
+        width.is_multiple_of(2) && height.is_multiple_of(2) && rgba.len() == width * height * 4
+    );
     let (cw, ch) = (width / 2, height / 2);
     out.clear();
     out.resize(width * height + 2 * cw * ch, 0);
