@@ -17,6 +17,23 @@ pub struct Image {
 }
 
 impl Image {
+    /// `parts` of equal height side by side, left to right, as one image.
+    pub fn side_by_side(parts: &[Image]) -> Image {
+        let height = parts.first().map_or(0, |p| p.height);
+        let width: u32 = parts.iter().map(|f| f.width).sum();
+        let mut rgba = Vec::with_capacity((width * height * 4) as usize);
+        for y in 0..height as usize {
+            for f in parts {
+                let row = f.width as usize * 4;
+                rgba.extend_from_slice(&f.rgba[y * row..(y + 1) * row]);
+            }
+        }
+        Image {
+            width,
+            height,
+            rgba,
+        }
+    }
     /// The PNG encoding.
     pub fn to_png(&self) -> Result<Vec<u8>, RenderError> {
         let mut out = Vec::new();

@@ -129,24 +129,6 @@ pub fn render_comparison(
     render_sides(gpu, model, &sides, job, cancel, progress)
 }
 
-/// The frames of `k` side-by-side images of equal height, left to right.
-fn side_by_side(frames: &[Image]) -> Image {
-    let height = frames[0].height;
-    let width: u32 = frames.iter().map(|f| f.width).sum();
-    let mut rgba = Vec::with_capacity((width * height * 4) as usize);
-    for y in 0..height as usize {
-        for f in frames {
-            let row = f.width as usize * 4;
-            rgba.extend_from_slice(&f.rgba[y * row..(y + 1) * row]);
-        }
-    }
-    Image {
-        width,
-        height,
-        rgba,
-    }
-}
-
 /// One recording's part of a movie.
 struct Side<'a> {
     recording: &'a Recording,
@@ -313,12 +295,9 @@ fn render_sides(
                     .iter_mut()
                     .map(|p| p.ready.pop_front().expect("checked"))
                     .collect();
-                let frame = if frames.len() == 1 {
-                    frames.into_iter().next().expect("one")
-                } else {
-                    side_by_side(&frames)
-                };
-                writer.push(frame)?;
+                // The sides go to the writer as they are: the conversion composes them while it
+                // reads them, so the frame is never copied into one image here.
+                writer.push_parts(frames)?;
                 progress(writer.frames(), total);
             }
             Ok(())

@@ -132,7 +132,7 @@ type StageResult = Result<f64, RenderError>;
 
 /// Writes a video (and/or PNG frames) from frames pushed in order.
 pub struct VideoWriter {
-    to_convert: Option<SyncSender<Image>>,
+    to_convert: Option<SyncSender<Vec<Image>>>,
     convert: Option<JoinHandle<StageResult>>,
     encode: Option<JoinHandle<Result<(f64, u64), RenderError>>>,
     mp4: Option<(PathBuf, PathBuf)>,
@@ -144,8 +144,19 @@ pub struct VideoWriter {
 /// chroma sample the mean of its 2×2 block. `width` and `height` are even (as [`VideoConfig`]
 /// requires).
 pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>) {
+    rgba_parts_to_i420(&[(rgba, width)], height, out);
+}
+
+/// As [`rgba_to_i420`], of a frame given as `parts` side by side, left to right: (RGBA8 bytes,
+/// width), each `height` rows and of even width. The parts are read where they are: the frame is
+/// never composed.
+pub fn rgba_parts_to_i420(parts: &[(&[u8], usize)], height: usize, out: &mut Vec<u8>) {
+    let width: usize = parts.iter().map(|p| p.1).sum();
     debug_assert!(
-        width.is_multiple_of(2) && height.is_multiple_of(2) && rgba.len() == width * height * 4
+        height.is_multiple_of(2)
+            && parts
+                .iter()
+                .all(|(rgba, w)| w.is_multiple_of(2) && rgba.len() == w * height * 4)
     );
     let (cw, ch) = (width / 2, height / 2);
     out.clear();
@@ -168,33 +179,41 @@ pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>)
     };
     // One pass over each pair of rows: the four lumas and the chroma of every 2×2 block, reading the
     // frame once (it arrives cold from the rendering thread; two passes took twice as long).
-    for (((pair, ys), ur), vr) in rgba
-        .chunks_exact(2 * width * 4)
-        .zip(y_plane.chunks_exact_mut(2 * width))
+    for (cy, ((ys, ur), vr)) in y_plane
+        .chunks_exact_mut(2 * width)
         .zip(u_plane.chunks_exact_mut(cw))
         .zip(v_plane.chunks_exact_mut(cw))
+        .enumerate()
     {
-        let (r0, r1) = pair.split_at(width * 4);
         let (y0, y1) = ys.split_at_mut(width);
-        for (((((a, b), ya), yb), u), v) in r0
-            .chunks_exact(8)
-            .zip(r1.chunks_exact(8))
-            .zip(y0.chunks_exact_mut(2))
-            .zip(y1.chunks_exact_mut(2))
-            .zip(ur.iter_mut())
-            .zip(vr.iter_mut())
-        {
-            ya[0] = luma(&a[..4]);
-            ya[1] = luma(&a[4..]);
-            yb[0] = luma(&b[..4]);
-            yb[1] = luma(&b[4..]);
-            let sum = |k: usize| a[k] as i32 + a[4 + k] as i32 + b[k] as i32 + b[4 + k] as i32;
-            let (r, g, b) = (sum(0), sum(1), sum(2));
-            // The sums are 4× the mean: shift by 18 instead of 16.
-            let cu = ((UR * r + UG * g + UB * b + (1 << 17)) >> 18) + 128;
-            let cv = ((VR * r + VG * g + VB * b + (1 << 17)) >> 18) + 128;
-            *u = cu.clamp(16, 240) as u8;
-            *v = cv.clamp(16, 240) as u8;
+        let mut x0 = 0;
+        for &(rgba, w) in parts {
+            let row = w * 4;
+            let (r0, r1) = (
+                &rgba[2 * cy * row..(2 * cy + 1) * row],
+                &rgba[(2 * cy + 1) * row..(2 * cy + 2) * row],
+            );
+            for (((((a, b), ya), yb), u), v) in r0
+                .chunks_exact(8)
+                .zip(r1.chunks_exact(8))
+                .zip(y0[x0..x0 + w].chunks_exact_mut(2))
+                .zip(y1[x0..x0 + w].chunks_exact_mut(2))
+                .zip(ur[x0 / 2..(x0 + w) / 2].iter_mut())
+                .zip(vr[x0 / 2..(x0 + w) / 2].iter_mut())
+            {
+                ya[0] = luma(&a[..4]);
+                ya[1] = luma(&a[4..]);
+                yb[0] = luma(&b[..4]);
+                yb[1] = luma(&b[4..]);
+                let sum = |k: usize| a[k] as i32 + a[4 + k] as i32 + b[k] as i32 + b[4 + k] as i32;
+                let (r, g, b) = (sum(0), sum(1), sum(2));
+                // The sums are 4× the mean: shift by 18 instead of 16.
+                let cu = ((UR * r + UG * g + UB * b + (1 << 17)) >> 18) + 128;
+                let cv = ((VR * r + VG * g + VB * b + (1 << 17)) >> 18) + 128;
+                *u = cu.clamp(16, 240) as u8;
+                *v = cv.clamp(16, 240) as u8;
+            }
+            x0 += w;
         }
     }
 }
@@ -232,7 +251,7 @@ impl VideoWriter {
             }
             None => None,
         };
-        let (to_convert, convert_rx) = sync_channel::<Image>(3);
+        let (to_convert, convert_rx) = sync_channel::<Vec<Image>>(3);
         let (to_encode, encode_rx) = sync_channel::<Encoded>(3);
         let encode = match &mp4 {
             Some((_, tmp)) => {
@@ -281,12 +300,29 @@ impl VideoWriter {
 
     /// Queues the next frame (blocks while the queues are full).
     pub fn push(&mut self, frame: Image) -> Result<(), RenderError> {
-        if (frame.width, frame.height) != (self.config.width, self.config.height) {
+        self.push_parts(vec![frame])
+    }
+
+    /// Queues the next frame as `parts` side by side, left to right (equal heights, even widths
+    /// that add up to the video's): the conversion reads them where they are.
+    pub fn push_parts(&mut self, parts: Vec<Image>) -> Result<(), RenderError> {
+        let width: u32 = parts.iter().map(|p| p.width).sum();
+        let height = parts.first().map_or(0, |p| p.height);
+        let even = parts
+            .iter()
+            .all(|p| p.height == height && p.width.is_multiple_of(2));
+        if (width, height) != (self.config.width, self.config.height) || !even {
             return Err(RenderError::Encode(format!(
-                "frame {} is {}x{}; the video is {}x{}",
+                "frame {} is {}x{} in {} parts ({}); the video is {}x{}",
                 self.pushed + 1,
-                frame.width,
-                frame.height,
+                width,
+                height,
+                parts.len(),
+                parts
+                    .iter()
+                    .map(|p| format!("{}x{}", p.width, p.height))
+                    .collect::<Vec<_>>()
+                    .join(", "),
                 self.config.width,
                 self.config.height
             )));
@@ -294,7 +330,7 @@ impl VideoWriter {
         let sent = self
             .to_convert
             .as_ref()
-            .map(|tx| tx.send(frame).is_ok())
+            .map(|tx| tx.send(parts).is_ok())
             .unwrap_or(false);
         if !sent {
             // A stage stopped: its error says why.
@@ -358,32 +394,37 @@ impl Drop for VideoWriter {
 }
 
 fn convert_thread(
-    rx: Receiver<Image>,
+    rx: Receiver<Vec<Image>>,
     tx: Option<SyncSender<Encoded>>,
     frames_dir: Option<PathBuf>,
     kind: EncoderKind,
 ) -> StageResult {
     let mut busy = 0.0;
     let mut index = 0usize;
-    while let Ok(frame) = rx.recv() {
+    while let Ok(mut parts) = rx.recv() {
         let t0 = Instant::now();
         index += 1;
+        // A frame of one part is whole; the others are composed only where whole RGBA is needed
+        // (PNG frames, ffmpeg).
+        let whole_needed = frames_dir.is_some() || (tx.is_some() && kind == EncoderKind::Ffmpeg);
+        if parts.len() > 1 && whole_needed {
+            parts = vec![Image::side_by_side(&parts)];
+        }
         if let Some(dir) = &frames_dir {
-            frame.write_png(&dir.join(format!("frame_{index:05}.png")))?;
+            parts[0].write_png(&dir.join(format!("frame_{index:05}.png")))?;
         }
         let msg = match (&tx, kind) {
             (None, _) => None,
             (Some(_), EncoderKind::OpenH264) => {
                 let mut yuv = Vec::new();
-                rgba_to_i420(
-                    &frame.rgba,
-                    frame.width as usize,
-                    frame.height as usize,
-                    &mut yuv,
-                );
+                let views: Vec<(&[u8], usize)> = parts
+                    .iter()
+                    .map(|p| (p.rgba.as_slice(), p.width as usize))
+                    .collect();
+                rgba_parts_to_i420(&views, parts[0].height as usize, &mut yuv);
                 Some(Encoded::Yuv(yuv))
             }
-            (Some(_), EncoderKind::Ffmpeg) => Some(Encoded::Rgba(frame.rgba)),
+            (Some(_), EncoderKind::Ffmpeg) => Some(Encoded::Rgba(parts.swap_remove(0).rgba)),
         };
         busy += t0.elapsed().as_secs_f64();
         if let (Some(tx), Some(msg)) = (&tx, msg) {
@@ -628,6 +669,30 @@ mod tests {
                 assert!((gv - v).abs() <= 1.0, "V({cx}, {cy}): {gv} vs {v}");
             }
         }
+    }
+
+    /// A frame given as parts side by side converts exactly as the composed frame does.
+    #[test]
+    fn parts_side_by_side_convert_as_the_whole_frame() {
+        let part = |w: u32, h: u32, seed: usize| Image {
+            width: w,
+            height: h,
+            rgba: (0..(w * h * 4) as usize)
+                .map(|i| ((i * 31 + seed * 17) % 253) as u8)
+                .collect(),
+        };
+        let parts = [part(6, 4, 1), part(4, 4, 2), part(8, 4, 3)];
+        let whole = Image::side_by_side(&parts);
+        assert_eq!((whole.width, whole.height), (18, 4));
+        let mut a = Vec::new();
+        rgba_to_i420(&whole.rgba, 18, 4, &mut a);
+        let views: Vec<(&[u8], usize)> = parts
+            .iter()
+            .map(|p| (p.rgba.as_slice(), p.width as usize))
+            .collect();
+        let mut b = Vec::new();
+        rgba_parts_to_i420(&views, 4, &mut b);
+        assert_eq!(a, b);
     }
 
     #[test]
