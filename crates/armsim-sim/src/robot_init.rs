@@ -602,6 +602,7 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
         .collect();
     let mb = Multibody::new(model, Vector3::from(armsim_dynamics::DEFAULT_GRAVITY));
     let loads = joint_loads(&mb, model, &home, LOAD_SAMPLES);
+    let resolved_frequency = crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS * 1e-3 / physics_dt;
     model
         .joints
         .iter()
@@ -617,8 +618,7 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
                     torque_limit: 0.0,
                     holds_load: true,
                     torsion_frequency: 0.0,
-                    resolved_frequency: crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS * 1e-3
-                        / physics_dt,
+                    resolved_frequency,
                     friction_share: 0.0,
                     rotor_speed_limit: joint.velocity,
                     fit_junction_speed: 0.0,
@@ -637,7 +637,7 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
                 torque_limit: a.torque_limit,
                 holds_load: a.torque_limit >= required,
                 torsion_frequency: (a.stiffness / load.inertia[0].max(1e-300)).sqrt(),
-                resolved_frequency: crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS * 1e-3 / physics_dt,
+                resolved_frequency,
                 friction_share: a.friction_envelope() / a.torque_limit,
                 rotor_speed_limit: a.rotor_speed_limit,
                 fit_junction_speed: junction,

@@ -432,9 +432,14 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
         let _ = writeln!(
             r,
             "\nIdeal joints, position servos without a drive model (no rotor, friction, network or fuzzy gain; critically \
-             damped at ω = {:.0} rad/s, with the gravity and M_jj·q̈_ref feed-forward): {}. Their errors are the servo's; they \
+             damped at ω = {:.0} rad/s, with {} as feed-forward): {}. Their errors are the servo's; they \
              are outside the modes' comparison.",
             crate::arm::model::IDEAL_SERVO_BANDWIDTH_STEPS / spec.physics_dt,
+            if arm.settings.inverse_dynamics {
+                "the reference's inverse dynamics, its gravity taken at the arm's pose"
+            } else {
+                "the gravity and M_jj·q̈_ref"
+            },
             ideal.join(", ")
         );
     }
