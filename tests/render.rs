@@ -1257,3 +1257,80 @@ fn a_still_frame_repeats_the_last_drawn_one() {
     assert_eq!((r.frames_drawn(), r.frames_repeated()), (2, 2));
     assert!(d.rgba != a.rgba);
 }
+
+/// A frame drawn under the camera, light and look of the last drawn one redraws only the region
+/// its moved parts (at both poses, with their shadows) can reach and keeps the rest: each frame of
+/// a sequence is byte for byte the frame a renderer drawing every frame whole gives, with the
+/// smoothing pass and without, with the ghost arm and shadows, frames in flight two at a time.
+/// The sequence moves the wrist alone (a small region), then the elbow, the base (most of the
+/// frame: drawn whole) and the ghost alone.
+#[test]
+fn a_partial_redraw_gives_the_frame_drawn_whole() {
+    use armsim_render::{Antialias, Renderer};
+    let gpu = gpu();
+    let model = ur5();
+    let scene = armsim_render::RobotScene::new(&model).unwrap();
+    let mut ws = scene.workspace();
+    let mut pose = |q: &[f64]| {
+        let mut poses = Vec::new();
+        scene.pose(&mut ws, q, &mut poses);
+        poses
+    };
+    let mut steps: Vec<([f64; 6], [f64; 6])> = Vec::new();
+    let mut q = HOME;
+    let reference = HOME;
+    for k in 0..4 {
+        q[5] += 0.05 * (k + 1) as f64;
+        steps.push((q, reference));
+    }
+    for _ in 0..3 {
+        q[2] -= 0.04;
+        steps.push((q, reference));
+    }
+    q[0] += 0.6;
+    steps.push((q, reference));
+    let mut shifted = reference;
+    for _ in 0..2 {
+        shifted[4] += 0.08;
+        steps.push((q, shifted));
+    }
+    let home = pose(&HOME);
+    let stage = Renderer::stage_for(&scene, &home);
+    for antialias in [Antialias::Smooth, Antialias::Off] {
+        let opts = RenderOptions {
+            width: 320,
+            height: 240,
+            antialias,
+            ..Default::default()
+        };
+        let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, 320.0 / 240.0);
+        let mut run = |partial: bool| {
+            let mut r = Renderer::new(gpu.clone(), &scene, opts, stage).unwrap();
+            r.set_partial_redraw(partial);
+            let mut frames = Vec::new();
+            for (q, g) in &steps {
+                let (arm, ghost) = (pose(q), pose(g));
+                frames.extend(r.submit_with_ghost(&camera, &arm, Some(&ghost)).unwrap());
+            }
+            frames.extend(r.flush().unwrap());
+            (frames, r.pixels_drawn(), r.frames_drawn())
+        };
+        let (whole, whole_pixels, drawn) = run(false);
+        let (partial, partial_pixels, partial_drawn) = run(true);
+        assert_eq!((drawn, partial_drawn), (steps.len(), steps.len()));
+        assert_eq!(whole_pixels, 320 * 240 * steps.len() as u64);
+        let share = partial_pixels as f64 / whole_pixels as f64;
+        eprintln!(
+            "{antialias:?}: partial redraws rasterised {:.0}% of the pixels",
+            100.0 * share
+        );
+        assert!(share < 0.7, "partial redraws drew {share:.2} of the pixels");
+        for (k, (a, b)) in whole.iter().zip(&partial).enumerate() {
+            let differing = a.rgba.iter().zip(&b.rgba).filter(|(x, y)| x != y).count();
+            assert_eq!(
+                differing, 0,
+                "{antialias:?}, frame {k}: {differing} bytes differ"
+            );
+        }
+    }
+}

@@ -15,9 +15,11 @@
 //! diffuse colours.
 
 mod camera;
+mod dirty;
 mod error;
 mod geometry;
 mod gpu;
+mod i420;
 mod image;
 mod movie;
 mod overlay;

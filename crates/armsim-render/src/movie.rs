@@ -71,6 +71,9 @@ pub struct MovieStats {
     /// Frames (of every side) that repeated that side's last drawn frame, nothing having moved by
     /// [`crate::renderer::REPEAT_TOLERANCE_PX`] of a pixel.
     pub frames_repeated: usize,
+    /// Of the drawn frames' pixels, the share rasterised: partial redraws draw only the region
+    /// their moved parts can reach (1 with every frame drawn whole).
+    pub drawn_share: f64,
 }
 
 /// Frames for a recording of `duration` seconds: `round(duration · fps / speed)`, at least 1.
@@ -351,5 +354,15 @@ fn render_sides(
         wall_s: start.elapsed().as_secs_f64(),
         frames_drawn: parts.iter().map(|p| p.renderer.frames_drawn()).sum(),
         frames_repeated: parts.iter().map(|p| p.renderer.frames_repeated()).sum(),
+        drawn_share: {
+            let (drawn, whole) = parts.iter().fold((0u64, 0u64), |(d, a), p| {
+                let o = p.renderer.options();
+                (
+                    d + p.renderer.pixels_drawn(),
+                    a + p.renderer.frames_drawn() as u64 * o.width as u64 * o.height as u64,
+                )
+            });
+            drawn as f64 / whole.max(1) as f64
+        },
     })
 }

@@ -8,6 +8,7 @@ use bytemuck::{Pod, Zeroable};
 use nalgebra::{Matrix4, Vector3};
 
 use crate::camera::{orthographic, Camera};
+use crate::dirty::{Rect, ScreenBounds, ShadowSweep};
 use crate::error::RenderError;
 use crate::gpu::Gpu;
 use crate::image::Image;
@@ -213,6 +214,10 @@ pub(crate) struct MeshRange {
 struct Readback {
     buffer: wgpu::Buffer,
     submission: wgpu::SubmissionIndex,
+    /// The part of the frame drawn and read back; `None`: all of it.
+    region: Option<Rect>,
+    /// Bytes per row in `buffer`.
+    row_bytes: u32,
 }
 
 /// A frame in flight: drawn by the GPU, or the last drawn frame again.
@@ -311,6 +316,14 @@ pub struct Renderer {
     drawn: Option<DrawnInputs>,
     last_image: Option<Image>,
     radii: Vec<f64>,
+    boxes: Vec<Option<([f64; 3], [f64; 3])>>,
+    /// The frame with nothing drawn, to restore a region from (partial redraws only).
+    empty_texture: Option<wgpu::Texture>,
+    /// Whether a frame like the last drawn one redraws only what changed.
+    partial_redraw: bool,
+    /// The last drawn frame as rasterised, before smoothing.
+    last_raw: Option<Vec<u8>>,
+    pixels_drawn: u64,
     frames_drawn: usize,
     frames_repeated: usize,
     spare: Vec<wgpu::Buffer>,
@@ -401,7 +414,9 @@ impl Renderer {
             "resolved",
             COLOR_FORMAT,
             1,
-            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::COPY_DST,
         );
         let depth = target_texture(
             "depth",
@@ -441,6 +456,11 @@ impl Renderer {
             drawn: None,
             last_image: None,
             radii: scene.drawable_radii(),
+            boxes: scene.drawable_boxes(),
+            empty_texture: None,
+            partial_redraw: std::env::var_os("ARMSIM_FULL_REDRAW").is_none(),
+            last_raw: None,
+            pixels_drawn: 0,
             frames_drawn: 0,
             frames_repeated: 0,
             spare: Vec::new(),
@@ -623,6 +643,13 @@ impl Renderer {
             self.frames_repeated += 1;
             return Ok(done);
         }
+        let region = self.changed_region(camera, &globals, world_from_mesh, ghost);
+        if region.is_some() {
+            self.ensure_empty_texture();
+        }
+        self.pixels_drawn += region
+            .unwrap_or(Rect::full(self.options.width, self.options.height))
+            .area();
         self.drawn = Some(DrawnInputs {
             globals,
             poses: world_from_mesh.to_vec(),
@@ -695,6 +722,28 @@ impl Renderer {
                 self.draw_all(&mut pass);
             }
         }
+        if let (Some(r), Some(empty)) = (region, &self.empty_texture) {
+            // The region starts as the empty frame; the rest keeps the last drawn frame.
+            let at = |texture| wgpu::TexelCopyTextureInfo {
+                texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d {
+                    x: r.x,
+                    y: r.y,
+                    z: 0,
+                },
+                aspect: wgpu::TextureAspect::All,
+            };
+            encoder.copy_texture_to_texture(
+                at(empty),
+                at(&self.resolve_texture),
+                wgpu::Extent3d {
+                    width: r.width,
+                    height: r.height,
+                    depth_or_array_layers: 1,
+                },
+            );
+        }
         {
             let bg = globals.background;
             let (view, resolve) = if self.samples > 1 {
@@ -709,12 +758,15 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: resolve,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: bg[0] as f64,
-                            g: bg[1] as f64,
-                            b: bg[2] as f64,
-                            a: 1.0,
-                        }),
+                        load: match region {
+                            Some(_) => wgpu::LoadOp::Load,
+                            None => wgpu::LoadOp::Clear(wgpu::Color {
+                                r: bg[0] as f64,
+                                g: bg[1] as f64,
+                                b: bg[2] as f64,
+                                a: 1.0,
+                            }),
+                        },
                         // The samples themselves are not needed once resolved.
                         store: if resolve.is_some() {
                             wgpu::StoreOp::Discard
@@ -735,6 +787,9 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            if let Some(r) = region {
+                pass.set_scissor_rect(r.x, r.y, r.width, r.height);
+            }
             pass.set_bind_group(0, &self.globals_group, &[]);
             pass.set_bind_group(2, &self.shadow_group, &[]);
             pass.set_pipeline(&self.main_pipeline);
@@ -759,31 +814,42 @@ impl Renderer {
                 mapped_at_creation: false,
             })
         });
+        let read = region.unwrap_or(Rect::full(self.options.width, self.options.height));
+        let row_bytes = (read.width * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT)
+            * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.resolve_texture,
                 mip_level: 0,
-                origin: wgpu::Origin3d::ZERO,
+                origin: wgpu::Origin3d {
+                    x: read.x,
+                    y: read.y,
+                    z: 0,
+                },
                 aspect: wgpu::TextureAspect::All,
             },
             wgpu::TexelCopyBufferInfo {
                 buffer: &buffer,
                 layout: wgpu::TexelCopyBufferLayout {
                     offset: 0,
-                    bytes_per_row: Some(self.padded_row),
-                    rows_per_image: Some(self.options.height),
+                    bytes_per_row: Some(row_bytes),
+                    rows_per_image: Some(read.height),
                 },
             },
             wgpu::Extent3d {
-                width: self.options.width,
-                height: self.options.height,
+                width: read.width,
+                height: read.height,
                 depth_or_array_layers: 1,
             },
         );
         let submission = queue.submit([encoder.finish()]);
         buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        self.in_flight
-            .push_back(Pending::Drawn(Readback { buffer, submission }));
+        self.in_flight.push_back(Pending::Drawn(Readback {
+            buffer,
+            submission,
+            region,
+            row_bytes,
+        }));
         self.check()?;
         Ok(done)
     }
@@ -819,22 +885,69 @@ impl Renderer {
             })
             .map_err(|e| RenderError::Gpu(format!("waiting for a frame: {e}")))?;
         let (w, h) = (self.options.width as usize, self.options.height as usize);
-        let mut rgba = vec![0u8; w * h * 4];
+        let read = rb
+            .region
+            .unwrap_or(Rect::full(self.options.width, self.options.height));
+        // A partial frame patches the last drawn one, which came back just before it.
+        let previous = match rb.region {
+            Some(_) => self.last_raw.take().zip(self.last_image.take()),
+            None => None,
+        };
+        let (mut raw, previous_image) = match previous {
+            Some((raw, image)) => (raw, Some(image)),
+            None if rb.region.is_some() => {
+                return Err(RenderError::Gpu(
+                    "a partial frame came back without the frame it patches".into(),
+                ))
+            }
+            None => (vec![0u8; w * h * 4], None),
+        };
         {
             let view = rb
                 .buffer
                 .get_mapped_range(..)
                 .map_err(|e| RenderError::Gpu(format!("reading a frame back: {e}")))?;
-            let row = self.padded_row as usize;
-            for y in 0..h {
-                rgba[y * w * 4..(y + 1) * w * 4].copy_from_slice(&view[y * row..y * row + w * 4]);
+            let row = rb.row_bytes as usize;
+            let (x0, width) = (read.x as usize, read.width as usize);
+            for (i, y) in (read.y as usize..(read.y + read.height) as usize).enumerate() {
+                raw[(y * w + x0) * 4..(y * w + x0 + width) * 4]
+                    .copy_from_slice(&view[i * row..i * row + width * 4]);
             }
         }
         rb.buffer.unmap();
         self.spare.push(rb.buffer);
-        if self.smoothing == EdgeSmoothing::Pass {
-            crate::smoothing::smooth_edges(&mut rgba, w, h, &mut self.smoothing_scratch);
-        }
+        let rgba = match previous_image {
+            // Only pixels within the smoothing's reach of the region can change.
+            Some(mut image) => {
+                let out = read.expanded(crate::smoothing::REACH_PX, w as u32, h as u32);
+                let cols = (out.x as usize, out.y as usize);
+                let ends = ((out.x + out.width) as usize, (out.y + out.height) as usize);
+                if self.smoothing == EdgeSmoothing::Pass {
+                    crate::smoothing::smooth_region(
+                        &raw,
+                        &mut image.rgba,
+                        w,
+                        h,
+                        (cols.0, cols.1, ends.0, ends.1),
+                        &mut self.smoothing_scratch,
+                    );
+                } else {
+                    for y in cols.1..ends.1 {
+                        let span = (y * w + cols.0) * 4..(y * w + ends.0) * 4;
+                        image.rgba[span.clone()].copy_from_slice(&raw[span]);
+                    }
+                }
+                image.rgba
+            }
+            None => {
+                let mut rgba = raw.clone();
+                if self.smoothing == EdgeSmoothing::Pass {
+                    crate::smoothing::smooth_edges(&mut rgba, w, h, &mut self.smoothing_scratch);
+                }
+                rgba
+            }
+        };
+        self.last_raw = Some(raw);
         self.check()?;
         let image = Image {
             width: self.options.width,
@@ -843,6 +956,129 @@ impl Renderer {
         };
         self.last_image = Some(image.clone());
         Ok(Some(image))
+    }
+
+    /// The part of the frame that can differ from the last drawn one when it is drawn from
+    /// `globals` and these poses ([`crate::dirty`]); `None` to draw all of it: no frame drawn yet,
+    /// another camera, light or look, 4× MSAA, partial redraws off, a changed part reaching behind
+    /// the camera, or a region of most of the frame.
+    fn changed_region(
+        &self,
+        camera: &Camera,
+        globals: &Globals,
+        poses: &[Matrix4<f64>],
+        ghost: Option<&[Matrix4<f64>]>,
+    ) -> Option<Rect> {
+        let drawn = self.drawn.as_ref()?;
+        if !self.partial_redraw
+            || self.samples > 1
+            || bytemuck::bytes_of(globals) != bytemuck::bytes_of(&drawn.globals)
+            || ghost.is_some() != drawn.ghost.is_some()
+        {
+            return None;
+        }
+        let (w, h) = (self.options.width, self.options.height);
+        let mut bounds = ScreenBounds::new(self.view_projection(camera), w, h);
+        let s = &self.stage;
+        let shadow = self.options.shadows.then(|| {
+            let texel = 2.0 * (1.6 * s.radius + 0.2) / self.options.shadow_map_size.max(1) as f64;
+            let l = globals.light_dir;
+            ShadowSweep {
+                toward_light: Vector3::new(l[0] as f64, l[1] as f64, l[2] as f64),
+                ground_z: s.ground_z,
+                // The 2×2 filter reaches a texel either side; the shading's normal offset (at
+                // most 5 mm) and the depth bias shift the edge by less than 6 mm more.
+                margin: 2.0 * texel + 0.006,
+            }
+        });
+        let mut add = |now: &[Matrix4<f64>], before: &[Matrix4<f64>], casts: bool| {
+            for ((m, n), b) in now.iter().zip(before).zip(&self.boxes) {
+                if let (true, Some(b)) = (m != n, b) {
+                    for pose in [m, n] {
+                        bounds.add_box(pose, *b, shadow.as_ref().filter(|_| casts));
+                    }
+                }
+            }
+        };
+        add(poses, &drawn.poses, true);
+        if let (Some(g), Some(d)) = (ghost, &drawn.ghost) {
+            // The reference arm casts no shadow.
+            add(g, d, false);
+        }
+        // Two pixels for the rasteriser's f32 arithmetic against this f64 projection.
+        let r = bounds.rect(2)?;
+        (r.area() * 4 < Rect::full(w, h).area() * 3).then_some(r)
+    }
+
+    /// Creates the frame with nothing drawn (the background colour) that partial redraws restore
+    /// their region from.
+    fn ensure_empty_texture(&mut self) {
+        if self.empty_texture.is_some() {
+            return;
+        }
+        let device = &self.gpu.device;
+        let texture = device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("empty frame"),
+            size: wgpu::Extent3d {
+                width: self.options.width,
+                height: self.options.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let bg = self.globals_background();
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("empty frame"),
+        });
+        // The same clear as a full frame's, so that a restored region matches it byte for byte.
+        encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("empty frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &view,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(bg),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: None,
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        self.gpu.queue.submit([encoder.finish()]);
+        self.empty_texture = Some(texture);
+    }
+
+    /// The background as the scene pass clears to it (linear).
+    fn globals_background(&self) -> wgpu::Color {
+        let lin = |c: f32| srgb_to_linear(c) as f64;
+        let b = self.options.background;
+        wgpu::Color {
+            r: lin(b[0]),
+            g: lin(b[1]),
+            b: lin(b[2]),
+            a: 1.0,
+        }
+    }
+
+    /// Turns partial redraws on (the default) or off: with them, a frame drawn under the camera,
+    /// light and look of the last drawn one redraws only the region its moved parts can reach and
+    /// keeps the rest of that frame (see [`crate::dirty`]); the frames are the same either way.
+    pub fn set_partial_redraw(&mut self, on: bool) {
+        self.partial_redraw = on;
+    }
+
+    /// Pixels rasterised so far (a partial frame counts its region).
+    pub fn pixels_drawn(&self) -> u64 {
+        self.pixels_drawn
     }
 
     /// Whether a frame from `globals` and these poses would differ from the last drawn one by less

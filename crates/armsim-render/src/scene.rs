@@ -77,6 +77,18 @@ impl RobotScene {
             .collect()
     }
 
+    /// Per drawable, its mesh's box in the mesh frame (lowest and highest corner) \[mesh units\];
+    /// `None` for an empty mesh.
+    pub(crate) fn drawable_boxes(&self) -> Vec<Option<([f64; 3], [f64; 3])>> {
+        self.drawables
+            .iter()
+            .map(|d| {
+                self.mesh_bounds[d.mesh]
+                    .map(|(lo, hi)| (lo.map(|v| v as f64), hi.map(|v| v as f64)))
+            })
+            .collect()
+    }
+
     /// Tessellates the primitives and reads the mesh files of `model`'s visuals (each file once).
     /// Colours: a mesh file's own material where it has one that is not an exporter's placeholder
     /// ([`crate::geometry::is_placeholder_material`]), else the URDF material, else the file's

@@ -17,6 +17,11 @@ fn luma(p: &[u8]) -> u16 {
 /// Luma units per 1 (full white).
 const LUMA_ONE: f32 = 65280.0;
 
+/// How far from a pixel the pass reads \[px\]: one for the contrast, and the blend's samples
+/// along the edge at most 0.5 × 8 px away, bilinear (one more). A pixel's output depends on the
+/// frame within this distance only.
+pub const REACH_PX: u32 = 6;
+
 /// Smooths the edges of the `width`×`height` RGBA8 frame `rgba` in place (`scratch` is reused
 /// between frames). Alpha is left as it is. Returns how many pixels were on an edge.
 pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut Scratch) -> usize {
@@ -24,26 +29,101 @@ pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut 
         return 0;
     }
     debug_assert_eq!(rgba.len(), width * height * 4);
+    let mut writes = std::mem::take(&mut scratch.writes);
+    writes.clear();
+    smooth_into(
+        rgba,
+        width,
+        height,
+        (0, 0, width, height),
+        scratch,
+        |i, rgb| writes.push((i, rgb)),
+    );
+    // Written after every sample was taken, so that samples read the frame as rendered.
+    for &(i, rgb) in &writes {
+        rgba[i * 4..i * 4 + 3].copy_from_slice(&rgb);
+    }
+    let n = writes.len();
+    scratch.writes = writes;
+    n
+}
+
+/// The pixels of `src` (a `width`×`height` RGBA8 frame) in columns `x0..x1` and rows `y0..y1`,
+/// smoothed as [`smooth_edges`] smooths the whole frame, written into the same place of `dst`
+/// (a frame of the same size); `dst` elsewhere is left as it is. Returns how many pixels of the
+/// region were on an edge. With `dst` holding `src` smoothed as it was before a change inside a
+/// region R, smoothing R grown by [`REACH_PX`] gives exactly the new frame smoothed.
+pub fn smooth_region(
+    src: &[u8],
+    dst: &mut [u8],
+    width: usize,
+    height: usize,
+    (x0, y0, x1, y1): (usize, usize, usize, usize),
+    scratch: &mut Scratch,
+) -> usize {
+    debug_assert_eq!(src.len(), width * height * 4);
+    debug_assert_eq!(dst.len(), src.len());
+    let (x1, y1) = (x1.min(width), y1.min(height));
+    if x0 >= x1 || y0 >= y1 {
+        return 0;
+    }
+    for y in y0..y1 {
+        let row = (y * width + x0) * 4..(y * width + x1) * 4;
+        dst[row.clone()].copy_from_slice(&src[row]);
+    }
+    if width < 3 || height < 3 {
+        return 0;
+    }
+    let mut n = 0;
+    smooth_into(src, width, height, (x0, y0, x1, y1), scratch, |i, rgb| {
+        dst[i * 4..i * 4 + 3].copy_from_slice(&rgb);
+        n += 1;
+    });
+    n
+}
+
+/// Bilinear sample of `src` at pixel coordinates (x, y), pixel centres at integers, clamped to
+/// the frame.
+#[inline(always)]
+fn sample(src: &[u8], width: usize, height: usize, x: f32, y: f32) -> [f32; 3] {
+    let x = x.clamp(0.0, (width - 1) as f32);
+    let y = y.clamp(0.0, (height - 1) as f32);
+    let (x0, y0) = (x as usize, y as usize);
+    let (x1, y1) = ((x0 + 1).min(width - 1), (y0 + 1).min(height - 1));
+    let (fx, fy) = (x - x0 as f32, y - y0 as f32);
+    let (a, b) = ((y0 * width + x0) * 4, (y0 * width + x1) * 4);
+    let (c, d) = ((y1 * width + x0) * 4, (y1 * width + x1) * 4);
+    let mut out = [0.0f32; 3];
+    for (k, o) in out.iter_mut().enumerate() {
+        let top = src[a + k] as f32 * (1.0 - fx) + src[b + k] as f32 * fx;
+        let bottom = src[c + k] as f32 * (1.0 - fx) + src[d + k] as f32 * fx;
+        *o = top * (1.0 - fy) + bottom * fy;
+    }
+    out
+}
+
+/// The smoothing of the region's edge pixels, each handed to `emit` with its index and colour.
+fn smooth_into(
+    src: &[u8],
+    width: usize,
+    height: usize,
+    (x0, y0, x1, y1): (usize, usize, usize, usize),
+    scratch: &mut Scratch,
+    mut emit: impl FnMut(usize, [u8; 3]),
+) {
+    // Lumas of the region and a pixel around it, within the frame.
+    let (lx0, ly0) = (x0.saturating_sub(1), y0.saturating_sub(1));
+    let (lx1, ly1) = ((x1 + 1).min(width), (y1 + 1).min(height));
+    let lw = lx1 - lx0;
     scratch.lumas.clear();
-    scratch.lumas.extend(rgba.chunks_exact(4).map(luma));
-    scratch.writes.clear();
+    for y in ly0..ly1 {
+        scratch.lumas.extend(
+            src[(y * width + lx0) * 4..(y * width + lx1) * 4]
+                .chunks_exact(4)
+                .map(luma),
+        );
+    }
     let lumas = &scratch.lumas[..];
-    let src = &*rgba;
-    // Bilinear sample at pixel coordinates (x, y), pixel centres at integers, clamped to the frame.
-    let sample = |x: f32, y: f32| -> [f32; 3] {
-        let x = x.clamp(0.0, (width - 1) as f32);
-        let y = y.clamp(0.0, (height - 1) as f32);
-        let (x0, y0) = (x as usize, y as usize);
-        let (x1, y1) = ((x0 + 1).min(width - 1), (y0 + 1).min(height - 1));
-        let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-        let (a, b) = ((y0 * width + x0) * 4, (y0 * width + x1) * 4);
-        let (c, d) = ((y1 * width + x0) * 4, (y1 * width + x1) * 4);
-        [0, 1, 2].map(|k| {
-            let top = src[a + k] as f32 * (1.0 - fx) + src[b + k] as f32 * fx;
-            let bottom = src[c + k] as f32 * (1.0 - fx) + src[d + k] as f32 * fx;
-            top * (1.0 - fy) + bottom * fy
-        })
-    };
     let luma3 = |c: &[f32; 3]| (77.0 * c[0] + 150.0 * c[1] + 29.0 * c[2]) / LUMA_ONE;
     // The contrast under which a neighbourhood is flat: 1/32 of full scale, or 1/8 of its
     // brightest luma.
@@ -53,36 +133,47 @@ pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut 
         let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
         hi - lo >= floor.max(hi / 8)
     };
-    let mut row_flags = vec![false; width];
-    for y in 0..height {
-        let (north, here, south) = (
-            &lumas[y.saturating_sub(1) * width..][..width],
-            &lumas[y * width..][..width],
-            &lumas[(y + 1).min(height - 1) * width..][..width],
-        );
+    scratch.flags.clear();
+    scratch.flags.resize(x1 - x0, false);
+    let flags = &mut scratch.flags[..];
+    // Columns whose both neighbours are inside the frame.
+    let (mx0, mx1) = (x0.max(1), x1.min(width - 1));
+    for y in y0..y1 {
+        // Rows of the lumas, indexed by the frame's column less lx0.
+        let at = |row: usize| &lumas[(row - ly0) * lw..][..lw];
+        let (north, here, south) = (at(y.saturating_sub(1)), at(y), at((y + 1).min(height - 1)));
+        let l = |x: usize| x - lx0;
+        let clamped = |x: usize| {
+            let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
+            contrast(
+                here[l(x)],
+                north[l(xw)],
+                north[l(xe)],
+                south[l(xw)],
+                south[l(xe)],
+            )
+        };
         // The neighbourhood's contrast for every pixel of the row, in a loop over slices the
         // compiler vectorises; the blend below runs on the pixels with contrast only.
-        row_flags[0] = contrast(here[0], north[0], north[1], south[0], south[1]);
-        row_flags[width - 1] = contrast(
-            here[width - 1],
-            north[width - 2],
-            north[width - 1],
-            south[width - 2],
-            south[width - 1],
-        );
-        for (((flag, &m), n), s) in row_flags[1..width - 1]
-            .iter_mut()
-            .zip(&here[1..width - 1])
-            .zip(north.windows(3))
-            .zip(south.windows(3))
-        {
-            *flag = contrast(m, n[0], n[2], s[0], s[2]);
+        if mx0 < mx1 {
+            for (((flag, &m), n), s) in flags[mx0 - x0..mx1 - x0]
+                .iter_mut()
+                .zip(&here[l(mx0)..l(mx1)])
+                .zip(north[l(mx0) - 1..l(mx1) + 1].windows(3))
+                .zip(south[l(mx0) - 1..l(mx1) + 1].windows(3))
+            {
+                *flag = contrast(m, n[0], n[2], s[0], s[2]);
+            }
         }
-        for x in (0..width).filter(|&x| row_flags[x]) {
+        for x in (x0..x1).filter(|&x| x < mx0 || x >= mx1) {
+            flags[x - x0] = clamped(x);
+        }
+        for x in (x0..x1).filter(|&x| flags[x - x0]) {
             let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
-            let (nw, ne, sw, se) = (north[xw], north[xe], south[xw], south[xe]);
-            let hi = here[x].max(nw).max(ne).max(sw).max(se) as u32;
-            let lo = here[x].min(nw).min(ne).min(sw).min(se) as u32;
+            let (nw, ne, sw, se) = (north[l(xw)], north[l(xe)], south[l(xw)], south[l(xe)]);
+            let m = here[l(x)];
+            let hi = m.max(nw).max(ne).max(sw).max(se) as u32;
+            let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
             let f = |l: u16| l as f32 / LUMA_ONE;
             let (l_nw, l_ne, l_sw, l_se) = (f(nw), f(ne), f(sw), f(se));
             let (l_min, l_max) = (lo as f32 / LUMA_ONE, hi as f32 / LUMA_ONE);
@@ -97,34 +188,39 @@ pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut 
                 (dir.1 * scale).clamp(-8.0, 8.0),
             );
             let (cx, cy) = (x as f32, y as f32);
-            let along = |f: f32| sample(cx + dir.0 * f, cy + dir.1 * f);
+            let along = |f: f32| sample(src, width, height, cx + dir.0 * f, cy + dir.1 * f);
             let (a, b) = (along(1.0 / 3.0 - 0.5), along(2.0 / 3.0 - 0.5));
-            let narrow = [0, 1, 2].map(|k| 0.5 * (a[k] + b[k]));
+            let narrow = [
+                0.5 * (a[0] + b[0]),
+                0.5 * (a[1] + b[1]),
+                0.5 * (a[2] + b[2]),
+            ];
             let (c, d) = (along(-0.5), along(0.5));
-            let wide = [0, 1, 2].map(|k| 0.5 * narrow[k] + 0.25 * (c[k] + d[k]));
+            let wide = [
+                0.5 * narrow[0] + 0.25 * (c[0] + d[0]),
+                0.5 * narrow[1] + 0.25 * (c[1] + d[1]),
+                0.5 * narrow[2] + 0.25 * (c[2] + d[2]),
+            ];
             let l_wide = luma3(&wide);
             let chosen = if l_wide < l_min || l_wide > l_max {
                 narrow
             } else {
                 wide
             };
-            scratch.writes.push((
+            let byte = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+            emit(
                 y * width + x,
-                chosen.map(|v| v.round().clamp(0.0, 255.0) as u8),
-            ));
+                [byte(chosen[0]), byte(chosen[1]), byte(chosen[2])],
+            );
         }
     }
-    // Written after every sample was taken, so that samples read the frame as rendered.
-    for &(i, rgb) in &scratch.writes {
-        rgba[i * 4..i * 4 + 3].copy_from_slice(&rgb);
-    }
-    scratch.writes.len()
 }
 
 /// Buffers [`smooth_edges`] reuses between frames.
 #[derive(Debug, Default)]
 pub struct Scratch {
     lumas: Vec<u16>,
+    flags: Vec<bool>,
     writes: Vec<(usize, [u8; 3])>,
 }
 
@@ -187,5 +283,47 @@ mod tests {
             blended >= w / 2,
             "{blended} pixels blended along a {w}-pixel edge"
         );
+    }
+
+    /// A change inside a rectangle R, smoothed over R grown by [`REACH_PX`] into the smoothing of
+    /// the frame before it, gives the new frame smoothed whole, byte for byte; the whole frame as
+    /// a region is the whole frame smoothed.
+    #[test]
+    fn a_region_grown_by_the_reach_smooths_as_the_whole_frame() {
+        let (w, h) = (96, 64);
+        let before = frame(w, h, |x, y| if 2 * y > x { 20 } else { 230 });
+        let mut s = Scratch::default();
+        let mut smoothed_before = before.clone();
+        smooth_edges(&mut smoothed_before, w, h, &mut s);
+        // A rotated dark square drawn into R = columns 30..50, rows 20..40.
+        let mut after = before.clone();
+        for y in 20..40 {
+            for x in 30..50 {
+                let (u, v) = (x as f64 - 40.0, y as f64 - 30.0);
+                if (u + v).abs() + (u - v).abs() < 18.0 {
+                    after[(y * w + x) * 4..][..3].copy_from_slice(&[60, 10, 10]);
+                }
+            }
+        }
+        let mut whole = after.clone();
+        smooth_edges(&mut whole, w, h, &mut s);
+        let r = REACH_PX as usize;
+        let mut region = smoothed_before.clone();
+        smooth_region(
+            &after,
+            &mut region,
+            w,
+            h,
+            (30 - r, 20 - r, 50 + r, 40 + r),
+            &mut s,
+        );
+        assert_eq!(region, whole);
+        // The reach is needed: one pixel less around the square leaves pixels behind.
+        let mut short = smoothed_before.clone();
+        smooth_region(&after, &mut short, w, h, (30, 20, 50, 40), &mut s);
+        assert_ne!(short, whole);
+        let mut all = vec![0u8; w * h * 4];
+        smooth_region(&after, &mut all, w, h, (0, 0, w, h), &mut s);
+        assert_eq!(all, whole);
     }
 }

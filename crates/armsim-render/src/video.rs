@@ -10,6 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
 use std::thread::JoinHandle;
+
+pub use crate::i420::{rgba_parts_to_i420, rgba_to_i420, I420Converter};
 use std::time::Instant;
 
 use crate::error::RenderError;
@@ -138,84 +140,6 @@ pub struct VideoWriter {
     mp4: Option<(PathBuf, PathBuf)>,
     config: VideoConfig,
     pushed: usize,
-}
-
-/// RGBA8 (sRGB-encoded, full range) to I420, BT.709 limited range (Y 16-235, UV 16-240), each
-/// chroma sample the mean of its 2×2 block. `width` and `height` are even (as [`VideoConfig`]
-/// requires).
-pub fn rgba_to_i420(rgba: &[u8], width: usize, height: usize, out: &mut Vec<u8>) {
-    rgba_parts_to_i420(&[(rgba, width)], height, out);
-}
-
-/// As [`rgba_to_i420`], of a frame given as `parts` side by side, left to right: (RGBA8 bytes,
-/// width), each `height` rows and of even width. The parts are read where they are: the frame is
-/// never composed.
-pub fn rgba_parts_to_i420(parts: &[(&[u8], usize)], height: usize, out: &mut Vec<u8>) {
-    let width: usize = parts.iter().map(|p| p.1).sum();
-    debug_assert!(
-        height.is_multiple_of(2)
-            && parts
-                .iter()
-                .all(|(rgba, w)| w.is_multiple_of(2) && rgba.len() == w * height * 4)
-    );
-    let (cw, ch) = (width / 2, height / 2);
-    out.clear();
-    out.resize(width * height + 2 * cw * ch, 0);
-    let (y_plane, uv) = out.split_at_mut(width * height);
-    let (u_plane, v_plane) = uv.split_at_mut(cw * ch);
-    // BT.709: Y = 0.2126 R + 0.7152 G + 0.0722 B; scaled to 219/255 (Y) and 224/255 (C), in
-    // 16.16 fixed point.
-    const YR: i32 = (0.2126 * 219.0 / 255.0 * 65536.0) as i32;
-    const YG: i32 = (0.7152 * 219.0 / 255.0 * 65536.0) as i32;
-    const YB: i32 = (0.0722 * 219.0 / 255.0 * 65536.0) as i32;
-    const UR: i32 = (-0.2126 / 1.8556 * 224.0 / 255.0 * 65536.0) as i32;
-    const UG: i32 = (-0.7152 / 1.8556 * 224.0 / 255.0 * 65536.0) as i32;
-    const UB: i32 = (0.5 * 224.0 / 255.0 * 65536.0) as i32;
-    const VR: i32 = (0.5 * 224.0 / 255.0 * 65536.0) as i32;
-    const VG: i32 = (-0.7152 / 1.5748 * 224.0 / 255.0 * 65536.0) as i32;
-    const VB: i32 = (-0.0722 / 1.5748 * 224.0 / 255.0 * 65536.0) as i32;
-    let luma = |p: &[u8]| {
-        (((YR * p[0] as i32 + YG * p[1] as i32 + YB * p[2] as i32 + 32768) >> 16) + 16) as u8
-    };
-    // One pass over each pair of rows: the four lumas and the chroma of every 2×2 block, reading the
-    // frame once (it arrives cold from the rendering thread; two passes took twice as long).
-    for (cy, ((ys, ur), vr)) in y_plane
-        .chunks_exact_mut(2 * width)
-        .zip(u_plane.chunks_exact_mut(cw))
-        .zip(v_plane.chunks_exact_mut(cw))
-        .enumerate()
-    {
-        let (y0, y1) = ys.split_at_mut(width);
-        let mut x0 = 0;
-        for &(rgba, w) in parts {
-            let row = w * 4;
-            let (r0, r1) = (
-                &rgba[2 * cy * row..(2 * cy + 1) * row],
-                &rgba[(2 * cy + 1) * row..(2 * cy + 2) * row],
-            );
-            for (((((a, b), ya), yb), u), v) in r0
-                .chunks_exact(8)
-                .zip(r1.chunks_exact(8))
-                .zip(y0[x0..x0 + w].chunks_exact_mut(2))
-                .zip(y1[x0..x0 + w].chunks_exact_mut(2))
-                .zip(ur[x0 / 2..(x0 + w) / 2].iter_mut())
-                .zip(vr[x0 / 2..(x0 + w) / 2].iter_mut())
-            {
-                ya[0] = luma(&a[..4]);
-                ya[1] = luma(&a[4..]);
-                yb[0] = luma(&b[..4]);
-                yb[1] = luma(&b[4..]);
-                let sum = |k: usize| a[k] as i32 + a[4 + k] as i32 + b[k] as i32 + b[4 + k] as i32;
-                let (r, g, b) = (sum(0), sum(1), sum(2));
-                // The sums are 4× the mean: shift by 18 instead of 16.
-                let cu = ((UR * r + UG * g + UB * b + (1 << 17)) >> 18) + 128;
-                let cv = ((VR * r + VG * g + VB * b + (1 << 17)) >> 18) + 128;
-                *u = cu.clamp(16, 240) as u8;
-                *v = cv.clamp(16, 240) as u8;
-            }
-            x0 += w;
-        }
-    }
 }
 
 impl VideoWriter {
@@ -401,6 +325,7 @@ fn convert_thread(
 ) -> StageResult {
     let mut busy = 0.0;
     let mut index = 0usize;
+    let mut converter = I420Converter::default();
     while let Ok(mut parts) = rx.recv() {
         let t0 = Instant::now();
         index += 1;
@@ -417,11 +342,7 @@ fn convert_thread(
             (None, _) => None,
             (Some(_), EncoderKind::OpenH264) => {
                 let mut yuv = Vec::new();
-                let views: Vec<(&[u8], usize)> = parts
-                    .iter()
-                    .map(|p| (p.rgba.as_slice(), p.width as usize))
-                    .collect();
-                rgba_parts_to_i420(&views, parts[0].height as usize, &mut yuv);
+                converter.convert(parts, &mut yuv);
                 Some(Encoded::Yuv(yuv))
             }
             (Some(_), EncoderKind::Ffmpeg) => Some(Encoded::Rgba(parts.swap_remove(0).rgba)),
@@ -693,6 +614,51 @@ mod tests {
         let mut b = Vec::new();
         rgba_parts_to_i420(&views, 4, &mut b);
         assert_eq!(a, b);
+    }
+
+    /// Frame after frame, converting only the tiles that changed gives what converting each frame
+    /// whole gives: changes inside a tile, across a tile's edge, in one part only, in the last
+    /// (narrower) tile of a row; a change of shape converts whole; and unchanged tiles are skipped.
+    #[test]
+    fn converting_what_changed_matches_converting_whole_frames() {
+        let part = |w: u32, h: u32, seed: usize| Image {
+            width: w,
+            height: h,
+            rgba: (0..(w * h * 4) as usize)
+                .map(|i| ((i * 31 + seed * 17) % 253) as u8)
+                .collect(),
+        };
+        let poke = |img: &mut Image, x: usize, y: usize, v: u8| {
+            let i = (y * img.width as usize + x) * 4;
+            img.rgba[i..i + 3].copy_from_slice(&[v, 255 - v, v / 2]);
+        };
+        let mut frames = vec![vec![part(70, 6, 1), part(40, 6, 2)]];
+        let mut f = frames[0].clone();
+        poke(&mut f[0], 3, 1, 200);
+        poke(&mut f[0], 31, 4, 10);
+        poke(&mut f[0], 32, 4, 90);
+        frames.push(f.clone());
+        poke(&mut f[1], 39, 5, 77);
+        poke(&mut f[0], 69, 0, 1);
+        frames.push(f.clone());
+        frames.push(f.clone());
+        frames.push(vec![part(40, 6, 3), part(70, 6, 4)]);
+        let mut converter = I420Converter::default();
+        for (k, frame) in frames.into_iter().enumerate() {
+            let views: Vec<(&[u8], usize)> = frame
+                .iter()
+                .map(|p| (p.rgba.as_slice(), p.width as usize))
+                .collect();
+            let mut whole = Vec::new();
+            rgba_parts_to_i420(&views, 6, &mut whole);
+            let mut incremental = Vec::new();
+            converter.convert(frame, &mut incremental);
+            assert_eq!(incremental, whole, "frame {k}");
+        }
+        // Tiles per frame: 3 + 2 per pair of rows, 3 pairs: 15. Converted: 15, then 3 (the first
+        // part's tile 0 of rows 0-1, tiles 0 and 1 of rows 4-5), then 2, 0 and 15.
+        let share = converter.converted_share();
+        assert!((share - 35.0 / 75.0).abs() < 1e-12, "{share}");
     }
 
     #[test]
