@@ -106,6 +106,9 @@ pub fn bench_render(
             };
             let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, w as f64 / h as f64);
             let mut r = Renderer::new(gpu.clone(), &scene, options, stage)?;
+            // Every frame drawn whole: the rasteriser's rate, as a renderer without partial
+            // redraws (MuJoCo's, say) has it.
+            r.set_partial_redraw(false);
             let mut q = home.clone();
             let mut frame =
                 |r: &mut Renderer, k: usize| -> anyhow::Result<Option<armsim_render::Image>> {
