@@ -173,3 +173,74 @@ impl I420Converter {
         self.converted as f64 / self.tiles.max(1) as f64
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `w`×`h` frame of varied bytes.
+    fn patterned(w: u32, h: u32, seed: usize) -> Image {
+        Image {
+            width: w,
+            height: h,
+            rgba: (0..(w * h * 4) as usize)
+                .map(|i| ((i * 31 + seed * 17) % 253) as u8)
+                .collect(),
+        }
+    }
+
+    /// A frame given as parts side by side converts exactly as the composed frame does.
+    #[test]
+    fn parts_side_by_side_convert_as_the_whole_frame() {
+        let parts = [patterned(6, 4, 1), patterned(4, 4, 2), patterned(8, 4, 3)];
+        let whole = Image::side_by_side(&parts);
+        assert_eq!((whole.width, whole.height), (18, 4));
+        let mut a = Vec::new();
+        rgba_to_i420(&whole.rgba, 18, 4, &mut a);
+        let views: Vec<(&[u8], usize)> = parts
+            .iter()
+            .map(|p| (p.rgba.as_slice(), p.width as usize))
+            .collect();
+        let mut b = Vec::new();
+        rgba_parts_to_i420(&views, 4, &mut b);
+        assert_eq!(a, b);
+    }
+
+    /// Frame after frame, converting only the tiles that changed gives what converting each frame
+    /// whole gives: changes inside a tile, across a tile's edge, in one part only, in the last
+    /// (narrower) tile of a row; a change of shape converts whole; and unchanged tiles are skipped.
+    #[test]
+    fn converting_what_changed_matches_converting_whole_frames() {
+        let poke = |img: &mut Image, x: usize, y: usize, v: u8| {
+            let i = (y * img.width as usize + x) * 4;
+            img.rgba[i..i + 3].copy_from_slice(&[v, 255 - v, v / 2]);
+        };
+        let mut frames = vec![vec![patterned(70, 6, 1), patterned(40, 6, 2)]];
+        let mut f = frames[0].clone();
+        poke(&mut f[0], 3, 1, 200);
+        poke(&mut f[0], 31, 4, 10);
+        poke(&mut f[0], 32, 4, 90);
+        frames.push(f.clone());
+        poke(&mut f[1], 39, 5, 77);
+        poke(&mut f[0], 69, 0, 1);
+        frames.push(f.clone());
+        frames.push(f.clone());
+        frames.push(vec![patterned(40, 6, 3), patterned(70, 6, 4)]);
+        let mut converter = I420Converter::default();
+        for (k, frame) in frames.into_iter().enumerate() {
+            let views: Vec<(&[u8], usize)> = frame
+                .iter()
+                .map(|p| (p.rgba.as_slice(), p.width as usize))
+                .collect();
+            let mut whole = Vec::new();
+            rgba_parts_to_i420(&views, 6, &mut whole);
+            let mut incremental = Vec::new();
+            converter.convert(frame, &mut incremental);
+            assert_eq!(incremental, whole, "frame {k}");
+        }
+        // Tiles per frame: 3 + 2 per pair of rows, 3 pairs: 15. Converted: 15, then 3 (the first
+        // part's tile 0 of rows 0-1, tiles 0 and 1 of rows 4-5), then 2, 0 and 15.
+        let share = converter.converted_share();
+        assert!((share - 35.0 / 75.0).abs() < 1e-12, "{share}");
+    }
+}
