@@ -443,7 +443,7 @@ pub fn print_stats(s: &MovieStats) {
     };
     println!(
         "  {:.1} s: render {} , colour conversion {}, encoding {} (each stage's own rate); {:.1} MB; \
-         {} of {} frames drawn ({:.0}% of their pixels), the rest still (repeated)",
+         {} of {} frames drawn ({:.0}% of their pixels, {:.0}% of their shadow maps), the rest still (repeated)",
         s.wall_s,
         fps(s.render_s),
         fps(s.video.convert_s),
@@ -451,7 +451,8 @@ pub fn print_stats(s: &MovieStats) {
         s.video.bytes as f64 / 1e6,
         s.frames_drawn,
         s.frames_drawn + s.frames_repeated,
-        100.0 * s.drawn_share
+        100.0 * s.drawn_share,
+        100.0 * s.shadow_share
     );
 }
 

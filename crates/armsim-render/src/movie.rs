@@ -74,6 +74,8 @@ pub struct MovieStats {
     /// Of the drawn frames' pixels, the share rasterised: partial redraws draw only the region
     /// their moved parts can reach (1 with every frame drawn whole).
     pub drawn_share: f64,
+    /// Of the drawn frames' shadow maps, the share of texels redrawn (mean over the sides).
+    pub shadow_share: f64,
 }
 
 /// Frames for a recording of `duration` seconds: `round(duration · fps / speed)`, at least 1.
@@ -364,5 +366,7 @@ fn render_sides(
             });
             drawn as f64 / whole.max(1) as f64
         },
+        shadow_share: parts.iter().map(|p| p.renderer.shadow_share()).sum::<f64>()
+            / parts.len().max(1) as f64,
     })
 }

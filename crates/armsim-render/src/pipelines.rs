@@ -190,6 +190,8 @@ pub(crate) struct Pipelines {
     pub ghost: wgpu::RenderPipeline,
     pub grid: wgpu::RenderPipeline,
     pub shadow: wgpu::RenderPipeline,
+    /// Resets the shadow map's depth to 1 under a scissor ([`crate::dirty`]).
+    pub depth_reset: wgpu::RenderPipeline,
 }
 
 pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) -> Pipelines {
@@ -326,11 +328,33 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
         multiview_mask: None,
         cache: None,
     });
+    let empty_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("depth reset"),
+        bind_group_layouts: &[],
+        immediate_size: 0,
+    });
+    let depth_reset = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("depth reset"),
+        layout: Some(&empty_layout),
+        vertex: wgpu::VertexState {
+            module: &shader,
+            entry_point: Some("vs_depth_far"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(depth_state(wgpu::CompareFunction::Always)),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    });
     Pipelines {
         main: main_pipeline,
         ghost: ghost_pipeline,
         grid: grid_pipeline,
         shadow: shadow_pipeline,
+        depth_reset,
     }
 }
 

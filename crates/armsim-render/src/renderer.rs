@@ -226,6 +226,17 @@ enum Pending {
     Repeat,
 }
 
+/// How a drawn frame updates the shadow map.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum ShadowUpdate {
+    /// Cleared and drawn whole.
+    Whole,
+    /// Only this region of texels reset and redrawn: the casters that moved, at both poses.
+    Region(Rect),
+    /// Kept as it is: no caster moved.
+    Keep,
+}
+
 /// What the last drawn frame was drawn from.
 struct DrawnInputs {
     globals: Globals,
@@ -296,6 +307,7 @@ pub struct Renderer {
     ghost_pipeline: wgpu::RenderPipeline,
     grid_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    depth_reset_pipeline: wgpu::RenderPipeline,
     globals_buffer: wgpu::Buffer,
     globals_group: wgpu::BindGroup,
     draw_buffer: wgpu::Buffer,
@@ -303,6 +315,8 @@ pub struct Renderer {
     draw_stride: u64,
     shadow_group: wgpu::BindGroup,
     shadow_view: wgpu::TextureView,
+    /// Side of the shadow map \[texels\].
+    shadow_size: u32,
     vertex_buffer: wgpu::Buffer,
     index_buffer: wgpu::Buffer,
     meshes: Vec<MeshRange>,
@@ -324,6 +338,7 @@ pub struct Renderer {
     /// The last drawn frame as rasterised, before smoothing.
     last_raw: Option<Vec<u8>>,
     pixels_drawn: u64,
+    shadow_texels_drawn: u64,
     frames_drawn: usize,
     frames_repeated: usize,
     spare: Vec<wgpu::Buffer>,
@@ -335,8 +350,10 @@ pub struct Renderer {
 
 pub(crate) const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
 pub(crate) const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
-/// Frames that may be in flight before [`Renderer::submit`] waits for the oldest.
-const PIPELINE_DEPTH: usize = 2;
+/// Frames that may be in flight before [`Renderer::submit`] waits for the oldest. Repeated frames
+/// count, so that with 2 a drawn frame often had none beside it; 4 keeps the rasteriser busier
+/// (the default video 21.4/21.9 → 20.7/19.7 s, alternating).
+const PIPELINE_DEPTH: usize = 4;
 
 impl Renderer {
     /// Uploads `scene`'s meshes and builds the pipelines for `options`; `stage` fixes ground and
@@ -435,6 +452,7 @@ impl Renderer {
             ghost_pipeline: p.ghost,
             grid_pipeline: p.grid,
             shadow_pipeline: p.shadow,
+            depth_reset_pipeline: p.depth_reset,
             globals_buffer: u.globals_buffer,
             globals_group: u.globals_group,
             draw_buffer: u.draw_buffer,
@@ -442,6 +460,7 @@ impl Renderer {
             draw_stride: u.draw_stride,
             shadow_group,
             shadow_view,
+            shadow_size,
             vertex_buffer,
             index_buffer,
             meshes,
@@ -461,6 +480,7 @@ impl Renderer {
             partial_redraw: std::env::var_os("ARMSIM_FULL_REDRAW").is_none(),
             last_raw: None,
             pixels_drawn: 0,
+            shadow_texels_drawn: 0,
             frames_drawn: 0,
             frames_repeated: 0,
             spare: Vec::new(),
@@ -644,6 +664,12 @@ impl Renderer {
             return Ok(done);
         }
         let region = self.changed_region(camera, &globals, world_from_mesh, ghost);
+        let shadow_update = self.shadow_update(&globals, world_from_mesh);
+        self.shadow_texels_drawn += match shadow_update {
+            ShadowUpdate::Whole => Rect::full(self.shadow_size, self.shadow_size).area(),
+            ShadowUpdate::Region(r) => r.area(),
+            ShadowUpdate::Keep => 0,
+        };
         if region.is_some() {
             self.ensure_empty_texture();
         }
@@ -698,14 +724,17 @@ impl Renderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
         });
-        {
+        if shadow_update != ShadowUpdate::Keep {
             let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
                 label: Some("shadow"),
                 color_attachments: &[],
                 depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
                     view: &self.shadow_view,
                     depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
+                        load: match shadow_update {
+                            ShadowUpdate::Whole => wgpu::LoadOp::Clear(1.0),
+                            _ => wgpu::LoadOp::Load,
+                        },
                         store: wgpu::StoreOp::Store,
                     }),
                     stencil_ops: None,
@@ -714,6 +743,13 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
+            if let ShadowUpdate::Region(r) = shadow_update {
+                // The region starts cleared, as the whole map would; the rest keeps the casters
+                // that did not move.
+                pass.set_scissor_rect(r.x, r.y, r.width, r.height);
+                pass.set_pipeline(&self.depth_reset_pipeline);
+                pass.draw(0..3, 0..1);
+            }
             if self.options.shadows {
                 pass.set_pipeline(&self.shadow_pipeline);
                 pass.set_bind_group(0, &self.globals_group, &[]);
@@ -1010,6 +1046,46 @@ impl Renderer {
         (r.area() * 4 < Rect::full(w, h).area() * 3).then_some(r)
     }
 
+    /// How a frame drawn from `globals` with the arm at `poses` updates the shadow map: only the
+    /// texels the moved casters cover at their old and new poses (the light's orthographic
+    /// projection of their boxes, two texels more), nothing when none moved (the ghost casts no
+    /// shadow), or all of it (no frame drawn yet, another light, partial redraws off, or a region
+    /// of most of the map).
+    fn shadow_update(&self, globals: &Globals, poses: &[Matrix4<f64>]) -> ShadowUpdate {
+        let Some(drawn) = self.drawn.as_ref() else {
+            return ShadowUpdate::Whole;
+        };
+        if !self.partial_redraw
+            || !self.options.shadows
+            || bytemuck::bytes_of(globals) != bytemuck::bytes_of(&drawn.globals)
+        {
+            return ShadowUpdate::Whole;
+        }
+        let size = self.shadow_size;
+        let mut light = Matrix4::<f64>::zeros();
+        for c in 0..4 {
+            for r in 0..4 {
+                light[(r, c)] = globals.light_view_proj[c][r] as f64;
+            }
+        }
+        let mut bounds = ScreenBounds::new(light, size, size);
+        let mut moved = false;
+        for ((m, n), b) in poses.iter().zip(&drawn.poses).zip(&self.boxes) {
+            if let (true, Some(b)) = (m != n, b) {
+                moved = true;
+                bounds.add_box(m, *b, None);
+                bounds.add_box(n, *b, None);
+            }
+        }
+        if !moved {
+            return ShadowUpdate::Keep;
+        }
+        match bounds.rect(2) {
+            Some(r) if r.area() * 4 < Rect::full(size, size).area() * 3 => ShadowUpdate::Region(r),
+            _ => ShadowUpdate::Whole,
+        }
+    }
+
     /// Creates the frame with nothing drawn (the background colour) that partial redraws restore
     /// their region from.
     fn ensure_empty_texture(&mut self) {
@@ -1079,6 +1155,14 @@ impl Renderer {
     /// Pixels rasterised so far (a partial frame counts its region).
     pub fn pixels_drawn(&self) -> u64 {
         self.pixels_drawn
+    }
+
+    /// Of the drawn frames' shadow maps, the share of texels redrawn (1 with every map drawn
+    /// whole; a frame whose casters did not move redraws none).
+    pub fn shadow_share(&self) -> f64 {
+        let whole =
+            self.frames_drawn as u64 * Rect::full(self.shadow_size, self.shadow_size).area();
+        self.shadow_texels_drawn as f64 / whole.max(1) as f64
     }
 
     /// Whether a frame from `globals` and these poses would differ from the last drawn one by less

@@ -40,6 +40,15 @@ fn vs_shadow(v: VertexIn) -> @builtin(position) vec4<f32> {
     return globals.light_view_proj * draw.model * vec4<f32>(v.position, 1.0);
 }
 
+// A triangle over the whole target at the far plane. Drawn with the depth test `always` under a
+// scissor, it resets that region of a depth target to 1, as a clear would (a partial shadow map).
+@vertex
+fn vs_depth_far(@builtin(vertex_index) i: u32) -> @builtin(position) vec4<f32> {
+    let x = f32((i << 1u) & 2u) * 2.0 - 1.0;
+    let y = f32(i & 2u) * 2.0 - 1.0;
+    return vec4<f32>(x, y, 1.0, 1.0);
+}
+
 struct VertexOut {
     @builtin(position) clip: vec4<f32>,
     @location(0) world: vec3<f32>,
