@@ -421,7 +421,9 @@ fn quiet_headless_probe() {
     if std::env::var_os("XDG_RUNTIME_DIR").is_some_and(|v| !v.is_empty()) {
         return;
     }
-    let dir = std::env::temp_dir().join(format!("armsim-runtime-{}", std::process::id()));
+    let tmp = std::env::temp_dir();
+    remove_stale_runtime_dirs(&tmp);
+    let dir = tmp.join(format!("armsim-runtime-{}", std::process::id()));
     #[cfg(unix)]
     let made = {
         use std::os::unix::fs::DirBuilderExt;
@@ -435,12 +437,41 @@ fn quiet_headless_probe() {
     }
 }
 
+/// Removes the runtime folders (`armsim-runtime-PID` in `tmp`) of armsim processes that are gone
+/// without removing theirs (killed by SIGKILL, say): on Linux, those whose PID has no `/proc` entry.
+/// Only empty folders are removed, and another user's cannot be (the temporary directory is sticky).
+fn remove_stale_runtime_dirs(tmp: &std::path::Path) {
+    if !cfg!(target_os = "linux") {
+        return;
+    }
+    let Ok(entries) = std::fs::read_dir(tmp) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(pid) = name
+            .to_str()
+            .and_then(|n| n.strip_prefix("armsim-runtime-"))
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if pid != std::process::id() && !std::path::Path::new(&format!("/proc/{pid}")).exists() {
+            // `remove_dir` refuses a folder that is not empty.
+            let _ = std::fs::remove_dir(entry.path());
+        }
+    }
+}
+
 /// The private runtime folder made by [`quiet_headless_probe`], removed at exit.
 static RUNTIME_DIR_PATH: std::sync::OnceLock<std::path::PathBuf> = std::sync::OnceLock::new();
 
 fn main() {
+    // Arguments first: `--help`, `--version` and a bad argument exit inside the parser, which
+    // would leave the runtime folder behind (it starts no thread, so the probe still comes first).
+    let cli = Cli::parse();
     quiet_headless_probe();
-    let result = run();
+    let result = run(cli);
     if let Some(dir) = RUNTIME_DIR_PATH.get() {
         let _ = std::fs::remove_dir_all(dir);
     }
@@ -450,8 +481,7 @@ fn main() {
     }
 }
 
-fn run() -> Result<()> {
-    let cli = Cli::parse();
+fn run(cli: Cli) -> Result<()> {
     let cancel = Arc::new(AtomicBool::new(false));
     {
         let cancel = cancel.clone();

@@ -622,3 +622,61 @@ fn robot_init_and_check_exit_codes() {
         "{err}"
     );
 }
+
+/// The private runtime folder armsim makes when `XDG_RUNTIME_DIR` is unset is gone after it exits,
+/// whether by success, an error, `--version` or a bad argument (the parser exits before it is
+/// made); and a start removes the empty folders of armsim processes that are gone (killed), keeping
+/// a live process's and a non-empty one.
+#[test]
+fn runtime_folders_do_not_pile_up() {
+    let tmp = tempfile::tempdir().unwrap();
+    let folders = || {
+        let mut v: Vec<String> = std::fs::read_dir(tmp.path())
+            .unwrap()
+            .flatten()
+            .map(|e| e.file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with("armsim-runtime-"))
+            .collect();
+        v.sort();
+        v
+    };
+    let run = |args: &[&str]| {
+        armsim()
+            .args(args)
+            .env("TMPDIR", tmp.path())
+            .env_remove("XDG_RUNTIME_DIR")
+            .output()
+            .unwrap()
+    };
+    for args in [
+        &["--version"][..],
+        &["--no-such-flag"],
+        &["render", "/no/such/run"],
+        &["inspect"],
+    ] {
+        run(args);
+        assert_eq!(folders(), Vec::<String>::new(), "after armsim {args:?}");
+    }
+    // PIDs above the kernel's largest (2^22) belong to no process.
+    let live = format!("armsim-runtime-{}", std::process::id());
+    for name in [
+        "armsim-runtime-4294967295",
+        "armsim-runtime-4294967294",
+        &live,
+    ] {
+        std::fs::create_dir(tmp.path().join(name)).unwrap();
+    }
+    std::fs::write(tmp.path().join("armsim-runtime-4294967294/keep"), b"x").unwrap();
+    run(&["--version"]);
+    let after_parse = folders();
+    assert_eq!(
+        after_parse.len(),
+        3,
+        "the parser exits before the sweep: {after_parse:?}"
+    );
+    let urdf = repo("robots/ur5/robot.urdf");
+    assert!(run(&["inspect", urdf.to_str().unwrap()]).status.success());
+    let mut want = vec!["armsim-runtime-4294967294".to_string(), live];
+    want.sort();
+    assert_eq!(folders(), want);
+}
