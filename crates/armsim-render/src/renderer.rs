@@ -1,5 +1,8 @@
 //! The offscreen renderer: a shadow pass, then the lit robot and the ground grid into a
 //! multisampled sRGB target with depth, resolved and read back as RGBA8. No window, no surface.
+//! Within a video, a frame whose poses did not move is the last drawn one again, and one under the
+//! same camera, light and look redraws only the region its moved parts can reach
+//! ([`crate::dirty`]), in the frame and in the shadow map.
 
 use std::collections::VecDeque;
 use std::sync::{Arc, Mutex};
@@ -330,6 +333,7 @@ pub struct Renderer {
     drawn: Option<DrawnInputs>,
     last_image: Option<Image>,
     radii: Vec<f64>,
+    /// Per drawable, its mesh's box in the mesh frame (`None`: empty).
     boxes: Vec<Option<([f64; 3], [f64; 3])>>,
     /// The frame with nothing drawn, to restore a region from (partial redraws only).
     empty_texture: Option<wgpu::Texture>,
