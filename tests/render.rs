@@ -1324,6 +1324,7 @@ fn a_partial_redraw_gives_the_frame_drawn_whole() {
             "{antialias:?}: partial redraws rasterised {:.0}% of the pixels",
             100.0 * share
         );
+        // Under the three quarters above which a frame is drawn whole: partial frames happened.
         assert!(share < 0.7, "partial redraws drew {share:.2} of the pixels");
         for (k, (a, b)) in whole.iter().zip(&partial).enumerate() {
             let differing = a.rgba.iter().zip(&b.rgba).filter(|(x, y)| x != y).count();

@@ -13,6 +13,9 @@
 
 use nalgebra::{Matrix4, Vector3, Vector4};
 
+/// A mesh's box in its own frame: lowest and highest corner.
+pub(crate) type MeshBox = ([f64; 3], [f64; 3]);
+
 /// A rectangle of pixels: columns `x..x + width`, rows `y..y + height`, from the top-left.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Rect {
@@ -109,7 +112,7 @@ impl ScreenBounds {
     pub fn add_box(
         &mut self,
         world_from_mesh: &Matrix4<f64>,
-        (lo, hi): ([f64; 3], [f64; 3]),
+        (lo, hi): MeshBox,
         shadow: Option<&ShadowSweep>,
     ) {
         let mut world_lo = Vector3::repeat(f64::INFINITY);

@@ -11,7 +11,7 @@ use bytemuck::{Pod, Zeroable};
 use nalgebra::{Matrix4, Vector3};
 
 use crate::camera::{orthographic, Camera};
-use crate::dirty::{Rect, ScreenBounds, ShadowSweep};
+use crate::dirty::{MeshBox, Rect, ScreenBounds, ShadowSweep};
 use crate::error::RenderError;
 use crate::gpu::Gpu;
 use crate::image::Image;
@@ -334,7 +334,7 @@ pub struct Renderer {
     last_image: Option<Image>,
     radii: Vec<f64>,
     /// Per drawable, its mesh's box in the mesh frame (`None`: empty).
-    boxes: Vec<Option<([f64; 3], [f64; 3])>>,
+    boxes: Vec<Option<MeshBox>>,
     /// The frame with nothing drawn, to restore a region from (partial redraws only).
     empty_texture: Option<wgpu::Texture>,
     /// Whether a frame like the last drawn one redraws only what changed.
@@ -578,7 +578,7 @@ impl Renderer {
         let left: Vector3<f64> = Vector3::z().cross(&back_h);
         let light_dir: Vector3<f64> =
             (back_h * 0.55 + left * 0.45 + Vector3::z() * 1.2).normalize();
-        let reach = 1.6 * s.radius + 0.2;
+        let reach = self.light_reach();
         let light_eye = centre + light_dir * 4.0 * reach;
         let light_up = if light_dir.cross(&Vector3::z()).norm() < 1e-6 {
             Vector3::y()
@@ -785,7 +785,6 @@ impl Renderer {
             );
         }
         {
-            let bg = globals.background;
             let (view, resolve) = if self.samples > 1 {
                 (&self.color_view, Some(&self.resolve_view))
             } else {
@@ -800,12 +799,7 @@ impl Renderer {
                     ops: wgpu::Operations {
                         load: match region {
                             Some(_) => wgpu::LoadOp::Load,
-                            None => wgpu::LoadOp::Clear(wgpu::Color {
-                                r: bg[0] as f64,
-                                g: bg[1] as f64,
-                                b: bg[2] as f64,
-                                a: 1.0,
-                            }),
+                            None => wgpu::LoadOp::Clear(self.clear_color()),
                         },
                         // The samples themselves are not needed once resolved.
                         store: if resolve.is_some() {
@@ -929,18 +923,16 @@ impl Renderer {
             .region
             .unwrap_or(Rect::full(self.options.width, self.options.height));
         // A partial frame patches the last drawn one, which came back just before it.
-        let previous = match rb.region {
-            Some(_) => self.last_raw.take().zip(self.last_image.take()),
-            None => None,
-        };
-        let (mut raw, previous_image) = match previous {
-            Some((raw, image)) => (raw, Some(image)),
-            None if rb.region.is_some() => {
-                return Err(RenderError::Gpu(
-                    "a partial frame came back without the frame it patches".into(),
-                ))
-            }
+        let (mut raw, previous_image) = match rb.region {
             None => (vec![0u8; w * h * 4], None),
+            Some(_) => match self.last_raw.take().zip(self.last_image.take()) {
+                Some((raw, image)) => (raw, Some(image)),
+                None => {
+                    return Err(RenderError::Gpu(
+                        "a partial frame came back without the frame it patches".into(),
+                    ))
+                }
+            },
         };
         {
             let view = rb
@@ -1021,22 +1013,22 @@ impl Renderer {
         let mut bounds = ScreenBounds::new(self.view_projection(camera), w, h);
         let s = &self.stage;
         let shadow = self.options.shadows.then(|| {
-            let texel = 2.0 * (1.6 * s.radius + 0.2) / self.options.shadow_map_size.max(1) as f64;
+            let texel = self.shadow_texel();
             let l = globals.light_dir;
             ShadowSweep {
                 toward_light: Vector3::new(l[0] as f64, l[1] as f64, l[2] as f64),
                 ground_z: s.ground_z,
-                // The 2×2 filter reaches a texel either side; the shading's normal offset (at
-                // most 5 mm) and the depth bias shift the edge by less than 6 mm more.
+                // The 2×2 filter reads a texel either side of the lookup, and the lookup is
+                // offset along the receiver's normal by at most 5 mm (`light_space` in
+                // scene.wgsl): 6 mm covers it. The depth bias only ever lights a receiver, so it
+                // moves no shadow outside the sweep.
                 margin: 2.0 * texel + 0.006,
             }
         });
         let mut add = |now: &[Matrix4<f64>], before: &[Matrix4<f64>], casts: bool| {
-            for ((m, n), b) in now.iter().zip(before).zip(&self.boxes) {
-                if let (true, Some(b)) = (m != n, b) {
-                    for pose in [m, n] {
-                        bounds.add_box(pose, *b, shadow.as_ref().filter(|_| casts));
-                    }
+            for (m, n, b) in self.moved_boxes(now, before) {
+                for pose in [m, n] {
+                    bounds.add_box(pose, b, shadow.as_ref().filter(|_| casts));
                 }
             }
         };
@@ -1048,6 +1040,29 @@ impl Renderer {
         // Two pixels for the rasteriser's f32 arithmetic against this f64 projection.
         let r = bounds.rect(2)?;
         (r.area() * 4 < Rect::full(w, h).area() * 3).then_some(r)
+    }
+
+    /// The drawables whose pose differs between `now` and `before`, with both poses and their
+    /// mesh's box (empty meshes left out).
+    fn moved_boxes<'a>(
+        &'a self,
+        now: &'a [Matrix4<f64>],
+        before: &'a [Matrix4<f64>],
+    ) -> impl Iterator<Item = (&'a Matrix4<f64>, &'a Matrix4<f64>, MeshBox)> + 'a {
+        now.iter()
+            .zip(before)
+            .zip(&self.boxes)
+            .filter_map(|((m, n), b)| b.filter(|_| m != n).map(|b| (m, n, b)))
+    }
+
+    /// Half the side of the light's orthographic view \[m\]: the stage's sphere and a margin.
+    fn light_reach(&self) -> f64 {
+        1.6 * self.stage.radius + 0.2
+    }
+
+    /// A shadow-map texel's side in the world \[m\].
+    fn shadow_texel(&self) -> f64 {
+        2.0 * self.light_reach() / self.options.shadow_map_size.max(1) as f64
     }
 
     /// How a frame drawn from `globals` with the arm at `poses` updates the shadow map: only the
@@ -1074,12 +1089,10 @@ impl Renderer {
         }
         let mut bounds = ScreenBounds::new(light, size, size);
         let mut moved = false;
-        for ((m, n), b) in poses.iter().zip(&drawn.poses).zip(&self.boxes) {
-            if let (true, Some(b)) = (m != n, b) {
-                moved = true;
-                bounds.add_box(m, *b, None);
-                bounds.add_box(n, *b, None);
-            }
+        for (m, n, b) in self.moved_boxes(poses, &drawn.poses) {
+            moved = true;
+            bounds.add_box(m, b, None);
+            bounds.add_box(n, b, None);
         }
         if !moved {
             return ShadowUpdate::Keep;
@@ -1112,7 +1125,7 @@ impl Renderer {
             view_formats: &[],
         });
         let view = texture.create_view(&Default::default());
-        let bg = self.globals_background();
+        let bg = self.clear_color();
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("empty frame"),
         });
@@ -1137,8 +1150,8 @@ impl Renderer {
         self.empty_texture = Some(texture);
     }
 
-    /// The background as the scene pass clears to it (linear).
-    fn globals_background(&self) -> wgpu::Color {
+    /// The background as the scene pass (and the empty frame) clears to it, linear.
+    fn clear_color(&self) -> wgpu::Color {
         let lin = |c: f32| srgb_to_linear(c) as f64;
         let b = self.options.background;
         wgpu::Color {
@@ -1193,7 +1206,7 @@ impl Renderer {
         let dist = (camera.eye.coords - Vector3::from(s.centre)).norm();
         let nearest = (dist - s.radius).max(dist * 0.01).max(1e-3);
         let pixel = 2.0 * nearest * (camera.fov_y * 0.5).tan() / self.options.height as f64;
-        let texel = 2.0 * (1.6 * s.radius + 0.2) / self.options.shadow_map_size.max(1) as f64;
+        let texel = self.shadow_texel();
         let tolerance = REPEAT_TOLERANCE_PX * pixel.min(texel);
         let moved = |a: &[Matrix4<f64>], b: &[Matrix4<f64>]| {
             a.iter().zip(b).zip(&self.radii).any(|((m, n), r)| {

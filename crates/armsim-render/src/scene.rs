@@ -79,7 +79,7 @@ impl RobotScene {
 
     /// Per drawable, its mesh's box in the mesh frame (lowest and highest corner) \[mesh units\];
     /// `None` for an empty mesh.
-    pub(crate) fn drawable_boxes(&self) -> Vec<Option<([f64; 3], [f64; 3])>> {
+    pub(crate) fn drawable_boxes(&self) -> Vec<Option<crate::dirty::MeshBox>> {
         self.drawables
             .iter()
             .map(|d| {
