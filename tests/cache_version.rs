@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (6, "c6beca165884ea7e");
+const PINNED: (u32, &str) = (7, "4f36281c3f849e7b");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -5,7 +5,7 @@ use armsim_actuator::{FrictionBranch, JointPlant};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::compensation::{Compensator, NetworkInput, TorqueBounds};
+use crate::compensation::{Compensator, NetworkInput, ReferencePhase, TorqueBounds};
 use crate::network::FrictionNet;
 use crate::pd::PdGains;
 use crate::trajectory::{MinimumJerkMove, Reference};
@@ -90,6 +90,7 @@ pub fn run_move(
     let bounds = TorqueBounds {
         torque_limit: drive.torque_limit,
         friction_envelope: f64::INFINITY,
+        rest: None,
     };
     let mut state = plant.rest(trajectory.start);
     let mut comp = Compensator::default();
@@ -115,6 +116,7 @@ pub fn run_move(
             0.0,
             NetworkInput::Resulting,
             &bounds,
+            ReferencePhase::Moving,
         );
         let rotor_velocity = state.rotor_velocity;
         let mut friction_sum = 0.0;

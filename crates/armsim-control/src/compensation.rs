@@ -44,6 +44,24 @@ pub enum NetworkInput {
     Motor,
 }
 
+/// The compensation's bound at rest: while `|θ̇_r|` is below `speed` (the friction's stick-slip
+/// speed θ̇_lim), `|g·T̂_at| ≤ loop_gain·|T_in|`.
+///
+/// At rest the friction is the stick reaction, which balances the torque that loads the drive and
+/// never exceeds it, so a correct network has `∂NN/∂T = 1` there and Eq. 12 at rest,
+/// `T_m(k+1) = T_c + g·NN(T_m(k) − load, 0)`, is an integrator with loop gain `g·∂NN/∂T`: above one
+/// it walks the torque out to breakaway whatever the error, and the hold hunts. With the bound the
+/// map is a contraction of factor `loop_gain < 1`: the resulting torque settles at most at
+/// `|T_c − load|/(1 − loop_gain)`, so the joint sticks wherever `|T_c − load| < (1 − loop_gain)·f_s*`
+/// (docs/model.md, "When a hold settles").
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RestBound {
+    /// The at-rest loop gain, in (0, 1).
+    pub loop_gain: f64,
+    /// The rotor speed below which the bound applies \[rad/s\].
+    pub speed: f64,
+}
+
 /// Saturation and envelope of one joint's motor torque.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TorqueBounds {
@@ -51,6 +69,22 @@ pub struct TorqueBounds {
     pub torque_limit: f64,
     /// |T_m − load| ≤ this \[N·m\] (∞ when not bounded).
     pub friction_envelope: f64,
+    /// The compensation's bound at rest; `None` (the paper's law): unbounded.
+    pub rest: Option<RestBound>,
+}
+
+/// What the reference does during the period, as the compensator needs it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum ReferencePhase {
+    /// The reference moves (or the law is the paper's): the compensation acts as Eq. 12 says.
+    #[default]
+    Moving,
+    /// The reference holds still (a hold, or a joint that the segment does not move): the
+    /// compensation acts only in the direction in which the servo pushes, `sign(T_c − load)`,
+    /// and is 0 against it. Friction compensation helps the servo close the error; once the joint
+    /// has passed the reference and the servo brakes, cancelling the friction would only carry it
+    /// on (docs/model.md, "When a hold settles").
+    Holding,
 }
 
 impl TorqueBounds {
@@ -66,7 +100,8 @@ impl TorqueBounds {
 pub struct Compensator {
     /// `T_m(k)`, the motor torque being applied now \[N·m\].
     pub motor_torque: f64,
-    /// `T̂_at(k)`, the last network estimate \[N·m\].
+    /// `T̂_at(k)`, the last network estimate as applied \[N·m\]: the network's output, or where the
+    /// rest bound clipped the compensation, the clipped compensation over the gain.
     pub estimated_friction: f64,
     /// `T_in(k)`, the last network torque input \[N·m\].
     pub network_torque_input: f64,
@@ -78,7 +113,8 @@ impl Compensator {
     /// One control instant: from the control torque `T_c(k)`, the rotor velocity `θ̇_r(k)` and the
     /// rotor-side load `g_j/n` (0 for a free joint), returns `T_m(k+1)` and keeps the estimate.
     /// The network's torque input is `T_m(k) − g_j/n` ([`NetworkInput::Resulting`]) or `T_m(k)`.
-    /// With `net = None` it is PD alone (still saturated and delayed by one period).
+    /// With `net = None` it is PD alone (still saturated and delayed by one period). `phase` says
+    /// whether the reference holds still ([`ReferencePhase`]).
     #[allow(clippy::too_many_arguments)] // the law's own inputs; a struct would only rename them
     pub fn next_motor_torque(
         &mut self,
@@ -89,6 +125,7 @@ impl Compensator {
         rotor_load: f64,
         input: NetworkInput,
         bounds: &TorqueBounds,
+        phase: ReferencePhase,
     ) -> f64 {
         let input = match input {
             NetworkInput::Resulting => self.motor_torque - rotor_load,
@@ -99,7 +136,19 @@ impl Compensator {
             Some(net) => net.predict(input, rotor_velocity),
             None => 0.0,
         };
-        let wanted = control_torque + gain * self.estimated_friction;
+        let mut compensation = gain * self.estimated_friction;
+        if let Some(rest) = bounds.rest.filter(|r| rotor_velocity.abs() < r.speed) {
+            let cap = rest.loop_gain * input.abs();
+            if compensation.abs() > cap {
+                compensation = compensation.clamp(-cap, cap);
+                self.estimated_friction = compensation / gain;
+            }
+        }
+        if phase == ReferencePhase::Holding && compensation * (control_torque - rotor_load) <= 0.0 {
+            compensation = 0.0;
+            self.estimated_friction = 0.0;
+        }
+        let wanted = control_torque + compensation;
         let next = bounds.clamp(wanted, rotor_load);
         self.saturated = next != wanted;
         next

@@ -6,8 +6,19 @@
 //! - A raise that did not reduce |e_ss| is taken back, and the gain is not raised again.
 //! - The gain stays within [`GAIN_BOUNDS`].
 //!
-//! A window in which the joint had not settled is not learned from: e_ss is still a transient
-//! there, and the gain is kept ([`Adaptation::Unsettled`]).
+//! Under the paper's rule ([`FuzzyRule::Paper`]) a window in which the joint had not settled is not
+//! learned from: e_ss is still a transient there, and the gain is kept ([`Adaptation::Unsettled`]).
+//! The evidence rule ([`FuzzyRule::Evidence`], the arm's default) learns from every window:
+//!
+//! - a hunting window (a limit cycle) is over-compensation: its swing goes through the mirrored
+//!   table (Eq. 9's `2 − w`), so the gain falls by 5-20% with the cycle's size;
+//! - an approaching window (still closing or opening one way) is judged by the paper's rule on its
+//!   error, so that a hold that never settles does not freeze the gain;
+//! - after a settled update, a second settled window in the same sense gives the slope of e_ss
+//!   against g; the step is lengthened along it toward e_ss = 0 (a secant step), never against the
+//!   paper's direction and at most by the table's largest factor w4 (or 2 − w4 downward);
+//! - a raise is judged by the no-improvement guard only once it adds up to the table's smallest
+//!   factor w1: a smaller one is inside the scatter of where a stick-slip hold lands.
 
 use serde::Serialize;
 
@@ -36,12 +47,28 @@ pub enum Adaptation {
     /// The window's joint had not settled (e_ss was still drifting): the gain stays.
     Unsettled,
     /// The window hunted (a limit cycle of an over-compensating drive) and the guard's hunting step
-    /// is set ([`GuardedGain::hunting_step`]): the gain was divided by it.
+    /// is set ([`GuardedGain::hunting_step`]): the gain was divided by it; or under the evidence
+    /// rule, multiplied by the mirrored table's factor at the cycle's swing.
     Hunting,
+    /// The evidence rule: the window was still approaching (not settled, not hunting), and the
+    /// paper's rule moved the gain on its error.
+    Approaching,
+}
+
+/// Which windows a gain learns from, and how.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FuzzyRule {
+    /// The paper's rule (Eqs. 9-11) behind the guards, learning from settled windows only.
+    #[default]
+    Paper,
+    /// The paper's rule, plus what hunting and approaching windows say, and secant steps (module
+    /// docs).
+    Evidence,
 }
 
 /// How trustworthy the window an update learns from is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct WindowQuality {
     /// The motor torque hit its torque limit or the friction envelope inside the window.
     pub saturated: bool,
@@ -49,6 +76,9 @@ pub struct WindowQuality {
     pub settled: bool,
     /// The window had not settled because the sliding rotor kept reversing: a limit cycle.
     pub hunting: bool,
+    /// Half the peak-to-peak of e through the hunting hold's second half \[deg\] (0 where it did
+    /// not hunt).
+    pub swing_deg: f64,
 }
 
 /// One joint's gain in one sense, with the guards' memory.
@@ -60,6 +90,10 @@ pub struct GuardedGain {
     pub status: Adaptation,
     previous: Option<(f64, f64)>,
     raises_stopped: bool,
+    /// The last settled window's gain and error in the move's direction, `e·sign(move)` \[deg\].
+    last_settled: Option<(f64, f64)>,
+    /// Which windows it learns from ([`FuzzyRule::Paper`] by default).
+    pub rule: FuzzyRule,
     /// Where set (> 1), a hunting window divides the gain by it (at most down to the lower bound):
     /// the paper's rule learns nothing from an unsettled window, and a limit cycle of
     /// over-compensation does not end by itself. `None` (the default): the gain stays.
@@ -74,6 +108,8 @@ impl GuardedGain {
             status: Adaptation::Initial,
             previous: None,
             raises_stopped: false,
+            last_settled: None,
+            rule: FuzzyRule::Paper,
             hunting_step: None,
         }
     }
@@ -87,40 +123,75 @@ impl GuardedGain {
         move_sign: f64,
         window: WindowQuality,
     ) -> f64 {
-        let abs = error_deg.abs();
+        let evidence = self.rule == FuzzyRule::Evidence;
         // A limit cycle of over-compensation drives the command into its clamp itself, so a
         // hunting window is judged before the saturation guard.
-        if let (true, false, Some(step)) = (window.hunting, window.settled, self.hunting_step) {
-            self.gain = (self.gain / step).max(GAIN_BOUNDS[0]);
-            self.previous = None;
-            self.status = Adaptation::Hunting;
-            return self.gain;
+        if window.hunting && !window.settled {
+            let lowered = match (self.hunting_step, evidence) {
+                (Some(step), _) => Some(self.gain / step),
+                (None, true) => {
+                    let swing = window.swing_deg.max(table.error_deg[0]);
+                    Some(self.gain * (2.0 - table.factor(swing, 1.0)))
+                }
+                (None, false) => None,
+            };
+            if let Some(lowered) = lowered {
+                self.gain = lowered.max(GAIN_BOUNDS[0]);
+                self.previous = None;
+                self.last_settled = None;
+                self.status = Adaptation::Hunting;
+                return self.gain;
+            }
         }
         if window.saturated || !error_deg.is_finite() {
             self.status = Adaptation::Saturated;
             return self.gain;
         }
-        if !window.settled {
+        if !window.settled && !evidence {
             self.status = Adaptation::Unsettled;
             return self.gain;
         }
-        // The last change was a raise: did it reduce |e_ss|?
+        let abs = error_deg.abs();
+        // The last change was a raise: did it reduce |e_ss|? (Under the evidence rule, only once the
+        // raises since that point add up to the table's smallest factor.)
         if let Some((before_gain, before_abs)) = self.previous {
-            if self.gain > before_gain && abs >= before_abs {
+            let judged = !evidence || self.gain >= before_gain * table.factors[0] - 1e-12;
+            if judged && self.gain > before_gain && abs >= before_abs {
                 self.gain = before_gain;
                 self.raises_stopped = true;
                 self.previous = None;
+                self.last_settled = None;
                 self.status = Adaptation::NotImproving;
                 return self.gain;
             }
         }
         if abs < table.error_deg[0] {
-            self.status = Adaptation::InDeadBand;
+            self.status = if window.settled {
+                Adaptation::InDeadBand
+            } else {
+                Adaptation::Unsettled
+            };
             self.previous = None;
             return self.gain;
         }
         let mut next = FuzzyGain::new(self.gain).update(table, error_deg, move_sign);
-        let mut status = Adaptation::Adapting;
+        let mut status = if window.settled {
+            Adaptation::Adapting
+        } else {
+            Adaptation::Approaching
+        };
+        let along = error_deg * move_sign;
+        if evidence && window.settled {
+            if let Some(secant) = self.secant_gain(along) {
+                let (w_up, w_down) = (table.factors[3], 2.0 - table.factors[3]);
+                if next > self.gain {
+                    next = next.max(secant.min(self.gain * w_up));
+                } else {
+                    next = next.min(secant.max(self.gain * w_down));
+                }
+            }
+            self.last_settled = Some((self.gain, along));
+        }
         if self.raises_stopped && next > self.gain {
             next = self.gain;
             status = Adaptation::NotImproving;
@@ -129,10 +200,29 @@ impl GuardedGain {
             next = next.clamp(GAIN_BOUNDS[0], GAIN_BOUNDS[1]);
             status = Adaptation::AtBound;
         }
-        self.previous = Some((self.gain, abs));
+        // A judged raise is measured from where the raises began.
+        let keep_reference = evidence
+            && next > self.gain
+            && self
+                .previous
+                .is_some_and(|(g, _)| self.gain < g * table.factors[0]);
+        if !keep_reference {
+            self.previous = Some((self.gain, abs));
+        }
         self.gain = next;
         self.status = status;
         next
+    }
+
+    /// The gain at which the line through the last settled window's `(g, e·sign)` and this one's
+    /// reaches e = 0, where the two say that raising g lowers the error (`None` otherwise).
+    fn secant_gain(&self, along: f64) -> Option<f64> {
+        let (g0, e0) = self.last_settled?;
+        let (dg, de) = (self.gain - g0, along - e0);
+        if dg.abs() < 1e-9 || de * dg >= 0.0 {
+            return None;
+        }
+        Some(self.gain - along * dg / de)
     }
 }
 
@@ -144,6 +234,7 @@ mod tests {
         saturated: false,
         settled: true,
         hunting: false,
+        swing_deg: 0.0,
     };
 
     #[test]
@@ -154,6 +245,7 @@ mod tests {
             saturated: true,
             settled: true,
             hunting: false,
+            swing_deg: 0.0,
         };
         assert_eq!(g.update(&t, 2.0, 1.0, w), 1.0);
         assert_eq!(g.status, Adaptation::Saturated);
@@ -194,6 +286,7 @@ mod tests {
                 saturated: false,
                 settled: false,
                 hunting: false,
+                swing_deg: 0.0,
             },
         );
         assert_eq!(kept, 1.0);
@@ -207,6 +300,7 @@ mod tests {
             saturated: false,
             settled: false,
             hunting: true,
+            swing_deg: 0.0,
         };
         // The paper's rule: nothing is learned from it.
         let mut g = GuardedGain::new(1.0);

@@ -21,17 +21,19 @@ mod trajectory;
 mod weights;
 
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
-pub use compensation::{CompensationMode, Compensator, NetworkInput, TorqueBounds};
+pub use compensation::{
+    CompensationMode, Compensator, NetworkInput, ReferencePhase, RestBound, TorqueBounds,
+};
 pub use fuzzy::{FuzzyGain, FuzzyTable};
-pub use fuzzy_guard::{Adaptation, GuardedGain, WindowQuality, GAIN_BOUNDS};
+pub use fuzzy_guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use network::{
-    accuracy, band_accuracy, train, Accuracy, BandAccuracy, FrictionNet, NetScaling, Pattern,
-    TrainConfig, HIDDEN,
+    accuracy, band_accuracy, torque_gate, train, Accuracy, BandAccuracy, FrictionNet, NetScaling,
+    NetShape, Pattern, TrainConfig, HIDDEN, MAX_HIDDEN,
 };
 pub use path::{CubicSpline, JointPath, SampledPath};
 pub use patterns::{
     all_patterns, generate_patterns, OperatingRange, PatternProtocol, PatternSet,
-    FAST_MOVE_DURATION, MAX_PATTERN_SAMPLES,
+    FAST_MOVE_DURATION, MAX_PATTERN_SAMPLES, SETTLING_OVER_WEIGHT, WIDE_RANGE_HIDDEN,
 };
 pub use pd::PdGains;
 pub use rng::SplitMix64;

@@ -38,6 +38,19 @@ pub struct NetScaling {
     /// Knee of the compressive velocity map \[rad/s\]; absent: linear.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_knee: Option<f64>,
+    /// Speed of the torque gate \[rad/s\] ([`torque_gate`]): the torque input is multiplied by
+    /// `torque_gate(|θ̇_r|/speed)`, whole up to the speed and gone from twice it, so that above the
+    /// stick-slip band the estimate depends on the velocity alone, as the friction does there.
+    /// Absent: the torque input is whole at every speed, as the paper's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_gate: Option<f64>,
+}
+
+/// The torque gate's weight at `x = |θ̇_r|/speed`: 1 up to 1, a smoothstep down to 0 at 2 (C¹), 0
+/// beyond.
+pub fn torque_gate(x: f64) -> f64 {
+    let u = (x.abs() - 1.0).clamp(0.0, 1.0);
+    1.0 - u * u * (3.0 - 2.0 * u)
 }
 
 impl NetScaling {
@@ -46,6 +59,20 @@ impl NetScaling {
         match self.velocity_knee {
             None => rotor_velocity / self.velocity,
             Some(k) => (rotor_velocity / k).asinh() / (self.velocity / k).asinh(),
+        }
+    }
+
+    /// The torque input as the network sees it: `T/torque`, gated by speed where the scaling has a
+    /// [`NetScaling::torque_gate`].
+    pub fn torque_input(&self, torque: f64, rotor_velocity: f64) -> f64 {
+        torque * self.torque_weight(rotor_velocity) / self.torque
+    }
+
+    /// `∂(torque input)/∂T · torque`: the gate's weight at this speed (1 without a gate).
+    fn torque_weight(&self, rotor_velocity: f64) -> f64 {
+        match self.torque_gate {
+            None => 1.0,
+            Some(speed) => torque_gate(rotor_velocity / speed),
         }
     }
 }
@@ -64,43 +91,73 @@ impl NetScaling {
             velocity: max(&|p| p.rotor_velocity),
             friction: max(&|p| p.friction),
             velocity_knee: None,
+            torque_gate: None,
         }
     }
 }
 
-/// The network's 17 weights and its scaling.
+/// The network's weights (`4·H + 1` for `H` hidden neurons: 17 for the paper's 2-4-1) and its
+/// scaling.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FrictionNet {
     /// Hidden-layer weights, `[neuron][input]`, inputs (torque, velocity) scaled.
-    pub hidden_weights: [[f64; 2]; HIDDEN],
+    pub hidden_weights: Vec<[f64; 2]>,
     /// Hidden-layer biases.
-    pub hidden_bias: [f64; HIDDEN],
+    pub hidden_bias: Vec<f64>,
     /// Output weights.
-    pub output_weights: [f64; HIDDEN],
+    pub output_weights: Vec<f64>,
     /// Output bias.
     pub output_bias: f64,
     /// Input and output scaling.
     pub scaling: NetScaling,
 }
 
+/// The most hidden neurons a network may have (the hot path keeps them on the stack).
+pub const MAX_HIDDEN: usize = 16;
+
 impl FrictionNet {
-    /// Random initial weights in ±0.5 from `seed`.
+    /// Random initial weights in ±0.5 from `seed`, with the paper's [`HIDDEN`] neurons.
     pub fn initial(scaling: NetScaling, seed: u64) -> Self {
+        Self::initial_with(HIDDEN, scaling, seed)
+    }
+
+    /// Random initial weights in ±0.5 from `seed` for `hidden` neurons (1 to [`MAX_HIDDEN`]),
+    /// drawn in the order of the flat layout (hidden weights, biases, output weights, output
+    /// bias), so that 4 neurons give [`FrictionNet::initial`]'s.
+    pub fn initial_with(hidden: usize, scaling: NetScaling, seed: u64) -> Self {
+        let hidden = hidden.clamp(1, MAX_HIDDEN);
         let mut rng = SplitMix64::new(seed);
         let mut w = || rng.range(-0.5, 0.5);
+        let hidden_weights = (0..hidden).map(|_| [w(), w()]).collect();
+        let hidden_bias = (0..hidden).map(|_| w()).collect();
+        let output_weights = (0..hidden).map(|_| w()).collect();
         FrictionNet {
-            hidden_weights: [[w(), w()], [w(), w()], [w(), w()], [w(), w()]],
-            hidden_bias: [w(), w(), w(), w()],
-            output_weights: [w(), w(), w(), w()],
+            hidden_weights,
+            hidden_bias,
+            output_weights,
             output_bias: w(),
             scaling,
         }
     }
 
-    fn hidden(&self, x: [f64; 2]) -> [f64; HIDDEN] {
-        let mut h = [0.0; HIDDEN];
-        for (j, hj) in h.iter_mut().enumerate() {
+    /// Hidden neurons.
+    pub fn hidden_neurons(&self) -> usize {
+        self.output_weights.len()
+    }
+
+    /// Whether the layers agree in width, within [`MAX_HIDDEN`], and every weight is finite.
+    pub fn is_well_formed(&self) -> bool {
+        let h = self.hidden_neurons();
+        (1..=MAX_HIDDEN).contains(&h)
+            && self.hidden_weights.len() == h
+            && self.hidden_bias.len() == h
+            && self.flat().iter().all(|w| w.is_finite())
+    }
+
+    fn hidden(&self, x: [f64; 2]) -> [f64; MAX_HIDDEN] {
+        let mut h = [0.0; MAX_HIDDEN];
+        for (j, hj) in h.iter_mut().take(self.hidden_neurons()).enumerate() {
             let w = self.hidden_weights[j];
             *hj = (w[0] * x[0] + w[1] * x[1] + self.hidden_bias[j]).tanh();
         }
@@ -109,7 +166,7 @@ impl FrictionNet {
 
     fn scaled_inputs(&self, torque: f64, rotor_velocity: f64) -> [f64; 2] {
         [
-            torque / self.scaling.torque,
+            self.scaling.torque_input(torque, rotor_velocity),
             self.scaling.velocity_input(rotor_velocity),
         ]
     }
@@ -118,7 +175,7 @@ impl FrictionNet {
     pub fn predict(&self, torque: f64, rotor_velocity: f64) -> f64 {
         let h = self.hidden(self.scaled_inputs(torque, rotor_velocity));
         let mut y = self.output_bias;
-        for j in 0..HIDDEN {
+        for j in 0..self.hidden_neurons() {
             y += self.output_weights[j] * h[j];
         }
         y * self.scaling.friction
@@ -129,50 +186,68 @@ impl FrictionNet {
     pub fn torque_derivative(&self, torque: f64, rotor_velocity: f64) -> f64 {
         let h = self.hidden(self.scaled_inputs(torque, rotor_velocity));
         let mut d = 0.0;
-        for j in 0..HIDDEN {
+        for j in 0..self.hidden_neurons() {
             d += self.output_weights[j] * (1.0 - h[j] * h[j]) * self.hidden_weights[j][0];
         }
-        d * self.scaling.friction / self.scaling.torque
+        d * self.scaling.friction * self.scaling.torque_weight(rotor_velocity) / self.scaling.torque
     }
 
-    fn flat(&self) -> [f64; 17] {
-        let mut p = [0.0; 17];
-        for j in 0..HIDDEN {
+    /// The weights in one vector: hidden weights (two per neuron), hidden biases, output weights,
+    /// output bias.
+    fn flat(&self) -> Vec<f64> {
+        let h = self.hidden_neurons();
+        let mut p = vec![0.0; 4 * h + 1];
+        for j in 0..h {
             p[2 * j] = self.hidden_weights[j][0];
             p[2 * j + 1] = self.hidden_weights[j][1];
-            p[8 + j] = self.hidden_bias[j];
-            p[12 + j] = self.output_weights[j];
+            p[2 * h + j] = self.hidden_bias[j];
+            p[3 * h + j] = self.output_weights[j];
         }
-        p[16] = self.output_bias;
+        p[4 * h] = self.output_bias;
         p
     }
 
-    fn set_flat(&mut self, p: &[f64; 17]) {
-        for j in 0..HIDDEN {
+    fn set_flat(&mut self, p: &[f64]) {
+        let h = self.hidden_neurons();
+        for j in 0..h {
             self.hidden_weights[j] = [p[2 * j], p[2 * j + 1]];
-            self.hidden_bias[j] = p[8 + j];
-            self.output_weights[j] = p[12 + j];
+            self.hidden_bias[j] = p[2 * h + j];
+            self.output_weights[j] = p[3 * h + j];
         }
-        self.output_bias = p[16];
+        self.output_bias = p[4 * h];
     }
 
-    /// Adds the gradient of ½(y − target)² (scaled units) at one pattern to `grad`; returns the error.
-    fn accumulate_gradient(&self, x: [f64; 2], target: f64, grad: &mut [f64; 17]) -> f64 {
+    /// Adds the gradient of ½·w·(y − target)² (scaled units) at one pattern to `grad`, where `w` is
+    /// `over.1` if the estimate exceeds the target in the direction `over.0` (±1, 0 for none) and
+    /// 1 otherwise; returns the error.
+    fn accumulate_gradient(
+        &self,
+        x: [f64; 2],
+        target: f64,
+        over: (f64, f64),
+        grad: &mut [f64],
+    ) -> f64 {
+        let n = self.hidden_neurons();
         let h = self.hidden(x);
         let mut y = self.output_bias;
-        for j in 0..HIDDEN {
+        for j in 0..n {
             y += self.output_weights[j] * h[j];
         }
-        let err = y - target;
-        for j in 0..HIDDEN {
+        let raw = y - target;
+        let err = if raw * over.0 > 0.0 {
+            over.1 * raw
+        } else {
+            raw
+        };
+        for j in 0..n {
             let back = err * self.output_weights[j] * (1.0 - h[j] * h[j]);
             grad[2 * j] += back * x[0];
             grad[2 * j + 1] += back * x[1];
-            grad[8 + j] += back;
-            grad[12 + j] += err * h[j];
+            grad[2 * n + j] += back;
+            grad[3 * n + j] += err * h[j];
         }
-        grad[16] += err;
-        err
+        grad[4 * n] += err;
+        raw
     }
 }
 
@@ -335,33 +410,73 @@ pub fn accuracy(net: &FrictionNet, patterns: &[Pattern]) -> Accuracy {
     }
 }
 
-/// Trains a fresh network on `patterns` by mini-batch backpropagation with momentum.
+/// The shape of a network and of its training beyond the paper's: the inputs' maps, the hidden
+/// width, and the asymmetric loss near breakaway. [`NetShape::paper`] is the paper's 2-4-1 with
+/// linear inputs and a symmetric loss.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NetShape {
+    /// Knee of the compressive velocity map \[rad/s\] ([`NetScaling::velocity_knee`]).
+    pub velocity_knee: Option<f64>,
+    /// Speed of the torque gate \[rad/s\] ([`NetScaling::torque_gate`]).
+    pub torque_gate: Option<f64>,
+    /// Hidden neurons.
+    pub hidden_neurons: usize,
+    /// Where set, `(speed, weight)`: on the patterns slower than `speed` \[rad/s\] an estimate
+    /// beyond the target in the direction of motion costs `weight` times as much as one short of
+    /// it (an expectile loss), so that near breakaway the network errs on the side of less
+    /// compensation than friction.
+    pub settling_loss: Option<(f64, f64)>,
+}
+
+impl NetShape {
+    /// The paper's network: linear inputs, four hidden neurons, least squares.
+    pub fn paper() -> Self {
+        NetShape {
+            velocity_knee: None,
+            torque_gate: None,
+            hidden_neurons: HIDDEN,
+            settling_loss: None,
+        }
+    }
+}
+
+/// Trains a fresh network of `shape` on `patterns` by mini-batch backpropagation with momentum.
 /// Deterministic for a given `config.seed`; `on_epoch(epoch)` is called after each epoch and may
 /// return `false` to stop early.
 pub fn train(
     patterns: &[Pattern],
     config: &TrainConfig,
-    velocity_knee: Option<f64>,
+    shape: &NetShape,
     mut on_epoch: impl FnMut(usize) -> bool,
 ) -> FrictionNet {
     let scaling = NetScaling {
-        velocity_knee,
+        velocity_knee: shape.velocity_knee,
+        torque_gate: shape.torque_gate,
         ..NetScaling::from_patterns(patterns)
     };
-    let mut net = FrictionNet::initial(scaling, config.seed);
-    let scaled: Vec<([f64; 2], f64)> = patterns
+    let mut net = FrictionNet::initial_with(shape.hidden_neurons, scaling, config.seed);
+    let scaled: Vec<([f64; 2], f64, (f64, f64))> = patterns
         .iter()
         .map(|p| {
+            let over = match shape.settling_loss {
+                Some((speed, weight)) if p.rotor_velocity.abs() < speed => {
+                    (p.rotor_velocity.signum(), weight)
+                }
+                _ => (0.0, 1.0),
+            };
             (
                 net.scaled_inputs(p.torque, p.rotor_velocity),
                 p.friction / scaling.friction,
+                over,
             )
         })
         .collect();
     let mut order: Vec<usize> = (0..scaled.len()).collect();
     let mut rng = SplitMix64::new(config.seed ^ 0xA5A5_5A5A_DEAD_BEEF);
     let mut weights = net.flat();
-    let mut velocity = [0.0; 17];
+    let params = weights.len();
+    let mut velocity = vec![0.0; params];
+    let mut grad = vec![0.0; params];
     let batch = config.batch_size.max(1);
     for epoch in 0..config.epochs {
         let progress = if config.epochs > 1 {
@@ -372,13 +487,13 @@ pub fn train(
         let rate = config.learning_rate * (1.0 - progress * (1.0 - config.final_rate_fraction));
         rng.shuffle(&mut order);
         for chunk in order.chunks(batch) {
-            let mut grad = [0.0; 17];
+            grad.fill(0.0);
             for &i in chunk {
-                let (x, y) = scaled[i];
-                net.accumulate_gradient(x, y, &mut grad);
+                let (x, y, w) = scaled[i];
+                net.accumulate_gradient(x, y, w, &mut grad);
             }
             let inv = 1.0 / chunk.len() as f64;
-            for k in 0..17 {
+            for k in 0..params {
                 velocity[k] = config.momentum * velocity[k] - rate * grad[k] * inv;
                 weights[k] += velocity[k];
             }

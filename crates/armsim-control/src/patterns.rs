@@ -11,7 +11,7 @@ use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compensation::{Compensator, NetworkInput, TorqueBounds};
+use crate::compensation::{Compensator, NetworkInput, ReferencePhase, TorqueBounds};
 use crate::network::Pattern;
 use crate::pd::PdGains;
 use crate::rng::SplitMix64;
@@ -183,7 +183,7 @@ impl PatternProtocol {
 /// The operating range a joint's network is trained for, derived from its experiment and
 /// recorded with the weights. The torque range is the drive's `torque_limit` (on an arm joint its
 /// friction envelope, which covers what the trajectory asks beyond the load).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct OperatingRange {
     /// The fastest rotor speed the experiment's reference asks for \[rad/s\]; where it exceeds the
@@ -193,6 +193,51 @@ pub struct OperatingRange {
     /// linear, as the paper.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub velocity_knee: Option<f64>,
+    /// Speed of the network's torque gate \[rad/s\] ([`crate::NetScaling::torque_gate`]); `None`:
+    /// the torque input at every speed, as the paper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub torque_gate: Option<f64>,
+    /// Hidden neurons of the network. The paper's 4 (and absent from the JSON) for the paper's
+    /// range; [`WIDE_RANGE_HIDDEN`] for a range past the fit.
+    #[serde(default = "paper_hidden", skip_serializing_if = "is_paper_hidden")]
+    pub hidden_neurons: usize,
+    /// Below this rotor speed \[rad/s\] the training loss is asymmetric
+    /// ([`crate::NetShape::settling_loss`], weight [`SETTLING_OVER_WEIGHT`]); `None`: least squares,
+    /// as the paper.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub settling_speed: Option<f64>,
+}
+
+/// How much more an over-estimate costs than an under-estimate below the settling speed: 4, an
+/// expectile of 0.2. A compensation above the friction at a sliding speed `v` near a hold injects
+/// energy unless the PD's own damping `(K_d/n)·|v|` takes it out (docs/model.md, "When a hold
+/// settles"), about 1% of the friction at the UR5's hold speeds: tighter than a least-squares fit
+/// can promise, so the fit is pushed below the friction there.
+pub const SETTLING_OVER_WEIGHT: f64 = 4.0;
+
+/// Hidden neurons of a network whose range goes past the friction fit: with the torque gate its
+/// estimate above the stick-slip band is a function of the speed alone, from creep to the rated
+/// speed, which the paper's four neurons fit to only 5-6e-2 N·m RMS on the UR5's joints.
+pub const WIDE_RANGE_HIDDEN: usize = 6;
+
+fn paper_hidden() -> usize {
+    crate::network::HIDDEN
+}
+
+fn is_paper_hidden(h: &usize) -> bool {
+    *h == crate::network::HIDDEN
+}
+
+impl Default for OperatingRange {
+    fn default() -> Self {
+        OperatingRange {
+            peak_rotor_speed: 0.0,
+            velocity_knee: None,
+            torque_gate: None,
+            hidden_neurons: crate::network::HIDDEN,
+            settling_speed: None,
+        }
+    }
 }
 
 /// Duration of each added fast PD move \[s\] (a realistic transfer time of a large arm joint).
@@ -202,6 +247,16 @@ impl OperatingRange {
     /// The paper's range: the protocol alone, linear velocity input.
     pub fn paper() -> Self {
         OperatingRange::default()
+    }
+
+    /// The network's shape and loss for this range.
+    pub fn shape(&self) -> crate::network::NetShape {
+        crate::network::NetShape {
+            velocity_knee: self.velocity_knee,
+            torque_gate: self.torque_gate,
+            hidden_neurons: self.hidden_neurons,
+            settling_loss: self.settling_speed.map(|v| (v, SETTLING_OVER_WEIGHT)),
+        }
     }
 
     /// The range of a drive whose experiment asks for rotor speeds up to `peak_rotor_speed`. Up to
@@ -215,6 +270,9 @@ impl OperatingRange {
             OperatingRange {
                 peak_rotor_speed,
                 velocity_knee: Some(friction.stick_velocity()),
+                torque_gate: Some(friction.velocity_limit()),
+                hidden_neurons: WIDE_RANGE_HIDDEN,
+                settling_speed: Some(junction),
             }
         } else {
             OperatingRange::paper()
@@ -264,6 +322,17 @@ pub fn generate_patterns(
     seed: u64,
 ) -> Result<Vec<PatternSet>, ParamError> {
     let plant = RigidJoint::new(*drive)?;
+    // A gated network is used behind the rest bound ([`crate::RestBound`]), which keeps Eq. 12 at
+    // rest a contraction whatever its slope there: it should learn the stick reaction as it is, so
+    // it keeps every stick sample (the thinning protects the paper's ungated networks).
+    let protocol = &PatternProtocol {
+        stick_keep_every: if range.torque_gate.is_some() {
+            2
+        } else {
+            protocol.stick_keep_every
+        },
+        ..*protocol
+    };
     let mut experiments = vec![
         Experiment::Staircase { ascending: true },
         Experiment::Staircase { ascending: false },
@@ -316,7 +385,7 @@ pub fn generate_patterns(
     }
     Ok(experiments
         .par_iter()
-        .map(|e| simulate(&plant, pd, protocol, *e))
+        .map(|e| simulate(&plant, pd, protocol, range.torque_gate.is_some(), *e))
         .collect())
 }
 
@@ -327,23 +396,30 @@ pub fn all_patterns(sets: &[PatternSet]) -> Vec<Pattern> {
         .collect()
 }
 
-/// Collects patterns, keeping one in `keep_every` consecutive stick samples.
+/// Collects patterns, keeping one in `keep_every` consecutive stick samples; with `velocity_after`
+/// each pattern's velocity is the rotor's at the end of its period (the velocity the semi-implicit
+/// step evaluated its friction at) instead of at its start.
 struct Recorder {
     keep_every: usize,
+    velocity_after: bool,
     stick_run: usize,
     out: Vec<Pattern>,
 }
 
 impl Recorder {
-    fn new(keep_every: usize) -> Self {
+    fn new(keep_every: usize, velocity_after: bool) -> Self {
         Recorder {
             keep_every: keep_every.max(1),
+            velocity_after,
             stick_run: 0,
             out: Vec::new(),
         }
     }
 
-    fn push(&mut self, p: Pattern, stuck: bool) {
+    fn push(&mut self, mut p: Pattern, velocity_after: f64, stuck: bool) {
+        if self.velocity_after {
+            p.rotor_velocity = velocity_after;
+        }
         if stuck {
             self.stick_run += 1;
             if !self.stick_run.is_multiple_of(self.keep_every) {
@@ -366,10 +442,11 @@ fn is_stuck(state: &armsim_actuator::JointState) -> bool {
 fn open_loop(
     plant: &RigidJoint,
     protocol: &PatternProtocol,
+    gated: bool,
     torques: impl Iterator<Item = f64>,
 ) -> Vec<Pattern> {
     let mut state = plant.rest(0.0);
-    let mut rec = Recorder::new(protocol.stick_keep_every);
+    let mut rec = Recorder::new(protocol.stick_keep_every, gated);
     for torque in torques {
         let velocity = state.rotor_velocity;
         plant.step(&mut state, torque, 0.0, protocol.period);
@@ -379,6 +456,7 @@ fn open_loop(
                 rotor_velocity: velocity,
                 friction: state.friction.torque,
             },
+            state.rotor_velocity,
             is_stuck(&state),
         );
     }
@@ -389,6 +467,7 @@ fn simulate(
     plant: &RigidJoint,
     pd: &PdGains,
     protocol: &PatternProtocol,
+    gated: bool,
     experiment: Experiment,
 ) -> PatternSet {
     let drive = *plant.drive();
@@ -409,7 +488,7 @@ fn simulate(
                     if ascending { "ascending" } else { "descending" }
                 ),
                 kind: "open_loop",
-                patterns: open_loop(plant, protocol, torques),
+                patterns: open_loop(plant, protocol, gated, torques),
             }
         }
         Experiment::RandomSteps { seed } => {
@@ -424,7 +503,7 @@ fn simulate(
             PatternSet {
                 name: format!("random steps {seed:016x}"),
                 kind: "open_loop",
-                patterns: open_loop(plant, protocol, torques.into_iter()),
+                patterns: open_loop(plant, protocol, gated, torques.into_iter()),
             }
         }
         Experiment::Sine {
@@ -438,7 +517,7 @@ fn simulate(
             PatternSet {
                 name: format!("sine {amplitude:.3} N·m {frequency} Hz"),
                 kind: "open_loop",
-                patterns: open_loop(plant, protocol, torques),
+                patterns: open_loop(plant, protocol, gated, torques),
             }
         }
         Experiment::Move {
@@ -465,11 +544,12 @@ fn simulate(
             let bounds = TorqueBounds {
                 torque_limit: limit,
                 friction_envelope: f64::INFINITY,
+                rest: None,
             };
             let mut state = plant.rest(0.0);
             let mut comp = Compensator::default();
             let steps = (traj.total_time() / period).round() as usize;
-            let mut rec = Recorder::new(protocol.stick_keep_every);
+            let mut rec = Recorder::new(protocol.stick_keep_every, gated);
             for k in 0..steps {
                 let r = traj.sample(k as f64 * period);
                 let control = gains.torque(
@@ -485,6 +565,7 @@ fn simulate(
                     0.0,
                     NetworkInput::Resulting,
                     &bounds,
+                    ReferencePhase::Moving,
                 );
                 let velocity = state.rotor_velocity;
                 plant.step(&mut state, applied, 0.0, period);
@@ -494,6 +575,7 @@ fn simulate(
                         rotor_velocity: velocity,
                         friction: state.friction.torque,
                     },
+                    state.rotor_velocity,
                     is_stuck(&state),
                 );
             }

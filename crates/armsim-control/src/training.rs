@@ -31,7 +31,7 @@ pub fn train_network(
     let patterns = all_patterns(&sets);
     let mut config = *training;
     config.seed = training.seed ^ seed.rotate_left(17);
-    let net = train(&patterns, &config, range.velocity_knee, on_epoch);
+    let net = train(&patterns, &config, &range.shape(), on_epoch);
     let acc = accuracy(&net, &patterns);
     let bands = band_accuracy(&net, &patterns, &drive.friction_model()?);
     let weights = TrainedWeights {

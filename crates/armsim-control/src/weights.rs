@@ -17,7 +17,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 6;
+pub const NETWORK_CODE_VERSION: u32 = 7;
 
 /// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -199,6 +199,20 @@ impl TrainedWeights {
                 message: format!(
                     "field `format` = {:?}: expected {WEIGHTS_FORMAT:?}",
                     w.format
+                ),
+            });
+        }
+        if !w.network.is_well_formed() {
+            return Err(ActuatorFileError::Parse {
+                path: path.to_path_buf(),
+                message: format!(
+                    "field `network`: expected 1 to {} hidden neurons with as many hidden weights, \
+                     biases and output weights, every one finite; it has {} hidden weights, {} \
+                     biases and {} output weights",
+                    crate::network::MAX_HIDDEN,
+                    w.network.hidden_weights.len(),
+                    w.network.hidden_bias.len(),
+                    w.network.output_weights.len()
                 ),
             });
         }

@@ -1,6 +1,6 @@
 //! The 2-4-1 network: gradients, training on a known function, determinism and JSON round trip.
 
-use armsim_control::{accuracy, train, FrictionNet, NetScaling, Pattern, TrainConfig};
+use armsim_control::{accuracy, train, FrictionNet, NetScaling, NetShape, Pattern, TrainConfig};
 
 fn net() -> FrictionNet {
     FrictionNet::initial(
@@ -9,6 +9,7 @@ fn net() -> FrictionNet {
             velocity: 2.0,
             friction: 0.4,
             velocity_knee: None,
+            torque_gate: None,
         },
         3,
     )
@@ -51,7 +52,7 @@ fn backprop_with_momentum_learns_a_velocity_function() {
         epochs: 200,
         ..TrainConfig::default()
     };
-    let n = train(&p, &cfg, None, |_| true);
+    let n = train(&p, &cfg, &NetShape::paper(), |_| true);
     let a = accuracy(&n, &p);
     assert!(a.accuracy > 0.97, "{a:?}");
     assert!(a.r2 > 0.99, "{a:?}");
@@ -66,10 +67,15 @@ fn training_is_deterministic_and_seeded() {
         epochs: 5,
         ..TrainConfig::default()
     };
-    let a = train(&p, &cfg, None, |_| true);
-    let b = train(&p, &cfg, None, |_| true);
+    let a = train(&p, &cfg, &NetShape::paper(), |_| true);
+    let b = train(&p, &cfg, &NetShape::paper(), |_| true);
     assert_eq!(a, b);
-    let c = train(&p, &TrainConfig { seed: 2, ..cfg }, None, |_| true);
+    let c = train(
+        &p,
+        &TrainConfig { seed: 2, ..cfg },
+        &NetShape::paper(),
+        |_| true,
+    );
     assert_ne!(a, c);
 }
 
@@ -92,6 +98,7 @@ fn the_compressive_velocity_map_spreads_the_decades() {
         velocity: scale,
         friction: 1.0,
         velocity_knee: Some(k),
+        torque_gate: None,
     };
     assert!((s.velocity_input(scale) - 1.0).abs() < 1e-12);
     assert!((s.velocity_input(-scale) + 1.0).abs() < 1e-12);
@@ -114,6 +121,7 @@ fn the_compressive_velocity_map_spreads_the_decades() {
     }
     let linear = NetScaling {
         velocity_knee: None,
+        torque_gate: None,
         ..s
     };
     assert!(linear.velocity_input(1e-3) < 4e-6);

@@ -252,6 +252,7 @@ pub fn run_experiment_to(
         .map(|&mode| {
             let mut guard = GuardedGain::new(1.0);
             guard.hunting_step = spec.fuzzy_hunting_step;
+            guard.rule = spec.fuzzy_rule;
             let mut guards = vec![[guard; 2]; n];
             let mut gains = vec![vec![[1.0f64; 2]; n]];
             let mut adaptation = Vec::new();
@@ -303,6 +304,7 @@ pub fn run_experiment_to(
                                     saturated: rep.window_saturated[j][si].unwrap_or(false),
                                     settled: rep.settled[j][si].unwrap_or(true),
                                     hunting: rep.window_hunting[j][si].unwrap_or(false),
+                                    swing_deg: rep.window_swing[j][si].unwrap_or(0.0).to_degrees(),
                                 };
                                 next[j][si] = guards[j][si].update(
                                     &table,

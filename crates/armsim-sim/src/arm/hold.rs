@@ -15,6 +15,9 @@ pub struct HoldTrace {
     /// slid (|θ̇_r| above the stick velocity), stuck periods in between ignored.
     pub reversals: u32,
     last_slide: i8,
+    /// The sample of the last reversal, and the samples between the last two.
+    last_reversal_at: usize,
+    reversal_interval: usize,
     e_min: f64,
     e_max: f64,
     n: usize,
@@ -28,6 +31,9 @@ pub struct HoldTrace {
 pub struct HoldMotion {
     /// Reversals of the sliding rotor ([`HoldTrace::reversals`]).
     pub reversals: u32,
+    /// The rotor has reversed within twice the interval between its last two reversals: a cycle
+    /// still going at its own pace, not a transient that reversed and then stopped reversing.
+    pub still_reversing: bool,
     /// Half the peak-to-peak of e = q_ref − q \[rad\].
     pub swing: f64,
     /// While the rotor slid: the mean of sign(θ̇_r)·(g·T̂_at − T_at), how far the compensation
@@ -60,6 +66,8 @@ impl HoldTrace {
             let sign: i8 = if rotor_velocity > 0.0 { 1 } else { -1 };
             if self.last_slide != 0 && sign != self.last_slide {
                 self.reversals += 1;
+                self.reversal_interval = self.n - self.last_reversal_at;
+                self.last_reversal_at = self.n;
             }
             self.last_slide = sign;
             let s = f64::from(sign);
@@ -75,6 +83,8 @@ impl HoldTrace {
             let slid = (self.slid > 0).then_some(self.slid as f64);
             HoldMotion {
                 reversals: self.reversals,
+                still_reversing: self.reversals >= 2
+                    && self.n - self.last_reversal_at <= 2 * self.reversal_interval,
                 swing: 0.5 * (self.e_max - self.e_min),
                 compensation_surplus: slid.map(|k| self.surplus_sum / k),
                 sliding_friction: slid.map(|k| self.friction_sum / k),
@@ -84,9 +94,11 @@ impl HoldTrace {
 }
 
 impl HoldMotion {
-    /// A limit cycle: at least [`HUNTING_REVERSALS`] reversals of the sliding rotor.
+    /// A limit cycle: at least [`HUNTING_REVERSALS`] reversals of the sliding rotor, the last of
+    /// them within twice the interval between the last two ([`HoldMotion::still_reversing`]): an
+    /// overshoot that swung back and then closed one way for longer is an approach.
     pub fn hunting(&self) -> bool {
-        self.reversals >= HUNTING_REVERSALS
+        self.reversals >= HUNTING_REVERSALS && self.still_reversing
     }
 }
 

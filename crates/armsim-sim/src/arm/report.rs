@@ -517,7 +517,9 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             r,
             "\nThe fuzzy gains' last update (+ / −; `saturated`: the window's motor torque was clamped and the gain \
              kept; `not_improving`: a raise that did not reduce |e_ss| was taken back; `at_bound`: held at {:?}; \
-             `unsettled`: the window had not settled, approaching or hunting, the gain kept): {}.",
+             `unsettled`: the window had not settled, the gain kept (the paper's rule); `hunting`: a limit \
+             cycle lowered the gain (the evidence rule); `approaching`: the paper's rule moved the gain on a \
+             window still closing (the evidence rule); `in_dead_band`: |e_ss| below the dead band): {}.",
             armsim_control::GAIN_BOUNDS,
             adaptations.join(", ")
         );

@@ -35,6 +35,9 @@ pub struct Repetition {
     pub window_saturated: Vec<[Option<bool>; 2]>,
     /// Per joint and sense: no window settled and one hunted (a limit cycle).
     pub window_hunting: Vec<[Option<bool>; 2]>,
+    /// Per joint and sense: the widest swing of e among the hunting windows \[rad\] (0 where none
+    /// hunted).
+    pub window_swing: Vec<[Option<f64>; 2]>,
     /// Per segment, the tracking during its motion (from its start to the start of its hold).
     pub segments: Vec<MotionMetrics>,
     /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
@@ -305,7 +308,7 @@ fn window_settled(w: &Window) -> bool {
 
 /// Per joint and sense, the holds in that sense taken together: e_ss the mean over the settled
 /// windows (over all of them, marked unsettled, where none settled); saturated if any window used
-/// was; the drift of the last window used. With one hold per sense (as in the small-move
+/// was; the drift of the last window used; the widest swing of the hunting windows. With one hold per sense (as in the small-move
 /// experiment) it is that hold's window.
 #[allow(clippy::type_complexity)] // four parallel per-joint, per-sense tables
 fn per_sense(
@@ -317,7 +320,9 @@ fn per_sense(
     Vec<[Option<f64>; 2]>,
     Vec<[Option<bool>; 2]>,
     Vec<[Option<bool>; 2]>,
+    Vec<[Option<f64>; 2]>,
 ) {
+    let mut swing = vec![[None; 2]; n];
     let mut e = vec![[None; 2]; n];
     let mut settled = vec![[None; 2]; n];
     let mut drift = vec![[None; 2]; n];
@@ -341,9 +346,15 @@ fn per_sense(
             drift[j][si] = used.last().map(|w| w.drift);
             saturated[j][si] = Some(used.iter().any(|w| w.saturated));
             hunting[j][si] = Some(good.is_empty() && all.iter().any(|w| w.hunting()));
+            swing[j][si] = Some(
+                all.iter()
+                    .filter(|w| w.hunting())
+                    .filter_map(|w| w.motion.map(|m| m.swing))
+                    .fold(0.0, f64::max),
+            );
         }
     }
-    (e, settled, drift, saturated, hunting)
+    (e, settled, drift, saturated, hunting, swing)
 }
 
 /// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
@@ -422,7 +433,7 @@ pub fn run_repetition_into(
         }
     }
     let holds = metrics.holds(model);
-    let (steady_state_error, settled, window_drift, window_saturated, window_hunting) =
+    let (steady_state_error, settled, window_drift, window_saturated, window_hunting, window_swing) =
         per_sense(&holds, model.joints.len());
     let periods = state.period;
     Ok(Repetition {
@@ -431,6 +442,7 @@ pub fn run_repetition_into(
         window_drift,
         window_saturated,
         window_hunting,
+        window_swing,
         holds,
         hold_time: segments
             .iter()

@@ -3,7 +3,7 @@
 //! before any simulation, naming the file and the field.
 
 use armsim_actuator::FrictionModel;
-use armsim_control::{PdGains, TorqueBounds};
+use armsim_control::{PdGains, RestBound, TorqueBounds};
 use armsim_dynamics::{crba, Multibody};
 use armsim_model::{ActuatorsFile, RobotModel};
 use nalgebra::{DMatrix, Vector3};
@@ -423,6 +423,7 @@ fn build_joints(
         };
         training_drive.validate("").map_err(actuator_error)?;
         let elastic = training_drive.elastic();
+        let pd = PdGains::for_drive(a.kp, a.kd, &training_drive);
         springs.stiffness[j] = elastic.stiffness;
         springs.damping[j] = elastic.damping;
         joints.push(ArmJoint {
@@ -436,8 +437,14 @@ fn build_joints(
             bounds: TorqueBounds {
                 torque_limit: a.torque_limit,
                 friction_envelope: envelope,
+                rest: spec.settling_law.then(|| RestBound {
+                    loop_gain: spec.rest_loop_gain.unwrap_or_else(|| {
+                        rest_loop_gain(spec.fuzzy_dead_band_deg, pd.kp, &nominal_friction)
+                    }),
+                    speed: 2.0 * nominal_friction.velocity_limit(),
+                }),
             },
-            pd: PdGains::for_drive(a.kp, a.kd, &training_drive),
+            pd,
             link_inertia,
             net: None,
             network_quality: None,
@@ -446,6 +453,14 @@ fn build_joints(
         });
     }
     Ok((joints, springs))
+}
+
+/// The settling law's default loop gain at rest for a drive of proportional gain `kp` \[rotor
+/// N·m/rad\] and nominal `friction`: `1 − e1·Kp/(2 f_s*)`, at least 0.5. A joint stuck at rest with
+/// the bound binding has `|T_c − load| < (1 − a)·f_s*`, so `|e| < (1 − a)·f_s*/Kp = e1/2`.
+pub fn rest_loop_gain(dead_band_deg: f64, kp: f64, friction: &FrictionModel) -> f64 {
+    (1.0 - dead_band_deg.to_radians() * kp / (2.0 * friction.stiction_torque()))
+        .clamp(0.5, 1.0 - 1e-6)
 }
 
 /// An ideal joint (no drive model) of link inertia `link_inertia` (M_jj at home): its servo
@@ -484,6 +499,7 @@ fn ideal_joint(name: String, link_inertia: f64, velocity_limit: f64, dt: f64) ->
         bounds: TorqueBounds {
             torque_limit: f64::INFINITY,
             friction_envelope: 0.0,
+            rest: None,
         },
         pd: PdGains { kp: 0.0, kd: 0.0 },
         link_inertia,

@@ -54,6 +54,10 @@ fn d_csv_every() -> usize {
 fn d_one() -> f64 {
     1.0
 }
+fn d_fuzzy_rule() -> armsim_control::FuzzyRule {
+    armsim_control::FuzzyRule::Evidence
+}
+
 fn d_dead_band() -> f64 {
     armsim_control::FuzzyTable::default().error_deg[0]
 }
@@ -320,6 +324,23 @@ pub struct ExperimentSpec {
     /// in the paper, whose rule learns nothing from an unsettled window. Default: none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fuzzy_hunting_step: Option<f64>,
+    /// Which windows the nn_fuzzy gains learn from: `evidence` (the paper's rule on settled holds,
+    /// lengthened by a secant step, plus what hunting and approaching holds say) or `paper` (settled
+    /// holds only). Default evidence.
+    #[serde(default = "d_fuzzy_rule")]
+    pub fuzzy_rule: armsim_control::FuzzyRule,
+    /// The settling law (docs/model.md, "When a hold settles"): below twice a rotor's stick-slip
+    /// speed the compensation is bounded by `rest_loop_gain·|T_in|` ([`armsim_control::RestBound`]),
+    /// and while a joint's reference holds still it acts only in the servo's direction
+    /// ([`armsim_control::ReferencePhase`]). `false`: Eq. 12 as the paper writes it. Default true.
+    #[serde(default = "d_true")]
+    pub settling_law: bool,
+    /// The settling law's loop gain at rest, in (0, 1), for every drive. Default: per drive,
+    /// `1 − e1·Kp/(2 f_s*)` (e1 the fuzzy dead band in rad, f_s* the drive's nominal stiction), so
+    /// that a joint stuck at rest is at most half the dead band from its reference at the nominal
+    /// friction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_loop_gain: Option<f64>,
     /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
     /// never collide). Default false: no colliders at all.
     #[serde(default)]
@@ -522,6 +543,15 @@ impl ExperimentSpec {
                     "fuzzy_hunting_step",
                     &step,
                     "a factor above 1 and at most 2",
+                ));
+            }
+        }
+        if let Some(a) = s.rest_loop_gain {
+            if !(a.is_finite() && a > 0.0 && a < 1.0) {
+                return Err(field(
+                    "rest_loop_gain",
+                    &a,
+                    "a loop gain above 0 and below 1",
                 ));
             }
         }

@@ -53,6 +53,9 @@ pub struct ArmState {
     pub beyond_fit_steps: Vec<usize>,
     /// Per joint, the sense of the current (or last) move: it picks the fuzzy gain.
     pub sense: Vec<Sense>,
+    /// Per joint, whether its reference holds still this period (in a hold, or not moved by the
+    /// segment): the compensation then acts only in the servo's direction.
+    pub holding: Vec<bool>,
     /// Per joint, whether this period's motor torque command was clamped (torque limit or friction
     /// envelope).
     pub saturated: Vec<bool>,
@@ -120,6 +123,7 @@ impl ArmState {
                 .collect(),
             beyond_fit_steps: vec![0; n],
             sense: model.trajectory.first_senses(n),
+            holding: vec![true; n],
             saturated: vec![false; n],
             segment: 0,
             hold_shift: 0,

@@ -22,7 +22,7 @@
 #![allow(clippy::needless_range_loop)] // per-joint loops index the model's and the state's arrays
 
 use armsim_actuator::Sense;
-use armsim_control::{BlowUp, CompensationMode};
+use armsim_control::{BlowUp, CompensationMode, ReferencePhase};
 use armsim_dynamics::{gravity, rnea};
 
 use crate::arm::model::ArmModel;
@@ -80,6 +80,7 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
     for j in 0..model.joints.len() {
         let r = seg.moves[j].sample(t);
         state.reference[j] = r;
+        state.holding[j] = t >= seg.motion_end || (r.velocity == 0.0 && r.acceleration == 0.0);
         if seg.kind == "targets" {
             // A minimum-jerk move takes its sense from the first instant of the segment.
             if let Some(move_sense) = seg.senses[j] {
@@ -161,6 +162,11 @@ fn control_and_compensate(
         };
         let gain = if net.is_some() { gain } else { 1.0 };
         let rotor = state.rotors[j];
+        let phase = if state.holding[j] && jt.bounds.rest.is_some() {
+            ReferencePhase::Holding
+        } else {
+            ReferencePhase::Moving
+        };
         let comp = &mut state.compensators[j];
         let applied = comp.motor_torque;
         let next = comp.next_motor_torque(
@@ -171,6 +177,7 @@ fn control_and_compensate(
             load,
             settings.network_input,
             &jt.bounds,
+            phase,
         );
         state.saturated[j] = comp.saturated;
         state.next_motor_torque[j] = next;
