@@ -13,6 +13,14 @@ use armsim_control::{
     train_network, Compensator, FrictionNet, NetworkInput, OperatingRange, ReferencePhase,
     RestBound, TorqueBounds,
 };
+use std::sync::atomic::AtomicBool;
+
+use armsim_control::CompensationMode;
+use armsim_sim::arm::experiment::{run_experiment, EngineFactory, ModeRuns};
+use armsim_sim::arm::run::HoldEnd;
+use armsim_sim::arm::setup::{prepare, train_networks, ArmModel};
+use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
 use armsim_sim::paper::PaperScenario;
 
 struct Hold {
@@ -157,4 +165,138 @@ fn the_derived_boundary_separates_settling_from_hunting() {
             settling.e_ss_deg
         );
     }
+}
+
+fn arm(spec: &ExperimentSpec) -> ArmModel {
+    let mut arm = prepare(spec, "test").unwrap();
+    let cache = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache");
+    train_networks(&mut arm, Some(&cache)).unwrap();
+    arm
+}
+
+fn featherstone(arm: &ArmModel) -> Box<dyn LinkEngine> {
+    Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
+}
+
+fn rapier(arm: &ArmModel) -> Box<dyn LinkEngine> {
+    Box::new(armsim_sim::arm::setup::rapier_engine(arm).unwrap())
+}
+
+/// Every hold of `runs` at its last `last` repetitions ended settled (none hunting, none at the
+/// ceiling; a fixed-length hold with every joint's window settled); returns the holds seen.
+fn assert_settled(runs: &[ModeRuns], last: usize, what: &str) -> usize {
+    let mut seen = 0;
+    for mode in runs {
+        let reps = &mode.repetitions;
+        for (k, rep) in reps
+            .iter()
+            .enumerate()
+            .skip(reps.len().saturating_sub(last))
+        {
+            for (s, end) in rep.hold_end.iter().enumerate() {
+                let windows_settled = rep.holds[s].iter().flatten().all(|w| w.settled);
+                assert!(
+                    *end == HoldEnd::Settled || (*end == HoldEnd::Fixed && windows_settled),
+                    "{what}: {} repetition {} hold {s} ended {end:?}, windows {:?}",
+                    mode.mode.name(),
+                    k + 1,
+                    rep.holds[s]
+                        .iter()
+                        .flatten()
+                        .map(|w| (w.settled, w.steady_state_error.to_degrees()))
+                        .collect::<Vec<_>>()
+                );
+                seen += 1;
+            }
+        }
+    }
+    seen
+}
+
+/// nn_fuzzy's e_ss at the last repetition is inside the dead band on every joint that moved, in both
+/// senses, every window settled.
+fn assert_within_band(arm: &ArmModel, runs: &[ModeRuns], what: &str) {
+    let band = arm.spec.fuzzy_dead_band_deg;
+    let fuzzy = runs
+        .iter()
+        .find(|r| r.mode == CompensationMode::NnFuzzy)
+        .unwrap();
+    let rep = fuzzy.repetitions.last().unwrap();
+    for (j, joint) in arm.joints.iter().enumerate() {
+        for s in 0..2 {
+            if let Some(e) = rep.steady_state_error[j][s] {
+                assert!(
+                    e.to_degrees().abs() <= band && rep.settled[j][s] == Some(true),
+                    "{what}: {} sense {s}: e_ss {}° (band {band}°), settled {:?}",
+                    joint.name,
+                    e.to_degrees(),
+                    rep.settled[j][s]
+                );
+            }
+        }
+    }
+}
+
+/// The default cycle (real speed, +20% friction on the shoulder and the elbow, its ten repetitions
+/// of nn and nn_fuzzy) on both engines: every hold of the last three repetitions settles, nn_fuzzy ends
+/// inside the dead band on every joint that moved, and the drifted joints' gains rise by more than
+/// the table's smallest step (5%), which the nominal joints' do not need.
+#[test]
+fn the_default_cycle_settles_on_both_engines() {
+    let mut spec = ExperimentSpec::parse(DEFAULT_SPEC, "default").unwrap();
+    spec.modes = vec![CompensationMode::Nn, CompensationMode::NnFuzzy];
+    spec.outputs.video = false;
+    let arm = arm(&spec);
+    for (name, engine) in [
+        ("featherstone", &featherstone as &EngineFactory),
+        ("rapier", &rapier as &EngineFactory),
+    ] {
+        let runs = run_experiment(&arm, engine, &AtomicBool::new(false), &|_, _| {}).unwrap();
+        assert_eq!(assert_settled(&runs, 3, name), 2 * 3 * 6);
+        assert_within_band(&arm, &runs, name);
+        let fuzzy = runs
+            .iter()
+            .find(|r| r.mode == CompensationMode::NnFuzzy)
+            .unwrap();
+        let gains = fuzzy.gains.last().unwrap();
+        for (j, joint) in arm.joints.iter().enumerate() {
+            if joint.friction_variation > 1.0 {
+                assert!(
+                    gains[j].iter().all(|&g| g > 1.05),
+                    "{name}: {} (friction ×{}) gains {:?}",
+                    joint.name,
+                    joint.friction_variation,
+                    gains[j]
+                );
+            }
+        }
+    }
+}
+
+/// Falling friction, sweep-sized: the bundled friction-drift sweep's experiment with every drive at
+/// ×0.8 of the friction its network was trained on. The networks over-compensate by 25%; under the
+/// hold rule nn and nn_fuzzy still settle at every hold of the last three repetitions (under the
+/// paper's law every joint hunted here), and nn_fuzzy ends inside the dead band.
+#[test]
+fn falling_friction_settles() {
+    let text = std::fs::read_to_string(
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/sweeps/friction_drift.toml"),
+    )
+    .unwrap();
+    let mut spec = ExperimentSpec::parse(&text, "friction_drift").unwrap();
+    spec.sweep = None;
+    spec.modes = vec![CompensationMode::Nn, CompensationMode::NnFuzzy];
+    let names: Vec<String> = prepare(&spec, "test")
+        .unwrap()
+        .joints
+        .iter()
+        .map(|j| j.name.clone())
+        .collect();
+    for name in names {
+        spec.friction_variation.insert(name, 0.8);
+    }
+    let arm = arm(&spec);
+    let runs = run_experiment(&arm, &featherstone, &AtomicBool::new(false), &|_, _| {}).unwrap();
+    assert_eq!(assert_settled(&runs, 3, "×0.8"), 2 * 3 * 2);
+    assert_within_band(&arm, &runs, "×0.8");
 }
