@@ -17,6 +17,11 @@ pub struct NetworkQuality {
     pub accuracy: Accuracy,
     /// `∂NN/∂T` at rest (T = 0, θ̇_r = 0): near 1 means the network learned the identity (DESIGN §5).
     pub dnn_dtorque_at_rest: f64,
+    /// The largest ratio of the network's estimate to the nominal friction it was trained on, over
+    /// the sliding speeds from θ̇_lim to the fit's junction in both senses, `max NN(0, v)/T_at(v)`:
+    /// above 1 the network alone (g = 1) over-compensates near breakaway by that factor, which
+    /// under the paper's law feeds a slide past the reference (docs/model.md, §2).
+    pub breakaway_ratio: f64,
     /// The operating range the patterns cover (rotor speeds; the velocity map's knee).
     pub range: armsim_control::OperatingRange,
     /// RMS error per speed band (creep, stick-slip, fit, beyond the fit).

@@ -27,6 +27,27 @@ fn cache_name(key: &serde_json::Value) -> String {
     format!("net-{}.json", &hash.to_hex()[..32])
 }
 
+/// `max NN(0, v)/T_at(v)` over 64 speeds from θ̇_lim to the fit's junction (or 10 θ̇_lim where the
+/// fit never peaks), in both senses ([`NetworkQuality::breakaway_ratio`]).
+pub fn breakaway_ratio(
+    net: &armsim_control::FrictionNet,
+    friction: &armsim_actuator::FrictionModel,
+) -> f64 {
+    let lo = friction.velocity_limit();
+    let hi = if friction.junction_speed().is_finite() {
+        friction.junction_speed()
+    } else {
+        10.0 * lo
+    };
+    (0..64)
+        .flat_map(|i| {
+            let v = lo + (hi - lo) * i as f64 / 63.0;
+            [v, -v]
+        })
+        .map(|v| net.predict(0.0, v) / friction.sliding(v))
+        .fold(f64::NEG_INFINITY, f64::max)
+}
+
 /// Trains (or loads from `cache`) every drive's network, in parallel, and records how well each
 /// fits. Returns per joint whether it came from the cache (false for an ideal joint, which has no
 /// network).
@@ -101,6 +122,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
         joint.network_quality = Some(NetworkQuality {
             accuracy: w.accuracy,
             dnn_dtorque_at_rest: w.dnn_dtorque_at_rest,
+            breakaway_ratio: breakaway_ratio(&w.network, &joint.nominal_friction),
             range: w.range,
             bands: w.bands.clone(),
             from_cache: hit,

@@ -523,7 +523,45 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             armsim_control::GAIN_BOUNDS,
             adaptations.join(", ")
         );
+        let paths: Vec<String> = s
+            .joints
+            .iter()
+            .flat_map(|j| [(j, "+", &j.gain.pos), (j, "−", &j.gain.neg)])
+            .filter(|(_, _, g)| g.iter().any(|&x| x != 1.0))
+            .map(|(j, sense, g)| format!("{} {sense} {}", j.name, gain_path(g)))
+            .collect();
+        if !paths.is_empty() {
+            let _ = writeln!(
+                r,
+                "\nThe gains' paths from the first repetition on (a gain that stops moving is written once, \
+                 with the repetitions it held for): {}.",
+                paths.join("; ")
+            );
+        }
     }
+}
+
+/// `1.000 → 1.047 → 1.143 (×8)`: the gains before each repetition, a run of equal ones written once
+/// with its length.
+fn gain_path(gains: &[f64]) -> String {
+    let mut parts: Vec<(f64, usize)> = Vec::new();
+    for &g in gains {
+        match parts.last_mut() {
+            Some((last, n)) if *last == g => *n += 1,
+            _ => parts.push((g, 1)),
+        }
+    }
+    parts
+        .iter()
+        .map(|&(g, n)| {
+            if n > 1 {
+                format!("{g:.3} (×{n})")
+            } else {
+                format!("{g:.3}")
+            }
+        })
+        .collect::<Vec<_>>()
+        .join(" → ")
 }
 
 /// The unsettled hold windows of the last repetition sorted into approaches and limit cycles, and
@@ -835,20 +873,27 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
         let _ = writeln!(
             r,
             "\nEach joint's network on its own training patterns (accuracy = 1 − RMS/range, the paper's 98%; \
-             ∂NN/∂T at rest near 1 would mean it learned the identity):\n\n\
-             | joint | accuracy | R² | RMS [N·m] | patterns | ∂NN/∂T at rest | RMS creep / stick-slip / fit / beyond the fit [N·m] | trained up to [rad/s] |\n|---|---|---|---|---|---|---|---|"
+             ∂NN/∂T at rest near 1: it learned the stick reaction; the figures that decide settling \
+             (docs/model.md): `a`, the settling law's loop gain at rest (– where the law is off), and \
+             NN/T_at, the network's largest ratio to the nominal friction between θ̇_lim and the fit's \
+             junction, above 1 an over-compensation near breakaway at g = 1):\n\n\
+             | joint | accuracy | R² | RMS [N·m] | patterns | ∂NN/∂T at rest | a | NN/T_at near breakaway | RMS creep / stick-slip / fit / beyond the fit [N·m] | trained up to [rad/s] |\n|---|---|---|---|---|---|---|---|---|---|"
         );
-        for j in &s.joints {
+        for (j, jt) in s.joints.iter().zip(&arm.joints) {
             if let Some(q) = &j.network {
                 let _ = writeln!(
                     r,
-                    "| {} | {:.4} | {:.4} | {:.2e} | {} | {:.3} | {} | {} |",
+                    "| {} | {:.4} | {:.4} | {:.2e} | {} | {:.3} | {} | {:.3} | {} | {} |",
                     j.name,
                     q.accuracy.accuracy,
                     q.accuracy.r2,
                     q.accuracy.rmse_nm,
                     q.accuracy.patterns,
                     q.dnn_dtorque_at_rest,
+                    jt.bounds
+                        .rest
+                        .map_or("–".to_string(), |b| format!("{:.4}", b.loop_gain)),
+                    q.breakaway_ratio,
                     q.bands
                         .iter()
                         .map(|b| if b.patterns > 0 {
