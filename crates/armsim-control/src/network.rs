@@ -206,49 +206,6 @@ impl FrictionNet {
         p[4 * h] = self.output_bias;
         p
     }
-
-    fn set_flat(&mut self, p: &[f64]) {
-        let h = self.hidden_neurons();
-        for j in 0..h {
-            self.hidden_weights[j] = [p[2 * j], p[2 * j + 1]];
-            self.hidden_bias[j] = p[2 * h + j];
-            self.output_weights[j] = p[3 * h + j];
-        }
-        self.output_bias = p[4 * h];
-    }
-
-    /// Adds the gradient of ½·w·(y − target)² (scaled units) at one pattern to `grad`, where `w` is
-    /// `over.1` if the estimate exceeds the target in the direction `over.0` (±1, 0 for none) and
-    /// 1 otherwise; returns the error.
-    fn accumulate_gradient(
-        &self,
-        x: [f64; 2],
-        target: f64,
-        over: (f64, f64),
-        grad: &mut [f64],
-    ) -> f64 {
-        let n = self.hidden_neurons();
-        let h = self.hidden(x);
-        let mut y = self.output_bias;
-        for j in 0..n {
-            y += self.output_weights[j] * h[j];
-        }
-        let raw = y - target;
-        let err = if raw * over.0 > 0.0 {
-            over.1 * raw
-        } else {
-            raw
-        };
-        for j in 0..n {
-            let back = err * self.output_weights[j] * (1.0 - h[j] * h[j]);
-            grad[2 * j] += back * x[0];
-            grad[2 * j + 1] += back * x[1];
-            grad[2 * n + j] += back;
-            grad[3 * n + j] += err * h[j];
-        }
-        grad[4 * n] += err;
-        raw
-    }
 }
 
 /// Backpropagation-with-momentum settings. Every field has the documented default.
@@ -471,12 +428,131 @@ pub fn train(
             )
         })
         .collect();
+    macro_rules! descend {
+        ($($n:literal)*) => {
+            match net.hidden_neurons() {
+                $($n => descend::<$n>(&mut net, &scaled, config, &mut on_epoch),)*
+                _ => unreachable!("initial_with clamps the width to 1..=MAX_HIDDEN"),
+            }
+        };
+    }
+    descend!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16);
+    net
+}
+
+/// The weights of a network of `N` hidden neurons in fixed arrays, for the training loop (no bounds
+/// checks, unrolled): the same arithmetic, in the same order, as [`FrictionNet`]'s own.
+#[derive(Clone, Copy)]
+struct Layers<const N: usize> {
+    hidden_weights: [[f64; 2]; N],
+    hidden_bias: [f64; N],
+    output_weights: [f64; N],
+    output_bias: f64,
+}
+
+impl<const N: usize> Layers<N> {
+    fn zero() -> Self {
+        Layers {
+            hidden_weights: [[0.0; 2]; N],
+            hidden_bias: [0.0; N],
+            output_weights: [0.0; N],
+            output_bias: 0.0,
+        }
+    }
+
+    fn of(net: &FrictionNet) -> Self {
+        let mut l = Self::zero();
+        for j in 0..N {
+            l.hidden_weights[j] = net.hidden_weights[j];
+            l.hidden_bias[j] = net.hidden_bias[j];
+            l.output_weights[j] = net.output_weights[j];
+        }
+        l.output_bias = net.output_bias;
+        l
+    }
+
+    fn write(&self, net: &mut FrictionNet) {
+        net.hidden_weights.copy_from_slice(&self.hidden_weights);
+        net.hidden_bias.copy_from_slice(&self.hidden_bias);
+        net.output_weights.copy_from_slice(&self.output_weights);
+        net.output_bias = self.output_bias;
+    }
+
+    /// As [`FrictionNet::accumulate_gradient`].
+    fn accumulate(&self, x: [f64; 2], target: f64, over: (f64, f64), grad: &mut Self) {
+        let mut h = [0.0; N];
+        for j in 0..N {
+            let w = self.hidden_weights[j];
+            h[j] = (w[0] * x[0] + w[1] * x[1] + self.hidden_bias[j]).tanh();
+        }
+        let mut y = self.output_bias;
+        for j in 0..N {
+            y += self.output_weights[j] * h[j];
+        }
+        let raw = y - target;
+        let err = if raw * over.0 > 0.0 {
+            over.1 * raw
+        } else {
+            raw
+        };
+        for j in 0..N {
+            let back = err * self.output_weights[j] * (1.0 - h[j] * h[j]);
+            grad.hidden_weights[j][0] += back * x[0];
+            grad.hidden_weights[j][1] += back * x[1];
+            grad.hidden_bias[j] += back;
+            grad.output_weights[j] += err * h[j];
+        }
+        grad.output_bias += err;
+    }
+
+    /// One momentum step of every weight: `v = μ v − rate·grad·inv; w += v`.
+    fn step(&mut self, velocity: &mut Self, grad: &Self, momentum: f64, rate: f64, inv: f64) {
+        let one = |w: &mut f64, v: &mut f64, g: f64| {
+            *v = momentum * *v - rate * g * inv;
+            *w += *v;
+        };
+        for j in 0..N {
+            for i in 0..2 {
+                one(
+                    &mut self.hidden_weights[j][i],
+                    &mut velocity.hidden_weights[j][i],
+                    grad.hidden_weights[j][i],
+                );
+            }
+        }
+        for j in 0..N {
+            one(
+                &mut self.hidden_bias[j],
+                &mut velocity.hidden_bias[j],
+                grad.hidden_bias[j],
+            );
+        }
+        for j in 0..N {
+            one(
+                &mut self.output_weights[j],
+                &mut velocity.output_weights[j],
+                grad.output_weights[j],
+            );
+        }
+        one(
+            &mut self.output_bias,
+            &mut velocity.output_bias,
+            grad.output_bias,
+        );
+    }
+}
+
+/// The epochs of mini-batch backpropagation with momentum on a network of `N` hidden neurons.
+fn descend<const N: usize>(
+    net: &mut FrictionNet,
+    scaled: &[([f64; 2], f64, (f64, f64))],
+    config: &TrainConfig,
+    on_epoch: &mut impl FnMut(usize) -> bool,
+) {
     let mut order: Vec<usize> = (0..scaled.len()).collect();
     let mut rng = SplitMix64::new(config.seed ^ 0xA5A5_5A5A_DEAD_BEEF);
-    let mut weights = net.flat();
-    let params = weights.len();
-    let mut velocity = vec![0.0; params];
-    let mut grad = vec![0.0; params];
+    let mut weights = Layers::<N>::of(net);
+    let mut velocity = Layers::<N>::zero();
     let batch = config.batch_size.max(1);
     for epoch in 0..config.epochs {
         let progress = if config.epochs > 1 {
@@ -487,21 +563,17 @@ pub fn train(
         let rate = config.learning_rate * (1.0 - progress * (1.0 - config.final_rate_fraction));
         rng.shuffle(&mut order);
         for chunk in order.chunks(batch) {
-            grad.fill(0.0);
+            let mut grad = Layers::<N>::zero();
             for &i in chunk {
                 let (x, y, w) = scaled[i];
-                net.accumulate_gradient(x, y, w, &mut grad);
+                weights.accumulate(x, y, w, &mut grad);
             }
             let inv = 1.0 / chunk.len() as f64;
-            for k in 0..params {
-                velocity[k] = config.momentum * velocity[k] - rate * grad[k] * inv;
-                weights[k] += velocity[k];
-            }
-            net.set_flat(&weights);
+            weights.step(&mut velocity, &grad, config.momentum, rate, inv);
         }
+        weights.write(net);
         if !on_epoch(epoch) {
             break;
         }
     }
-    net
 }
