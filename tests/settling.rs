@@ -213,14 +213,17 @@ fn assert_settled(runs: &[ModeRuns], last: usize, what: &str) -> usize {
     seen
 }
 
+fn nn_fuzzy(runs: &[ModeRuns]) -> &ModeRuns {
+    runs.iter()
+        .find(|r| r.mode == CompensationMode::NnFuzzy)
+        .expect("an nn_fuzzy run")
+}
+
 /// nn_fuzzy's e_ss at the last repetition is inside the dead band on every joint that moved, in both
 /// senses, every window settled.
 fn assert_within_band(arm: &ArmModel, runs: &[ModeRuns], what: &str) {
     let band = arm.spec.fuzzy_dead_band_deg;
-    let fuzzy = runs
-        .iter()
-        .find(|r| r.mode == CompensationMode::NnFuzzy)
-        .unwrap();
+    let fuzzy = nn_fuzzy(runs);
     let rep = fuzzy.repetitions.last().unwrap();
     for (j, joint) in arm.joints.iter().enumerate() {
         for s in 0..2 {
@@ -254,10 +257,7 @@ fn the_default_cycle_settles_on_both_engines() {
         let runs = run_experiment(&arm, engine, &AtomicBool::new(false), &|_, _| {}).unwrap();
         assert_eq!(assert_settled(&runs, 3, name), 2 * 3 * 6);
         assert_within_band(&arm, &runs, name);
-        let fuzzy = runs
-            .iter()
-            .find(|r| r.mode == CompensationMode::NnFuzzy)
-            .unwrap();
+        let fuzzy = nn_fuzzy(&runs);
         let gains = fuzzy.gains.last().unwrap();
         for (j, joint) in arm.joints.iter().enumerate() {
             if joint.friction_variation > 1.0 {
