@@ -324,7 +324,9 @@ pub fn generate_patterns(
     let plant = RigidJoint::new(*drive)?;
     // A gated network is used behind the rest bound ([`crate::RestBound`]), which keeps Eq. 12 at
     // rest a contraction whatever its slope there: it should learn the stick reaction as it is, so
-    // it keeps every stick sample (the thinning protects the paper's ungated networks).
+    // it keeps one in two stick samples instead of the protocol's one in ten (the thinning protects
+    // the paper's ungated networks), for the training time: 236k patterns instead of 281k on the
+    // default cycle's shoulder_pan.
     let protocol = &PatternProtocol {
         stick_keep_every: if range.torque_gate.is_some() {
             2
