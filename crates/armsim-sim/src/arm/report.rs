@@ -523,21 +523,26 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             armsim_control::GAIN_BOUNDS,
             adaptations.join(", ")
         );
-        let paths: Vec<String> = s
-            .joints
-            .iter()
-            .flat_map(|j| [(j, "+", &j.gain.pos), (j, "−", &j.gain.neg)])
-            .filter(|(_, _, g)| g.iter().any(|&x| x != 1.0))
-            .map(|(j, sense, g)| format!("{} {sense} {}", j.name, gain_path(g)))
-            .collect();
-        if !paths.is_empty() {
-            let _ = writeln!(
-                r,
-                "\nThe gains' paths from the first repetition on (a gain that stops moving is written once, \
-                 with the repetitions it held for): {}.",
-                paths.join("; ")
-            );
-        }
+        gain_paths(r, s);
+    }
+}
+
+/// Every gain that moved, with its path over the repetitions.
+fn gain_paths(r: &mut String, s: &Summary) {
+    let paths: Vec<String> = s
+        .joints
+        .iter()
+        .flat_map(|j| [(j, "+", &j.gain.pos), (j, "−", &j.gain.neg)])
+        .filter(|(_, _, g)| g.iter().any(|&x| x != 1.0))
+        .map(|(j, sense, g)| format!("{} {sense} {}", j.name, gain_path(g)))
+        .collect();
+    if !paths.is_empty() {
+        let _ = writeln!(
+            r,
+            "\nThe gains' paths from the first repetition on (a gain that stops moving is written once, \
+             with the repetitions it held for): {}.",
+            paths.join("; ")
+        );
     }
 }
 

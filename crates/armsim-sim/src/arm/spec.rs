@@ -405,6 +405,45 @@ impl ExperimentSpec {
         })
     }
 
+    /// The fuzzy table's dead band, the hunting step and the settling law's loop gain.
+    fn validate_fuzzy_and_settling(
+        &self,
+        field: &dyn Fn(&str, &dyn std::fmt::Display, &str) -> SetupError,
+    ) -> Result<(), SetupError> {
+        let s = self;
+        let table = armsim_control::FuzzyTable::default();
+        let band = s.fuzzy_dead_band_deg;
+        if !(band.is_finite() && band > 0.0 && band < table.error_deg[1]) {
+            return Err(field(
+                "fuzzy_dead_band_deg",
+                &band,
+                &format!(
+                    "an error above 0 and below the next breakpoint e2 = {}°",
+                    table.error_deg[1]
+                ),
+            ));
+        }
+        if let Some(step) = s.fuzzy_hunting_step {
+            if !(step.is_finite() && step > 1.0 && step <= 2.0) {
+                return Err(field(
+                    "fuzzy_hunting_step",
+                    &step,
+                    "a factor above 1 and at most 2",
+                ));
+            }
+        }
+        if let Some(a) = s.rest_loop_gain {
+            if !(a.is_finite() && a > 0.0 && a < 1.0) {
+                return Err(field(
+                    "rest_loop_gain",
+                    &a,
+                    "a loop gain above 0 and below 1",
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// The checks that need only the spec itself (the robot's are in
     /// [`crate::arm::setup::prepare`]); errors name `source` and the field.
     pub fn validate(&self, source: &str) -> Result<(), SetupError> {
@@ -525,36 +564,7 @@ impl ExperimentSpec {
                 "a positive factor up to 1000",
             ));
         }
-        let table = armsim_control::FuzzyTable::default();
-        let band = s.fuzzy_dead_band_deg;
-        if !(band.is_finite() && band > 0.0 && band < table.error_deg[1]) {
-            return Err(field(
-                "fuzzy_dead_band_deg",
-                &band,
-                &format!(
-                    "an error above 0 and below the next breakpoint e2 = {}°",
-                    table.error_deg[1]
-                ),
-            ));
-        }
-        if let Some(step) = s.fuzzy_hunting_step {
-            if !(step.is_finite() && step > 1.0 && step <= 2.0) {
-                return Err(field(
-                    "fuzzy_hunting_step",
-                    &step,
-                    "a factor above 1 and at most 2",
-                ));
-            }
-        }
-        if let Some(a) = s.rest_loop_gain {
-            if !(a.is_finite() && a > 0.0 && a < 1.0) {
-                return Err(field(
-                    "rest_loop_gain",
-                    &a,
-                    "a loop gain above 0 and below 1",
-                ));
-            }
-        }
+        s.validate_fuzzy_and_settling(&field)?;
         if let Some(p) = &s.payload {
             if !(p.mass.is_finite() && (0.0..=1e4).contains(&p.mass)) {
                 return Err(field("payload.mass", &p.mass, "a mass from 0 to 1e4 kg"));
