@@ -5,10 +5,10 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
 
-use armsim_sim::arm::experiment::{run_experiment, summarize, ModeRuns, Summary};
-use armsim_sim::arm::setup::{prepare, train_networks, ArmModel};
-use armsim_sim::arm::spec::{ExperimentSpec, NetworkInput, SMALL_MOVES_SPEC};
-use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
+use armsim_arm::engine::{FeatherstoneEngine, LinkEngine};
+use armsim_arm::experiment::{run_experiment, summarize, ModeRuns, Summary};
+use armsim_arm::setup::{prepare, train_networks, ArmModel};
+use armsim_arm::spec::{ExperimentSpec, NetworkInput, SMALL_MOVES_SPEC};
 
 mod common;
 use common::pin::{check_pinned, digest};
@@ -38,7 +38,7 @@ fn default_run() -> &'static (ArmModel, Summary) {
     static RUN: OnceLock<(ArmModel, Summary)> = OnceLock::new();
     RUN.get_or_init(|| {
         let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "small_moves").unwrap();
-        spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+        spec.engine = armsim_arm::engine::EngineKind::Featherstone;
         let arm = ready(&spec);
         let (_, s) = run(&arm);
         (arm, s)
@@ -235,7 +235,7 @@ impl LinkEngine for Broken {
     fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         self.0.set_state(q, qd)
     }
-    fn step(&mut self, s: &armsim_sim::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
+    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
         self.1 += 1;
         if self.1 == 1500 {
             let mut q = self.0.q().to_vec();
@@ -252,7 +252,7 @@ impl LinkEngine for Broken {
 fn a_blow_up_names_the_time_the_joint_and_the_quantity() {
     let (arm, _) = default_run();
     let mut e = Broken(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home), 0);
-    let err = armsim_sim::arm::run::run_repetition(
+    let err = armsim_arm::run::run_repetition(
         arm,
         &mut e,
         armsim_control::CompensationMode::Nn,
@@ -318,9 +318,8 @@ fn rapier_and_featherstone_agree_on_the_default_experiment() {
         let n = arm.joints.len();
         let mode = armsim_control::CompensationMode::Nn;
         let mut f = FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
-        let a = armsim_sim::arm::run::run_repetition(&arm, &mut f, mode, &vec![[1.0; 2]; n], 1)
-            .unwrap();
-        let mut r = armsim_sim::engine::RapierEngine::new(
+        let a = armsim_arm::run::run_repetition(&arm, &mut f, mode, &vec![[1.0; 2]; n], 1).unwrap();
+        let mut r = armsim_arm::engine::RapierEngine::new(
             &arm.model,
             spec.gravity,
             &arm.springs,
@@ -328,8 +327,7 @@ fn rapier_and_featherstone_agree_on_the_default_experiment() {
             false,
         )
         .unwrap();
-        let b = armsim_sim::arm::run::run_repetition(&arm, &mut r, mode, &vec![[1.0; 2]; n], 1)
-            .unwrap();
+        let b = armsim_arm::run::run_repetition(&arm, &mut r, mode, &vec![[1.0; 2]; n], 1).unwrap();
         let mut dq = 0.0f64;
         for ((_, x), (_, y)) in a.samples.iter().zip(&b.samples) {
             for j in 0..n {
@@ -398,7 +396,7 @@ fn self_collision_changes_nothing_where_nothing_touches() {
     let n = arm.joints.len();
     let mode = armsim_control::CompensationMode::Nn;
     let run_with = |collide: bool| {
-        let mut e = armsim_sim::engine::RapierEngine::new(
+        let mut e = armsim_arm::engine::RapierEngine::new(
             &arm.model,
             arm.spec.gravity,
             &arm.springs,
@@ -406,7 +404,7 @@ fn self_collision_changes_nothing_where_nothing_touches() {
             collide,
         )
         .unwrap();
-        armsim_sim::arm::run::run_repetition(&arm, &mut e, mode, &vec![[1.0; 2]; n], 0)
+        armsim_arm::run::run_repetition(&arm, &mut e, mode, &vec![[1.0; 2]; n], 0)
             .unwrap()
             .steady_state_error
     };
@@ -419,7 +417,7 @@ fn self_collision_changes_nothing_where_nothing_touches() {
         }
     }
     spec.self_collision = true;
-    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
     let e = prepare(&spec, "s.toml").err().expect("refused").to_string();
     assert!(e.contains("self_collision") && e.contains("rapier"), "{e}");
 }
@@ -450,10 +448,9 @@ fn pinned_default_repetitions_rapier() {
         (armsim_control::CompensationMode::Nn, [1.0, 1.0]),
         (armsim_control::CompensationMode::NnFuzzy, [1.1, 0.95]),
     ] {
-        let mut engine = armsim_sim::arm::setup::rapier_engine(&arm).unwrap();
+        let mut engine = armsim_arm::setup::rapier_engine(&arm).unwrap();
         let rep =
-            armsim_sim::arm::run::run_repetition(&arm, &mut engine, mode, &vec![gains; n], 10)
-                .unwrap();
+            armsim_arm::run::run_repetition(&arm, &mut engine, mode, &vec![gains; n], 10).unwrap();
         let samples = digest(rep.samples.iter().flat_map(|(t, row)| {
             std::iter::once(*t).chain(row.iter().flat_map(|x| {
                 [
@@ -573,7 +570,7 @@ fn an_undersized_drive_is_refused_and_when_allowed_its_gain_cannot_run_away() {
 #[test]
 fn streamed_csvs_equal_the_csvs_written_from_memory() {
     let mut spec = small_moves();
-    spec.engine = armsim_sim::engine::EngineKind::Featherstone;
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
     spec.modes = vec![armsim_control::CompensationMode::NnFuzzy];
     spec.repetitions = 2;
     spec.studies = false;
@@ -582,7 +579,7 @@ fn streamed_csvs_equal_the_csvs_written_from_memory() {
     let arm = ready(&spec);
     let stream = tempfile::tempdir().unwrap();
     let csv_dir = stream.path().join("csv");
-    let streamed = armsim_sim::arm::experiment::run_experiment_to(
+    let streamed = armsim_arm::experiment::run_experiment_to(
         &arm,
         &featherstone,
         &AtomicBool::new(false),
@@ -593,8 +590,8 @@ fn streamed_csvs_equal_the_csvs_written_from_memory() {
     assert!(streamed[0].repetitions[0].samples.is_empty());
     let (runs, summary) = run(&arm);
     let out = tempfile::tempdir().unwrap();
-    let staged = armsim_sim::io::StagedDir::create(&out.path().join("mem"), false).unwrap();
-    armsim_sim::arm::report::write_experiment(&arm, &runs, &summary, None, &staged).unwrap();
+    let staged = armsim_output::StagedDir::create(&out.path().join("mem"), false).unwrap();
+    armsim_arm::report::write_experiment(&arm, &runs, &summary, None, &staged).unwrap();
     let mem = staged.commit().unwrap();
     for rep in ["rep01.csv", "rep02.csv"] {
         let a = std::fs::read(csv_dir.join("nn_fuzzy").join(rep)).unwrap();
@@ -624,7 +621,7 @@ fn an_interrupt_keeps_finished_repetitions_and_skips_the_studies() {
         "{finished} repetitions finished"
     );
     let start = std::time::Instant::now();
-    let studies = armsim_sim::arm::studies::run_studies(arm, "default", &cancel).unwrap();
+    let studies = armsim_arm::studies::run_studies(arm, "default", &cancel).unwrap();
     assert!(studies.is_none());
     assert!(start.elapsed().as_secs_f64() < 1.0);
 }

@@ -6,8 +6,8 @@
 use std::path::Path;
 use std::time::{Duration, Instant};
 
-use armsim_sim::arm::setup::prepare;
-use armsim_sim::arm::spec::ExperimentSpec;
+use armsim_arm::setup::prepare;
+use armsim_arm::spec::ExperimentSpec;
 
 fn refusal(path: &Path) -> Result<String, String> {
     let text = std::fs::read_to_string(path).unwrap();

@@ -19,9 +19,9 @@
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use armsim_arm::setup::prepare;
+use armsim_arm::spec::ExperimentSpec;
 use armsim_model::{parse_urdf, ActuatorsFile, LoadOptions};
-use armsim_sim::arm::setup::prepare;
-use armsim_sim::arm::spec::ExperimentSpec;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestRunner};
 

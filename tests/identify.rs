@@ -8,13 +8,13 @@ use std::sync::atomic::AtomicBool;
 
 use armsim_actuator::{DriveParams, FrictionModel, FrictionParams, Sense};
 use armsim_control::ActuatorFile;
-use armsim_sim::identify::dynamic::fit_dynamic;
-use armsim_sim::identify::fit::{identify_law, Identified};
-use armsim_sim::identify::log::BenchLog;
-use armsim_sim::identify::output::actuator_toml;
-use armsim_sim::identify::plateaus::plateaus;
-use armsim_sim::identify::synthesize::{synthesize, Bench};
-use armsim_sim::paper::{run_paper, PaperScenario};
+use armsim_identify::dynamic::fit_dynamic;
+use armsim_identify::fit::{identify_law, Identified};
+use armsim_identify::log::BenchLog;
+use armsim_identify::output::actuator_toml;
+use armsim_identify::plateaus::plateaus;
+use armsim_identify::synthesize::{synthesize, Bench};
+use armsim_paper::{run_paper, PaperScenario};
 
 fn identify(log: &BenchLog) -> Result<Identified, String> {
     let p = plateaus(log, None);

@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 use std::sync::OnceLock;
 
 use armsim_actuator::{FrictionModel, Sense};
-use armsim_sim::paper::{run_paper, PaperOutput, PaperScenario, PosNeg};
+use armsim_paper::{run_paper, PaperOutput, PaperScenario, PosNeg};
 
 mod common;
 use common::pin::{check_pinned, digest};
@@ -172,8 +172,8 @@ fn explicit_euler_limit_matches_two_inertia_over_flim() {
     let hi = 2.0 * d.equivalent_inertia() / f.limit_coefficient(Sense::Neg);
     let dt = r.numerics.explicit_euler_max_sticking_dt;
     assert!(dt > 0.9 * lo && dt < 1.1 * hi, "{dt} vs [{lo}, {hi}]");
-    assert!(armsim_sim::paper::explicit_euler_sticks(&d, 0.9 * lo).unwrap());
-    assert!(!armsim_sim::paper::explicit_euler_sticks(&d, 1e-3).unwrap());
+    assert!(armsim_paper::explicit_euler_sticks(&d, 0.9 * lo).unwrap());
+    assert!(!armsim_paper::explicit_euler_sticks(&d, 1e-3).unwrap());
     assert_eq!(r.numerics.semi_implicit_dt, 1e-3);
 }
 
@@ -269,7 +269,7 @@ fn the_report_states_the_numbers_of_its_own_run() {
     scenario.training.epochs = 40;
     scenario.sweep_gains = vec![1.0, 1.2, 1.4];
     let out = run_paper(&scenario, 3, &AtomicBool::new(false), &|_, _, _| {}).unwrap();
-    let md = armsim_sim::paper_report::report_markdown(&out, &scenario, 3, 1.0);
+    let md = armsim_paper::report::report_markdown(&out, &scenario, 3, 1.0);
     let friction = FrictionModel::new(scenario.drive.friction).unwrap();
     let fs = friction.stiction_torque();
     let sliding = friction.polynomial(scenario.drive.friction.velocity_limit);

@@ -162,8 +162,8 @@ fn bad_locks_are_refused_naming_the_joint() {
 /// paths resolve beside it. The gripper fixture then runs with its fingers locked.
 #[test]
 fn a_spec_names_a_urdf_or_a_folder_that_refers_to_one() {
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
     let text = |robot: &str, extra: &str| {
         format!(
@@ -197,15 +197,14 @@ fn a_spec_names_a_urdf_or_a_folder_that_refers_to_one() {
     assert_eq!(arm.model.source, folder.join(&relative));
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let featherstone =
-        |arm: &armsim_sim::arm::setup::ArmModel| -> Box<dyn armsim_sim::engine::LinkEngine> {
-            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
+        |arm: &armsim_arm::setup::ArmModel| -> Box<dyn armsim_arm::engine::LinkEngine> {
+            Box::new(armsim_arm::engine::FeatherstoneEngine::new(
                 arm.multibody.clone(),
                 &arm.home,
             ))
         };
     let runs =
-        armsim_sim::arm::experiment::run_experiment(&arm, &featherstone, &cancel, &|_, _| {})
-            .unwrap();
+        armsim_arm::experiment::run_experiment(&arm, &featherstone, &cancel, &|_, _| {}).unwrap();
     assert!(runs[0].repetitions[0].steady_state_error[1][0].is_some());
 
     std::fs::write(folder.join("robot.toml"), "urdf = \"nowhere.urdf\"\n").unwrap();
@@ -238,8 +237,8 @@ fn pathdiff(to: &std::path::Path, from: &std::path::Path) -> std::path::PathBuf 
 /// committed is not.
 #[test]
 fn an_unresolved_torsion_mode_is_a_warning_naming_the_joint() {
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
     let dir = tempfile::tempdir().unwrap();
     let text = std::fs::read_to_string("tests/fixtures/gripper_arm/actuators.toml").unwrap();
@@ -291,8 +290,8 @@ fn an_unresolved_torsion_mode_is_a_warning_naming_the_joint() {
 /// ratio above 1.4.
 #[test]
 fn a_mimic_follower_runs_on_both_engines_and_they_agree() {
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
     let compare = |dt: f64| {
         let text = format!(
@@ -305,10 +304,10 @@ fn a_mimic_follower_runs_on_both_engines_and_they_agree() {
         assert_eq!(arm.model.mimic_joints.len(), 1);
         let mode = armsim_control::CompensationMode::None;
         let gains = vec![[1.0; 2]; 2];
-        let mut f = armsim_sim::engine::FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
-        let a = armsim_sim::arm::run::run_repetition(&arm, &mut f, mode, &gains, 1).unwrap();
-        let mut r = armsim_sim::arm::setup::rapier_engine(&arm).unwrap();
-        let b = armsim_sim::arm::run::run_repetition(&arm, &mut r, mode, &gains, 1).unwrap();
+        let mut f = armsim_arm::engine::FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
+        let a = armsim_arm::run::run_repetition(&arm, &mut f, mode, &gains, 1).unwrap();
+        let mut r = armsim_arm::setup::rapier_engine(&arm).unwrap();
+        let b = armsim_arm::run::run_repetition(&arm, &mut r, mode, &gains, 1).unwrap();
         let mut dq = 0.0f64;
         for ((_, x), (_, y)) in a.samples.iter().zip(&b.samples) {
             for j in 0..2 {
@@ -380,9 +379,9 @@ fn a_drive_table_for_a_mimic_follower_is_refused() {
 /// the lightest wrist as it stops).
 #[test]
 fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
     use armsim_dynamics::rnea;
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
     for (engine, feedforward) in [
         ("featherstone", "gravity"),
@@ -401,9 +400,8 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
         assert!(arm.joints.iter().all(|j| j.is_ideal()));
         let mode = armsim_control::CompensationMode::None;
         let gains = vec![[1.0; 2]; n];
-        let mut eng = armsim_sim::sweep::runner::engine_factory(arm.spec.engine)(&arm);
-        let rep =
-            armsim_sim::arm::run::run_repetition(&arm, eng.as_mut(), mode, &gains, 1).unwrap();
+        let mut eng = armsim_sweep::runner::engine_factory(arm.spec.engine)(&arm);
+        let rep = armsim_arm::run::run_repetition(&arm, eng.as_mut(), mode, &gains, 1).unwrap();
         // Per sample, the reference's inverse dynamics τ and the servo's feed-forward g + M_jj q̈_ref.
         let mut ws = arm.multibody.workspace();
         let mut g = vec![0.0; n];
@@ -532,8 +530,8 @@ fn ideal_joints_from_the_file_or_the_spec() {
         assert!(expect.iter().all(|x| e.contains(x)), "{e}");
     }
     // The spec's list overrides the file's table; friction variation on it is refused.
-    use armsim_sim::arm::setup::prepare;
-    use armsim_sim::arm::spec::ExperimentSpec;
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
     let root = std::env::current_dir().unwrap();
     let text = |extra: &str| {
         format!(
@@ -562,13 +560,13 @@ fn ideal_joints_from_the_file_or_the_spec() {
         "{:?}",
         arm.warnings
     );
-    let factory = armsim_sim::sweep::runner::engine_factory(arm.spec.engine);
+    let factory = armsim_sweep::runner::engine_factory(arm.spec.engine);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let runs =
-        armsim_sim::arm::experiment::run_experiment(&arm, &*factory, &cancel, &|_, _| {}).unwrap();
-    let summary = armsim_sim::arm::experiment::summarize(&arm, &runs, 1.0);
+        armsim_arm::experiment::run_experiment(&arm, &*factory, &cancel, &|_, _| {}).unwrap();
+    let summary = armsim_arm::experiment::summarize(&arm, &runs, 1.0);
     assert!(summary.joints[lift].ideal && summary.joints[lift].drive.is_none());
-    let report = armsim_sim::arm::report::report_markdown(&arm, &summary);
+    let report = armsim_arm::report::report_markdown(&arm, &summary);
     assert!(report.contains("| lift | ideal |"), "{report}");
     assert!(report.contains("Ideal joints, position servos"), "{report}");
 }

@@ -15,13 +15,13 @@ use armsim_control::{
 };
 use std::sync::atomic::AtomicBool;
 
+use armsim_arm::engine::{FeatherstoneEngine, LinkEngine};
+use armsim_arm::experiment::{run_experiment, EngineFactory, ModeRuns};
+use armsim_arm::run::HoldEnd;
+use armsim_arm::setup::{prepare, train_networks, ArmModel};
+use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
 use armsim_control::CompensationMode;
-use armsim_sim::arm::experiment::{run_experiment, EngineFactory, ModeRuns};
-use armsim_sim::arm::run::HoldEnd;
-use armsim_sim::arm::setup::{prepare, train_networks, ArmModel};
-use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
-use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
-use armsim_sim::paper::PaperScenario;
+use armsim_paper::PaperScenario;
 
 struct Hold {
     reversals: u32,
@@ -179,7 +179,7 @@ fn featherstone(arm: &ArmModel) -> Box<dyn LinkEngine> {
 }
 
 fn rapier(arm: &ArmModel) -> Box<dyn LinkEngine> {
-    Box::new(armsim_sim::arm::setup::rapier_engine(arm).unwrap())
+    Box::new(armsim_arm::setup::rapier_engine(arm).unwrap())
 }
 
 /// Every hold of `runs` at its last `last` repetitions ended settled (none hunting, none at the

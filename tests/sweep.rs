@@ -5,11 +5,12 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
+use armsim_arm::setup::prepare;
+use armsim_arm::spec::ExperimentSpec;
 use armsim_dynamics::{forward_kinematics, gravity, link_jacobian, link_pose};
-use armsim_sim::arm::setup::prepare;
-use armsim_sim::arm::spec::ExperimentSpec;
-use armsim_sim::sweep::merge::{merge, rerun_commands, MERGED_FILES};
-use armsim_sim::sweep::runner::{parse_sweep_spec, plan, shard_index, SweepDir};
+use armsim_sweep::merge::{merge, rerun_commands, MERGED_FILES};
+use armsim_sweep::runner::{plan, shard_index, SweepDir};
+use armsim_sweep::spec::{parse_sweep_spec, SweepExperiment};
 use nalgebra::{DMatrix, Vector3};
 
 fn cache() -> PathBuf {
@@ -44,7 +45,7 @@ parameter = "seed"
 values = [1, 2]
 "#;
 
-fn spec(text: &str) -> ExperimentSpec {
+fn spec(text: &str) -> SweepExperiment {
     parse_sweep_spec(text, "sweep.toml").unwrap()
 }
 
@@ -344,7 +345,7 @@ fn a_payload_adds_exactly_its_gravity_torque() {
         a.model.bodies
     );
     let q = [0.3, -0.9, 1.1, -0.7, -1.2, 0.4];
-    let tau = |arm: &armsim_sim::arm::setup::ArmModel| {
+    let tau = |arm: &armsim_arm::setup::ArmModel| {
         let mut ws = arm.multibody.workspace();
         let mut t = vec![0.0; 6];
         gravity(&arm.multibody, &mut ws, &q, &mut t);
@@ -404,8 +405,8 @@ fn a_point_the_drives_cannot_hold_is_refused_and_reported() {
     assert!(merge(&d, false).unwrap().written);
     let light = d.read_point(0).unwrap();
     let heavy = d.read_point(1).unwrap();
-    assert_eq!(light.status, armsim_sim::sweep::point::PointStatus::Ok);
-    assert_eq!(heavy.status, armsim_sim::sweep::point::PointStatus::Refused);
+    assert_eq!(light.status, armsim_sweep::point::PointStatus::Ok);
+    assert_eq!(heavy.status, armsim_sweep::point::PointStatus::Refused);
     let message = heavy.message.unwrap();
     assert!(message.contains("torque"), "{message}");
     // It names the spec, not the folder the sweep ran in (results must not depend on it).
@@ -432,7 +433,7 @@ fn a_point_the_drives_cannot_hold_is_refused_and_reported() {
 /// The bundled sweeps plan: their experiments are valid and their axes what README says.
 #[test]
 fn the_bundled_sweeps_plan() {
-    use armsim_sim::sweep::spec::{BENCH_SWEEP, FRICTION_DRIFT_SWEEP};
+    use armsim_sweep::spec::{BENCH_SWEEP, FRICTION_DRIFT_SWEEP};
     let drift = plan(&spec(FRICTION_DRIFT_SWEEP), "friction_drift.toml", 1).unwrap();
     assert_eq!(drift.points.len(), 30);
     assert_eq!(drift.axes.len(), 3);

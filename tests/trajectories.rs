@@ -4,11 +4,11 @@
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 
+use armsim_arm::engine::{FeatherstoneEngine, LinkEngine};
+use armsim_arm::experiment::{run_experiment, summarize, EngineFactory};
+use armsim_arm::setup::{prepare, rapier_engine, train_networks, ArmModel};
+use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
 use armsim_dynamics::{forward_kinematics, link_pose};
-use armsim_sim::arm::experiment::{run_experiment, summarize, EngineFactory};
-use armsim_sim::arm::setup::{prepare, rapier_engine, train_networks, ArmModel};
-use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
-use armsim_sim::engine::{FeatherstoneEngine, LinkEngine};
 use nalgebra::Vector3;
 
 fn cache() -> PathBuf {
@@ -500,7 +500,7 @@ fn a_hold_goes_on_until_the_joints_settle_or_its_ceiling() {
         let rep = runs[0].repetitions[0].clone();
         (arm, rep)
     };
-    use armsim_sim::arm::run::HoldEnd;
+    use armsim_arm::run::HoldEnd;
     let (arm, settled) = run(120.0);
     assert_eq!(settled.hold_end, vec![HoldEnd::Settled]);
     let hold = settled.hold_time[0];

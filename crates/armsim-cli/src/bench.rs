@@ -280,13 +280,13 @@ fn peak_memory() -> Option<u64> {
 
 /// Streams to a CSV and notes the wall time of every sample.
 struct TimedSink {
-    inner: armsim_sim::arm::report::CsvSink,
+    inner: armsim_arm::report::CsvSink,
     start: std::time::Instant,
     marks: Vec<(f64, f64)>,
 }
 
-impl armsim_sim::arm::run::SampleSink for TimedSink {
-    fn record(&mut self, t: f64, row: &[armsim_sim::arm::run::JointSample]) {
+impl armsim_arm::run::SampleSink for TimedSink {
+    fn record(&mut self, t: f64, row: &[armsim_arm::run::JointSample]) {
         self.inner.record(t, row);
         // One mark a second of simulated time keeps the bench itself flat in memory.
         if self.marks.last().is_none_or(|m| t - m.0 >= 1.0) {
@@ -316,9 +316,9 @@ pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
     if let Some(last) = spec.trajectory.segments.last_mut() {
         last.hold += (seconds - moves).max(0.0);
     }
-    let mut arm = armsim_sim::arm::setup::prepare(&spec, &source)?;
-    let cache = armsim_sim::arm::setup::default_cache_dir();
-    armsim_sim::arm::setup::train_networks(&mut arm, cache.as_deref())?;
+    let mut arm = armsim_arm::setup::prepare(&spec, &source)?;
+    let cache = armsim_arm::setup::default_cache_dir();
+    armsim_arm::setup::train_networks(&mut arm, cache.as_deref())?;
     crate::run_cmd::check_engine(&arm)?;
     let factory = crate::run_cmd::engine_factory(spec.engine)?;
     let dir = tempfile::tempdir()?;
@@ -326,14 +326,14 @@ pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
     let expected = arm.control_steps().div_ceil(every);
     let path = dir.path().join("soak.csv");
     let mut sink = TimedSink {
-        inner: armsim_sim::arm::report::CsvSink::create(&arm, &path, expected, true)?,
+        inner: armsim_arm::report::CsvSink::create(&arm, &path, expected, true)?,
         start: std::time::Instant::now(),
         marks: Vec::new(),
     };
     let mut engine = factory(&arm);
     let n = arm.joints.len();
     let memory_before = peak_memory();
-    armsim_sim::arm::run::run_repetition_into(
+    armsim_arm::run::run_repetition_into(
         &arm,
         engine.as_mut(),
         armsim_control::CompensationMode::NnFuzzy,

@@ -182,7 +182,7 @@ pub fn dynamics_cmd(
     let value = dynamics_json(&model, states, ee, gravity)?;
     let text = serde_json::to_string_pretty(&value)? + "\n";
     match out {
-        Some(path) => armsim_sim::io::write_atomic(&path, text.as_bytes(), force)?,
+        Some(path) => armsim_output::write_atomic(&path, text.as_bytes(), force)?,
         None => print!("{text}"),
     }
     Ok(())

@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use armsim_control::ActuatorFile;
-use armsim_sim::identify::dynamic::{fit_dynamic, DEFAULT_WINDOW_S};
-use armsim_sim::identify::fit::identify_law;
-use armsim_sim::identify::log::BenchLog;
-use armsim_sim::identify::output::{actuator_toml, write_report};
-use armsim_sim::identify::plateaus::plateaus;
-use armsim_sim::identify::synthesize::{synthesize, Bench};
-use armsim_sim::io::write_atomic;
+use armsim_identify::dynamic::{fit_dynamic, DEFAULT_WINDOW_S};
+use armsim_identify::fit::identify_law;
+use armsim_identify::log::BenchLog;
+use armsim_identify::output::{actuator_toml, write_report};
+use armsim_identify::plateaus::plateaus;
+use armsim_identify::synthesize::{synthesize, Bench};
+use armsim_output::write_atomic;
 
 /// The options of `armsim identify`.
 pub struct IdentifyArgs<'a> {

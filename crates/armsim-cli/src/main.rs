@@ -8,9 +8,9 @@ use std::time::Instant;
 use anyhow::{bail, Context, Result};
 use armsim_control::train_network;
 use armsim_control::ActuatorFile;
-use armsim_sim::io::{write_atomic, StagedDir};
-use armsim_sim::paper::{run_paper, PaperError, PaperScenario};
-use armsim_sim::paper_report::write_paper_output;
+use armsim_output::{write_atomic, StagedDir};
+use armsim_paper::report::write_paper_output;
+use armsim_paper::{run_paper, PaperError, PaperScenario};
 use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
@@ -663,7 +663,7 @@ fn run(cli: Cli) -> Result<()> {
                 stuck_velocity,
                 window,
                 synthesize: synthesize.as_deref(),
-                bench: armsim_sim::identify::synthesize::Bench {
+                bench: armsim_identify::synthesize::Bench {
                     encoder_counts,
                     torque_noise,
                     seed,

@@ -199,7 +199,7 @@ pub struct RenderArgs<'a> {
 fn run_dead_band(run_dir: &Path) -> f64 {
     std::fs::read_to_string(run_dir.join("spec.toml"))
         .ok()
-        .and_then(|text| armsim_sim::arm::spec::ExperimentSpec::parse(&text, "spec.toml").ok())
+        .and_then(|text| armsim_arm::spec::ExperimentSpec::parse(&text, "spec.toml").ok())
         .map(|spec| spec.fuzzy_dead_band_deg)
         .unwrap_or(armsim_control::FuzzyTable::default().error_deg[0])
 }
@@ -223,9 +223,8 @@ fn run_model(
             run_dir.display()
         )
     })?;
-    let mut spec =
-        armsim_sim::arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())
-            .map_err(|e| anyhow!(e))?;
+    let mut spec = armsim_arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())
+        .map_err(|e| anyhow!(e))?;
     if !spec.robot.exists() {
         if let Some(root) = crate::robot_args::default_urdf()
             .parent()

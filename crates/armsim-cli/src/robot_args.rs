@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, Context, Result};
+use armsim_model::robot::resolve_robot;
 use armsim_model::RobotModel;
-use armsim_sim::robot::resolve_robot;
 
 /// The default robot: `robots/ur5/robot.urdf` under the current directory, else in the source tree.
 pub fn default_urdf() -> PathBuf {

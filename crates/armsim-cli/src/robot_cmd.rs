@@ -4,7 +4,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use anyhow::{anyhow, bail, Result};
-use armsim_sim::robot_init::{check_robot, plan_robot, write_robot_folder, InitOptions};
+use armsim_robot::init::{check_robot, plan_robot, write_robot_folder, InitOptions};
 
 /// Parses `NAME=VALUE` with a number.
 pub fn parse_named_value(s: &str) -> Result<(String, f64), String> {

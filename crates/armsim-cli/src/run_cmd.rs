@@ -5,25 +5,25 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
-use armsim_sim::arm::experiment::{run_experiment_to, summarize, EngineFactory};
-use armsim_sim::arm::report::write_experiment;
-use armsim_sim::arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
-use armsim_sim::arm::spec::{ExperimentSpec, DEFAULT_SPEC};
-use armsim_sim::engine::{EngineKind, LinkEngine};
-use armsim_sim::io::StagedDir;
+use armsim_arm::engine::{EngineKind, LinkEngine};
+use armsim_arm::experiment::{run_experiment_to, summarize, EngineFactory};
+use armsim_arm::report::write_experiment;
+use armsim_arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
+use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+use armsim_output::StagedDir;
 
 /// Builds an engine of `kind` for `arm` at home.
 pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
     match kind {
         EngineKind::Featherstone => Ok(Box::new(|arm: &ArmModel| {
-            Box::new(armsim_sim::engine::FeatherstoneEngine::new(
+            Box::new(armsim_arm::engine::FeatherstoneEngine::new(
                 arm.multibody.clone(),
                 &arm.home,
             )) as Box<dyn LinkEngine>
         })),
         EngineKind::Rapier => Ok(Box::new(|arm: &ArmModel| {
             Box::new(
-                armsim_sim::arm::setup::rapier_engine(arm)
+                armsim_arm::setup::rapier_engine(arm)
                     .expect("checked by check_engine before the run"),
             ) as Box<dyn LinkEngine>
         })),
@@ -33,7 +33,7 @@ pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
 /// Refuses a model the chosen engine cannot build, before any output.
 pub fn check_engine(arm: &ArmModel) -> Result<()> {
     if arm.spec.engine == EngineKind::Rapier {
-        armsim_sim::arm::setup::rapier_engine(arm)
+        armsim_arm::setup::rapier_engine(arm)
             .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
     }
     Ok(())
@@ -139,7 +139,7 @@ pub fn run(
     let loop_time = loop_start.elapsed().as_secs_f64();
     // After Ctrl-C nothing more is simulated: what is finished is written.
     let studies = if spec.studies {
-        armsim_sim::arm::studies::run_studies(&arm, &source, cancel)?
+        armsim_arm::studies::run_studies(&arm, &source, cancel)?
     } else {
         None
     };
@@ -182,7 +182,7 @@ pub fn run(
 }
 
 /// The e_ss table of the last repetition and the timing, on stdout.
-fn print_summary(summary: &armsim_sim::arm::experiment::Summary) {
+fn print_summary(summary: &armsim_arm::experiment::Summary) {
     println!("  e_ss [deg] at the last repetition        none +/-            nn +/-         nn_fuzzy +/-       g +/-");
     for j in &summary.joints {
         let get = |m: &str| {
@@ -312,14 +312,9 @@ pub fn bench_sim(spec_path: Option<&Path>) -> Result<serde_json::Value> {
         ] {
             let mut engine = factory(&a);
             let t = Instant::now();
-            let rep = armsim_sim::arm::run::run_repetition(
-                &a,
-                engine.as_mut(),
-                mode,
-                &vec![[1.0; 2]; n],
-                0,
-            )
-            .map_err(|e| anyhow!("{e}"))?;
+            let rep =
+                armsim_arm::run::run_repetition(&a, engine.as_mut(), mode, &vec![[1.0; 2]; n], 0)
+                    .map_err(|e| anyhow!("{e}"))?;
             let wall = t.elapsed().as_secs_f64();
             out.insert(
                 format!("{}{suffix}", kind.name()),

@@ -5,18 +5,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
 use anyhow::{anyhow, bail, Context, Result};
-use armsim_sim::arm::setup::default_cache_dir;
-use armsim_sim::sweep::merge::{merge, rerun_commands};
-use armsim_sim::sweep::runner::{parse_sweep_spec, plan, shard_index, SweepDir};
+use armsim_arm::setup::default_cache_dir;
+use armsim_sweep::merge::{merge, rerun_commands};
+use armsim_sweep::runner::{plan, shard_index, SweepDir};
+use armsim_sweep::spec::{parse_sweep_spec, SweepExperiment};
 
 /// Reads a sweep spec; its relative paths resolve beside it.
-fn load(spec: &Path) -> Result<(armsim_sim::arm::spec::ExperimentSpec, String)> {
+fn load(spec: &Path) -> Result<(SweepExperiment, String)> {
     let text = std::fs::read_to_string(spec)
         .with_context(|| format!("{}: cannot read", spec.display()))?;
     let source = spec.display().to_string();
     let mut s = parse_sweep_spec(&text, &source).map_err(|e| anyhow!(e))?;
     if let Some(dir) = spec.parent() {
-        s.spec_dir = dir.to_path_buf();
+        s.base.spec_dir = dir.to_path_buf();
     }
     Ok((s, source))
 }
@@ -60,7 +61,7 @@ pub fn plan_cmd(spec: &Path, shards: usize, out: &Path, force: bool) -> Result<(
 }
 
 fn manifest_display(out: &Path) -> String {
-    armsim_sim::sweep::runner::manifest_path(out)
+    armsim_sweep::runner::manifest_path(out)
         .display()
         .to_string()
 }
@@ -215,7 +216,7 @@ pub fn bench_sweep(spec: Option<&Path>, json: bool) -> Result<()> {
     let (s, source) = match spec {
         Some(p) => load(p)?,
         None => {
-            let text = armsim_sim::sweep::spec::BENCH_SWEEP;
+            let text = armsim_sweep::spec::BENCH_SWEEP;
             let source = "assets/sweeps/bench.toml (built in)".to_string();
             (
                 parse_sweep_spec(text, &source).map_err(|e| anyhow!(e))?,

@@ -334,7 +334,7 @@ fn run_writes_the_default_experiment_and_keeps_existing_results() {
     }
     // The resolved spec parses back to the same experiment.
     let spec = std::fs::read_to_string(out.join("spec.toml")).unwrap();
-    armsim_sim::arm::spec::ExperimentSpec::parse(&spec, "spec.toml").unwrap();
+    armsim_arm::spec::ExperimentSpec::parse(&spec, "spec.toml").unwrap();
     // Not overwritten without --force.
     let b = go(false);
     assert!(!b.status.success() && String::from_utf8_lossy(&b.stderr).contains("--force"));

@@ -8,7 +8,12 @@
 //! ([`Coupling`]): every algorithm takes and returns degree-of-freedom vectors, the constraint exact
 //! (`M_z = Gᵀ M G`, `τ_z = Gᵀ τ`); ABA then solves `M_z z̈ = τ − h_z` by Cholesky.
 //!
-//! It is **not** a simulator: no integrator, contacts or actuators (see armsim-sim).
+//! Beside the algorithms: [`engine`], the link side's implicit step under the drives' springs (the
+//! [`LinkEngine`] trait and [`FeatherstoneEngine`], the reference that rapier is checked against), and
+//! [`ik`], damped least-squares inverse kinematics on the Jacobian.
+//!
+//! It is **not** a simulator: no contacts, actuators or control (the drives are `armsim-actuator`'s,
+//! the arm's step `armsim-arm`'s).
 //!
 //! ```
 //! # use armsim_dynamics::*;
@@ -27,6 +32,8 @@
 //! ```
 
 mod algorithms;
+pub mod engine;
+pub mod ik;
 mod multibody;
 pub mod spatial;
 
@@ -34,4 +41,5 @@ pub use algorithms::{
     aba, body_coms, crba, forward_kinematics, gravity, kinetic_energy, link_jacobian, link_pose,
     nonlinear_effects, potential_energy, rnea,
 };
+pub use engine::{DriveSprings, FeatherstoneEngine, LinkEngine};
 pub use multibody::{Coupling, Multibody, Workspace, DEFAULT_GRAVITY};

@@ -17,6 +17,7 @@ mod build;
 mod error;
 mod model;
 mod paths;
+pub mod robot;
 mod xml_check;
 
 pub use actuators::{ActuatorsFile, JointActuator, JointDrive};

@@ -28,6 +28,9 @@
 //! feedback.
 //! Not supported: prismatic joints (refused).
 
+mod engine;
+pub use engine::RapierEngine;
+
 use armsim_model::{Geometry, JointKind, RobotModel};
 use rapier3d_f64::glamx::{DPose3, DQuat, DVec3};
 use rapier3d_f64::prelude::*;

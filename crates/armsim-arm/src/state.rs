@@ -1,0 +1,157 @@
+//! The mutable arm: what one repetition changes as it steps (MuJoCo's `mjData`). The link side
+//! (q, q̇) lives in the engine; this holds the rotors, the compensators and the per-period values.
+
+use armsim_actuator::{FrictionEval, RotorState, Sense};
+use armsim_control::Compensator;
+use armsim_dynamics::{gravity, Workspace};
+
+use crate::engine::LinkEngine;
+use crate::model::ArmModel;
+
+/// Per joint values of one control instant, as recorded.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct JointSample {
+    /// q_ref \[rad\].
+    pub q_ref: f64,
+    /// q \[rad\].
+    pub q: f64,
+    /// e = q_ref − q \[rad\].
+    pub e: f64,
+    /// θ_r \[rad\].
+    pub rotor_angle: f64,
+    /// θ̇_r \[rad/s\].
+    pub rotor_velocity: f64,
+    /// T_m applied over the period \[N·m\].
+    pub motor_torque: f64,
+    /// T_c \[N·m\].
+    pub control_torque: f64,
+    /// T_in, the network's torque input \[N·m\].
+    pub network_input: f64,
+    /// T̂_at \[N·m\].
+    pub estimated_friction: f64,
+    /// T_at, mean over the period \[N·m\].
+    pub friction: f64,
+    /// g on the network output.
+    pub gain: f64,
+    /// Friction branch code at the end of the period.
+    pub branch: u8,
+}
+
+/// The state of the arm between control periods.
+pub struct ArmState {
+    /// Control periods done.
+    pub period: usize,
+    /// Per joint rotor angle and velocity (motor side).
+    pub rotors: Vec<RotorState>,
+    /// Per joint compensator: `T_m(k)` now applied, the last network input and estimate.
+    pub compensators: Vec<Compensator>,
+    /// Per joint `T_m(k+1)`, applied from the next period.
+    pub next_motor_torque: Vec<f64>,
+    /// Per joint, the friction evaluated in the last physics step.
+    pub friction: Vec<FrictionEval>,
+    /// Per joint, physics steps so far with the rotor beyond the friction fit.
+    pub beyond_fit_steps: Vec<usize>,
+    /// Per joint, the sense of the current (or last) move: it picks the fuzzy gain.
+    pub sense: Vec<Sense>,
+    /// Per joint, whether its reference holds still this period (in a hold, or not moved by the
+    /// segment): the compensation then acts only in the servo's direction.
+    pub holding: Vec<bool>,
+    /// Per joint, whether this period's motor torque command was clamped (torque limit or friction
+    /// envelope).
+    pub saturated: Vec<bool>,
+    /// The segment of the current period.
+    pub segment: usize,
+    /// Control periods by which holds that went on past their nominal end have delayed the
+    /// trajectory: its clock is `period − hold_shift`.
+    pub hold_shift: usize,
+    /// Per joint values of the current period.
+    pub sample: Vec<JointSample>,
+    /// q and q̇ sensed at the start of the period \[rad, rad/s\].
+    pub(crate) q: Vec<f64>,
+    pub(crate) qd: Vec<f64>,
+    /// g(q) at the start of the period \[N·m\], link side.
+    pub(crate) gravity_torque: Vec<f64>,
+    /// Each joint's reference at the start of the period.
+    pub(crate) reference: Vec<armsim_control::Reference>,
+    /// The reference as RNEA takes it, and τ(q_ref, q̇_ref, q̈_ref) \[N·m\], link side (inverse
+    /// dynamics feed-forward only).
+    pub(crate) q_ref: Vec<f64>,
+    pub(crate) qd_ref: Vec<f64>,
+    pub(crate) qdd_ref: Vec<f64>,
+    pub(crate) feedforward_torque: Vec<f64>,
+    /// g(q_ref) \[N·m\], link side: an ideal joint's inverse-dynamics feed-forward swaps it for g(q).
+    pub(crate) gravity_at_reference: Vec<f64>,
+    /// Per joint, the sum over the period's physics steps of the friction (a drive) or of the
+    /// servo's torque (an ideal joint) \[N·m\].
+    pub(crate) friction_sum: Vec<f64>,
+    pub(crate) target_q: Vec<f64>,
+    pub(crate) target_qd: Vec<f64>,
+    pub(crate) workspace: Workspace,
+}
+
+impl ArmState {
+    /// The arm at rest at home, in static equilibrium: each drive twisted to carry its gravity load
+    /// (`θ_r = n (q + g_j/K)`) and the motor holding it (`T_m = g_j/n`). Puts `engine` at home.
+    pub fn at_home(model: &ArmModel, engine: &mut dyn LinkEngine) -> Self {
+        let n = model.joints.len();
+        let mut workspace = model.multibody.workspace();
+        let mut g = vec![0.0; n];
+        gravity(&model.multibody, &mut workspace, &model.home, &mut g);
+        let rotors = (0..n)
+            .map(|j| RotorState {
+                angle: model.joints[j].gear_ratio()
+                    * (model.home[j] + g[j] / model.springs.stiffness[j]),
+                velocity: 0.0,
+            })
+            .collect();
+        let compensators = (0..n)
+            .map(|j| Compensator {
+                motor_torque: g[j] / model.joints[j].gear_ratio(),
+                ..Compensator::default()
+            })
+            .collect();
+        engine.set_state(&model.home, &vec![0.0; n]);
+        ArmState {
+            period: 0,
+            rotors,
+            compensators,
+            next_motor_torque: vec![0.0; n],
+            friction: model
+                .joints
+                .iter()
+                .map(|jt| jt.friction.evaluate(0.0, 0.0))
+                .collect(),
+            beyond_fit_steps: vec![0; n],
+            sense: model.trajectory.first_senses(n),
+            holding: vec![true; n],
+            saturated: vec![false; n],
+            segment: 0,
+            hold_shift: 0,
+            sample: vec![JointSample::default(); n],
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            gravity_torque: g,
+            reference: vec![armsim_control::Reference::default(); n],
+            q_ref: vec![0.0; n],
+            qd_ref: vec![0.0; n],
+            qdd_ref: vec![0.0; n],
+            feedforward_torque: vec![0.0; n],
+            gravity_at_reference: vec![0.0; n],
+            friction_sum: vec![0.0; n],
+            target_q: vec![0.0; n],
+            target_qd: vec![0.0; n],
+            workspace,
+        }
+    }
+
+    /// The time at the start of the current period \[s\].
+    pub fn time(&self, model: &ArmModel) -> f64 {
+        self.period as f64 * model.settings.control_period
+    }
+
+    /// The trajectory's clock at the start of the current period \[s\]: [`Self::time`] less the
+    /// time that extended holds have added.
+    pub fn trajectory_time(&self, model: &ArmModel) -> f64 {
+        (self.period - self.hold_shift) as f64 * model.settings.control_period
+    }
+}

@@ -1,0 +1,320 @@
+//! One control period of the arm, as a staged pipeline:
+//!
+//! 1. **sense**: q, q̇ from the engine, the gravity torque g(q) (RNEA), the reference q_ref(t);
+//! 2. **control**: PD on the link angle, `T_c = Kp e + Kd ė`, plus `g_j(q)/n` with PD + G;
+//! 3. **compensate**: `T_m(k+1) = sat(T_c(k) + g·NN(T_in(k), θ̇_r(k)))` (Eq. 12, [`Compensator`])
+//!    with `T_in = T_m(k) − g_j/n` (or `T_m`), bounded by the friction envelope and the torque limit;
+//! 4. **drive**: per physics step, the engine moves the links under the drive springs toward θ_r/n,
+//!    then each rotor steps under `T_m(k)` against the link torque
+//!    `K(θ_r/n − q) + D(θ̇_r/n − q̇)` with the Gomes-Rosa friction ([`ElasticDrive`]);
+//! 5. **check**: after every physics step, a non-finite or runaway q, q̇ or θ̇_r stops the run with
+//!    the time, the joint and the quantity.
+//!
+//! An ideal joint (no drive model, [`crate::model::IdealServo`]) skips stages 2-4's drive: its
+//! servo spring pulls toward `q_ref(t + dt) + τ_ff/K` at every physics step, and it records the
+//! servo's torque (link side) as its motor torque, with no control torque, network or friction.
+//!
+//! Recording and metrics are outside: they read [`ArmState::sample`] after the step.
+//!
+//! [`Compensator`]: armsim_control::Compensator
+//! [`ElasticDrive`]: armsim_actuator::ElasticDrive
+
+#![allow(clippy::needless_range_loop)] // per-joint loops index the model's and the state's arrays
+
+use armsim_actuator::Sense;
+use armsim_control::{BlowUp, CompensationMode, ReferencePhase};
+use armsim_dynamics::{gravity, rnea};
+
+use crate::engine::LinkEngine;
+use crate::model::ArmModel;
+use crate::state::{ArmState, JointSample};
+
+/// Link speed beyond which a joint has run away \[rad/s\].
+pub const RUNAWAY_LINK_VELOCITY: f64 = 100.0;
+/// A rotor has run away beyond this multiple of its speed limit (the drive's input-speed rating).
+pub const RUNAWAY_ROTOR_SPEED_FACTOR: f64 = 2.0;
+
+/// `gains[j][sense]`: the fuzzy gain of joint j in each rotation sense (index 0 = +, 1 = −).
+pub type Gains = [[f64; 2]];
+
+/// The index of a sense in [`Gains`].
+pub fn sense_index(s: Sense) -> usize {
+    match s {
+        Sense::Pos => 0,
+        Sense::Neg => 1,
+    }
+}
+
+/// Advances `state` by one control period in `mode`; `gains` multiply the network output in
+/// nn_fuzzy (and are ignored otherwise).
+pub fn step(
+    model: &ArmModel,
+    state: &mut ArmState,
+    engine: &mut dyn LinkEngine,
+    mode: CompensationMode,
+    gains: &Gains,
+) -> Result<(), BlowUp> {
+    let t = state.time(model);
+    sense(model, state, engine, state.trajectory_time(model));
+    control_and_compensate(model, state, mode, gains);
+    drive(model, state, engine, t, state.trajectory_time(model))?;
+    for (c, next) in state.compensators.iter_mut().zip(&state.next_motor_torque) {
+        c.motor_torque = *next;
+    }
+    state.period += 1;
+    Ok(())
+}
+
+/// Stage 1: q, q̇, g(q), the segment and each joint's current move sense, at trajectory time `t`.
+fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64) {
+    state.segment = model.trajectory.segment_at(t);
+    let seg = &model.trajectory.segments[state.segment];
+    state.q.copy_from_slice(engine.q());
+    state.qd.copy_from_slice(engine.qd());
+    gravity(
+        &model.multibody,
+        &mut state.workspace,
+        &state.q,
+        &mut state.gravity_torque,
+    );
+    for j in 0..model.joints.len() {
+        let r = seg.moves[j].sample(t);
+        state.reference[j] = r;
+        state.holding[j] = t >= seg.motion_end || (r.velocity == 0.0 && r.acceleration == 0.0);
+        if seg.kind == "targets" {
+            // A minimum-jerk move takes its sense from the first instant of the segment.
+            if let Some(move_sense) = seg.senses[j] {
+                if t >= seg.start {
+                    state.sense[j] = move_sense;
+                }
+            }
+        } else if r.velocity.abs() > crate::trajectory::MOTION_SPEED {
+            // Other paths can reverse: the sense is the direction the reference moves in now.
+            state.sense[j] = Sense::of(r.velocity);
+        }
+    }
+    if model.settings.inverse_dynamics {
+        for j in 0..model.joints.len() {
+            state.q_ref[j] = state.reference[j].position;
+            state.qd_ref[j] = state.reference[j].velocity;
+            state.qdd_ref[j] = state.reference[j].acceleration;
+        }
+        rnea(
+            &model.multibody,
+            &mut state.workspace,
+            &state.q_ref,
+            &state.qd_ref,
+            &state.qdd_ref,
+            &mut state.feedforward_torque,
+        );
+        if model.joints.iter().any(|jt| jt.is_ideal()) {
+            gravity(
+                &model.multibody,
+                &mut state.workspace,
+                &state.q_ref,
+                &mut state.gravity_at_reference,
+            );
+        }
+    }
+}
+
+/// Stages 2 and 3: PD (+ G) and the compensation law, per joint.
+fn control_and_compensate(
+    model: &ArmModel,
+    state: &mut ArmState,
+    mode: CompensationMode,
+    gains: &Gains,
+) {
+    let settings = &model.settings;
+    for j in 0..model.joints.len() {
+        let jt = &model.joints[j];
+        let r = state.reference[j];
+        let (q, qd) = (state.q[j], state.qd[j]);
+        let e = r.position - q;
+        if jt.is_ideal() {
+            let rotor = state.rotors[j];
+            state.saturated[j] = false;
+            state.next_motor_torque[j] = state.compensators[j].motor_torque;
+            state.sample[j] = JointSample {
+                q_ref: r.position,
+                q,
+                e,
+                rotor_angle: rotor.angle,
+                rotor_velocity: rotor.velocity,
+                gain: 1.0,
+                ..JointSample::default()
+            };
+            continue;
+        }
+        let ng = jt.gear_ratio();
+        let load = state.gravity_torque[j] / ng;
+        let mut control = jt.pd.torque(e, r.velocity - qd);
+        if settings.inverse_dynamics {
+            control +=
+                state.feedforward_torque[j] / ng + jt.elastic.rotor_inertia * ng * r.acceleration;
+        } else if settings.gravity_feedforward {
+            control += load;
+        }
+        let (net, gain) = match mode {
+            CompensationMode::None => (None, 1.0),
+            CompensationMode::Nn => (jt.net.as_ref(), 1.0),
+            CompensationMode::NnFuzzy => (jt.net.as_ref(), gains[j][sense_index(state.sense[j])]),
+        };
+        let gain = if net.is_some() { gain } else { 1.0 };
+        let rotor = state.rotors[j];
+        let phase = if state.holding[j] && jt.bounds.rest.is_some() {
+            ReferencePhase::Holding
+        } else {
+            ReferencePhase::Moving
+        };
+        let comp = &mut state.compensators[j];
+        let applied = comp.motor_torque;
+        let next = comp.next_motor_torque(
+            net,
+            gain,
+            control,
+            rotor.velocity,
+            load,
+            settings.network_input,
+            &jt.bounds,
+            phase,
+        );
+        state.saturated[j] = comp.saturated;
+        state.next_motor_torque[j] = next;
+        state.sample[j] = JointSample {
+            q_ref: r.position,
+            q,
+            e,
+            rotor_angle: rotor.angle,
+            rotor_velocity: rotor.velocity,
+            motor_torque: applied,
+            control_torque: control,
+            network_input: comp.network_torque_input,
+            estimated_friction: comp.estimated_friction,
+            friction: 0.0,
+            gain,
+            branch: state.friction[j].branch.code(),
+        };
+    }
+}
+
+/// An ideal joint's servo set-point for the physics step from trajectory time `time` to
+/// `time + dt`: `(q_ref(time + dt) + τ_ff/K, (q_ref(time + dt) − q_ref(time))/dt)`, with
+/// `τ_ff = g_j(q) + M_jj q̈_ref(time)`, or with that feed-forward the reference's inverse dynamics
+/// less its gravity, plus g_j(q).
+///
+/// The velocity set-point is the reference's mean velocity over the step, because that is what the
+/// semi-implicit step's velocity is (`q⁺ = q + dt q̇⁺`): with q̇_ref(time + dt) instead, the damping
+/// would see a lag of q̈_ref dt/2 and hold the link q̈_ref dt² behind (2.6e-6 rad on the UR5's wrist).
+fn servo_target(model: &ArmModel, state: &ArmState, j: usize, time: f64, dt: f64) -> (f64, f64) {
+    let at = |t: f64| model.trajectory.segments[model.trajectory.segment_at(t)].moves[j].sample(t);
+    let (now, next) = (at(time), at(time + dt));
+    let jt = &model.joints[j];
+    let feedforward = if model.settings.inverse_dynamics {
+        // The reference's dynamics with the gravity of the arm as it is: where other joints lag
+        // their references, g_j(q_ref) would leave the servo (g_j(q) − g_j(q_ref))/K off.
+        state.feedforward_torque[j] - state.gravity_at_reference[j] + state.gravity_torque[j]
+    } else {
+        state.gravity_torque[j] + jt.link_inertia * now.acceleration
+    };
+    (
+        next.position + feedforward / jt.elastic.stiffness,
+        (next.position - now.position) / dt,
+    )
+}
+
+/// Stages 4 and 5: the physics sub-steps, links then rotors, each checked. `t` is the time and
+/// `t_trajectory` the trajectory's clock at the start of the period.
+fn drive(
+    model: &ArmModel,
+    state: &mut ArmState,
+    engine: &mut dyn LinkEngine,
+    t: f64,
+    t_trajectory: f64,
+) -> Result<(), BlowUp> {
+    let substeps = model.substeps();
+    let dt = model.settings.physics_dt;
+    let n = model.joints.len();
+    state.friction_sum.fill(0.0);
+    for s in 0..substeps {
+        for j in 0..n {
+            if model.joints[j].is_ideal() {
+                let (angle, velocity) =
+                    servo_target(model, state, j, t_trajectory + s as f64 * dt, dt);
+                state.rotors[j] = armsim_actuator::RotorState { angle, velocity };
+            }
+            let ng = model.joints[j].gear_ratio();
+            state.target_q[j] = state.rotors[j].angle / ng;
+            state.target_qd[j] = state.rotors[j].velocity / ng;
+        }
+        engine.step(&model.springs, &state.target_q, &state.target_qd, dt);
+        let (q, qd) = (engine.q(), engine.qd());
+        for j in 0..n {
+            let jt = &model.joints[j];
+            let rotor = &mut state.rotors[j];
+            if jt.is_ideal() {
+                // The servo's torque as the implicit step applied it (at the step's end state).
+                state.friction_sum[j] +=
+                    jt.elastic
+                        .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
+                continue;
+            }
+            let link_torque = jt
+                .elastic
+                .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
+            let (eval, _) = jt.elastic.rotor_step(
+                &jt.friction,
+                rotor,
+                state.compensators[j].motor_torque,
+                link_torque,
+                dt,
+            );
+            state.friction_sum[j] += eval.torque;
+            if eval.beyond_fit {
+                state.beyond_fit_steps[j] += 1;
+            }
+            state.friction[j] = eval;
+        }
+        check(model, state, engine, t + (s + 1) as f64 * dt)?;
+    }
+    for j in 0..n {
+        let mean = state.friction_sum[j] / substeps as f64;
+        if model.joints[j].is_ideal() {
+            state.sample[j].motor_torque = mean;
+        } else {
+            state.sample[j].friction = mean;
+        }
+    }
+    Ok(())
+}
+
+/// Stage 5: non-finite or runaway q, q̇ or θ̇_r.
+fn check(
+    model: &ArmModel,
+    state: &ArmState,
+    engine: &dyn LinkEngine,
+    time: f64,
+) -> Result<(), BlowUp> {
+    for j in 0..model.joints.len() {
+        let checks = [
+            ("link angle q", engine.q()[j], f64::INFINITY),
+            ("link velocity q̇", engine.qd()[j], RUNAWAY_LINK_VELOCITY),
+            (
+                "rotor velocity θ̇_r",
+                state.rotors[j].velocity,
+                RUNAWAY_ROTOR_SPEED_FACTOR * model.joints[j].rotor_speed_limit(),
+            ),
+        ];
+        for (quantity, value, limit) in checks {
+            if !value.is_finite() || value.abs() > limit {
+                return Err(BlowUp {
+                    time,
+                    joint: model.joints[j].name.clone(),
+                    quantity,
+                    value,
+                });
+            }
+        }
+    }
+    Ok(())
+}

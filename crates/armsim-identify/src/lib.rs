@@ -1,0 +1,59 @@
+//! `armsim identify`: the paper's §3 as a command. A drive's friction law (Eq. 3 per sense, θ̇_lim,
+//! and from them f_s*, f_lim and the slip slopes of Eqs. 5-7) fitted from a bench log, and the log
+//! itself synthesized from any actuator file to rehearse the protocol.
+//!
+//! - [`log`]: the CSV a bench writes (`t_s`, `motor_torque_Nm`, `rotor_velocity_rad_s`, optionally
+//!   `rotor_angle_rad`).
+//! - [`plateaus`]: segments of constant commanded torque and their stationary parts.
+//! - [`fit`]: least squares with standard errors; Eq. 3 per sense; θ̇_lim and the breakaway.
+//! - [`dynamic`]: Eq. 2 on any excitation, `T_at = T_m − I_eq θ̈_r`.
+//! - [`synthesize`]: a plateau log from the simulator, with an encoder and torque noise.
+//! - [`output`]: the identified actuator file and the report.
+//!
+//! It is **not** a general system-identification toolbox: it fits the one law armsim simulates.
+
+pub mod dynamic;
+pub mod fit;
+pub mod log;
+pub mod output;
+pub mod plateaus;
+pub mod synthesize;
+
+use std::path::PathBuf;
+
+/// Why identification stopped; every variant names the file.
+#[derive(Debug, thiserror::Error)]
+pub enum IdentifyError {
+    /// The log is malformed at a line.
+    #[error("{path}:{line}: {message}")]
+    Log {
+        /// The log.
+        path: PathBuf,
+        /// 1-based line (1 is the header).
+        line: usize,
+        /// What is wrong and what was expected.
+        message: String,
+    },
+    /// The log cannot give what the fit needs.
+    #[error("{path}: {message}")]
+    Insufficient {
+        /// The log.
+        path: PathBuf,
+        /// What is missing, and what the protocol must add.
+        message: String,
+    },
+    /// An actuator file (`--drive`, or the one synthesized from).
+    #[error(transparent)]
+    Actuator(#[from] armsim_control::ActuatorFileError),
+    /// The identified parameters do not make a valid law.
+    #[error("{path}: the identified friction is not a valid law: {message}")]
+    Invalid {
+        /// The log.
+        path: PathBuf,
+        /// The validation's message.
+        message: String,
+    },
+    /// An output could not be written.
+    #[error(transparent)]
+    Output(#[from] armsim_output::OutputError),
+}

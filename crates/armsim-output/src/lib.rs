@@ -1,0 +1,185 @@
+//! Output that is never half-written: files go to a temporary name and are renamed into place, and a
+//! run directory is staged beside its final name and renamed when complete. Also the CSV writer every
+//! table goes through, and the error of a report (a file or a plot).
+//!
+//! It is **not** a format library: what goes into the files is each subsystem's business.
+
+use std::fs;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use thiserror::Error;
+
+/// An output could not be written; names the path.
+#[derive(Debug, Error)]
+pub enum OutputError {
+    /// The target exists and `--force` was not given.
+    #[error("{0} already exists: choose another --out or pass --force to replace it")]
+    Exists(PathBuf),
+    /// An I/O error on `path`.
+    #[error("{path}: {source}")]
+    Io {
+        /// The path.
+        path: PathBuf,
+        /// The error.
+        source: std::io::Error,
+    },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> OutputError + '_ {
+    move |source| OutputError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+fn sibling(path: &Path, tag: &str) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    path.with_file_name(format!(".{name}.{tag}-{}", std::process::id()))
+}
+
+/// Writes `bytes` to `path` atomically (temporary sibling, then rename). Refuses to replace an
+/// existing file unless `force`.
+pub fn write_atomic(path: &Path, bytes: &[u8], force: bool) -> Result<(), OutputError> {
+    if path.exists() && !force {
+        return Err(OutputError::Exists(path.to_path_buf()));
+    }
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        fs::create_dir_all(parent).map_err(io_err(parent))?;
+    }
+    let tmp = sibling(path, "tmp");
+    let result = (|| {
+        let mut f = fs::File::create(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        fs::rename(&tmp, path)
+    })();
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result.map_err(io_err(path))
+}
+
+/// A run directory being written. Files go into a hidden staging directory next to the final one;
+/// [`StagedDir::commit`] renames it into place. Dropped without commit, the staging is removed and
+/// whatever stood at the final path is untouched.
+#[derive(Debug)]
+pub struct StagedDir {
+    target: PathBuf,
+    staging: PathBuf,
+    committed: bool,
+}
+
+impl StagedDir {
+    /// Prepares to write `target`. Fails at once if it exists and `force` is false.
+    pub fn create(target: &Path, force: bool) -> Result<Self, OutputError> {
+        if target.exists() && !force {
+            return Err(OutputError::Exists(target.to_path_buf()));
+        }
+        if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
+            fs::create_dir_all(parent).map_err(io_err(parent))?;
+        }
+        let staging = sibling(target, "partial");
+        if staging.exists() {
+            fs::remove_dir_all(&staging).map_err(io_err(&staging))?;
+        }
+        fs::create_dir_all(&staging).map_err(io_err(&staging))?;
+        Ok(StagedDir {
+            target: target.to_path_buf(),
+            staging,
+            committed: false,
+        })
+    }
+
+    /// Where files are written until commit.
+    pub fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// The final directory.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// A path inside the staging directory, creating its parent folders.
+    pub fn file(&self, relative: &str) -> Result<PathBuf, OutputError> {
+        let p = self.staging.join(relative);
+        if let Some(parent) = p.parent() {
+            fs::create_dir_all(parent).map_err(io_err(parent))?;
+        }
+        Ok(p)
+    }
+
+    /// Writes one file inside the staging directory.
+    pub fn write(&self, relative: &str, bytes: &[u8]) -> Result<(), OutputError> {
+        let p = self.file(relative)?;
+        fs::write(&p, bytes).map_err(io_err(&p))
+    }
+
+    /// Moves the staged directory to its final name, replacing an old one (only reachable with
+    /// `force`, checked at creation).
+    pub fn commit(mut self) -> Result<PathBuf, OutputError> {
+        let old = sibling(&self.target, "old");
+        let had_old = self.target.exists();
+        if had_old {
+            fs::rename(&self.target, &old).map_err(io_err(&self.target))?;
+        }
+        if let Err(e) = fs::rename(&self.staging, &self.target) {
+            if had_old {
+                let _ = fs::rename(&old, &self.target);
+            }
+            return Err(io_err(&self.target)(e));
+        }
+        if had_old {
+            let _ = fs::remove_dir_all(&old);
+        }
+        self.committed = true;
+        Ok(self.target.clone())
+    }
+}
+
+impl Drop for StagedDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+/// A CSV writer as armsim writes every CSV: `\n` line ends, records of any length.
+pub fn csv_writer<W: std::io::Write>(w: W) -> csv::Writer<W> {
+    csv::WriterBuilder::new()
+        .terminator(csv::Terminator::Any(b'\n'))
+        .flexible(true)
+        .from_writer(w)
+}
+
+/// CSV text (the `csv` crate, `\n` line ends) of a header and rows of already formatted fields.
+/// Fields with a comma, quote or line break are quoted; numbers never are.
+pub fn csv_bytes<I, R>(header: &[String], rows: I) -> Vec<u8>
+where
+    I: IntoIterator<Item = R>,
+    R: IntoIterator<Item = String>,
+{
+    let mut w = csv_writer(Vec::new());
+    // Writing to memory cannot fail: the only errors of csv::Writer<Vec<u8>> are I/O errors.
+    let _ = w.write_record(header);
+    for row in rows {
+        let _ = w.write_record(row.into_iter().collect::<Vec<_>>());
+    }
+    w.into_inner().unwrap_or_default()
+}
+
+/// Writing the report failed.
+#[derive(Debug, Error)]
+pub enum ReportError {
+    /// File output.
+    #[error(transparent)]
+    Output(#[from] OutputError),
+    /// A plot.
+    #[error(transparent)]
+    Plot(#[from] armsim_plot::PlotError),
+}
