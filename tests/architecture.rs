@@ -26,7 +26,11 @@ fn table() -> Vec<(String, BTreeSet<String>)> {
         else {
             continue; // the header and its rule
         };
-        assert_eq!(cells.len(), 4, "ARCHITECTURE.md row of {name}: four columns");
+        assert_eq!(
+            cells.len(),
+            4,
+            "ARCHITECTURE.md row of {name}: four columns"
+        );
         let deps = cells[3]
             .split(',')
             .map(str::trim)
@@ -42,7 +46,13 @@ fn table() -> Vec<(String, BTreeSet<String>)> {
 fn metadata() -> BTreeMap<String, BTreeSet<String>> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = std::process::Command::new(cargo)
-        .args(["metadata", "--format-version", "1", "--no-deps", "--offline"])
+        .args([
+            "metadata",
+            "--format-version",
+            "1",
+            "--no-deps",
+            "--offline",
+        ])
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
@@ -85,9 +95,9 @@ fn architecture_table_matches_the_crate_graph_and_points_one_way() {
         );
     }
     for (k, (name, deps)) in rows.iter().enumerate() {
-        let actual = graph
-            .get(name)
-            .unwrap_or_else(|| panic!("ARCHITECTURE.md lists {name}, which is not in the workspace"));
+        let actual = graph.get(name).unwrap_or_else(|| {
+            panic!("ARCHITECTURE.md lists {name}, which is not in the workspace")
+        });
         assert_eq!(
             deps, actual,
             "ARCHITECTURE.md's row of {name} against its Cargo.toml"
@@ -108,9 +118,18 @@ fn the_arm_knows_no_experiment_built_on_it() {
     // identification know no other experiment.
     let graph = metadata();
     let forbidden = [
-        ("armsim-arm", ["armsim-sweep", "armsim-robot", "armsim-paper"]),
-        ("armsim-paper", ["armsim-arm", "armsim-sweep", "armsim-identify"]),
-        ("armsim-identify", ["armsim-arm", "armsim-sweep", "armsim-paper"]),
+        (
+            "armsim-arm",
+            ["armsim-sweep", "armsim-robot", "armsim-paper"],
+        ),
+        (
+            "armsim-paper",
+            ["armsim-arm", "armsim-sweep", "armsim-identify"],
+        ),
+        (
+            "armsim-identify",
+            ["armsim-arm", "armsim-sweep", "armsim-paper"],
+        ),
     ];
     for (name, not) in forbidden {
         for n in not {

@@ -873,11 +873,12 @@ fn swinging(dir: &Path, mode: &str, rows: usize, amplitude: f64, errors: bool) -
         "wrist_2_joint",
         "wrist_3_joint",
     ];
-    let mut s = String::from("t_s");
+    use armsim_output::recording::{Column, TIME};
+    let mut s = String::from(TIME);
     for n in names {
-        s += &format!(",{n}.q_rad");
+        s += &format!(",{}", Column::LinkAngle.name(n));
         if errors {
-            s += &format!(",{n}.e_rad");
+            s += &format!(",{}", Column::Error.name(n));
         }
     }
     s.push('\n');

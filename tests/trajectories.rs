@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 use armsim_arm::engine::{FeatherstoneEngine, LinkEngine};
 use armsim_arm::experiment::{run_experiment, summarize, EngineFactory};
 use armsim_arm::setup::{prepare, rapier_engine, train_networks, ArmModel};
-use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+use armsim_arm::spec::{ExperimentSpec, Motion, DEFAULT_SPEC};
 use armsim_dynamics::{forward_kinematics, link_pose};
 use nalgebra::Vector3;
 
@@ -72,7 +72,9 @@ fn cartesian_references_stay_on_their_lines() {
     let dt = s.control_period;
     let mut checked = 0;
     for (k, seg) in s.trajectory.segments.iter().enumerate() {
-        let Some(c) = &seg.cartesian else { continue };
+        let Motion::Cartesian(c) = &seg.motion else {
+            continue;
+        };
         let r = &arm.trajectory.segments[k];
         let start = tool_position(&arm, &reference(&arm, k, r.start));
         let end = Vector3::from(c.to);

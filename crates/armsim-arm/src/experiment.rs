@@ -132,7 +132,7 @@ pub struct SegmentJoint {
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct SegmentSummary {
     /// `targets`, `waypoints`, `cartesian` or `file`.
-    pub kind: String,
+    pub kind: crate::spec::SegmentKind,
     /// Start of the motion \[s\] into the repetition (on the trajectory's clock, which a hold that
     /// goes on to settle delays).
     pub start_s: f64,
@@ -160,13 +160,13 @@ pub struct Summary {
     /// Robot name.
     pub robot: String,
     /// Engine.
-    pub engine: String,
+    pub engine: crate::engine::EngineKind,
     /// Physics step \[s\].
     pub dt: f64,
     /// Control period \[s\].
     pub control_period: f64,
     /// Modes run.
-    pub modes: Vec<String>,
+    pub modes: Vec<CompensationMode>,
     /// Per joint.
     pub joints: Vec<JointSummary>,
     /// The end effector of the tracking metrics (a link name).
@@ -427,10 +427,10 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             .sum::<f64>();
     Summary {
         robot: arm.model.name.clone(),
-        engine: spec.engine.name().to_string(),
+        engine: spec.engine,
         dt: spec.physics_dt,
         control_period: spec.control_period,
-        modes: spec.modes.iter().map(|m| m.name().to_string()).collect(),
+        modes: spec.modes.clone(),
         joints,
         end_effector: arm.model.links[arm.end_effector].name.clone(),
         segments: segment_summaries(arm, runs),
@@ -511,7 +511,7 @@ fn segment_summaries(arm: &ArmModel, runs: &[ModeRuns]) -> Vec<SegmentSummary> {
                 }
             }
             SegmentSummary {
-                kind: seg.kind.to_string(),
+                kind: seg.kind,
                 start_s: seg.start,
                 motion_end_s: seg.motion_end,
                 end_s: seg.end,

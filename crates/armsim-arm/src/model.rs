@@ -131,8 +131,8 @@ impl ArmJoint {
 /// A resolved segment of the trajectory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ResolvedSegment {
-    /// The segment's kind as the spec names it (`targets`, `waypoints`, `cartesian`, `file`).
-    pub kind: &'static str,
+    /// The segment's kind.
+    pub kind: crate::spec::SegmentKind,
     /// Per joint reference over the segment (at rest before its start, held after its motion).
     pub moves: Vec<JointPath>,
     /// End of the motion, start of the hold \[s\].

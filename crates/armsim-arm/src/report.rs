@@ -3,6 +3,7 @@
 
 use std::fmt::Write as _;
 
+use armsim_control::CompensationMode;
 use armsim_plot::{draw_png, Panel, Series, Style};
 
 use crate::experiment::{ModeRuns, Summary};
@@ -11,49 +12,13 @@ use armsim_output::ReportError;
 use armsim_output::StagedDir;
 
 fn csv_header(arm: &ArmModel) -> Vec<String> {
-    let mut h = vec![String::from("t_s")];
-    for j in &arm.joints {
-        for c in [
-            "q_ref_rad",
-            "q_rad",
-            "e_rad",
-            "theta_r_rad",
-            "rotor_velocity_rad_s",
-            "T_m_Nm",
-            "T_c_Nm",
-            "T_in_Nm",
-            "T_hat_at_Nm",
-            "T_at_Nm",
-            "g",
-            "friction_branch",
-        ] {
-            h.push(format!("{}.{c}", j.name));
-        }
-    }
-    h
+    let names: Vec<&str> = arm.joints.iter().map(|j| j.name.as_str()).collect();
+    armsim_output::recording::header(&names)
 }
 
 /// One recorded row: t, then per joint the twelve columns of [`csv_header`].
 fn csv_row(t: f64, row: &[crate::run::JointSample]) -> Vec<String> {
-    let e7 = |v: f64| format!("{v:.7e}");
-    let mut r = vec![format!("{t:.4}")];
-    for x in row {
-        r.extend([
-            e7(x.q_ref),
-            e7(x.q),
-            e7(x.e),
-            e7(x.rotor_angle),
-            e7(x.rotor_velocity),
-            e7(x.motor_torque),
-            e7(x.control_torque),
-            e7(x.network_input),
-            e7(x.estimated_friction),
-            e7(x.friction),
-            format!("{:.7}", x.gain),
-            x.branch.to_string(),
-        ]);
-    }
-    r
+    armsim_output::recording::row(t, row)
 }
 
 /// The most samples of one repetition kept in memory for the plots; longer repetitions are
@@ -373,7 +338,8 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             Some(v) if j.ideal => format!("{v:.1e}"),
             _ => fmt(x),
         };
-        let mut get = |m: &str| {
+        let mut get = |m: CompensationMode| {
+            let m = m.name();
             let e = j
                 .e_ss_deg
                 .get(m)
@@ -396,9 +362,9 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
                 mark(e.1, settled.1, &mut unsettled),
             )
         };
-        let (a, b) = get("none");
-        let (c, d) = get("nn");
-        let (e, f) = get("nn_fuzzy");
+        let (a, b) = get(CompensationMode::None);
+        let (c, d) = get(CompensationMode::Nn);
+        let (e, f) = get(CompensationMode::NnFuzzy);
         if j.ideal {
             let _ = writeln!(
                 r,
@@ -445,11 +411,11 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
     }
     if unsettled > 0 {
         let window = spec.steady_state_window;
-        let pd_unsettled = s.modes.iter().any(|m| m == "none")
+        let pd_unsettled = s.modes.contains(&CompensationMode::None)
             && s.segments.iter().any(|g| {
                 g.joints
                     .iter()
-                    .any(|j| j.settled.get("none") == Some(&false))
+                    .any(|j| j.settled.get(CompensationMode::None.name()) == Some(&false))
             });
         let tau: Vec<String> = arm
             .joints
@@ -577,7 +543,7 @@ fn hold_motion_paragraph(r: &mut String, s: &Summary) {
     let mut swing: Option<(f64, String, String)> = None;
     let (mut surplus, mut within_rms) = (Vec::new(), Vec::new());
     let mut any = false;
-    for mode in &s.modes {
+    for mode in s.modes.iter().map(|m| m.name()) {
         let (mut approaching, mut hunting) = (0usize, 0usize);
         for seg in &s.segments {
             for j in &seg.joints {
@@ -591,7 +557,7 @@ fn hold_motion_paragraph(r: &mut String, s: &Summary) {
                 hunting += 1;
                 if let Some(&a) = j.hold_swing_deg.get(mode) {
                     if swing.as_ref().is_none_or(|(b, _, _)| a > *b) {
-                        swing = Some((a, j.name.clone(), mode.clone()));
+                        swing = Some((a, j.name.clone(), mode.to_string()));
                     }
                 }
                 if let Some(&x) = j.compensation_surplus_nm.get(mode) {
@@ -674,7 +640,7 @@ fn hold_motion_paragraph(r: &mut String, s: &Summary) {
 fn hold_lengths_paragraph(r: &mut String, s: &Summary) {
     use crate::run::HoldEnd;
     let mut parts = Vec::new();
-    for mode in &s.modes {
+    for mode in s.modes.iter().map(|m| m.name()) {
         let mut ends = [0usize; 3];
         let (mut lo, mut hi) = (f64::INFINITY, 0.0_f64);
         for seg in &s.segments {
@@ -711,7 +677,7 @@ fn hold_lengths_paragraph(r: &mut String, s: &Summary) {
 /// The tracking during motion: per segment the end effector's error, per joint the RMS in motion
 /// and the nn_fuzzy / none ratios (of that RMS, and of the settled e_ss).
 fn motion_tables(r: &mut String, s: &Summary) {
-    let modes = &s.modes;
+    let modes: Vec<&str> = s.modes.iter().map(|m| m.name()).collect();
     let moving: Vec<(usize, &crate::experiment::SegmentSummary)> = s
         .segments
         .iter()
@@ -736,7 +702,7 @@ fn motion_tables(r: &mut String, s: &Summary) {
         let cells: Vec<String> = modes
             .iter()
             .map(
-                |m| match (g.end_effector_rms_mm.get(m), g.end_effector_max_mm.get(m)) {
+                |m| match (g.end_effector_rms_mm.get(*m), g.end_effector_max_mm.get(*m)) {
                     (Some(a), Some(b)) => format!("{a:.3} / {b:.3}"),
                     _ => "–".into(),
                 },
@@ -752,8 +718,10 @@ fn motion_tables(r: &mut String, s: &Summary) {
         );
     }
     let (Some(none), Some(fuzzy)) = (
-        modes.iter().find(|m| *m == "none"),
-        modes.iter().find(|m| *m == "nn_fuzzy"),
+        modes.iter().find(|m| **m == CompensationMode::None.name()),
+        modes
+            .iter()
+            .find(|m| **m == CompensationMode::NnFuzzy.name()),
     ) else {
         return;
     };
@@ -763,8 +731,8 @@ fn motion_tables(r: &mut String, s: &Summary) {
     );
     for j in &s.joints {
         let (a, b) = (
-            j.motion_rms_error_deg.get(none.as_str()),
-            j.motion_rms_error_deg.get(fuzzy.as_str()),
+            j.motion_rms_error_deg.get(*none),
+            j.motion_rms_error_deg.get(*fuzzy),
         );
         let rms_ratio = match (a, b) {
             (Some(a), Some(b)) if *a > 0.0 => Some(b / a),
@@ -835,7 +803,12 @@ fn ess_ratio(j: &crate::experiment::JointSummary, none: &str, fuzzy: &str) -> Op
 pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let spec = &arm.spec;
     let mut r = String::new();
-    let _ = writeln!(r, "# armsim run: {} on the {} engine\n", s.robot, s.engine);
+    let _ = writeln!(
+        r,
+        "# armsim run: {} on the {} engine\n",
+        s.robot,
+        s.engine.name()
+    );
     let _ = writeln!(
         r,
         "Physics step {} s, control period {} s, {} repetitions of {:.1} s{} per mode, feed-forward: {}, \

@@ -86,37 +86,145 @@ pub enum Feedforward {
     InverseDynamics,
 }
 
-/// One segment of the trajectory: a motion of one of four kinds, then a hold. Exactly one kind:
-/// `targets` (the default; empty targets hold still for `duration`), `waypoints`, `cartesian` or
-/// `file` (README, "Writing trajectories").
+/// One segment of the trajectory: a motion of one of four kinds ([`Motion`]), then a hold. In the
+/// TOML the kind is the key that is present: `targets` (the default; empty targets hold still for
+/// `duration`), `waypoints`, `cartesian` or `file` (docs/guide/trajectories.md); a segment with two is
+/// refused as it is parsed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(try_from = "SegmentToml", into = "SegmentToml")]
 pub struct Segment {
     /// Duration of the motion \[s\]. Required for `targets` and `cartesian`; not allowed for
     /// `waypoints` (the last `at`) or `file` (the file's last time).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub duration: Option<f64>,
     /// Hold after the motion \[s\]; e_ss is measured over the end of it. Required.
     pub hold: f64,
     /// When set, the hold goes on past `hold` until every joint that moved in the segment has
     /// settled over its e_ss window, or hunts (a limit cycle, which waiting does not end), for at
     /// most this long in all \[s\]. Unset (the default): the hold lasts `hold`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub hold_max: Option<f64>,
+    /// What moves.
+    pub motion: Motion,
+}
+
+/// What a segment moves.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Motion {
     /// Absolute joint targets \[rad\] reached by a minimum-jerk move; joints not listed stay where
-    /// they are.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
-    pub targets: BTreeMap<String, f64>,
+    /// they are (none listed: the arm holds still for the segment's duration).
+    Targets(BTreeMap<String, f64>),
     /// Timed joint-space waypoints, passed through by a clamped cubic spline (C² inside, at rest at
     /// the segment's ends).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub waypoints: Vec<Waypoint>,
+    Waypoints(Vec<Waypoint>),
     /// A straight line or an arc of a link's origin in the world frame, orientation held.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub cartesian: Option<CartesianSpec>,
+    Cartesian(CartesianSpec),
     /// A recorded joint path: a CSV with `t_s` and one column per joint name, relative to the spec.
+    File(PathBuf),
+}
+
+/// A segment's kind, as the spec and summary.json name it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SegmentKind {
+    /// `targets`: a minimum-jerk move to joint targets.
+    Targets,
+    /// `waypoints`: a spline through timed joint waypoints.
+    Waypoints,
+    /// `cartesian`: a line or an arc of a link's origin.
+    Cartesian,
+    /// `file`: a recorded joint path.
+    File,
+}
+
+impl SegmentKind {
+    /// The kind's name in the spec: `targets`, `waypoints`, `cartesian` or `file`.
+    pub fn name(self) -> &'static str {
+        match self {
+            SegmentKind::Targets => "targets",
+            SegmentKind::Waypoints => "waypoints",
+            SegmentKind::Cartesian => "cartesian",
+            SegmentKind::File => "file",
+        }
+    }
+}
+
+impl std::fmt::Display for SegmentKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A segment as written in the TOML: every kind's key optional, at most one of them present.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SegmentToml {
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub file: Option<PathBuf>,
+    duration: Option<f64>,
+    hold: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    hold_max: Option<f64>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    targets: BTreeMap<String, f64>,
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    waypoints: Vec<Waypoint>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    cartesian: Option<CartesianSpec>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    file: Option<PathBuf>,
+}
+
+impl TryFrom<SegmentToml> for Segment {
+    type Error = String;
+
+    fn try_from(t: SegmentToml) -> Result<Self, String> {
+        let mut motions = Vec::new();
+        if !t.targets.is_empty() {
+            motions.push(Motion::Targets(t.targets));
+        }
+        if !t.waypoints.is_empty() {
+            motions.push(Motion::Waypoints(t.waypoints));
+        }
+        if let Some(c) = t.cartesian {
+            motions.push(Motion::Cartesian(c));
+        }
+        if let Some(f) = t.file {
+            motions.push(Motion::File(f));
+        }
+        if motions.len() > 1 {
+            return Err(
+                "this segment mixes kinds: give one of `targets`, `waypoints`, `cartesian` or `file`"
+                    .into(),
+            );
+        }
+        Ok(Segment {
+            duration: t.duration,
+            hold: t.hold,
+            hold_max: t.hold_max,
+            motion: motions
+                .pop()
+                .unwrap_or_else(|| Motion::Targets(BTreeMap::new())),
+        })
+    }
+}
+
+impl From<Segment> for SegmentToml {
+    fn from(s: Segment) -> Self {
+        let mut t = SegmentToml {
+            duration: s.duration,
+            hold: s.hold,
+            hold_max: s.hold_max,
+            targets: BTreeMap::new(),
+            waypoints: Vec::new(),
+            cartesian: None,
+            file: None,
+        };
+        match s.motion {
+            Motion::Targets(x) => t.targets = x,
+            Motion::Waypoints(x) => t.waypoints = x,
+            Motion::Cartesian(x) => t.cartesian = Some(x),
+            Motion::File(x) => t.file = Some(x),
+        }
+        t
+    }
 }
 
 /// One timed waypoint of a `waypoints` segment.
@@ -158,16 +266,13 @@ pub struct CartesianSpec {
 }
 
 impl Segment {
-    /// The segment's kind, as the spec names it.
-    pub fn kind(&self) -> &'static str {
-        if !self.waypoints.is_empty() {
-            "waypoints"
-        } else if self.cartesian.is_some() {
-            "cartesian"
-        } else if self.file.is_some() {
-            "file"
-        } else {
-            "targets"
+    /// The segment's kind.
+    pub fn kind(&self) -> SegmentKind {
+        match self.motion {
+            Motion::Targets(_) => SegmentKind::Targets,
+            Motion::Waypoints(_) => SegmentKind::Waypoints,
+            Motion::Cartesian(_) => SegmentKind::Cartesian,
+            Motion::File(_) => SegmentKind::File,
         }
     }
 }
@@ -645,21 +750,7 @@ impl ExperimentSpec {
         let field =
             |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
         let at = |f: &str| format!("trajectory.segments[{k}].{f}");
-        let kinds = [
-            !seg.targets.is_empty(),
-            !seg.waypoints.is_empty(),
-            seg.cartesian.is_some(),
-            seg.file.is_some(),
-        ];
-        if kinds.iter().filter(|x| **x).count() > 1 {
-            return Err(SetupError::Conflict {
-                spec: source.into(),
-                message: format!(
-                    "`trajectory.segments[{k}]` mixes kinds: give one of `targets`, `waypoints`, `cartesian` or `file`"
-                ),
-            });
-        }
-        let needs_duration = matches!(seg.kind(), "targets" | "cartesian");
+        let needs_duration = matches!(seg.kind(), SegmentKind::Targets | SegmentKind::Cartesian);
         match (seg.duration, needs_duration) {
             (None, true) => {
                 return Err(field(
@@ -674,7 +765,11 @@ impl ExperimentSpec {
                     message: format!(
                         "`trajectory.segments[{k}].duration` = {d}: a `{}` segment takes its duration from {}; remove `duration`",
                         seg.kind(),
-                        if seg.kind() == "file" { "the file" } else { "its last `at`" }
+                        if seg.kind() == SegmentKind::File {
+                            "the file"
+                        } else {
+                            "its last `at`"
+                        }
                     ),
                 })
             }
@@ -714,18 +809,21 @@ impl ExperimentSpec {
                 ));
             }
         }
-        for (name, q) in &seg.targets {
-            if !q.is_finite() {
-                return Err(field(
-                    &at(&format!("targets.{name}")),
-                    q,
-                    "a finite angle [rad]",
-                ));
+        match &seg.motion {
+            Motion::Targets(targets) => {
+                for (name, q) in targets {
+                    if !q.is_finite() {
+                        return Err(field(
+                            &at(&format!("targets.{name}")),
+                            q,
+                            "a finite angle [rad]",
+                        ));
+                    }
+                }
             }
-        }
-        validate_waypoints(source, k, &seg.waypoints)?;
-        if let Some(c) = &seg.cartesian {
-            validate_cartesian(source, k, c)?;
+            Motion::Waypoints(waypoints) => validate_waypoints(source, k, waypoints)?,
+            Motion::Cartesian(c) => validate_cartesian(source, k, c)?,
+            Motion::File(_) => {}
         }
         Ok(())
     }
@@ -775,10 +873,10 @@ impl ExperimentSpec {
     pub fn repetition_time(&self) -> Option<f64> {
         let mut t = self.trajectory.rest;
         for seg in &self.trajectory.segments {
-            let motion = match seg.kind() {
-                "waypoints" => seg.waypoints.last().map(|w| w.at).unwrap_or(0.0),
-                "file" => return None,
-                _ => seg.duration.unwrap_or(0.0),
+            let motion = match &seg.motion {
+                Motion::Waypoints(w) => w.last().map(|w| w.at).unwrap_or(0.0),
+                Motion::File(_) => return None,
+                Motion::Targets(_) | Motion::Cartesian(_) => seg.duration.unwrap_or(0.0),
             };
             t += motion + seg.hold_max.unwrap_or(seg.hold);
         }
@@ -837,8 +935,8 @@ impl ExperimentSpec {
             .map(|(k, v)| (k.clone(), absolute(self.spec_dir.join(v))))
             .collect();
         for seg in &mut s.trajectory.segments {
-            if let Some(f) = &seg.file {
-                seg.file = Some(absolute(self.spec_dir.join(f)));
+            if let Motion::File(f) = &mut seg.motion {
+                *f = absolute(self.spec_dir.join(&*f));
             }
         }
         s

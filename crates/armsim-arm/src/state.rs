@@ -8,34 +8,8 @@ use armsim_dynamics::{gravity, Workspace};
 use crate::engine::LinkEngine;
 use crate::model::ArmModel;
 
-/// Per joint values of one control instant, as recorded.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct JointSample {
-    /// q_ref \[rad\].
-    pub q_ref: f64,
-    /// q \[rad\].
-    pub q: f64,
-    /// e = q_ref − q \[rad\].
-    pub e: f64,
-    /// θ_r \[rad\].
-    pub rotor_angle: f64,
-    /// θ̇_r \[rad/s\].
-    pub rotor_velocity: f64,
-    /// T_m applied over the period \[N·m\].
-    pub motor_torque: f64,
-    /// T_c \[N·m\].
-    pub control_torque: f64,
-    /// T_in, the network's torque input \[N·m\].
-    pub network_input: f64,
-    /// T̂_at \[N·m\].
-    pub estimated_friction: f64,
-    /// T_at, mean over the period \[N·m\].
-    pub friction: f64,
-    /// g on the network output.
-    pub gain: f64,
-    /// Friction branch code at the end of the period.
-    pub branch: u8,
-}
+/// Per joint values of one control instant, as recorded (the recording's row, armsim-output).
+pub use armsim_output::recording::JointSample;
 
 /// The state of the arm between control periods.
 pub struct ArmState {

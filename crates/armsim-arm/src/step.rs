@@ -81,7 +81,7 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
         let r = seg.moves[j].sample(t);
         state.reference[j] = r;
         state.holding[j] = t >= seg.motion_end || (r.velocity == 0.0 && r.acceleration == 0.0);
-        if seg.kind == "targets" {
+        if seg.kind == crate::spec::SegmentKind::Targets {
             // A minimum-jerk move takes its sense from the first instant of the segment.
             if let Some(move_sense) = seg.senses[j] {
                 if t >= seg.start {

@@ -4,6 +4,7 @@
 //! Also measures what the reference asks of each drive ([`TrajectoryNeeds`]): the sizing check, the
 //! friction envelope and the networks' training range are derived from it.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use armsim_actuator::Sense;
@@ -15,7 +16,9 @@ use nalgebra::{Rotation3, Unit, Vector3};
 use crate::error::SetupError;
 use crate::model::{ArmJoint, ArmTrajectory, ResolvedSegment};
 use crate::setup::JointNames;
-use crate::spec::{CartesianPath, CartesianSpec, ExperimentSpec, Segment};
+use crate::spec::{
+    CartesianPath, CartesianSpec, ExperimentSpec, Motion, Segment, SegmentKind, Waypoint,
+};
 use armsim_dynamics::ik::{Ik, IkFailure};
 
 /// Check samples per second of motion (and at least [`MIN_CHECK_SAMPLES`] per segment).
@@ -67,11 +70,11 @@ pub(crate) fn resolve_trajectory(
     let mut t = spec.trajectory.rest;
     let mut at = home.to_vec();
     for (k, seg) in spec.trajectory.segments.iter().enumerate() {
-        let (moves, motion_end, cartesian_link) = match seg.kind() {
-            "waypoints" => waypoint_paths(seg, k, names, &at, t)?,
-            "cartesian" => cartesian_paths(spec, seg, k, names, multibody, &at, t)?,
-            "file" => file_paths(spec, seg, k, names, &at, t)?,
-            _ => target_paths(seg, k, names, &at, t)?,
+        let (moves, motion_end, cartesian_link) = match &seg.motion {
+            Motion::Waypoints(w) => waypoint_paths(w, k, names, &at, t)?,
+            Motion::Cartesian(c) => cartesian_paths(spec, seg, c, k, names, multibody, &at, t)?,
+            Motion::File(f) => file_paths(spec, seg, f, k, names, &at, t)?,
+            Motion::Targets(targets) => target_paths(seg, targets, k, names, &at, t)?,
         };
         let mut resolved = ResolvedSegment {
             kind: seg.kind(),
@@ -91,7 +94,7 @@ pub(crate) fn resolve_trajectory(
             segment: k,
         };
         check.along(&mut resolved, &mut needs)?;
-        if seg.kind() == "targets" {
+        if seg.kind() == SegmentKind::Targets {
             // A minimum-jerk move's sense is that of its displacement (as before the other kinds).
             for (j, mv) in resolved.moves.iter().enumerate() {
                 let d = mv.end_position() - at[j];
@@ -116,13 +119,14 @@ pub(crate) fn resolve_trajectory(
 /// A `targets` segment: one minimum-jerk move per joint.
 fn target_paths(
     seg: &Segment,
+    targets: &BTreeMap<String, f64>,
     k: usize,
     names: &JointNames,
     at: &[f64],
     t: f64,
 ) -> Result<(Vec<JointPath>, f64, Option<usize>), SetupError> {
     let mut to = at.to_vec();
-    for (name, q) in &seg.targets {
+    for (name, q) in targets {
         let j = names.index(name, &format!("trajectory.segments[{k}].targets"))?;
         names.within(j, *q, format!("`trajectory.segments[{k}].targets.{name}`"))?;
         to[j] = *q;
@@ -145,7 +149,7 @@ fn target_paths(
 /// A `waypoints` segment: a clamped cubic spline per joint through the current pose and every
 /// waypoint (unlisted joints keep their last value).
 fn waypoint_paths(
-    seg: &Segment,
+    waypoints: &[Waypoint],
     k: usize,
     names: &JointNames,
     at: &[f64],
@@ -154,7 +158,7 @@ fn waypoint_paths(
     let n = at.len();
     let mut times = vec![t];
     let mut values: Vec<Vec<f64>> = at.iter().map(|q| vec![*q]).collect();
-    for (w, p) in seg.waypoints.iter().enumerate() {
+    for (w, p) in waypoints.iter().enumerate() {
         times.push(t + p.at);
         for v in values.iter_mut() {
             let last = *v.last().expect("the start value");
@@ -189,12 +193,12 @@ fn spline(
 fn file_paths(
     spec: &ExperimentSpec,
     seg: &Segment,
+    file: &Path,
     k: usize,
     names: &JointNames,
     at: &[f64],
     t: f64,
 ) -> Result<(Vec<JointPath>, f64, Option<usize>), SetupError> {
-    let file = seg.file.as_ref().expect("a file segment");
     let path = spec.spec_dir.join(file);
     let RecordedPath { times, columns } = read_recorded_path(&path, names)?;
     let shown = path.display().to_string();
@@ -330,16 +334,17 @@ struct RecordedPath {
 }
 
 /// A `cartesian` segment: IK at every control instant of a minimum-jerk time law along the path.
+#[allow(clippy::too_many_arguments)] // the segment, its path, and where and when it starts
 fn cartesian_paths(
     spec: &ExperimentSpec,
     seg: &Segment,
+    c: &CartesianSpec,
     k: usize,
     names: &JointNames,
     multibody: &Multibody,
     at: &[f64],
     t: f64,
 ) -> Result<(Vec<JointPath>, f64, Option<usize>), SetupError> {
-    let c = seg.cartesian.as_ref().expect("a cartesian segment");
     let model = names.model;
     let link = model.link_index(&c.link).ok_or_else(|| {
         SetupError::field(

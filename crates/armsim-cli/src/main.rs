@@ -15,6 +15,8 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 mod bench;
+#[cfg(test)]
+mod doc_check;
 mod dynamics_cmd;
 mod identify_cmd;
 mod inspect;

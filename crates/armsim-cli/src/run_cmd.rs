@@ -10,6 +10,7 @@ use armsim_arm::experiment::{run_experiment_to, summarize, EngineFactory};
 use armsim_arm::report::write_experiment;
 use armsim_arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
 use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+use armsim_control::CompensationMode;
 use armsim_output::StagedDir;
 
 /// Builds an engine of `kind` for `arm` at home.
@@ -156,7 +157,7 @@ pub fn run(
     println!(
         "armsim run: {} on {}, {} ({} networks from the cache) -> {}{}",
         summary.robot,
-        summary.engine,
+        summary.engine.name(),
         source,
         cached.iter().filter(|c| **c).count(),
         dir.display(),
@@ -185,9 +186,9 @@ pub fn run(
 fn print_summary(summary: &armsim_arm::experiment::Summary) {
     println!("  e_ss [deg] at the last repetition        none +/-            nn +/-         nn_fuzzy +/-       g +/-");
     for j in &summary.joints {
-        let get = |m: &str| {
+        let get = |m: CompensationMode| {
             j.e_ss_deg
-                .get(m)
+                .get(m.name())
                 .map(|x| {
                     (
                         x.pos.last().copied().flatten(),
@@ -202,9 +203,9 @@ fn print_summary(summary: &armsim_arm::experiment::Summary) {
             Some(v) => format!("{v:>8.4}"),
         };
         let gain = |x: Option<&f64>| if j.ideal { f(None) } else { f(x.copied()) };
-        let (a, b) = get("none");
-        let (c, d) = get("nn");
-        let (e, g) = get("nn_fuzzy");
+        let (a, b) = get(CompensationMode::None);
+        let (c, d) = get(CompensationMode::Nn);
+        let (e, g) = get(CompensationMode::NnFuzzy);
         println!(
             "  {:<22} {:<5} {} {}  {} {}  {} {}  {} {}",
             j.name,

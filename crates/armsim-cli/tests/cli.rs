@@ -424,9 +424,10 @@ fn render_refuses_bad_options_and_renders_a_recorded_run() {
         "wrist_2_joint",
         "wrist_3_joint",
     ];
-    let mut text = String::from("t_s");
+    use armsim_output::recording::{Column, TIME};
+    let mut text = String::from(TIME);
     for j in joints {
-        text += &format!(",{j}.q_rad");
+        text += &format!(",{}", Column::LinkAngle.name(j));
     }
     text.push('\n');
     for k in 0..=100 {

@@ -4,6 +4,8 @@
 //!
 //! It is **not** a format library: what goes into the files is each subsystem's business.
 
+pub mod recording;
+
 use std::fs;
 use std::io::Write;
 use std::path::{Path, PathBuf};

@@ -3,6 +3,8 @@
 
 use std::path::{Path, PathBuf};
 
+use armsim_output::recording::{Column, TIME};
+
 use crate::error::RenderError;
 
 /// Joint angles over time.
@@ -105,27 +107,30 @@ impl Recording {
             .iter()
             .map(str::to_string)
             .collect();
-        if header.first().map(String::as_str) != Some("t_s") {
+        if header.first().map(String::as_str) != Some(TIME) {
             return Err(bad(1, "expected the first column `t_s`".into()));
         }
         let cols: Vec<(usize, String)> = header
             .iter()
             .enumerate()
-            .filter_map(|(i, h)| Some((i, h.strip_suffix(".q_rad")?.to_string())))
+            .filter_map(|(i, h)| match Column::of(h) {
+                Some((joint, Column::LinkAngle)) => Some((i, joint.to_string())),
+                _ => None,
+            })
             .collect();
         if cols.is_empty() {
             return Err(bad(1, "no `JOINT.q_rad` column".into()));
         }
         let e_cols: Option<Vec<usize>> = cols
             .iter()
-            .map(|(_, name)| header.iter().position(|h| *h == format!("{name}.e_rad")))
+            .map(|(_, name)| header.iter().position(|h| *h == Column::Error.name(name)))
             .collect();
         let ref_cols: Option<Vec<usize>> = cols
             .iter()
             .map(|(_, name)| {
                 header
                     .iter()
-                    .position(|h| *h == format!("{name}.q_ref_rad"))
+                    .position(|h| *h == Column::ReferenceAngle.name(name))
             })
             .collect();
         let mut times = Vec::new();

@@ -209,7 +209,7 @@ pub fn metrics(s: &Summary, dead_band: f64) -> BTreeMap<String, Value> {
     let mut m = BTreeMap::new();
     let fuzzy = CompensationMode::NnFuzzy.name();
     for (j, joint) in s.joints.iter().enumerate() {
-        for mode in &s.modes {
+        for mode in s.modes.iter().map(|m| m.name()) {
             let key = |name: &str| format!("{}.{mode}.{name}", joint.name);
             let (pos, neg) = joint
                 .e_ss_deg
@@ -285,7 +285,7 @@ pub fn metrics(s: &Summary, dead_band: f64) -> BTreeMap<String, Value> {
             }
         }
     }
-    for mode in &s.modes {
+    for mode in s.modes.iter().map(|m| m.name()) {
         let worst = |f: &dyn Fn(&armsim_arm::experiment::SegmentSummary) -> Option<f64>| {
             s.segments
                 .iter()

@@ -7,6 +7,7 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+use armsim_control::CompensationMode;
 use armsim_plot::{draw_png, Panel, Series, Style};
 use serde_json::Value;
 
@@ -108,7 +109,8 @@ pub fn write_report(
                 .collect()
         })
         .unwrap_or_default();
-    let modes: Vec<String> = spec.modes.iter().map(|m| m.name().to_string()).collect();
+    let modes: Vec<CompensationMode> = spec.modes.clone();
+    let mode_names: Vec<&str> = modes.iter().map(|m| m.name()).collect();
     let band = spec.fuzzy_dead_band_deg;
     let mut md = String::new();
     let count = |s: PointStatus| points.iter().filter(|p| p.status == s).count();
@@ -128,7 +130,7 @@ pub fn write_report(
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default(),
         spec.engine.name(),
-        modes.join(", "),
+        mode_names.join(", "),
         count(PointStatus::Ok),
         count(PointStatus::Refused),
         count(PointStatus::BlowUp),
@@ -211,7 +213,7 @@ pub fn write_report(
         }
         md.push('\n');
     }
-    let has_fuzzy = modes.iter().any(|m| m == "nn_fuzzy");
+    let has_fuzzy = modes.contains(&CompensationMode::NnFuzzy);
     if has_fuzzy {
         verdict_section(&mut md, points, &joints, axes, band);
     }
@@ -331,7 +333,7 @@ fn verdict_section(
             points
                 .iter()
                 .filter(|p| verdict(p, j) == Some(Verdict::Outside))
-                .filter_map(|p| worst_e_ss(p, j, "nn_fuzzy"))
+                .filter_map(|p| worst_e_ss(p, j, CompensationMode::NnFuzzy.name()))
                 .map(|(w, _)| w - band)
                 .collect(),
         );
@@ -400,14 +402,19 @@ fn verdict_section(
 }
 
 /// Quantiles of each joint's settled worst |e_ss| and RMS error over the points, per mode.
-fn error_section(md: &mut String, ok: &[&PointResult], joints: &[String], modes: &[String]) {
+fn error_section(
+    md: &mut String,
+    ok: &[&PointResult],
+    joints: &[String],
+    modes: &[CompensationMode],
+) {
     let _ = writeln!(
         md,
         "## Tracking over the points\n\nPer joint and mode: the 10%, 50% and 90% quantiles of the worst |e_ss| over the senses, from settled windows only (the unsettled ones are counted), and the median RMS tracking error of the last repetition.\n"
     );
     let _ = writeln!(md, "| joint | mode | settled | |e_ss| q10 [deg] | q50 | q90 | unsettled | RMS q50 [deg] |\n|---|---|---|---|---|---|---|---|");
     for j in joints {
-        for m in modes {
+        for m in modes.iter().map(|m| m.name()) {
             let all: Vec<(f64, bool)> = ok.iter().filter_map(|p| worst_e_ss(p, j, m)).collect();
             if all.is_empty() {
                 continue;
@@ -450,7 +457,7 @@ fn seed_section(
     md: &mut String,
     ok: &[&PointResult],
     joints: &[String],
-    modes: &[String],
+    modes: &[CompensationMode],
     axes: &[AxisColumn],
 ) -> Result<(), SweepError> {
     let Some(seed_axis) = axes.iter().find(|a| a.parameter == Parameter::Seed) else {
@@ -482,7 +489,7 @@ fn seed_section(
     let mut spreads: BTreeMap<(String, String), Vec<Spread>> = BTreeMap::new();
     for (key, members) in &groups {
         for j in joints {
-            for m in modes {
+            for m in modes.iter().map(|m| m.name()) {
                 let all: Vec<(f64, bool)> =
                     members.iter().filter_map(|p| worst_e_ss(p, j, m)).collect();
                 if all.is_empty() {
@@ -496,7 +503,7 @@ fn seed_section(
                 };
                 row.extend([
                     j.clone(),
-                    m.clone(),
+                    m.to_string(),
                     all.len().to_string(),
                     v.len().to_string(),
                 ]);
@@ -509,11 +516,10 @@ fn seed_section(
                 }
                 let _ = w.write_record(&row);
                 if v.len() >= 2 {
-                    spreads.entry((j.clone(), m.clone())).or_default().push((
-                        quantile(&v, 0.5),
-                        v[v.len() - 1] - v[0],
-                        key.clone(),
-                    ));
+                    spreads
+                        .entry((j.clone(), m.to_string()))
+                        .or_default()
+                        .push((quantile(&v, 0.5), v[v.len() - 1] - v[0], key.clone()));
                 }
             }
         }
@@ -581,7 +587,7 @@ fn joint_plot(
     path: &Path,
     ok: &[&PointResult],
     joint: &str,
-    modes: &[String],
+    modes: &[CompensationMode],
     axes: &[AxisColumn],
     band: f64,
 ) -> Result<(), SweepError> {
@@ -598,7 +604,7 @@ fn joint_plot(
             a.name.clone(),
             "RMS error [deg]",
         );
-        for (c, m) in modes.iter().enumerate() {
+        for (c, m) in modes.iter().map(|m| m.name()).enumerate() {
             let mut settled = Vec::new();
             let mut unsettled = Vec::new();
             let mut rms = Vec::new();
@@ -618,14 +624,14 @@ fn joint_plot(
                     rms.push((x, v));
                 }
             }
-            e = e.with(Series::line(m.clone(), settled, c).styled(Style::Markers));
+            e = e.with(Series::line(m, settled, c).styled(Style::Markers));
             if !unsettled.is_empty() {
                 e = e.with(
                     Series::line(format!("{m} (unsettled)"), unsettled, c)
                         .styled(Style::HollowMarkers),
                 );
             }
-            r = r.with(Series::line(m.clone(), rms, c).styled(Style::Markers));
+            r = r.with(Series::line(m, rms, c).styled(Style::Markers));
         }
         panels.push(e);
         panels.push(r);

@@ -1,0 +1,224 @@
+//! The docs against the code: every relative link in README.md, ARCHITECTURE.md and docs/ leads to a
+//! file (and a heading, where it names one); every `toml` block is TOML, and the spec, trajectory,
+//! sweep and actuator blocks parse as what they show; the outputs reference names every recording
+//! column and every key of the default experiment's summary. (The `armsim` command lines in the docs
+//! are parsed by the CLI's own parser: crates/armsim-cli/src/doc_check.rs.)
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+fn root() -> &'static Path {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+}
+
+/// README.md, ARCHITECTURE.md and every Markdown file under docs/, as (path, text).
+fn pages() -> Vec<(PathBuf, String)> {
+    let mut paths = vec![root().join("README.md"), root().join("ARCHITECTURE.md")];
+    let mut stack = vec![root().join("docs")];
+    while let Some(dir) = stack.pop() {
+        for e in std::fs::read_dir(&dir).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "md") {
+                paths.push(p);
+            }
+        }
+    }
+    paths.sort();
+    paths
+        .into_iter()
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            (p, text)
+        })
+        .collect()
+}
+
+/// The text outside fenced code blocks.
+fn prose(text: &str) -> String {
+    let mut out = String::new();
+    let mut code = false;
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") {
+            code = !code;
+            continue;
+        }
+        if !code {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The fenced blocks of language `lang`.
+fn blocks(text: &str, lang: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut current: Option<String> = None;
+    for line in text.lines() {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix("```") {
+            match current.take() {
+                Some(b) => out.push(b),
+                None if rest.trim() == lang => current = Some(String::new()),
+                None => current = Some(String::from("\u{0}")), // another language: dropped below
+            }
+            continue;
+        }
+        if let Some(b) = current.as_mut() {
+            b.push_str(line);
+            b.push('\n');
+        }
+    }
+    out.retain(|b| !b.starts_with('\u{0}'));
+    out
+}
+
+/// GitHub's anchor of a heading: lower case, punctuation dropped, spaces to hyphens.
+fn slug(heading: &str) -> String {
+    heading
+        .trim()
+        .to_lowercase()
+        .chars()
+        .filter(|c| c.is_alphanumeric() || *c == ' ' || *c == '-' || *c == '_')
+        .map(|c| if c == ' ' { '-' } else { c })
+        .collect()
+}
+
+fn anchors(text: &str) -> BTreeSet<String> {
+    prose(text)
+        .lines()
+        .filter_map(|l| l.strip_prefix('#'))
+        .map(|l| slug(l.trim_start_matches('#')))
+        .collect()
+}
+
+#[test]
+fn every_relative_link_leads_to_a_file_and_heading() {
+    let mut checked = 0;
+    for (page, text) in pages() {
+        let prose = prose(&text);
+        let mut rest = prose.as_str();
+        while let Some(i) = rest.find("](") {
+            rest = &rest[i + 2..];
+            let Some(end) = rest.find(')') else { break };
+            let target = &rest[..end];
+            rest = &rest[end..];
+            if target.contains("://") || target.starts_with("mailto:") || target.contains(' ') {
+                continue;
+            }
+            let (file, anchor) = match target.split_once('#') {
+                Some((f, a)) => (f, Some(a)),
+                None => (target, None),
+            };
+            let path = if file.is_empty() {
+                page.clone()
+            } else {
+                page.parent().unwrap().join(file)
+            };
+            assert!(
+                path.exists(),
+                "{}: the link ({target}) leads to no file",
+                page.display()
+            );
+            if let Some(a) = anchor {
+                let t = std::fs::read_to_string(&path).unwrap();
+                assert!(
+                    anchors(&t).contains(a),
+                    "{}: the link ({target}) names no heading of {}",
+                    page.display(),
+                    path.display()
+                );
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 40, "only {checked} links found");
+}
+
+#[test]
+fn every_toml_block_parses_as_what_it_shows() {
+    use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+    let mut kinds = BTreeSet::new();
+    for (page, text) in pages() {
+        for block in blocks(&text, "toml") {
+            let at = page.display().to_string();
+            let v: toml::Table = toml::from_str(&block)
+                .unwrap_or_else(|e| panic!("{at}: a toml block is not TOML: {e}\n{block}"));
+            if v.contains_key("trajectory") || v.contains_key("robot") {
+                // A whole spec.
+                ExperimentSpec::parse(&block, &at).unwrap_or_else(|e| panic!("{e}"));
+                kinds.insert("spec");
+            } else if v.contains_key("sweep") {
+                let spec = format!("{DEFAULT_SPEC}\n{block}");
+                armsim_sweep::spec::parse_sweep_spec(&spec, &at).unwrap_or_else(|e| panic!("{e}"));
+                kinds.insert("sweep");
+            } else if v.contains_key("drive") {
+                armsim_control::ActuatorFile::parse(&block, Path::new(&at))
+                    .unwrap_or_else(|e| panic!("{e}"));
+                kinds.insert("actuator");
+            } else if block.contains("[[trajectory.segments]]") || v.contains_key("trajectory") {
+                kinds.insert("segments");
+            } else if v.contains_key("joints") {
+                // An actuators.toml fragment: its per-joint tables.
+                let joints = v["joints"].as_table().unwrap();
+                assert!(!joints.is_empty(), "{at}");
+                kinds.insert("actuators");
+            } else {
+                kinds.insert("other");
+            }
+        }
+    }
+    for k in ["spec", "sweep", "actuator"] {
+        assert!(kinds.contains(k), "no {k} block found: {kinds:?}");
+    }
+}
+
+#[test]
+fn the_trajectory_guide_segments_run_on_the_default_robot() {
+    use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
+    let text = std::fs::read_to_string(root().join("docs/guide/trajectories.md")).unwrap();
+    let segments: Vec<String> = blocks(&text, "toml")
+        .into_iter()
+        .filter(|b| b.contains("[[trajectory.segments]]"))
+        .collect();
+    assert!(!segments.is_empty());
+    // The default spec with its segments replaced by the guide's.
+    let head = DEFAULT_SPEC
+        .split("[[trajectory.segments]]")
+        .next()
+        .unwrap();
+    for b in segments {
+        let spec = format!("{head}\n{b}");
+        let s = ExperimentSpec::parse(&spec, "docs/guide/trajectories.md")
+            .unwrap_or_else(|e| panic!("{e}"));
+        assert!(!s.trajectory.segments.is_empty());
+    }
+}
+
+#[test]
+fn the_outputs_reference_names_every_recording_column_and_summary_key() {
+    let text = std::fs::read_to_string(root().join("docs/reference/outputs.md")).unwrap();
+    for c in armsim_output::recording::Column::ALL {
+        let name = format!("`JOINT.{}`", c.suffix());
+        assert!(text.contains(&name), "outputs.md does not name {name}");
+    }
+    let pinned: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("tests/pinned/default_summary_featherstone.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    let keys =
+        |v: &serde_json::Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
+    let mut all = keys(&pinned);
+    all.extend(keys(&pinned["joints"][0]));
+    all.extend(keys(&pinned["segments"][0]));
+    all.extend(keys(&pinned["segments"][0]["joints"][0]));
+    for k in all {
+        assert!(
+            text.contains(&format!("`{k}`")),
+            "outputs.md does not name summary.json's `{k}`"
+        );
+    }
+}
