@@ -5,6 +5,7 @@ use thiserror::Error;
 /// A parameter that is not physical, naming its field (e.g. `drive.rotor_inertia`).
 #[derive(Debug, Clone, Error, PartialEq)]
 #[error("field `{field}` = {value}: expected {expected}")]
+#[non_exhaustive]
 pub struct ParamError {
     /// Dotted path of the offending field.
     pub field: String,

@@ -14,6 +14,14 @@ pub enum EngineKind {
 }
 
 impl EngineKind {
+    /// Every engine, in the order the CLI lists them.
+    pub const ALL: [EngineKind; 2] = [EngineKind::Rapier, EngineKind::Featherstone];
+
+    /// The engine `name` names (`rapier` or `featherstone`), if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|e| e.name() == name)
+    }
+
     /// `rapier` or `featherstone`.
     pub fn name(self) -> &'static str {
         match self {

@@ -222,6 +222,8 @@ pub fn run_experiment(
 
 /// Why a streamed experiment stopped.
 #[derive(Debug, thiserror::Error)]
+// Not `#[non_exhaustive]`: a run ends in one of these two ways, and callers (a sweep point) tell
+// them apart exhaustively: a blow-up is a result, an output error is not.
 pub enum ExperimentError {
     /// The simulation blew up.
     #[error(transparent)]

@@ -1,5 +1,6 @@
 //! `armsim bench dynamics [URDF] [--json]`: nanoseconds per call of FK, RNEA, gravity, CRBA, ABA.
 
+use std::path::PathBuf;
 use std::time::Instant;
 
 use armsim_dynamics::*;
@@ -296,7 +297,11 @@ impl armsim_arm::run::SampleSink for TimedSink {
 }
 
 /// `armsim bench soak [--seconds S] [--engine E] [--json]`.
-pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
+pub fn soak_cmd(
+    seconds: f64,
+    engine: armsim_arm::engine::EngineKind,
+    json: bool,
+) -> anyhow::Result<()> {
     use anyhow::anyhow;
     if !(seconds.is_finite() && (10.0..=86_400.0).contains(&seconds)) {
         return Err(anyhow!("--seconds {seconds}: expected 10 to 86400 s"));
@@ -380,4 +385,83 @@ pub fn soak_cmd(seconds: f64, engine: &str, json: bool) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// `armsim bench`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub what: BenchCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum BenchCommand {
+    /// Physics steps per second and real-time factor of an experiment's robot, both engines, with and
+    /// without compensation (one repetition each).
+    Sim {
+        /// The experiment spec [default: the built-in default experiment].
+        spec: Option<PathBuf>,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Frames per second of the headless renderer (render only; render + H.264 encode) at
+    /// 640x480 and 1280x720, for the default look and cheaper ones. "4x MSAA" is the post-process
+    /// smoothing pass on adapters without MSAA (wgpu's GL).
+    Render {
+        /// The URDF [default: robots/ur5/robot.urdf].
+        urdf: Option<PathBuf>,
+        /// Frames per case.
+        #[arg(long, default_value_t = 150)]
+        frames: usize,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Soak: one nn_fuzzy repetition of the default robot holding for a long time (default an hour
+    /// of simulated time) with its CSV streamed to a temporary folder; reports the peak memory
+    /// (VmHWM) and the real-time factor over the first and the last tenth of the run.
+    Soak {
+        /// Simulated time \[s\].
+        #[arg(long, default_value_t = 3600.0)]
+        seconds: f64,
+        /// `rapier` or `featherstone`.
+        #[arg(long, default_value = "featherstone", value_parser = crate::run_cmd::engine_parser())]
+        engine: armsim_arm::engine::EngineKind,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Sweep points per second with 1 and with 2 threads, on the same points one after the other
+    /// (networks trained before the clock starts); checks that both give identical results.
+    Sweep {
+        /// The sweep spec [default: assets/sweeps/bench.toml, built in].
+        spec: Option<PathBuf>,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Nanoseconds per call of FK, RNEA, gravity, CRBA and ABA.
+    Dynamics {
+        /// The URDF [default: robots/ur5/robot.urdf].
+        urdf: Option<PathBuf>,
+        /// Print JSON only.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `armsim bench …`.
+pub fn bench_cmd(what: BenchCommand) -> anyhow::Result<()> {
+    match what {
+        BenchCommand::Sim { spec, json } => sim_cmd(spec.as_deref(), json),
+        BenchCommand::Render { urdf, frames, json } => render_cmd(urdf, frames, json),
+        BenchCommand::Soak {
+            seconds,
+            engine,
+            json,
+        } => soak_cmd(seconds, engine, json),
+        BenchCommand::Sweep { spec, json } => crate::sweep_cmd::bench_sweep(spec.as_deref(), json),
+        BenchCommand::Dynamics { urdf, json } => dynamics_cmd(urdf, json),
+    }
 }

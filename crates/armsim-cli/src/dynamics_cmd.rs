@@ -1,7 +1,7 @@
 //! `armsim dynamics URDF --states STATES.json`: FK, Jacobian, RNEA, gravity, CRBA, ABA and energies
 //! for a list of states, as JSON.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use armsim_dynamics::*;
@@ -186,4 +186,29 @@ pub fn dynamics_cmd(
         None => print!("{text}"),
     }
     Ok(())
+}
+
+/// `armsim dynamics`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct DynamicsArgs {
+    /// The URDF.
+    pub urdf: PathBuf,
+    /// States: {"joint_names": [...], "states": [{"q", "qd", "qdd", "tau"}]}.
+    #[arg(long)]
+    pub states: PathBuf,
+    /// End-effector link [default: the last link of the longest chain].
+    #[arg(long)]
+    pub ee: Option<String>,
+    /// Where `package://NAME` is (repeatable): NAME=DIR.
+    #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
+    /// Gravity in the world frame, X,Y,Z [m/s²].
+    #[arg(long, value_parser = crate::robot_args::parse_vec3, default_value = "0,0,-9.81", allow_hyphen_values = true)]
+    pub gravity: [f64; 3],
+    /// Write the JSON here (atomically) instead of standard output.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace an existing --out file.
+    #[arg(long)]
+    pub force: bool,
 }

@@ -14,7 +14,7 @@ use armsim_identify::synthesize::{synthesize, Bench};
 use armsim_output::write_atomic;
 
 /// The options of `armsim identify`.
-pub struct IdentifyArgs<'a> {
+pub struct IdentifyJob<'a> {
     pub log: Option<&'a Path>,
     pub method: &'a str,
     pub drive: Option<&'a Path>,
@@ -37,7 +37,7 @@ fn base_file(drive: Option<&Path>) -> Result<ActuatorFile> {
     })
 }
 
-pub fn identify(a: IdentifyArgs<'_>) -> Result<()> {
+pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     if let Some(actuator) = a.synthesize {
         let out = a
             .out
@@ -165,4 +165,100 @@ pub fn identify(a: IdentifyArgs<'_>) -> Result<()> {
 /// The default differentiator window of the dynamic method \[s\].
 pub fn default_window() -> f64 {
     DEFAULT_WINDOW_S
+}
+
+/// `armsim identify`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct IdentifyArgs {
+    /// The log: CSV with t_s, motor_torque_Nm, rotor_velocity_rad_s (rotor_angle_rad optional).
+    pub log: Option<PathBuf>,
+    /// plateaus or dynamic.
+    #[arg(long, default_value = "plateaus", value_parser = ["plateaus", "dynamic"])]
+    pub method: String,
+    /// The drive (an actuator file): its drive, PD and training go into the output; the
+    /// dynamic method takes I_eq and θ̇_lim from it [default: the paper's drive].
+    #[arg(long)]
+    pub drive: Option<PathBuf>,
+    /// The actuator file to write [default: LOG.actuator.toml]; with --synthesize, the log.
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Also write report.md, fig2.png and residuals.png into this folder.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+    /// A plateau slower than this is stuck [rad/s] [default: found from the gap in the speeds].
+    #[arg(long)]
+    pub stuck_velocity: Option<f64>,
+    /// The dynamic method's differentiator window [s].
+    #[arg(long, default_value_t = crate::identify_cmd::default_window())]
+    pub window: f64,
+    /// Write a plateau log from this actuator file instead (the simulator, rigid load).
+    #[arg(long)]
+    pub synthesize: Option<PathBuf>,
+    /// --synthesize: encoder counts per rotor revolution.
+    #[arg(long, default_value_t = 4096)]
+    pub encoder_counts: u32,
+    /// --synthesize: torque noise, standard deviation as a fraction of the level.
+    #[arg(long, default_value_t = 0.01)]
+    pub torque_noise: f64,
+    /// --synthesize: the noise's seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// --synthesize: levels per sense beyond the fit's junction (to identify the continuation's
+    /// high-speed slope; each is held 20 of its slow time constants).
+    #[arg(long, default_value_t = 0)]
+    pub high_speed_levels: usize,
+    /// Replace existing outputs.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `armsim identify`: the arguments checked, then [`identify`].
+pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
+    let IdentifyArgs {
+        log,
+        method,
+        drive,
+        out,
+        report,
+        stuck_velocity,
+        window,
+        synthesize,
+        encoder_counts,
+        torque_noise,
+        seed,
+        high_speed_levels,
+        force,
+    } = a;
+    if !(torque_noise.is_finite() && (0.0..=1.0).contains(&torque_noise)) {
+        bail!("--torque-noise {torque_noise}: expected a fraction from 0 to 1");
+    }
+    if encoder_counts == 0 {
+        bail!("--encoder-counts 0: expected at least 1 count per revolution");
+    }
+    if !(window.is_finite() && window > 0.0) {
+        bail!("--window {window}: expected a positive time [s]");
+    }
+    if let Some(v) = stuck_velocity {
+        if !(v.is_finite() && v > 0.0) {
+            bail!("--stuck-velocity {v}: expected a positive speed [rad/s]");
+        }
+    }
+    identify(IdentifyJob {
+        log: log.as_deref(),
+        method: &method,
+        drive: drive.as_deref(),
+        out,
+        report,
+        stuck_velocity,
+        window,
+        synthesize: synthesize.as_deref(),
+        bench: armsim_identify::synthesize::Bench {
+            encoder_counts,
+            torque_noise,
+            seed,
+            high_speed_levels,
+            ..Default::default()
+        },
+        force,
+    })
 }

@@ -1,6 +1,7 @@
 //! `armsim inspect URDF [--json]`: the tree, the joints, the masses and the warnings.
 
 use std::fmt::Write as _;
+use std::path::PathBuf;
 
 use armsim_model::RobotModel;
 use serde_json::{json, Value};
@@ -129,4 +130,17 @@ pub fn inspect_cmd(
         print!("{}", inspect_text(&model));
     }
     Ok(())
+}
+
+/// `armsim inspect`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct InspectArgs {
+    /// The URDF.
+    pub urdf: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Where `package://NAME` is (repeatable): NAME=DIR.
+    #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
 }

@@ -174,7 +174,7 @@ pub fn snapshot(
 }
 
 /// Options of `armsim render`.
-pub struct RenderArgs<'a> {
+pub struct RenderJob<'a> {
     pub run_dir: &'a Path,
     pub out: Option<PathBuf>,
     pub fps: f64,
@@ -223,8 +223,8 @@ fn run_model(
             run_dir.display()
         )
     })?;
-    let mut spec = armsim_arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())
-        .map_err(|e| anyhow!(e))?;
+    let mut spec =
+        armsim_arm::spec::ExperimentSpec::parse(&text, &spec_path.display().to_string())?;
     if !spec.robot.exists() {
         if let Some(root) = crate::robot_args::default_urdf()
             .parent()
@@ -237,15 +237,15 @@ fn run_model(
     let source = spec
         .robot_source(&spec_path.display().to_string(), package_path)
         .map_err(|e| anyhow!("{e}; give the URDF or robot folder with --urdf"))?;
-    let locked = source.locked(&spec.locked).map_err(|e| anyhow!(e))?;
-    let model = source.load_model(locked).map_err(|e| anyhow!(e))?;
+    let locked = source.locked(&spec.locked)?;
+    let model = source.load_model(locked)?;
     for w in &model.warnings {
         eprintln!("warning: {w}");
     }
     Ok(model)
 }
 
-pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
+pub fn render(a: RenderJob<'_>, cancel: &AtomicBool) -> Result<()> {
     let size = parse_size(a.size)?;
     let spec = a.camera.spec()?;
     let encoder: EncoderKind = a.encoder.parse()?;
@@ -304,7 +304,7 @@ pub fn render(a: RenderArgs<'_>, cancel: &AtomicBool) -> Result<()> {
 
 /// The movie `a` asks for: its size, camera, rate, encoder, outputs and overlays, with `caption`.
 fn movie_job(
-    a: &RenderArgs<'_>,
+    a: &RenderJob<'_>,
     size: (u32, u32),
     camera: CameraSpec,
     encoder: EncoderKind,
@@ -345,7 +345,7 @@ fn repetition_of(csv: &Path) -> usize {
 
 /// `armsim render RUN_DIR --compare A,B`: the modes side by side.
 fn compare(
-    a: &RenderArgs<'_>,
+    a: &RenderJob<'_>,
     list: &str,
     size: (u32, u32),
     spec: CameraSpec,
@@ -457,4 +457,125 @@ pub fn print_stats(s: &MovieStats) {
 
 fn wgpu_backend_gl() -> armsim_render::Backend {
     armsim_render::Backend::Gl
+}
+
+/// `armsim snapshot`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct SnapshotArgs {
+    /// A URDF or a robot folder (its locked joints merged) [default: robots/ur5/robot.urdf].
+    pub urdf: Option<PathBuf>,
+    /// A joint angle, NAME=RAD (repeatable; other joints at 0).
+    #[arg(long = "q", value_parser = crate::render_cmd::parse_joint_value, allow_hyphen_values = true)]
+    pub q: Vec<(String, f64)>,
+    /// Where `package://NAME` is (repeatable): NAME=DIR.
+    #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
+    /// Image size, WIDTHxHEIGHT [px].
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    #[command(flatten)]
+    pub camera: crate::render_cmd::CameraArgs,
+    /// The PNG to write.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Replace an existing file.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `armsim render`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct RenderArgs {
+    /// The run directory.
+    pub run_dir: PathBuf,
+    /// The MP4 to write [default: RUN_DIR/video.mp4; none with only --frames].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Frames per second.
+    #[arg(long, default_value_t = 30.0)]
+    pub fps: f64,
+    /// Frame size, WIDTHxHEIGHT [px], even sides.
+    #[arg(long, default_value = "1280x720")]
+    pub size: String,
+    /// The compensation mode whose repetition is shown.
+    #[arg(long, default_value = "nn_fuzzy")]
+    pub mode: String,
+    /// The repetition (1-based) [default: the last].
+    #[arg(long)]
+    pub repetition: Option<usize>,
+    /// openh264 (built in) or ffmpeg (from PATH).
+    #[arg(long, default_value = "openh264")]
+    pub encoder: String,
+    /// Also write every frame as PNG into this folder.
+    #[arg(long)]
+    pub frames: Option<PathBuf>,
+    /// Playback speed (2: twice as fast).
+    #[arg(long, default_value_t = 1.0)]
+    pub speed: f64,
+    /// The robot's URDF or robot folder [default: the `robot` of RUN_DIR/spec.toml].
+    #[arg(long)]
+    pub urdf: Option<PathBuf>,
+    /// Where `package://NAME` is (repeatable): NAME=DIR.
+    #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+    pub package_path: Vec<(String, PathBuf)>,
+    #[command(flatten)]
+    pub camera: crate::render_cmd::CameraArgs,
+    /// No caption (time, mode, repetition) in the frames.
+    #[arg(long)]
+    pub no_overlay: bool,
+    /// No strip chart of the joints' tracking errors.
+    #[arg(long)]
+    pub no_chart: bool,
+    /// No translucent reference arm (q_ref) over the arm.
+    #[arg(long)]
+    pub no_ghost: bool,
+    /// No trail of the end effector's last 3 s.
+    #[arg(long)]
+    pub no_trail: bool,
+    /// Modes side by side, synchronised, e.g. none,nn_fuzzy (2 to 4; --mode is not used).
+    #[arg(long)]
+    pub compare: Option<String>,
+    /// Replace an existing video.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `armsim snapshot`.
+pub fn snapshot_cmd(a: SnapshotArgs) -> Result<()> {
+    snapshot(
+        &a.urdf.unwrap_or_else(crate::robot_args::default_urdf),
+        &a.package_path,
+        &a.q,
+        &a.size,
+        &a.camera,
+        &a.out,
+        a.force,
+    )
+}
+
+/// `armsim render`.
+pub fn render_cmd(a: RenderArgs, cancel: &AtomicBool) -> Result<()> {
+    render(
+        RenderJob {
+            run_dir: &a.run_dir,
+            out: a.out,
+            fps: a.fps,
+            size: &a.size,
+            mode: &a.mode,
+            repetition: a.repetition,
+            encoder: &a.encoder,
+            frames: a.frames,
+            speed: a.speed,
+            urdf: a.urdf,
+            package_path: &a.package_path,
+            camera: &a.camera,
+            overlay: !a.no_overlay,
+            no_chart: a.no_chart,
+            no_ghost: a.no_ghost,
+            no_trail: a.no_trail,
+            compare: a.compare.as_deref(),
+            force: a.force,
+        },
+        cancel,
+    )
 }

@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Context, Result};
+use anyhow::{Context, Result};
 use armsim_model::robot::resolve_robot;
 use armsim_model::RobotModel;
 
@@ -39,11 +39,10 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
 /// Loads a robot folder (its URDF, package paths and locked joints) or a URDF, with the package
 /// paths; prints warnings to stderr when `warn`.
 pub fn load(robot: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
-    let source = resolve_robot(robot, None, package_paths, &[], false).map_err(|e| anyhow!(e))?;
-    let locked = source.locked(&Default::default()).map_err(|e| anyhow!(e))?;
+    let source = resolve_robot(robot, None, package_paths, &[], false)?;
+    let locked = source.locked(&Default::default())?;
     let model = source
         .load_model(locked)
-        .map_err(|e| anyhow!(e))
         .with_context(|| format!("loading {}", source.urdf.display()))?;
     if warn {
         for w in &model.warnings {

@@ -3,7 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, bail, Result};
+use anyhow::{bail, Result};
 use armsim_robot::init::{check_robot, plan_robot, write_robot_folder, InitOptions};
 
 /// Parses `NAME=VALUE` with a number.
@@ -19,7 +19,7 @@ pub fn parse_named_value(s: &str) -> Result<(String, f64), String> {
 }
 
 /// Options of `armsim robot init`.
-pub struct InitArgs<'a> {
+pub struct InitJob<'a> {
     pub urdf: &'a Path,
     pub package_path: &'a [(String, PathBuf)],
     pub out: Option<PathBuf>,
@@ -29,7 +29,7 @@ pub struct InitArgs<'a> {
     pub force: bool,
 }
 
-pub fn init(a: InitArgs<'_>) -> Result<()> {
+pub fn init(a: InitJob<'_>) -> Result<()> {
     if !(a.gear_ratio.is_finite() && a.gear_ratio >= 1.0) {
         bail!(
             "--gear-ratio {}: expected a ratio of at least 1",
@@ -43,10 +43,9 @@ pub fn init(a: InitArgs<'_>) -> Result<()> {
         velocity: a.velocity.iter().cloned().collect::<BTreeMap<_, _>>(),
         ..InitOptions::default()
     };
-    let mut plan = plan_robot(a.urdf, &options).map_err(|e| anyhow!(e))?;
+    let mut plan = plan_robot(a.urdf, &options)?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(&plan.model.name));
-    let written =
-        write_robot_folder(&mut plan, &out, a.package_path, a.force).map_err(|e| anyhow!(e))?;
+    let written = write_robot_folder(&mut plan, &out, a.package_path, a.force)?;
     println!(
         "armsim robot init: {} ({} drives{}) -> {}",
         plan.model.name,
@@ -90,7 +89,7 @@ pub fn check(
     package_path: &[(String, PathBuf)],
     json: bool,
 ) -> Result<()> {
-    let checks = check_robot(robot, actuators, package_path, 1e-3).map_err(|e| anyhow!(e))?;
+    let checks = check_robot(robot, actuators, package_path, 1e-3)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&checks)?);
     } else {
@@ -165,4 +164,85 @@ pub fn check(
         );
     }
     Ok(())
+}
+
+/// `armsim robot`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct RobotArgs {
+    #[command(subcommand)]
+    pub what: RobotCommand,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum RobotCommand {
+    /// Write a robot folder for a URDF (never copied): actuators.toml sized from the URDF,
+    /// experiment.toml, README.md; prismatic joints locked (and what mimics them), a mimic of a
+    /// drive coupled to it.
+    Init {
+        /// The URDF.
+        urdf: PathBuf,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// The robot folder to write [default: ./<robot name>].
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Gear ratio of every drive.
+        #[arg(long, default_value_t = 100.0)]
+        gear_ratio: f64,
+        /// A joint's effort limit where the URDF has none (repeatable): NAME=N·m, link side.
+        #[arg(long, value_parser = crate::robot_cmd::parse_named_value)]
+        effort: Vec<(String, f64)>,
+        /// A joint's velocity limit where the URDF has none (repeatable): NAME=RAD_PER_S.
+        #[arg(long, value_parser = crate::robot_cmd::parse_named_value)]
+        velocity: Vec<(String, f64)>,
+        /// Replace an existing folder.
+        #[arg(long)]
+        force: bool,
+    },
+    /// Check a robot folder's drives: gravity load against the torque limit, torsion modes against
+    /// the step, friction size, the networks' expected range. Exits non-zero on a drive that cannot
+    /// hold its load.
+    Check {
+        /// A robot folder, or a URDF with --actuators.
+        robot: PathBuf,
+        /// The actuators file [default: the folder's actuators.toml].
+        #[arg(long)]
+        actuators: Option<PathBuf>,
+        /// Where `package://NAME` is (repeatable): NAME=DIR.
+        #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
+        package_path: Vec<(String, PathBuf)>,
+        /// Print JSON.
+        #[arg(long)]
+        json: bool,
+    },
+}
+
+/// `armsim robot init|check`.
+pub fn robot_cmd(what: RobotCommand) -> Result<()> {
+    match what {
+        RobotCommand::Init {
+            urdf,
+            package_path,
+            out,
+            gear_ratio,
+            effort,
+            velocity,
+            force,
+        } => init(InitJob {
+            urdf: &urdf,
+            package_path: &package_path,
+            out,
+            gear_ratio,
+            effort: &effort,
+            velocity: &velocity,
+            force,
+        }),
+        RobotCommand::Check {
+            robot,
+            actuators,
+            package_path,
+            json,
+        } => check(&robot, actuators.as_deref(), &package_path, json),
+    }
 }

@@ -41,7 +41,10 @@ pub fn check_engine(arm: &ArmModel) -> Result<()> {
 }
 
 /// Loads and resolves a spec (the built-in default when `path` is None).
-pub fn load_spec(path: Option<&Path>, engine: Option<&str>) -> Result<(ExperimentSpec, String)> {
+pub fn load_spec(
+    path: Option<&Path>,
+    engine: Option<EngineKind>,
+) -> Result<(ExperimentSpec, String)> {
     let (text, source) = match path {
         Some(p) => (
             std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?,
@@ -52,16 +55,14 @@ pub fn load_spec(path: Option<&Path>, engine: Option<&str>) -> Result<(Experimen
             "assets/experiments/default.toml (built in)".to_string(),
         ),
     };
-    let mut spec = ExperimentSpec::parse(&text, &source).map_err(|e| anyhow!(e))?;
+    let mut spec = ExperimentSpec::parse(&text, &source)?;
     // A spec's relative `file` paths are read beside it; the built-in default's from the current
     // directory (the repository root).
     if let Some(dir) = path.and_then(Path::parent) {
         spec.spec_dir = dir.to_path_buf();
     }
-    match engine {
-        Some("rapier") => spec.engine = EngineKind::Rapier,
-        Some("featherstone") => spec.engine = EngineKind::Featherstone,
-        _ => {}
+    if let Some(e) = engine {
+        spec.engine = e;
     }
     Ok((spec, source))
 }
@@ -69,7 +70,7 @@ pub fn load_spec(path: Option<&Path>, engine: Option<&str>) -> Result<(Experimen
 pub fn run(
     spec_path: Option<&Path>,
     out: Option<PathBuf>,
-    engine: Option<&str>,
+    engine: Option<EngineKind>,
     force: bool,
     cancel: &AtomicBool,
 ) -> Result<()> {
@@ -327,4 +328,28 @@ pub fn bench_sim(spec_path: Option<&Path>) -> Result<serde_json::Value> {
         }
     }
     Ok(serde_json::Value::Object(out))
+}
+
+/// `armsim run`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct RunArgs {
+    /// The experiment spec (TOML) [default: assets/experiments/default.toml, built in].
+    pub spec: Option<PathBuf>,
+    /// Output directory [default: runs/run-<timestamp>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override the spec's engine.
+    #[arg(long, value_parser = engine_parser())]
+    pub engine: Option<EngineKind>,
+    /// Replace an existing output directory.
+    #[arg(long)]
+    pub force: bool,
+}
+
+/// `--engine`: the engines' names as the possible values, parsed to an [`EngineKind`].
+pub fn engine_parser() -> impl clap::builder::TypedValueParser<Value = EngineKind> {
+    use clap::builder::TypedValueParser as _;
+    clap::builder::PossibleValuesParser::new(EngineKind::ALL.map(EngineKind::name)).map(|name| {
+        EngineKind::from_name(&name).unwrap_or_else(|| unreachable!("a possible value"))
+    })
 }

@@ -4,7 +4,7 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use anyhow::{anyhow, bail, Context, Result};
+use anyhow::{bail, Context, Result};
 use armsim_arm::setup::default_cache_dir;
 use armsim_sweep::merge::{merge, rerun_commands};
 use armsim_sweep::runner::{plan, shard_index, SweepDir};
@@ -15,7 +15,7 @@ fn load(spec: &Path) -> Result<(SweepExperiment, String)> {
     let text = std::fs::read_to_string(spec)
         .with_context(|| format!("{}: cannot read", spec.display()))?;
     let source = spec.display().to_string();
-    let mut s = parse_sweep_spec(&text, &source).map_err(|e| anyhow!(e))?;
+    let mut s = parse_sweep_spec(&text, &source)?;
     if let Some(dir) = spec.parent() {
         s.base.spec_dir = dir.to_path_buf();
     }
@@ -218,10 +218,7 @@ pub fn bench_sweep(spec: Option<&Path>, json: bool) -> Result<()> {
         None => {
             let text = armsim_sweep::spec::BENCH_SWEEP;
             let source = "assets/sweeps/bench.toml (built in)".to_string();
-            (
-                parse_sweep_spec(text, &source).map_err(|e| anyhow!(e))?,
-                source,
-            )
+            (parse_sweep_spec(text, &source)?, source)
         }
     };
     let manifest = plan(&s, &source, 1)?;
@@ -275,4 +272,98 @@ pub fn bench_sweep(spec: Option<&Path>, json: bool) -> Result<()> {
         );
     }
     Ok(())
+}
+
+/// `armsim sweep`'s arguments.
+#[derive(Debug, clap::Args)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    pub action: Option<SweepCommand>,
+    /// The sweep spec (an experiment spec with a [sweep] table): plan it in one shard, run
+    /// every point on this machine, merge. Rerun the same command to resume.
+    pub spec: Option<PathBuf>,
+    /// The sweep folder [default: runs/sweep-<spec name>].
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Replace a folder that holds another sweep (its points are removed).
+    #[arg(long)]
+    pub force: bool,
+    /// Threads [default: one per core].
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+#[derive(Debug, clap::Subcommand)]
+pub enum SweepCommand {
+    /// Plan a sweep in K shards: write DIR/manifest.json (the points and their shards).
+    Plan {
+        /// The sweep spec.
+        spec: PathBuf,
+        /// The number of shards (point i goes to shard i mod K).
+        #[arg(long, default_value_t = 1)]
+        shards: usize,
+        /// The sweep folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Replace a folder that holds another sweep (its points are removed).
+        #[arg(long)]
+        force: bool,
+    },
+    /// Run one shard's points that have no result yet (idempotent).
+    Run {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// The shard [default: $SLURM_ARRAY_TASK_ID, else $JOB_COMPLETION_INDEX].
+        #[arg(long)]
+        shard: Option<usize>,
+        /// Threads [default: one per core].
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+    /// Collect the points: results.jsonl, results.csv, seed_quantiles.csv, report.md, plots/.
+    /// Names missing points and the commands that rerun them.
+    Merge {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// Merge even with points missing (the report names them).
+        #[arg(long)]
+        partial: bool,
+    },
+    /// Points done per shard.
+    Status {
+        /// The sweep folder.
+        dir: PathBuf,
+        /// Print only the number of shards (for job scripts).
+        #[arg(long)]
+        shards: bool,
+    },
+}
+
+/// `armsim sweep`: a spec here, or one of the cluster subcommands.
+pub fn sweep_cmd(a: SweepArgs, cancel: &AtomicBool) -> Result<()> {
+    match (a.action, a.spec) {
+        (
+            Some(SweepCommand::Plan {
+                spec,
+                shards,
+                out,
+                force,
+            }),
+            _,
+        ) => plan_cmd(&spec, shards, &out, force),
+        (
+            Some(SweepCommand::Run {
+                dir,
+                shard,
+                threads,
+            }),
+            _,
+        ) => run_shard(&dir, shard, threads, cancel),
+        (Some(SweepCommand::Merge { dir, partial }), _) => merge_cmd(&dir, partial),
+        (Some(SweepCommand::Status { dir, shards }), _) => status_cmd(&dir, shards),
+        (None, Some(spec)) => sweep_here(&spec, a.out, a.force, a.threads, cancel),
+        (None, None) => bail!(
+            "give a sweep spec (`armsim sweep SPEC`) or one of plan, run, merge, status (`armsim sweep --help`)"
+        ),
+    }
 }

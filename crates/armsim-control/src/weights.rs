@@ -48,6 +48,7 @@ pub struct ActuatorFile {
 
 /// Why an actuator or weights file could not be used; every variant names the file.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ActuatorFileError {
     /// The file could not be read.
     #[error("{path}: cannot read: {error}")]

@@ -23,6 +23,7 @@ use std::path::PathBuf;
 
 /// Why identification stopped; every variant names the file.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum IdentifyError {
     /// The log is malformed at a line.
     #[error("{path}:{line}: {message}")]

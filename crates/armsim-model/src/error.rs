@@ -26,6 +26,7 @@ impl fmt::Display for Location {
 /// A model could not be built. One line: `file:line: <element name="...">: what is wrong`.
 #[derive(Debug, Clone, Error, PartialEq)]
 #[error("{location}: {element}: {message}")]
+#[non_exhaustive]
 pub struct ModelError {
     /// File and line.
     pub location: Location,

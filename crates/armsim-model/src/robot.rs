@@ -30,6 +30,7 @@ pub struct RobotFile {
 
 /// What went wrong finding a robot.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RobotError {
     /// The robot path is neither a robot folder nor a URDF.
     #[error("`robot` = {robot:?}: {message}")]

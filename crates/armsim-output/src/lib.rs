@@ -14,6 +14,7 @@ use thiserror::Error;
 
 /// An output could not be written; names the path.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum OutputError {
     /// The target exists and `--force` was not given.
     #[error("{0} already exists: choose another --out or pass --force to replace it")]
@@ -177,6 +178,7 @@ where
 
 /// Writing the report failed.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum ReportError {
     /// File output.
     #[error(transparent)]

@@ -156,6 +156,7 @@ pub struct PaperOutput {
 
 /// Why the reproduction stopped.
 #[derive(Debug, Error)]
+#[non_exhaustive]
 pub enum PaperError {
     /// A parameter is not physical.
     #[error(transparent)]

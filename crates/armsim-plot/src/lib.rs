@@ -25,6 +25,7 @@ fn register_font() {
 /// A plotting failure (the backend's message).
 #[derive(Debug, Error)]
 #[error("cannot draw {path}: {message}")]
+#[non_exhaustive]
 pub struct PlotError {
     /// The file being drawn.
     pub path: String,

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 /// Everything that can go wrong while rendering or encoding.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum RenderError {
     /// No wgpu adapter could be created.
     #[error(

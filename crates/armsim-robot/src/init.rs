@@ -59,6 +59,7 @@ impl Default for InitOptions {
 
 /// Why `robot init` cannot size a robot.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum InitError {
     /// Loading the URDF.
     #[error(transparent)]

@@ -25,6 +25,7 @@ use armsim_output::{write_atomic, OutputError};
 
 /// Why a sweep command stopped.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum SweepError {
     /// The spec or the base experiment is wrong.
     #[error(transparent)]
