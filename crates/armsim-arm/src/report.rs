@@ -329,7 +329,6 @@ fn fmt(x: Option<f64>) -> String {
 
 /// The e_ss table (unsettled windows marked, with PD's time constant) and the fuzzy updates' status.
 fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
-    let spec = &arm.spec;
     let _ = writeln!(r, "| joint | friction | none + | none − | nn + | nn − | nn×fuzzy + | nn×fuzzy − | g + | g − |\n|---|---|---|---|---|---|---|---|---|---|");
     let mut unsettled = 0usize;
     for j in &s.joints {
@@ -382,78 +381,9 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
             fmt(j.gain.neg.last().copied())
         );
     }
-    let ideal: Vec<String> = arm
-        .joints
-        .iter()
-        .filter_map(|jt| {
-            jt.ideal.map(|servo| {
-                format!(
-                    "`{}` (K = {:.3e} N·m/rad, D = {:.3e} N·m·s/rad)",
-                    jt.name, servo.stiffness, servo.damping
-                )
-            })
-        })
-        .collect();
-    if !ideal.is_empty() {
-        let _ = writeln!(
-            r,
-            "\nIdeal joints, position servos without a drive model (no rotor, friction, network or fuzzy gain; critically \
-             damped at ω = {:.0} rad/s, with {} as feed-forward): {}. Their errors are the servo's; they \
-             are outside the modes' comparison.",
-            crate::model::IDEAL_SERVO_BANDWIDTH_STEPS / spec.physics_dt,
-            if arm.settings.inverse_dynamics {
-                "the reference's inverse dynamics, its gravity taken at the arm's pose"
-            } else {
-                "the gravity and M_jj·q̈_ref"
-            },
-            ideal.join(", ")
-        );
-    }
+    ideal_paragraph(r, arm);
     if unsettled > 0 {
-        let window = spec.steady_state_window;
-        let pd_unsettled = s.modes.contains(&CompensationMode::None)
-            && s.segments.iter().any(|g| {
-                g.joints
-                    .iter()
-                    .any(|j| j.settled.get(CompensationMode::None.name()) == Some(&false))
-            });
-        let tau: Vec<String> = arm
-            .joints
-            .iter()
-            .filter(|jt| jt.is_drive())
-            .map(|jt| {
-                let slip = jt
-                    .friction
-                    .slip_coefficient(armsim_actuator::Sense::Pos)
-                    .max(jt.friction.slip_coefficient(armsim_actuator::Sense::Neg));
-                format!("{} {:.0} s", jt.name, slip * jt.gear_ratio() / jt.pd.kp)
-            })
-            .collect();
-        let holds = spec.trajectory.segments.iter().map(|g| g.hold);
-        let (lo, hi) = holds.fold((f64::INFINITY, 0.0_f64), |(lo, hi), h| {
-            (lo.min(h), hi.max(h))
-        });
-        let hold = if hi > lo {
-            format!("{lo}–{hi}")
-        } else {
-            format!("{lo}")
-        };
-        let _ = write!(
-            r,
-            "\n\\* {unsettled} of these windows had not settled: the rotor was not stuck through the last {window} s and the \
-             error drifted by more than {drift}° over it, so the figure is not a steady-state error.",
-            drift = crate::run::SETTLED_DRIFT_DEG,
-        );
-        if pd_unsettled {
-            let _ = write!(
-                r,
-                " PD alone approaches slowly: a rotor sliding in the slip branch (friction `c_slip·θ̇_r`, the slip slope \
-                 `T_at(θ̇_lim)/θ̇_lim`) under `T_c = Kp·e` closes the error as a first-order lag with time constant \
-                 τ = c_slip·n/Kp: {} here, against holds of {hold} s.",
-                tau.join(", "),
-            );
-        }
-        let _ = writeln!(r);
+        unsettled_note(r, arm, s, unsettled);
     }
     hold_motion_paragraph(r, s);
     hold_lengths_paragraph(r, s);
@@ -491,6 +421,89 @@ fn ess_table(r: &mut String, arm: &ArmModel, s: &Summary) {
         );
         gain_paths(r, s);
     }
+}
+
+/// The ideal joints, where the robot has any: what their servo is and that they are outside the
+/// comparison.
+fn ideal_paragraph(r: &mut String, arm: &ArmModel) {
+    let spec = &arm.spec;
+    let ideal: Vec<String> = arm
+        .joints
+        .iter()
+        .filter_map(|jt| {
+            jt.ideal.map(|servo| {
+                format!(
+                    "`{}` (K = {:.3e} N·m/rad, D = {:.3e} N·m·s/rad)",
+                    jt.name, servo.stiffness, servo.damping
+                )
+            })
+        })
+        .collect();
+    if !ideal.is_empty() {
+        let _ = writeln!(
+            r,
+            "\nIdeal joints, position servos without a drive model (no rotor, friction, network or fuzzy gain; critically \
+             damped at ω = {:.0} rad/s, with {} as feed-forward): {}. Their errors are the servo's; they \
+             are outside the modes' comparison.",
+            crate::model::IDEAL_SERVO_BANDWIDTH_STEPS / spec.physics_dt,
+            if arm.settings.inverse_dynamics {
+                "the reference's inverse dynamics, its gravity taken at the arm's pose"
+            } else {
+                "the gravity and M_jj·q̈_ref"
+            },
+            ideal.join(", ")
+        );
+    }
+}
+
+/// The note under the e_ss table when `unsettled` of its windows had not settled, with PD alone's
+/// time constants where PD alone is among them.
+fn unsettled_note(r: &mut String, arm: &ArmModel, s: &Summary, unsettled: usize) {
+    let spec = &arm.spec;
+    let window = spec.steady_state_window;
+    let pd_unsettled = s.modes.contains(&CompensationMode::None)
+        && s.segments.iter().any(|g| {
+            g.joints
+                .iter()
+                .any(|j| j.settled.get(CompensationMode::None.name()) == Some(&false))
+        });
+    let tau: Vec<String> = arm
+        .joints
+        .iter()
+        .filter(|jt| jt.is_drive())
+        .map(|jt| {
+            let slip = jt
+                .friction
+                .slip_coefficient(armsim_actuator::Sense::Pos)
+                .max(jt.friction.slip_coefficient(armsim_actuator::Sense::Neg));
+            format!("{} {:.0} s", jt.name, slip * jt.gear_ratio() / jt.pd.kp)
+        })
+        .collect();
+    let holds = spec.trajectory.segments.iter().map(|g| g.hold);
+    let (lo, hi) = holds.fold((f64::INFINITY, 0.0_f64), |(lo, hi), h| {
+        (lo.min(h), hi.max(h))
+    });
+    let hold = if hi > lo {
+        format!("{lo}–{hi}")
+    } else {
+        format!("{lo}")
+    };
+    let _ = write!(
+        r,
+        "\n\\* {unsettled} of these windows had not settled: the rotor was not stuck through the last {window} s and the \
+         error drifted by more than {drift}° over it, so the figure is not a steady-state error.",
+        drift = crate::run::SETTLED_DRIFT_DEG,
+    );
+    if pd_unsettled {
+        let _ = write!(
+            r,
+            " PD alone approaches slowly: a rotor sliding in the slip branch (friction `c_slip·θ̇_r`, the slip slope \
+             `T_at(θ̇_lim)/θ̇_lim`) under `T_c = Kp·e` closes the error as a first-order lag with time constant \
+             τ = c_slip·n/Kp: {} here, against holds of {hold} s.",
+            tau.join(", "),
+        );
+    }
+    let _ = writeln!(r);
 }
 
 /// Every gain that moved, with its path over the repetitions.

@@ -74,22 +74,14 @@ pub fn actuator_toml(base: &ActuatorFile, id: &Identified, log: &Path, method: &
     out
 }
 
-/// Writes report.md, fig2.png and residuals.png into `dir`.
-pub fn write_report(
-    dir: &Path,
+/// report.md: the plateaus, the fit per sense with its standard errors, what the simulator derives
+/// from it, and the continuation's slope.
+fn report_markdown(
     log: &Path,
     plateaus: &[Plateau],
     id: &Identified,
-    force: bool,
-) -> Result<(), IdentifyError> {
-    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
-        path: dir.to_path_buf(),
-        source,
-    })?;
-    let model = FrictionModel::new(id.params).map_err(|e| IdentifyError::Invalid {
-        path: log.to_path_buf(),
-        message: e.to_string(),
-    })?;
+    model: &FrictionModel,
+) -> String {
     let count = |k: PlateauKind| plateaus.iter().filter(|p| p.kind == k).count();
     let mut md = String::new();
     let _ = writeln!(md, "# Friction identified from {}\n", log.display());
@@ -171,7 +163,11 @@ pub fn write_report(
         }
     }
     let _ = writeln!(md, "Plots: `fig2.png` (the stationary points, the fitted law per sense, the band), `residuals.png`.");
-    write_atomic(&dir.join("report.md"), md.as_bytes(), force)?;
+    md
+}
+
+/// Fig. 2 (the stationary points, the fitted law per sense and the band) and the residuals.
+fn plots(plateaus: &[Plateau], model: &FrictionModel) -> (Panel, Panel) {
     // Fig. 2: torque against stationary velocity.
     let pts = |k: PlateauKind| -> Vec<(f64, f64)> {
         plateaus
@@ -227,6 +223,28 @@ pub fn write_report(
     )
     .with(Series::line("residual", residuals, 0).styled(Style::Markers))
     .hline(0.0);
+    (fig, res)
+}
+
+/// Writes report.md, fig2.png and residuals.png into `dir`.
+pub fn write_report(
+    dir: &Path,
+    log: &Path,
+    plateaus: &[Plateau],
+    id: &Identified,
+    force: bool,
+) -> Result<(), IdentifyError> {
+    std::fs::create_dir_all(dir).map_err(|source| OutputError::Io {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let model = FrictionModel::new(id.params).map_err(|e| IdentifyError::Invalid {
+        path: log.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let md = report_markdown(log, plateaus, id, &model);
+    write_atomic(&dir.join("report.md"), md.as_bytes(), force)?;
+    let (fig, res) = plots(plateaus, &model);
     for (name, panel) in [("fig2.png", fig), ("residuals.png", res)] {
         let path = dir.join(name);
         if path.exists() && !force {

@@ -147,6 +147,67 @@ impl ActuatorsFile {
     }
 }
 
+/// The ideal joints of an actuator file (`ideal`, each with its line) and of the caller
+/// (`extra_ideal`, no line), each checked against `model`: listed once, not locked, not a mimic
+/// follower, a moving joint.
+fn ideal_joints(
+    text: &str,
+    path: &Path,
+    model: &RobotModel,
+    listed: &[toml::Spanned<String>],
+    extra_ideal: &[String],
+) -> Result<BTreeMap<String, Option<u32>>, ModelError> {
+    let err = error_at(path);
+    let raw_ideal = listed;
+    let mut ideal: BTreeMap<String, Option<u32>> = BTreeMap::new();
+    for name in raw_ideal {
+        let line = line_of(text, name.span().start);
+        if ideal.insert(name.get_ref().clone(), Some(line)).is_some() {
+            return Err(err(
+                Some(line),
+                format!("ideal \"{}\"", name.get_ref()),
+                "listed twice".into(),
+            ));
+        }
+    }
+    for name in extra_ideal {
+        ideal.entry(name.clone()).or_insert(None);
+    }
+    for (name, line) in &ideal {
+        let element = format!("ideal \"{name}\"");
+        if let Some((_, v)) = model.locked_joints.iter().find(|(n, _)| n == name) {
+            return Err(err(
+                *line,
+                element,
+                format!("`{name}` is locked at {v}: a joint is locked or ideal, not both"),
+            ));
+        }
+        if let Some(m) = model.mimic_joints.iter().find(|m| m.joint.name == *name) {
+            return Err(err(
+                    *line,
+                    element,
+                    format!(
+                        "`{name}` mimics `{}`: it follows its leader and cannot be ideal on its own; make `{}` ideal, or lock it",
+                        m.leader, m.leader
+                    ),
+                ));
+        }
+        if model.joint_index(name).is_none() {
+            let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+            return Err(err(
+                *line,
+                element,
+                format!(
+                    "no moving joint `{name}` in {}: expected one of {}",
+                    model.source.display(),
+                    known.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(ideal)
+}
+
 /// Errors attributed to `path`: (line, element, message).
 fn error_at(path: &Path) -> impl Fn(Option<u32>, String, String) -> ModelError + '_ {
     move |line, element, message| ModelError {
@@ -238,52 +299,7 @@ impl ActuatorsFile {
     ) -> Result<Self, ModelError> {
         let err = error_at(path);
         let raw: Raw = parse_toml(text, path)?;
-        let mut ideal: BTreeMap<String, Option<u32>> = BTreeMap::new();
-        for name in &raw.ideal {
-            let line = line_of(text, name.span().start);
-            if ideal.insert(name.get_ref().clone(), Some(line)).is_some() {
-                return Err(err(
-                    Some(line),
-                    format!("ideal \"{}\"", name.get_ref()),
-                    "listed twice".into(),
-                ));
-            }
-        }
-        for name in extra_ideal {
-            ideal.entry(name.clone()).or_insert(None);
-        }
-        for (name, line) in &ideal {
-            let element = format!("ideal \"{name}\"");
-            if let Some((_, v)) = model.locked_joints.iter().find(|(n, _)| n == name) {
-                return Err(err(
-                    *line,
-                    element,
-                    format!("`{name}` is locked at {v}: a joint is locked or ideal, not both"),
-                ));
-            }
-            if let Some(m) = model.mimic_joints.iter().find(|m| m.joint.name == *name) {
-                return Err(err(
-                    *line,
-                    element,
-                    format!(
-                        "`{name}` mimics `{}`: it follows its leader and cannot be ideal on its own; make `{}` ideal, or lock it",
-                        m.leader, m.leader
-                    ),
-                ));
-            }
-            if model.joint_index(name).is_none() {
-                let known: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
-                return Err(err(
-                    *line,
-                    element,
-                    format!(
-                        "no moving joint `{name}` in {}: expected one of {}",
-                        model.source.display(),
-                        known.join(", ")
-                    ),
-                ));
-            }
-        }
+        let ideal = ideal_joints(text, path, model, &raw.ideal, extra_ideal)?;
         for name in raw.locked.keys() {
             if !model.locked_joints.iter().any(|(n, _)| n == name.get_ref()) {
                 return Err(err(

@@ -39,41 +39,126 @@ pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<RobotModel, Model
     parse_urdf(&text, path, options)
 }
 
+/// What every stage of [`parse_urdf`] reports against: the file, and the lines of its links and
+/// joints.
+struct Context<'a> {
+    path: &'a Path,
+    link_lines: &'a HashMap<String, u32>,
+    joint_lines: &'a HashMap<String, u32>,
+}
+
+impl Context<'_> {
+    fn at(&self, line: Option<u32>) -> Location {
+        Location {
+            file: self.path.to_path_buf(),
+            line,
+        }
+    }
+
+    fn link_line(&self, name: &str) -> Option<u32> {
+        self.link_lines.get(name).copied()
+    }
+
+    fn joint_line(&self, name: &str) -> Option<u32> {
+        self.joint_lines.get(name).copied()
+    }
+
+    fn joint_err(&self, j: &urdf_rs::Joint, message: String) -> ModelError {
+        ModelError {
+            location: self.at(self.joint_line(&j.name)),
+            element: format!("<joint name=\"{}\">", j.name),
+            message,
+        }
+    }
+}
+
+/// The tree's links and joints by index: each link's index by name, its parent joint, and the
+/// joints under it (in file order).
+struct Tree<'a> {
+    link_index: HashMap<&'a str, usize>,
+    parent_joint: Vec<Option<usize>>,
+    children: Vec<Vec<usize>>,
+}
+
+/// A follower's coupling to the joint at the end of its chain of mimics: (leader, multiplier, offset).
+type Couplings = BTreeMap<String, (String, f64, f64)>;
+
 /// Builds the model from URDF `text`, attributing errors to `path` (also the base of relative
-/// mesh paths).
-///
-/// Long by design (about 300 lines): one pass from urdf-rs's tree to the model, whose checks all report
-/// against the same file positions and link/joint maps; split, each helper would take that context.
+/// mesh paths): the XML pass, urdf-rs, then named stages over urdf-rs's tree (the tree, the mimic
+/// chains and their couplings, the locks, the root, the depth-first walk that makes the bodies and
+/// joints, the checks on what it reached, the degrees of freedom, the masses), each reporting
+/// against the same file positions ([`Context`]).
 pub fn parse_urdf(
     text: &str,
     path: &Path,
     options: &LoadOptions,
 ) -> Result<RobotModel, ModelError> {
     let facts = xml_check::check(text, path)?;
-    let at = |line: Option<u32>| Location {
-        file: path.to_path_buf(),
-        line,
+    let ctx = Context {
+        path,
+        link_lines: &facts.link_lines,
+        joint_lines: &facts.joint_lines,
     };
     let robot = urdf_rs::read_from_string(&facts.sanitized).map_err(|e| ModelError {
-        location: at(None),
+        location: ctx.at(None),
         element: "<robot>".into(),
         message: format!("urdf-rs: {e}"),
     })?;
-    let mut warnings = facts.warnings;
-    let link_line = |name: &str| facts.link_lines.get(name).copied();
-    let joint_line = |name: &str| facts.joint_lines.get(name).copied();
-    let joint_err = |j: &urdf_rs::Joint, message: String| ModelError {
-        location: at(joint_line(&j.name)),
-        element: format!("<joint name=\"{}\">", j.name),
-        message,
-    };
+    let mut warnings = facts.warnings.clone();
     if robot.links.is_empty() {
         return Err(ModelError {
-            location: at(Some(1)),
+            location: ctx.at(Some(1)),
             element: "<robot>".into(),
             message: "no <link>: expected at least one link".into(),
         });
     }
+    let tree = tree(&ctx, &robot)?;
+    check_mimic_chains(&ctx, &robot, &mut warnings)?;
+    let couplings = couplings(&ctx, &robot, &mut warnings)?;
+    let locked_at = lock_followers(&ctx, options, &couplings, &mut warnings);
+    let root = root_link(&ctx, &robot, &tree)?;
+    let mut walk = Walk::default();
+    walk.run(
+        &ctx,
+        &robot,
+        &tree,
+        root,
+        options,
+        &locked_at,
+        &couplings,
+        &mut warnings,
+    )?;
+    check_reached(&ctx, &robot, options, &walk)?;
+    let Walk {
+        links,
+        mut bodies,
+        joints,
+        fixed_joints,
+        locked_joints,
+        ..
+    } = walk;
+    let (joints, mimic_joints) = split_dofs(joints, &mut bodies, &couplings);
+    check_masses(&ctx, &bodies, &mut warnings)?;
+    let links: Vec<Link> = links
+        .into_iter()
+        .map(|l| l.expect("every link visited"))
+        .collect();
+    Ok(RobotModel {
+        name: robot.name,
+        source: path.to_path_buf(),
+        root_link: robot.links[root].name.clone(),
+        joints,
+        bodies,
+        mimic_joints,
+        links,
+        fixed_joints,
+        locked_joints,
+        warnings,
+    })
+}
+
+/// Each joint's parent and child links exist and differ, and no link has two parents.
+fn tree<'a>(ctx: &Context, robot: &'a urdf_rs::Robot) -> Result<Tree<'a>, ModelError> {
     let link_index: HashMap<&str, usize> = robot
         .links
         .iter()
@@ -84,25 +169,16 @@ pub fn parse_urdf(
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
     for (ji, j) in robot.joints.iter().enumerate() {
         let Some(&p) = link_index.get(j.parent.link.as_str()) else {
-            return Err(joint_err(
-                j,
-                format!("parent link `{}` is not defined", j.parent.link),
-            ));
+            return Err(ctx.joint_err(j, format!("parent link `{}` is not defined", j.parent.link)));
         };
         let Some(&c) = link_index.get(j.child.link.as_str()) else {
-            return Err(joint_err(
-                j,
-                format!("child link `{}` is not defined", j.child.link),
-            ));
+            return Err(ctx.joint_err(j, format!("child link `{}` is not defined", j.child.link)));
         };
         if p == c {
-            return Err(joint_err(
-                j,
-                format!("connects link `{}` to itself", j.child.link),
-            ));
+            return Err(ctx.joint_err(j, format!("connects link `{}` to itself", j.child.link)));
         }
         if let Some(other) = parent_joint[c] {
-            return Err(joint_err(
+            return Err(ctx.joint_err(
                 j,
                 format!(
                     "link `{}` already has the parent joint `{}`: not a tree",
@@ -113,6 +189,20 @@ pub fn parse_urdf(
         parent_joint[c] = Some(ji);
         children[p].push(ji);
     }
+    Ok(Tree {
+        link_index,
+        parent_joint,
+        children,
+    })
+}
+
+/// Every `<mimic>` names a joint of this URDF (else a warning: the joint is independent), and no
+/// chain of mimics is a cycle.
+fn check_mimic_chains(
+    ctx: &Context,
+    robot: &urdf_rs::Robot,
+    warnings: &mut Vec<ModelWarning>,
+) -> Result<(), ModelError> {
     let mimic: HashMap<&str, &str> = robot
         .joints
         .iter()
@@ -128,7 +218,7 @@ pub fn parse_urdf(
         };
         if !robot.joints.iter().any(|k| k.name == leader) {
             warnings.push(ModelWarning {
-                location: at(joint_line(&j.name)),
+                location: ctx.at(ctx.joint_line(&j.name)),
                 element: format!("<joint name=\"{}\">", j.name),
                 message: format!(
                     "<mimic joint=\"{leader}\">: no joint `{leader}` in this URDF; the joint is simulated as independent"
@@ -141,7 +231,7 @@ pub fn parse_urdf(
         while let Some(&next) = mimic.get(at) {
             chain.push(at);
             if at == j.name || chain[..chain.len() - 1].contains(&at) {
-                return Err(joint_err(
+                return Err(ctx.joint_err(
                     j,
                     format!(
                         "a mimic cycle ({}): expected each chain of <mimic> to end at a joint that mimics none",
@@ -152,6 +242,16 @@ pub fn parse_urdf(
             at = next;
         }
     }
+    Ok(())
+}
+
+/// Each moving follower's chain of mimics composed down to the moving joint that mimics none; a
+/// follower of a fixed joint is independent (a warning).
+fn couplings(
+    ctx: &Context,
+    robot: &urdf_rs::Robot,
+    warnings: &mut Vec<ModelWarning>,
+) -> Result<Couplings, ModelError> {
     // Each follower's chain of mimics, composed down to the joint that mimics none:
     // q_f = m1 (m2 q_r + o2) + o1 = (m1 m2) q_r + (m1 o2 + o1).
     let mimic_data: BTreeMap<&str, (&str, f64, f64)> = robot
@@ -184,7 +284,7 @@ pub fn parse_urdf(
         if !is_moving(leader) {
             if robot.joints.iter().any(|k| k.name == leader) {
                 warnings.push(ModelWarning {
-                    location: at(joint_line(follower)),
+                    location: ctx.at(ctx.joint_line(follower)),
                     element: format!("<joint name=\"{follower}\">"),
                     message: format!(
                         "<mimic joint=\"{leader}\">: `{leader}` is a fixed joint; the joint is simulated as independent"
@@ -199,7 +299,7 @@ pub fn parse_urdf(
             .find(|k| k.name == follower)
             .expect("listed");
         if !(m1.is_finite() && o1.is_finite()) {
-            return Err(joint_err(
+            return Err(ctx.joint_err(
                 j,
                 format!("<mimic multiplier=\"{m1}\" offset=\"{o1}\">: expected finite numbers"),
             ));
@@ -215,13 +315,23 @@ pub fn parse_urdf(
         }
         couplings.insert(follower.to_string(), (root.to_string(), m, o));
     }
+    Ok(couplings)
+}
+
+/// The joints to lock: the options' and, with a warning, the followers of a locked leader.
+fn lock_followers(
+    ctx: &Context,
+    options: &LoadOptions,
+    couplings: &Couplings,
+    warnings: &mut Vec<ModelWarning>,
+) -> BTreeMap<String, f64> {
     // A follower of a locked joint is locked with it (unless it is locked itself).
     let mut locked_at = options.locked.clone();
-    for (follower, (leader, m, o)) in &couplings {
+    for (follower, (leader, m, o)) in couplings {
         if let (false, Some(&v)) = (locked_at.contains_key(follower), options.locked.get(leader)) {
             locked_at.insert(follower.clone(), m * v + o);
             warnings.push(ModelWarning {
-                location: at(joint_line(follower)),
+                location: ctx.at(ctx.joint_line(follower)),
                 element: format!("<joint name=\"{follower}\">"),
                 message: format!(
                     "mimics `{leader}`, which is locked at {v}: locked with it at {}",
@@ -230,12 +340,18 @@ pub fn parse_urdf(
             });
         }
     }
+    locked_at
+}
+
+/// The one root link (a link without a parent joint).
+fn root_link(ctx: &Context, robot: &urdf_rs::Robot, tree: &Tree) -> Result<usize, ModelError> {
+    let parent_joint = &tree.parent_joint;
     let roots: Vec<usize> = (0..robot.links.len())
         .filter(|&i| parent_joint[i].is_none())
         .collect();
     if roots.is_empty() {
         return Err(ModelError {
-            location: at(Some(1)),
+            location: ctx.at(Some(1)),
             element: "<robot>".into(),
             message: "no root link: the joints form a cycle".into(),
         });
@@ -246,7 +362,7 @@ pub fn parse_urdf(
             .map(|&i| robot.links[i].name.as_str())
             .collect();
         return Err(ModelError {
-            location: at(link_line(names[1])),
+            location: ctx.at(ctx.link_line(names[1])),
             element: format!("<link name=\"{}\">", names[1]),
             message: format!(
                 "several root links ({}): expected one tree",
@@ -254,24 +370,73 @@ pub fn parse_urdf(
             ),
         });
     }
-    let root = roots[0];
-    let materials: HashMap<&str, [f64; 4]> = robot
-        .materials
-        .iter()
-        .filter_map(|m| m.color.as_ref().map(|c| (m.name.as_str(), c.rgba.0)))
-        .collect();
+    Ok(roots[0])
+}
 
-    // Depth-first from the root, children in file order.
-    let mut links: Vec<Option<Link>> = vec![None; robot.links.len()];
-    let mut bodies: Vec<Body> = Vec::new();
-    let mut joints: Vec<Joint> = Vec::new();
-    let mut fixed_joints = Vec::new();
-    let mut locked_joints: Vec<(String, f64)> = Vec::new();
-    let mut order: Vec<usize> = Vec::with_capacity(robot.links.len());
-    let mut stack = vec![(root, None::<usize>, Isometry3::identity(), None::<usize>)];
-    while let Some((li, body, body_from_link, parent_link)) = stack.pop() {
+/// The depth-first walk's products: per link its [`Link`] (in file order, `None` until visited),
+/// the bodies and moving joints in visiting order, the fixed and locked joints, the visiting order.
+#[derive(Default)]
+struct Walk {
+    links: Vec<Option<Link>>,
+    bodies: Vec<Body>,
+    joints: Vec<Joint>,
+    fixed_joints: Vec<String>,
+    locked_joints: Vec<(String, f64)>,
+    order: Vec<usize>,
+}
+
+/// One visit of the walk: (link, its body, body_from_link, parent link).
+type Visit = (usize, Option<usize>, Isometry3<f64>, Option<usize>);
+
+impl Walk {
+    /// Depth-first from the root, children in file order.
+    #[allow(clippy::too_many_arguments)] // the stages' products it reads
+    fn run(
+        &mut self,
+        ctx: &Context,
+        robot: &urdf_rs::Robot,
+        tree: &Tree,
+        root: usize,
+        options: &LoadOptions,
+        locked_at: &BTreeMap<String, f64>,
+        couplings: &Couplings,
+        warnings: &mut Vec<ModelWarning>,
+    ) -> Result<(), ModelError> {
+        let materials: HashMap<&str, [f64; 4]> = robot
+            .materials
+            .iter()
+            .filter_map(|m| m.color.as_ref().map(|c| (m.name.as_str(), c.rgba.0)))
+            .collect();
+        self.links = vec![None; robot.links.len()];
+        self.order = Vec::with_capacity(robot.links.len());
+        let mut stack: Vec<Visit> = vec![(root, None, Isometry3::identity(), None)];
+        while let Some(visit) = stack.pop() {
+            let li = visit.0;
+            self.visit_link(ctx, robot, &materials, options, visit, warnings)?;
+            let mut next = Vec::new();
+            for &ji in tree.children[li].iter() {
+                let j = &robot.joints[ji];
+                let child = tree.link_index[j.child.link.as_str()];
+                next.push(self.visit_joint(ctx, j, child, visit, locked_at, couplings, warnings)?);
+            }
+            stack.extend(next.into_iter().rev());
+        }
+        Ok(())
+    }
+
+    /// A link: its mass (merged into its body's) and its visual and collision shapes.
+    fn visit_link(
+        &mut self,
+        ctx: &Context,
+        robot: &urdf_rs::Robot,
+        materials: &HashMap<&str, [f64; 4]>,
+        options: &LoadOptions,
+        (li, body, body_from_link, parent_link): Visit,
+        warnings: &mut Vec<ModelWarning>,
+    ) -> Result<(), ModelError> {
+        let path = ctx.path;
         let l = &robot.links[li];
-        let mass = link_mass(l, path, link_line(&l.name), &mut warnings)?;
+        let mass = link_mass(l, path, ctx.link_line(&l.name), warnings)?;
         let shapes =
             |v: &mut Vec<Shape>, items: Vec<ShapeItem>, warnings: &mut Vec<ModelWarning>| {
                 for (origin, g, color) in items {
@@ -282,7 +447,7 @@ pub fn parse_urdf(
                             path,
                             &options.package_paths,
                             &l.name,
-                            link_line(&l.name),
+                            ctx.link_line(&l.name),
                             warnings,
                         ),
                         color,
@@ -303,19 +468,19 @@ pub fn parse_urdf(
                 (pose(&v.origin), &v.geometry, color)
             })
             .collect();
-        shapes(&mut visuals, vis_items, &mut warnings);
+        shapes(&mut visuals, vis_items, warnings);
         let mut collisions = Vec::new();
         let col_items = l
             .collision
             .iter()
             .map(|c| (pose(&c.origin), &c.geometry, None))
             .collect();
-        shapes(&mut collisions, col_items, &mut warnings);
+        shapes(&mut collisions, col_items, warnings);
         if let Some(b) = body {
             let merged = mass.transformed(&body_from_link);
-            bodies[b].mass = bodies[b].mass.combined(&merged);
+            self.bodies[b].mass = self.bodies[b].mass.combined(&merged);
         }
-        links[li] = Some(Link {
+        self.links[li] = Some(Link {
             name: l.name.clone(),
             body,
             body_from_link,
@@ -324,135 +489,152 @@ pub fn parse_urdf(
             visuals,
             collisions,
         });
-        order.push(li);
-        let mut next = Vec::new();
-        for &ji in children[li].iter() {
-            let j = &robot.joints[ji];
-            let c = link_index[j.child.link.as_str()];
-            let origin = pose(&j.origin);
-            let kind = match j.joint_type {
-                urdf_rs::JointType::Fixed => None,
-                urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
-                urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
-                urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
-                ref other => {
-                    return Err(joint_err(
-                        j,
-                        format!("joint type {other:?} is not supported"),
-                    ))
-                }
+        self.order.push(li);
+        Ok(())
+    }
+
+    /// The joint `j` under the visited link, and the visit of its child `c`: a fixed or locked
+    /// joint merges the child into the parent's body (a locked one at its position), a moving joint
+    /// makes a new body.
+    #[allow(clippy::too_many_arguments)] // the joint, its parent's visit, and the stages' products
+    fn visit_joint(
+        &mut self,
+        ctx: &Context,
+        j: &urdf_rs::Joint,
+        c: usize,
+        (li, body, body_from_link, _): Visit,
+        locked_at: &BTreeMap<String, f64>,
+        couplings: &Couplings,
+        warnings: &mut Vec<ModelWarning>,
+    ) -> Result<Visit, ModelError> {
+        let origin = pose(&j.origin);
+        let kind = match j.joint_type {
+            urdf_rs::JointType::Fixed => None,
+            urdf_rs::JointType::Revolute => Some(JointKind::Revolute),
+            urdf_rs::JointType::Continuous => Some(JointKind::Continuous),
+            urdf_rs::JointType::Prismatic => Some(JointKind::Prismatic),
+            ref other => {
+                return Err(ctx.joint_err(j, format!("joint type {other:?} is not supported")))
+            }
+        };
+        let locked = kind.and_then(|k| locked_at.get(&j.name).map(|&v| (k, v)));
+        if let Some((kind, value)) = locked {
+            let (lower, upper) = match kind {
+                JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                _ => (
+                    j.limit.lower.min(j.limit.upper),
+                    j.limit.lower.max(j.limit.upper),
+                ),
             };
-            let locked = kind.and_then(|k| locked_at.get(&j.name).map(|&v| (k, v)));
-            if let Some((kind, value)) = locked {
-                let (lower, upper) = match kind {
-                    JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                    _ => (
-                        j.limit.lower.min(j.limit.upper),
-                        j.limit.lower.max(j.limit.upper),
+            if !(value.is_finite() && value >= lower && value <= upper) {
+                return Err(ctx.joint_err(
+                    j,
+                    format!(
+                        "locked at {value}: expected a position within its limits [{lower}, {upper}]"
                     ),
-                };
-                if !(value.is_finite() && value >= lower && value <= upper) {
-                    return Err(joint_err(
-                        j,
-                        format!(
-                            "locked at {value}: expected a position within its limits [{lower}, {upper}]"
-                        ),
-                    ));
+                ));
+            }
+            let axis = Vector3::from(j.axis.xyz.0);
+            let Some(axis) = Unit::try_new(axis, 1e-12) else {
+                return Err(ctx.joint_err(j, "axis `xyz` is zero: expected a direction".into()));
+            };
+            let motion = match kind {
+                JointKind::Prismatic => {
+                    Isometry3::translation(axis.x * value, axis.y * value, axis.z * value)
                 }
+                _ => Isometry3::rotation(axis.into_inner() * value),
+            };
+            self.locked_joints.push((j.name.clone(), value));
+            return Ok((c, body, body_from_link * origin * motion, Some(li)));
+        }
+        match kind {
+            None => {
+                self.fixed_joints.push(j.name.clone());
+                Ok((c, body, body_from_link * origin, Some(li)))
+            }
+            Some(kind) => {
                 let axis = Vector3::from(j.axis.xyz.0);
                 let Some(axis) = Unit::try_new(axis, 1e-12) else {
-                    return Err(joint_err(
-                        j,
-                        "axis `xyz` is zero: expected a direction".into(),
-                    ));
+                    return Err(ctx.joint_err(j, "axis `xyz` is zero: expected a direction".into()));
                 };
-                let motion = match kind {
-                    JointKind::Prismatic => {
-                        Isometry3::translation(axis.x * value, axis.y * value, axis.z * value)
-                    }
-                    _ => Isometry3::rotation(axis.into_inner() * value),
+                let (mut lower, mut upper) = match kind {
+                    JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
+                    _ => (j.limit.lower, j.limit.upper),
                 };
-                locked_joints.push((j.name.clone(), value));
-                next.push((c, body, body_from_link * origin * motion, Some(li)));
-                continue;
-            }
-            match kind {
-                None => {
-                    fixed_joints.push(j.name.clone());
-                    next.push((c, body, body_from_link * origin, Some(li)));
+                if lower > upper {
+                    warnings.push(ModelWarning {
+                        location: ctx.at(ctx.joint_line(&j.name)),
+                        element: format!("<joint name=\"{}\">", j.name),
+                        message: format!(
+                            "limit lower = {lower} > upper = {upper}: taken as [{upper}, {lower}]"
+                        ),
+                    });
+                    std::mem::swap(&mut lower, &mut upper);
                 }
-                Some(kind) => {
-                    let axis = Vector3::from(j.axis.xyz.0);
-                    let Some(axis) = Unit::try_new(axis, 1e-12) else {
-                        return Err(joint_err(
-                            j,
-                            "axis `xyz` is zero: expected a direction".into(),
-                        ));
-                    };
-                    let (mut lower, mut upper) = match kind {
-                        JointKind::Continuous => (f64::NEG_INFINITY, f64::INFINITY),
-                        _ => (j.limit.lower, j.limit.upper),
-                    };
-                    if lower > upper {
-                        warnings.push(ModelWarning {
-                            location: at(joint_line(&j.name)),
-                            element: format!("<joint name=\"{}\">", j.name),
-                            message: format!(
-                                "limit lower = {lower} > upper = {upper}: taken as [{upper}, {lower}]"
-                            ),
-                        });
-                        std::mem::swap(&mut lower, &mut upper);
-                    }
-                    let (damping, friction) = j
-                        .dynamics
+                let (damping, friction) = j
+                    .dynamics
+                    .as_ref()
+                    .map_or((0.0, 0.0), |d| (d.damping, d.friction));
+                self.joints.push(Joint {
+                    name: j.name.clone(),
+                    kind,
+                    axis,
+                    lower,
+                    upper,
+                    effort: j.limit.effort,
+                    velocity: j.limit.velocity,
+                    damping,
+                    friction,
+                    mimic: j
+                        .mimic
                         .as_ref()
-                        .map_or((0.0, 0.0), |d| (d.damping, d.friction));
-                    joints.push(Joint {
+                        .filter(|_| !couplings.contains_key(&j.name))
+                        .map(|m| m.joint.clone()),
+                    parent_link: j.parent.link.clone(),
+                    child_link: j.child.link.clone(),
+                });
+                self.bodies.push(Body {
+                    name: j.child.link.clone(),
+                    parent: body,
+                    parent_from_joint: body_from_link * origin,
+                    mass: MassProperties::zero(),
+                    joint: BodyJoint {
                         name: j.name.clone(),
                         kind,
                         axis,
-                        lower,
-                        upper,
-                        effort: j.limit.effort,
-                        velocity: j.limit.velocity,
-                        damping,
-                        friction,
-                        mimic: j
-                            .mimic
-                            .as_ref()
-                            .filter(|_| !couplings.contains_key(&j.name))
-                            .map(|m| m.joint.clone()),
-                        parent_link: j.parent.link.clone(),
-                        child_link: j.child.link.clone(),
-                    });
-                    bodies.push(Body {
-                        name: j.child.link.clone(),
-                        parent: body,
-                        parent_from_joint: body_from_link * origin,
-                        mass: MassProperties::zero(),
-                        joint: BodyJoint {
-                            name: j.name.clone(),
-                            kind,
-                            axis,
-                            dof: 0,
-                            multiplier: 1.0,
-                            offset: 0.0,
-                            follower: false,
-                        },
-                    });
-                    next.push((c, Some(bodies.len() - 1), Isometry3::identity(), Some(li)));
-                }
+                        dof: 0,
+                        multiplier: 1.0,
+                        offset: 0.0,
+                        follower: false,
+                    },
+                });
+                Ok((
+                    c,
+                    Some(self.bodies.len() - 1),
+                    Isometry3::identity(),
+                    Some(li),
+                ))
             }
         }
-        stack.extend(next.into_iter().rev());
     }
+}
+
+/// Every link was reached from the root, and every locked joint named by the options is a moving
+/// joint that the walk locked.
+fn check_reached(
+    ctx: &Context,
+    robot: &urdf_rs::Robot,
+    options: &LoadOptions,
+    walk: &Walk,
+) -> Result<(), ModelError> {
+    let (order, links, locked_joints) = (&walk.order, &walk.links, &walk.locked_joints);
     if order.len() != robot.links.len() {
         let missing: Vec<&str> = (0..robot.links.len())
             .filter(|i| links[*i].is_none())
             .map(|i| robot.links[i].name.as_str())
             .collect();
         return Err(ModelError {
-            location: at(link_line(missing[0])),
+            location: ctx.at(ctx.link_line(missing[0])),
             element: format!("<link name=\"{}\">", missing[0]),
             message: format!(
                 "links {} are not reachable from the root: the joints form a cycle",
@@ -469,7 +651,7 @@ pub fn parse_urdf(
                 .map(|j| j.name.as_str())
                 .collect();
             return Err(ModelError {
-                location: at(joint_line(name)),
+                location: ctx.at(ctx.joint_line(name)),
                 element: format!("locked joint `{name}`"),
                 message: format!(
                     "not a moving joint of this URDF: expected one of {}",
@@ -478,8 +660,16 @@ pub fn parse_urdf(
             });
         }
     }
-    // Split the moving joints (one per body) into degrees of freedom and mimic followers.
-    let moving = std::mem::take(&mut joints);
+    Ok(())
+}
+
+/// The moving joints (one per body) split into degrees of freedom and mimic followers.
+fn split_dofs(
+    moving: Vec<Joint>,
+    bodies: &mut [Body],
+    couplings: &Couplings,
+) -> (Vec<Joint>, Vec<MimicJoint>) {
+    let mut joints = Vec::new();
     let mut mimic_joints = Vec::new();
     for (b, j) in moving.iter().enumerate() {
         if !couplings.contains_key(&j.name) {
@@ -507,9 +697,17 @@ pub fn parse_urdf(
             body: b,
         });
     }
-    // A body is created when its parent link is visited, after that link's own body: a parent body
-    // always precedes its children. A massless moving body is fine when its subtree has mass (a
-    // virtual link between two joints); a massless leaf would make the dynamics singular.
+    (joints, mimic_joints)
+}
+
+/// A body is created when its parent link is visited, after that link's own body: a parent body
+/// always precedes its children. A massless moving body is fine when its subtree has mass (a
+/// virtual link between two joints); a massless leaf would make the dynamics singular.
+fn check_masses(
+    ctx: &Context,
+    bodies: &[Body],
+    warnings: &mut Vec<ModelWarning>,
+) -> Result<(), ModelError> {
     let mut subtree_mass: Vec<f64> = bodies.iter().map(|b| b.mass.mass).collect();
     for b in (0..bodies.len()).rev() {
         if let Some(p) = bodies[b].parent {
@@ -520,7 +718,7 @@ pub fn parse_urdf(
         if body.mass.mass > 0.0 {
             continue;
         }
-        let location = at(link_line(&body.name));
+        let location = ctx.at(ctx.link_line(&body.name));
         let element = format!("<link name=\"{}\">", body.name);
         if subtree_mass[b] <= 0.0 {
             return Err(ModelError {
@@ -538,22 +736,7 @@ pub fn parse_urdf(
             message: format!("massless link moved by joint `{}`; the links it carries give the joint its inertia", body.joint.name),
         });
     }
-    let links: Vec<Link> = links
-        .into_iter()
-        .map(|l| l.expect("every link visited"))
-        .collect();
-    Ok(RobotModel {
-        name: robot.name,
-        source: path.to_path_buf(),
-        root_link: robot.links[root].name.clone(),
-        joints,
-        bodies,
-        mimic_joints,
-        links,
-        fixed_joints,
-        locked_joints,
-        warnings,
-    })
+    Ok(())
 }
 
 fn link_mass(

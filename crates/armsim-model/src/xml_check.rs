@@ -136,8 +136,9 @@ fn too_deep(text: &str, limit: usize) -> Option<u32> {
 }
 
 ///
-/// Long by design: a single walk over the XML tree checking each element as it passes; the per-element
-/// checks are the arms of one match and share the walk's state (lines, maps, cuts).
+/// A single walk over the XML tree checking each element as it passes, after the checks on the text
+/// (`prologue`) and on the document (`refuse_non_urdf`); the per-element checks that share the walk's
+/// state (lines, maps, cuts) are the arms of one match.
 pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     let err = |line: Option<u32>, element: &str, message: String| ModelError {
         location: Location {
@@ -147,88 +148,15 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
         element: element.to_string(),
         message,
     };
-    if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
-        return Err(err(
-            Some(line),
-            "element",
-            format!("elements nested deeper than {MAX_XML_DEPTH} levels: not a URDF"),
-        ));
-    }
-    if text.trim().is_empty() {
-        return Err(err(
-            Some(1),
-            "file",
-            "the file is empty: expected a <robot> element".into(),
-        ));
-    }
-    // An XML declaration after leading blank lines (Pinocchio accepts it; XML does not): blanked, with
-    // the lines kept, and a warning.
-    let mut early_warnings = Vec::new();
-    let declared;
-    let text = match text.trim_start().strip_prefix("<?xml") {
-        Some(_) if text.len() != text.trim_start().len() => {
-            let start = text.len() - text.trim_start().len();
-            let end = text[start..]
-                .find("?>")
-                .map_or(text.len(), |e| start + e + 2);
-            let blank: String = text[start..end]
-                .chars()
-                .map(|c| if c == '\n' { '\n' } else { ' ' })
-                .collect();
-            early_warnings.push(ModelWarning {
-                location: Location {
-                    file: file.to_path_buf(),
-                    line: Some(text[..start].matches('\n').count() as u32 + 1),
-                },
-                element: "<?xml?>".into(),
-                message: "an XML declaration after the start of the file: ignored".into(),
-            });
-            declared = format!("{}{blank}{}", &text[..start], &text[end..]);
-            declared.as_str()
-        }
-        _ => text,
-    };
+    let (declared, early_warnings) = prologue(text, file, &err)?;
+    let text = declared.as_deref().unwrap_or(text);
     let doc = Document::parse(text).map_err(|e| {
         let pos = e.pos();
         err(Some(pos.row), "XML", format!("not well-formed XML: {e}"))
     })?;
     let line_of = |n: Node| doc.text_pos_at(n.range().start).row;
     let root = doc.root_element();
-    // `${...}` in an attribute or text (comments do not count) is an unexpanded xacro expression.
-    for n in doc.descendants() {
-        let hit = if n.is_element() {
-            n.attributes().any(|a| a.value().contains("${"))
-        } else {
-            n.is_text() && n.text().is_some_and(|t| t.contains("${"))
-        };
-        if hit {
-            return Err(err(
-                Some(line_of(n)),
-                "xacro",
-                "`${...}` found: this is a xacro file; armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
-            ));
-        }
-    }
-    for n in doc.descendants().filter(|n| n.is_element()) {
-        let xacro_ns = n
-            .tag_name()
-            .namespace()
-            .is_some_and(|ns| ns.contains("xacro"));
-        if xacro_ns || n.tag_name().name().starts_with("xacro:") {
-            return Err(err(
-                Some(line_of(n)),
-                &describe(n),
-                "a xacro element: armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
-            ));
-        }
-    }
-    if root.tag_name().name() != "robot" {
-        return Err(err(
-            Some(line_of(root)),
-            &describe(root),
-            "expected the root element <robot>".into(),
-        ));
-    }
+    refuse_non_urdf(&doc, root, &err)?;
     let mut facts = XmlFacts {
         warnings: early_warnings,
         ..XmlFacts::default()
@@ -248,66 +176,7 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     for n in root.descendants().filter(|n| n.is_element()) {
         let name = n.tag_name().name();
         let line = line_of(n);
-        for a in n.attributes() {
-            if name == "mesh" && a.name() == "scale" {
-                let parts: Vec<&str> = a.value().split_whitespace().collect();
-                if parts.len() == 4
-                    && parts
-                        .iter()
-                        .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite))
-                {
-                    warn(
-                        &mut facts,
-                        n,
-                        line,
-                        format!(
-                            "`scale` = \"{}\" has four numbers: the first three are used",
-                            a.value()
-                        ),
-                    );
-                    edits.push((a.range_value(), parts[..3].join(" ")));
-                    continue;
-                }
-            }
-            if let Some(k) = arity(name, a.name()) {
-                let parts: Vec<&str> = a.value().split_whitespace().collect();
-                let ok = parts.len() == k
-                    && parts
-                        .iter()
-                        .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
-                if !ok {
-                    let expected = match k {
-                        1 => "one finite number".to_string(),
-                        k => format!("{k} finite numbers separated by spaces"),
-                    };
-                    return Err(err(
-                        Some(line),
-                        &describe(n),
-                        format!(
-                            "attribute `{}` = \"{}\": expected {expected}",
-                            a.name(),
-                            a.value()
-                        ),
-                    ));
-                }
-            }
-        }
-        for (el, parent, attrs) in REQUIRED {
-            if name == *el
-                && n.parent_element()
-                    .is_some_and(|p| p.tag_name().name() == *parent)
-            {
-                for a in *attrs {
-                    if n.attribute(*a).is_none() {
-                        return Err(err(
-                            Some(line),
-                            &describe(n),
-                            format!("missing attribute `{a}`"),
-                        ));
-                    }
-                }
-            }
-        }
+        check_attributes(n, line, file, &mut facts, &mut edits, &err)?;
         match name {
             "link" | "joint" if n.parent_element() == Some(root) => {
                 let Some(id) = n.attribute("name") else {
@@ -403,11 +272,195 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
             _ => {}
         }
     }
+    let sanitized = apply_edits(text, edits);
+    facts.sanitized = sanitized;
+    Ok(facts)
+}
+
+/// The checks before the XML is parsed: not too deep, not empty; an XML declaration after leading
+/// blank lines (Pinocchio accepts it; XML does not) blanked, with the lines kept, and a warning. The
+/// text to parse where it changed, and the warnings so far.
+fn prologue(
+    text: &str,
+    file: &Path,
+    err: &dyn Fn(Option<u32>, &str, String) -> ModelError,
+) -> Result<(Option<String>, Vec<ModelWarning>), ModelError> {
+    if let Some(line) = too_deep(text, MAX_XML_DEPTH) {
+        return Err(err(
+            Some(line),
+            "element",
+            format!("elements nested deeper than {MAX_XML_DEPTH} levels: not a URDF"),
+        ));
+    }
+    if text.trim().is_empty() {
+        return Err(err(
+            Some(1),
+            "file",
+            "the file is empty: expected a <robot> element".into(),
+        ));
+    }
+    let mut early_warnings = Vec::new();
+    let declared = match text.trim_start().strip_prefix("<?xml") {
+        Some(_) if text.len() != text.trim_start().len() => {
+            let start = text.len() - text.trim_start().len();
+            let end = text[start..]
+                .find("?>")
+                .map_or(text.len(), |e| start + e + 2);
+            let blank: String = text[start..end]
+                .chars()
+                .map(|c| if c == '\n' { '\n' } else { ' ' })
+                .collect();
+            early_warnings.push(ModelWarning {
+                location: Location {
+                    file: file.to_path_buf(),
+                    line: Some(text[..start].matches('\n').count() as u32 + 1),
+                },
+                element: "<?xml?>".into(),
+                message: "an XML declaration after the start of the file: ignored".into(),
+            });
+            Some(format!("{}{blank}{}", &text[..start], &text[end..]))
+        }
+        _ => None,
+    };
+    Ok((declared, early_warnings))
+}
+
+/// A xacro file (an unexpanded `${...}` or a xacro element) or a root other than `<robot>`.
+fn refuse_non_urdf(
+    doc: &Document,
+    root: Node,
+    err: &dyn Fn(Option<u32>, &str, String) -> ModelError,
+) -> Result<(), ModelError> {
+    let line_of = |n: Node| doc.text_pos_at(n.range().start).row;
+    // `${...}` in an attribute or text (comments do not count) is an unexpanded xacro expression.
+    for n in doc.descendants() {
+        let hit = if n.is_element() {
+            n.attributes().any(|a| a.value().contains("${"))
+        } else {
+            n.is_text() && n.text().is_some_and(|t| t.contains("${"))
+        };
+        if hit {
+            return Err(err(
+                Some(line_of(n)),
+                "xacro",
+                "`${...}` found: this is a xacro file; armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
+            ));
+        }
+    }
+    for n in doc.descendants().filter(|n| n.is_element()) {
+        let xacro_ns = n
+            .tag_name()
+            .namespace()
+            .is_some_and(|ns| ns.contains("xacro"));
+        if xacro_ns || n.tag_name().name().starts_with("xacro:") {
+            return Err(err(
+                Some(line_of(n)),
+                &describe(n),
+                "a xacro element: armsim does not expand xacro, run `xacro FILE > robot.urdf` first".into(),
+            ));
+        }
+    }
+    if root.tag_name().name() != "robot" {
+        return Err(err(
+            Some(line_of(root)),
+            &describe(root),
+            "expected the root element <robot>".into(),
+        ));
+    }
+    Ok(())
+}
+
+/// One element's attributes: a mesh's four-number scale cut to three (a warning and an edit), every
+/// numeric attribute of the right arity, and the attributes URDF requires.
+fn check_attributes(
+    n: Node,
+    line: u32,
+    file: &Path,
+    facts: &mut XmlFacts,
+    edits: &mut Vec<(std::ops::Range<usize>, String)>,
+    err: &dyn Fn(Option<u32>, &str, String) -> ModelError,
+) -> Result<(), ModelError> {
+    let name = n.tag_name().name();
+    let warn = |facts: &mut XmlFacts, n: Node, line: u32, message: String| {
+        facts.warnings.push(ModelWarning {
+            location: Location {
+                file: file.to_path_buf(),
+                line: Some(line),
+            },
+            element: describe(n),
+            message,
+        });
+    };
+    for a in n.attributes() {
+        if name == "mesh" && a.name() == "scale" {
+            let parts: Vec<&str> = a.value().split_whitespace().collect();
+            if parts.len() == 4
+                && parts
+                    .iter()
+                    .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite))
+            {
+                warn(
+                    facts,
+                    n,
+                    line,
+                    format!(
+                        "`scale` = \"{}\" has four numbers: the first three are used",
+                        a.value()
+                    ),
+                );
+                edits.push((a.range_value(), parts[..3].join(" ")));
+                continue;
+            }
+        }
+        if let Some(k) = arity(name, a.name()) {
+            let parts: Vec<&str> = a.value().split_whitespace().collect();
+            let ok = parts.len() == k
+                && parts
+                    .iter()
+                    .all(|p| p.parse::<f64>().is_ok_and(f64::is_finite));
+            if !ok {
+                let expected = match k {
+                    1 => "one finite number".to_string(),
+                    k => format!("{k} finite numbers separated by spaces"),
+                };
+                return Err(err(
+                    Some(line),
+                    &describe(n),
+                    format!(
+                        "attribute `{}` = \"{}\": expected {expected}",
+                        a.name(),
+                        a.value()
+                    ),
+                ));
+            }
+        }
+    }
+    for (el, parent, attrs) in REQUIRED {
+        if name == *el
+            && n.parent_element()
+                .is_some_and(|p| p.tag_name().name() == *parent)
+        {
+            for a in *attrs {
+                if n.attribute(*a).is_none() {
+                    return Err(err(
+                        Some(line),
+                        &describe(n),
+                        format!("missing attribute `{a}`"),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// `text` with the edits made (removed where the string is empty), in order; an edit nested inside
+/// one already made (a <texture/> inside a <texture/>) is gone with it.
+fn apply_edits(text: &str, mut edits: Vec<(std::ops::Range<usize>, String)>) -> String {
     let mut sanitized = String::with_capacity(text.len());
     let mut at = 0;
     edits.sort_by_key(|(r, _)| r.start);
     for (r, with) in edits {
-        // An edit nested inside one already made (a <texture/> inside a <texture/>) is gone with it.
         if r.start < at {
             continue;
         }
@@ -416,8 +469,7 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
         at = r.end;
     }
     sanitized.push_str(&text[at..]);
-    facts.sanitized = sanitized;
-    Ok(facts)
+    sanitized
 }
 
 fn check_joint(

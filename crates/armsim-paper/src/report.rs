@@ -428,6 +428,42 @@ fn differences(s: &mut String, out: &PaperOutput, sc: &PaperScenario) {
     );
 }
 
+/// The fuzzy adaptation under +20% friction: the gain and e_ss per repetition, rigid and elastic.
+fn fuzzy_section(s: &mut String, r: &crate::PaperResults) {
+    let _ = writeln!(s, "## Fuzzy adaptation under +20% friction\n");
+    let _ = writeln!(s, "| repetition | g (+) | e_ss (+) | g (−) | e_ss (−) | g elastic (+) | g elastic (−) |\n|---|---|---|---|---|---|---|");
+    let (fp, fnn) = (&r.fuzzy.pos, &r.fuzzy.neg);
+    let (ep, en) = (&r.elastic_k1e5.fuzzy.pos, &r.elastic_k1e5.fuzzy.neg);
+    for i in 0..fp.error_deg.len() {
+        let _ = writeln!(
+            s,
+            "| {} | {} | {} | {} | {} | {} | {} |",
+            i + 1,
+            f4(fp.gain[i]),
+            f4(fp.error_deg[i]),
+            f4(fnn.gain[i]),
+            f4(fnn.error_deg[i]),
+            f4(ep.gain[i]),
+            f4(en.gain[i])
+        );
+    }
+    let _ = writeln!(
+        s,
+        "| final | {} | | {} | | {} | {} |\n",
+        f4(*fp.gain.last().unwrap_or(&f64::NAN)),
+        f4(*fnn.gain.last().unwrap_or(&f64::NAN)),
+        f4(*ep.gain.last().unwrap_or(&f64::NAN)),
+        f4(*en.gain.last().unwrap_or(&f64::NAN))
+    );
+    let _ = writeln!(
+        s,
+        "Paper: the gain grows from 1 to **1.1991** in six trajectories. Ours: {} (+), {} (−).\n",
+        f4(*fp.gain.last().unwrap_or(&f64::NAN)),
+        f4(*fnn.gain.last().unwrap_or(&f64::NAN))
+    );
+    let _ = writeln!(s, "![fuzzy](fig9_fuzzy.png)\n");
+}
+
 /// The markdown report: our numbers beside the paper's claims.
 ///
 /// Long by design: it writes the report's sections in reading order, each a few lines of formatting.
@@ -529,38 +565,7 @@ pub fn report_markdown(
         ratio(c.no_compensation.neg, c.nn_nominal.neg)
     );
     let _ = writeln!(s, "![tracking](fig8_tracking.png)\n");
-    let _ = writeln!(s, "## Fuzzy adaptation under +20% friction\n");
-    let _ = writeln!(s, "| repetition | g (+) | e_ss (+) | g (−) | e_ss (−) | g elastic (+) | g elastic (−) |\n|---|---|---|---|---|---|---|");
-    let (fp, fnn) = (&r.fuzzy.pos, &r.fuzzy.neg);
-    let (ep, en) = (&r.elastic_k1e5.fuzzy.pos, &r.elastic_k1e5.fuzzy.neg);
-    for i in 0..fp.error_deg.len() {
-        let _ = writeln!(
-            s,
-            "| {} | {} | {} | {} | {} | {} | {} |",
-            i + 1,
-            f4(fp.gain[i]),
-            f4(fp.error_deg[i]),
-            f4(fnn.gain[i]),
-            f4(fnn.error_deg[i]),
-            f4(ep.gain[i]),
-            f4(en.gain[i])
-        );
-    }
-    let _ = writeln!(
-        s,
-        "| final | {} | | {} | | {} | {} |\n",
-        f4(*fp.gain.last().unwrap_or(&f64::NAN)),
-        f4(*fnn.gain.last().unwrap_or(&f64::NAN)),
-        f4(*ep.gain.last().unwrap_or(&f64::NAN)),
-        f4(*en.gain.last().unwrap_or(&f64::NAN))
-    );
-    let _ = writeln!(
-        s,
-        "Paper: the gain grows from 1 to **1.1991** in six trajectories. Ours: {} (+), {} (−).\n",
-        f4(*fp.gain.last().unwrap_or(&f64::NAN)),
-        f4(*fnn.gain.last().unwrap_or(&f64::NAN))
-    );
-    let _ = writeln!(s, "![fuzzy](fig9_fuzzy.png)\n");
+    fuzzy_section(&mut s, r);
     let _ = writeln!(s, "## Fixed-gain sweep (+20% friction, rigid)\n");
     let _ = writeln!(s, "| g | e_ss + | e_ss − |\n|---|---|---|");
     for p in &r.gain_sweep {

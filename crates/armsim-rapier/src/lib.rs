@@ -153,8 +153,9 @@ pub struct RapierArm {
 impl RapierArm {
     /// Builds the multibody of `model` at rest, as `options` say.
     ///
-    /// Long by design (about 120 lines): bodies, joints, colliders and the multibody settings are
-    /// built in one pass over the model's joints, in rapier's insertion order.
+    /// Long by design (about 120 lines): bodies, joints and the multibody settings are built in one
+    /// pass over the model's joints, in rapier's insertion order (the colliders after them, in
+    /// `add_collision_shapes`).
     pub fn new(model: &RobotModel, options: &RapierArmOptions) -> Result<Self, RapierError> {
         let dof = model.dof();
         for (option, got) in [
@@ -233,33 +234,7 @@ impl RapierArm {
             axes.push(axis);
         }
         if self_collision {
-            for link in &model.links {
-                let body = link.body.map_or(base, |b| bodies[b]);
-                for shape in &link.collisions {
-                    let builder = match &shape.geometry {
-                        Geometry::Box { size } => {
-                            ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
-                        }
-                        // URDF cylinders lie along z, rapier's along y.
-                        Geometry::Cylinder { radius, length } => ColliderBuilder::cylinder(
-                            length / 2.0,
-                            *radius,
-                        )
-                        .rotation(DVec3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
-                        Geometry::Capsule { radius, length } => {
-                            ColliderBuilder::capsule_z(length / 2.0, *radius)
-                        }
-                        Geometry::Sphere { radius } => ColliderBuilder::ball(*radius),
-                        Geometry::Mesh { .. } => continue,
-                    };
-                    let mut collider = builder.density(0.0).build();
-                    let local = pose(&(link.body_from_link * shape.link_from_shape));
-                    let combined =
-                        local * *collider.position_wrt_parent().unwrap_or(&DPose3::IDENTITY);
-                    collider.set_position_wrt_parent(combined);
-                    world.insert_collider(collider, Some(body));
-                }
-            }
+            add_collision_shapes(&mut world, model, base, &bodies);
         }
         let n = model.dof();
         let dof_body = dof_bodies(model);
@@ -538,6 +513,42 @@ impl CouplingSpring {
     /// large where the leader's side limits K (a light gripper drive carrying heavier fingers).
     pub fn gravity_lag(&self, dt: f64) -> f64 {
         self.gravity_torque / self.stiffness(dt)
+    }
+}
+
+/// The URDF's collision shapes of `model` as colliders on their bodies (`base` for links on the
+/// fixed base), massless; meshes are skipped.
+fn add_collision_shapes(
+    world: &mut PhysicsWorld,
+    model: &RobotModel,
+    base: RigidBodyHandle,
+    bodies: &[RigidBodyHandle],
+) {
+    for link in &model.links {
+        let body = link.body.map_or(base, |b| bodies[b]);
+        for shape in &link.collisions {
+            let builder = match &shape.geometry {
+                Geometry::Box { size } => {
+                    ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
+                }
+                // URDF cylinders lie along z, rapier's along y.
+                Geometry::Cylinder { radius, length } => ColliderBuilder::cylinder(
+                    length / 2.0,
+                    *radius,
+                )
+                .rotation(DVec3::new(std::f64::consts::FRAC_PI_2, 0.0, 0.0)),
+                Geometry::Capsule { radius, length } => {
+                    ColliderBuilder::capsule_z(length / 2.0, *radius)
+                }
+                Geometry::Sphere { radius } => ColliderBuilder::ball(*radius),
+                Geometry::Mesh { .. } => continue,
+            };
+            let mut collider = builder.density(0.0).build();
+            let local = pose(&(link.body_from_link * shape.link_from_shape));
+            let combined = local * *collider.position_wrt_parent().unwrap_or(&DPose3::IDENTITY);
+            collider.set_position_wrt_parent(combined);
+            world.insert_collider(collider, Some(body));
+        }
     }
 }
 

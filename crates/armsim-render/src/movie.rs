@@ -194,6 +194,56 @@ impl Side<'_> {
     }
 }
 
+/// The bounds of every side's poses at 32 instants over the movie's `total` frames, and each
+/// recording's columns in the scene's joint order.
+#[allow(clippy::type_complexity)] // the bounds and, per side, its columns
+fn sampled_bounds(
+    scene: &RobotScene,
+    sides: &[(&Recording, Option<String>)],
+    total: usize,
+    job: &MovieJob,
+) -> Result<(Vec<crate::scene::Bounds>, Vec<Vec<usize>>), RenderError> {
+    let mut ws = scene.workspace();
+    let (mut q, mut poses) = (Vec::new(), Vec::new());
+    let mut bounds = Vec::new();
+    let mut columns_of = Vec::new();
+    for (recording, _) in sides {
+        let columns = recording.columns_for(scene.joint_names())?;
+        let t0 = recording.times[0];
+        for s in 0..32 {
+            let k = s * (total - 1).max(1) / 31;
+            recording.sample(t0 + k as f64 * job.speed / job.fps, &columns, &mut q);
+            scene.pose(&mut ws, &q, &mut poses);
+            bounds.extend(scene.bounds(&poses));
+        }
+        columns_of.push(columns);
+    }
+    Ok((bounds, columns_of))
+}
+
+/// What the movie cost and how much of it was drawn.
+fn movie_stats(parts: &[Side], video: VideoStats, render_s: f64, start: Instant) -> MovieStats {
+    MovieStats {
+        video,
+        render_s,
+        wall_s: start.elapsed().as_secs_f64(),
+        frames_drawn: parts.iter().map(|p| p.renderer.frames_drawn()).sum(),
+        frames_repeated: parts.iter().map(|p| p.renderer.frames_repeated()).sum(),
+        drawn_share: {
+            let (drawn, whole) = parts.iter().fold((0u64, 0u64), |(d, a), p| {
+                let o = p.renderer.options();
+                (
+                    d + p.renderer.pixels_drawn(),
+                    a + p.renderer.frames_drawn() as u64 * o.width as u64 * o.height as u64,
+                )
+            });
+            drawn as f64 / whole.max(1) as f64
+        },
+        shadow_share: parts.iter().map(|p| p.renderer.shadow_share()).sum::<f64>()
+            / parts.len().max(1) as f64,
+    }
+}
+
 fn render_sides(
     gpu: Arc<Gpu>,
     model: &RobotModel,
@@ -232,21 +282,9 @@ fn render_sides(
     };
     // Frame the union of every recording's poses at 32 instants so that the whole motion stays in
     // view.
+    let (bounds, columns_of) = sampled_bounds(&scene, sides, total, job)?;
     let mut ws = scene.workspace();
     let (mut q, mut poses) = (Vec::new(), Vec::new());
-    let mut bounds = Vec::new();
-    let mut columns_of = Vec::new();
-    for (recording, _) in sides {
-        let columns = recording.columns_for(scene.joint_names())?;
-        let t0 = recording.times[0];
-        for s in 0..32 {
-            let k = s * (total - 1).max(1) / 31;
-            recording.sample(t0 + k as f64 * job.speed / job.fps, &columns, &mut q);
-            scene.pose(&mut ws, &q, &mut poses);
-            bounds.extend(scene.bounds(&poses));
-        }
-        columns_of.push(columns);
-    }
     let stage = Stage::covering(&bounds);
     let camera = job
         .camera
@@ -350,23 +388,5 @@ fn render_sides(
         });
     }
     let video = writer.finish()?;
-    Ok(MovieStats {
-        video,
-        render_s,
-        wall_s: start.elapsed().as_secs_f64(),
-        frames_drawn: parts.iter().map(|p| p.renderer.frames_drawn()).sum(),
-        frames_repeated: parts.iter().map(|p| p.renderer.frames_repeated()).sum(),
-        drawn_share: {
-            let (drawn, whole) = parts.iter().fold((0u64, 0u64), |(d, a), p| {
-                let o = p.renderer.options();
-                (
-                    d + p.renderer.pixels_drawn(),
-                    a + p.renderer.frames_drawn() as u64 * o.width as u64 * o.height as u64,
-                )
-            });
-            drawn as f64 / whole.max(1) as f64
-        },
-        shadow_share: parts.iter().map(|p| p.renderer.shadow_share()).sum::<f64>()
-            / parts.len().max(1) as f64,
-    })
+    Ok(movie_stats(&parts, video, render_s, start))
 }

@@ -328,27 +328,7 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
         multiview_mask: None,
         cache: None,
     });
-    let empty_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("depth reset"),
-        bind_group_layouts: &[],
-        immediate_size: 0,
-    });
-    let depth_reset = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("depth reset"),
-        layout: Some(&empty_layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_depth_far"),
-            compilation_options: Default::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(depth_state(wgpu::CompareFunction::Always)),
-        multisample: wgpu::MultisampleState::default(),
-        fragment: None,
-        multiview_mask: None,
-        cache: None,
-    });
+    let depth_reset = depth_reset_pipeline(device, &shader);
     Pipelines {
         main: main_pipeline,
         ghost: ghost_pipeline,
@@ -356,6 +336,41 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
         shadow: shadow_pipeline,
         depth_reset,
     }
+}
+
+/// The pipeline that resets the shadow map's depth to 1 under a scissor: a full-screen triangle at
+/// depth 1 with the depth test always passing, as a clear of that region would.
+fn depth_reset_pipeline(
+    device: &wgpu::Device,
+    shader: &wgpu::ShaderModule,
+) -> wgpu::RenderPipeline {
+    let empty_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("depth reset"),
+        bind_group_layouts: &[],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("depth reset"),
+        layout: Some(&empty_layout),
+        vertex: wgpu::VertexState {
+            module: shader,
+            entry_point: Some("vs_depth_far"),
+            compilation_options: Default::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: None,
+        multiview_mask: None,
+        cache: None,
+    })
 }
 
 /// One vertex and one index buffer for every mesh (indices absolute, no base vertex), and each

@@ -628,8 +628,9 @@ impl Renderer {
     /// [`RobotScene::pose`]). Frames come back in order: when [`PIPELINE_DEPTH`] are in flight,
     /// this first waits for the oldest and returns it.
     ///
-    /// Long by design: it records one frame's passes in their order into one command encoder
-    /// (shadow map, robot and grid, smoothing, copy to the readback buffer); the order is the pipeline.
+    /// One frame's passes are recorded in their order into one command encoder (the shadow map, the
+    /// region's reset, the robot, grid and ghost, the copy to the readback buffer): the order is the
+    /// pipeline.
     pub fn submit(
         &mut self,
         camera: &Camera,
@@ -686,8 +687,40 @@ impl Renderer {
             ghost: ghost.map(|g| g.to_vec()),
         });
         self.frames_drawn += 1;
-        let queue = &self.gpu.queue;
+        let gpu = self.gpu.clone();
+        let (queue, device) = (&gpu.queue, &gpu.device);
         queue.write_buffer(&self.globals_buffer, 0, bytemuck::bytes_of(&globals));
+        let n = self.drawables.len();
+        self.write_draw_uniforms(world_from_mesh, ghost);
+
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("frame"),
+        });
+        if shadow_update != ShadowUpdate::Keep {
+            self.encode_shadow_pass(&mut encoder, shadow_update);
+        }
+        self.encode_region_reset(&mut encoder, region);
+        self.encode_scene_pass(&mut encoder, region, ghost.is_some(), n);
+        let (buffer, row_bytes) = self.encode_readback(&mut encoder, region);
+        let submission = queue.submit([encoder.finish()]);
+        buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
+        self.in_flight.push_back(Pending::Drawn(Readback {
+            buffer,
+            submission,
+            region,
+            row_bytes,
+        }));
+        self.check()?;
+        Ok(done)
+    }
+
+    /// Writes every drawable's uniforms (the arm's, then the ghost's at the drawable count's slots).
+    fn write_draw_uniforms(
+        &mut self,
+        world_from_mesh: &[Matrix4<f64>],
+        ghost: Option<&[Matrix4<f64>]>,
+    ) {
+        let queue = &self.gpu.queue;
         let n = self.drawables.len();
         let ghost_color = [
             srgb_to_linear(GHOST_COLOR[0]),
@@ -723,45 +756,46 @@ impl Renderer {
                 .copy_from_slice(bytemuck::bytes_of(&u));
         }
         queue.write_buffer(&self.draw_buffer, 0, &self.draw_scratch);
+    }
 
-        let device = &self.gpu.device;
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("frame"),
-        });
-        if shadow_update != ShadowUpdate::Keep {
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("shadow"),
-                color_attachments: &[],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.shadow_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: match shadow_update {
-                            ShadowUpdate::Whole => wgpu::LoadOp::Clear(1.0),
-                            _ => wgpu::LoadOp::Load,
-                        },
-                        store: wgpu::StoreOp::Store,
-                    }),
-                    stencil_ops: None,
+    /// The shadow pass: the whole map cleared and drawn, or a region reset and redrawn.
+    fn encode_shadow_pass(&self, encoder: &mut wgpu::CommandEncoder, shadow_update: ShadowUpdate) {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("shadow"),
+            color_attachments: &[],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.shadow_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: match shadow_update {
+                        ShadowUpdate::Whole => wgpu::LoadOp::Clear(1.0),
+                        _ => wgpu::LoadOp::Load,
+                    },
+                    store: wgpu::StoreOp::Store,
                 }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            if let ShadowUpdate::Region(r) = shadow_update {
-                // The region starts cleared, as the whole map would; the rest keeps the casters
-                // that did not move.
-                pass.set_scissor_rect(r.x, r.y, r.width, r.height);
-                pass.set_pipeline(&self.depth_reset_pipeline);
-                pass.draw(0..3, 0..1);
-            }
-            if self.options.shadows {
-                pass.set_pipeline(&self.shadow_pipeline);
-                pass.set_bind_group(0, &self.globals_group, &[]);
-                pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
-                pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-                self.draw_all(&mut pass);
-            }
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if let ShadowUpdate::Region(r) = shadow_update {
+            // The region starts cleared, as the whole map would; the rest keeps the casters
+            // that did not move.
+            pass.set_scissor_rect(r.x, r.y, r.width, r.height);
+            pass.set_pipeline(&self.depth_reset_pipeline);
+            pass.draw(0..3, 0..1);
         }
+        if self.options.shadows {
+            pass.set_pipeline(&self.shadow_pipeline);
+            pass.set_bind_group(0, &self.globals_group, &[]);
+            pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
+            pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+            self.draw_all(&mut pass);
+        }
+    }
+
+    /// A partial redraw's region starts as the empty frame; the rest keeps the last drawn frame.
+    fn encode_region_reset(&self, encoder: &mut wgpu::CommandEncoder, region: Option<Rect>) {
         if let (Some(r), Some(empty)) = (region, &self.empty_texture) {
             // The region starts as the empty frame; the rest keeps the last drawn frame.
             let at = |texture| wgpu::TexelCopyTextureInfo {
@@ -784,62 +818,80 @@ impl Renderer {
                 },
             );
         }
-        {
-            let (view, resolve) = if self.samples > 1 {
-                (&self.color_view, Some(&self.resolve_view))
-            } else {
-                (&self.resolve_view, None)
-            };
-            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-                label: Some("scene"),
-                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                    view,
-                    depth_slice: None,
-                    resolve_target: resolve,
-                    ops: wgpu::Operations {
-                        load: match region {
-                            Some(_) => wgpu::LoadOp::Load,
-                            None => wgpu::LoadOp::Clear(self.clear_color()),
-                        },
-                        // The samples themselves are not needed once resolved.
-                        store: if resolve.is_some() {
-                            wgpu::StoreOp::Discard
-                        } else {
-                            wgpu::StoreOp::Store
-                        },
+    }
+
+    /// The scene pass: the robot, the grid and the ghost (its uniforms at slot `n` on), within the
+    /// region where there is one.
+    fn encode_scene_pass(
+        &self,
+        encoder: &mut wgpu::CommandEncoder,
+        region: Option<Rect>,
+        ghost: bool,
+        n: usize,
+    ) {
+        let (view, resolve) = if self.samples > 1 {
+            (&self.color_view, Some(&self.resolve_view))
+        } else {
+            (&self.resolve_view, None)
+        };
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("scene"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: match region {
+                        Some(_) => wgpu::LoadOp::Load,
+                        None => wgpu::LoadOp::Clear(self.clear_color()),
                     },
-                })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &self.depth_view,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
+                    // The samples themselves are not needed once resolved.
+                    store: if resolve.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &self.depth_view,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
                 }),
-                timestamp_writes: None,
-                occlusion_query_set: None,
-                multiview_mask: None,
-            });
-            if let Some(r) = region {
-                pass.set_scissor_rect(r.x, r.y, r.width, r.height);
-            }
-            pass.set_bind_group(0, &self.globals_group, &[]);
-            pass.set_bind_group(2, &self.shadow_group, &[]);
-            pass.set_pipeline(&self.main_pipeline);
-            pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
-            pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-            self.draw_all(&mut pass);
-            if self.options.grid {
-                pass.set_pipeline(&self.grid_pipeline);
-                pass.set_bind_group(1, &self.draw_group, &[0]);
-                pass.draw(0..6, 0..1);
-            }
-            if ghost.is_some() {
-                pass.set_pipeline(&self.ghost_pipeline);
-                self.draw_range(&mut pass, n);
-            }
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        if let Some(r) = region {
+            pass.set_scissor_rect(r.x, r.y, r.width, r.height);
         }
+        pass.set_bind_group(0, &self.globals_group, &[]);
+        pass.set_bind_group(2, &self.shadow_group, &[]);
+        pass.set_pipeline(&self.main_pipeline);
+        pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
+        pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
+        self.draw_all(&mut pass);
+        if self.options.grid {
+            pass.set_pipeline(&self.grid_pipeline);
+            pass.set_bind_group(1, &self.draw_group, &[0]);
+            pass.draw(0..6, 0..1);
+        }
+        if ghost {
+            pass.set_pipeline(&self.ghost_pipeline);
+            self.draw_range(&mut pass, n);
+        }
+    }
+
+    /// The copy of the drawn region (or frame) into a readback buffer, and its padded row length.
+    fn encode_readback(
+        &mut self,
+        encoder: &mut wgpu::CommandEncoder,
+        region: Option<Rect>,
+    ) -> (wgpu::Buffer, u32) {
+        let device = &self.gpu.device;
         let buffer = self.spare.pop().unwrap_or_else(|| {
             device.create_buffer(&wgpu::BufferDescriptor {
                 label: Some("readback"),
@@ -876,16 +928,7 @@ impl Renderer {
                 depth_or_array_layers: 1,
             },
         );
-        let submission = queue.submit([encoder.finish()]);
-        buffer.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-        self.in_flight.push_back(Pending::Drawn(Readback {
-            buffer,
-            submission,
-            region,
-            row_bytes,
-        }));
-        self.check()?;
-        Ok(done)
+        (buffer, row_bytes)
     }
 
     fn draw_all(&self, pass: &mut wgpu::RenderPass<'_>) {

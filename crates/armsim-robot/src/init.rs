@@ -117,10 +117,8 @@ pub fn home_of(lower: f64, upper: f64) -> f64 {
 /// The share of a joint's range its home stays inside the limits.
 pub const HOME_MARGIN: f64 = 0.05;
 
-/// Sizes the URDF at `urdf` with `options` (nothing is written).
-pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitError> {
-    let source = resolve_robot(urdf, None, &options.package_paths, &[], false)?;
-    let free = source.load_model(BTreeMap::new())?;
+/// `--effort` and `--velocity` name moving joints of `free` and give positive values.
+fn check_options(free: &RobotModel, options: &InitOptions, urdf: &Path) -> Result<(), InitError> {
     for (flag, map) in [
         ("--effort", &options.effort),
         ("--velocity", &options.velocity),
@@ -139,9 +137,15 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
             }
         }
     }
-    // Prismatic joints are locked at their zero within the limits; a `<mimic>` follower is locked
-    // with its leader where the leader is locked (at m·v + o, what the loader would do), and is
-    // otherwise coupled to it (the leader's drive then carries it).
+    Ok(())
+}
+
+/// The joints to lock, each with its value and why, and the couplings to report: prismatic joints
+/// are locked at their zero within the limits; a `<mimic>` follower is locked with its leader where
+/// the leader is locked (at m·v + o, what the loader would do), and is otherwise coupled to it (the
+/// leader's drive then carries it).
+#[allow(clippy::type_complexity)] // (name, value, why) per lock, one line per coupling
+fn locks_and_couplings(free: &RobotModel) -> (Vec<(String, f64, String)>, Vec<String>) {
     let mut locked: Vec<(String, f64, String)> = Vec::new();
     for j in &free.joints {
         if j.kind == JointKind::Prismatic {
@@ -171,6 +175,15 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
             )),
         }
     }
+    (locked, coupled)
+}
+
+/// Sizes the URDF at `urdf` with `options` (nothing is written).
+pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitError> {
+    let source = resolve_robot(urdf, None, &options.package_paths, &[], false)?;
+    let free = source.load_model(BTreeMap::new())?;
+    check_options(&free, options, urdf)?;
+    let (locked, coupled) = locks_and_couplings(&free);
     let lock_map: BTreeMap<String, f64> = locked.iter().map(|(n, v, _)| (n.clone(), *v)).collect();
     let mut model = source.load_model(lock_map)?;
     if model.dof() == 0 {

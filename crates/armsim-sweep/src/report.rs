@@ -85,6 +85,88 @@ fn in_bin(v: f64, bin: &(String, f64, f64), last: bool) -> bool {
     }
 }
 
+/// The axes: what each varies and its values.
+fn axes_table(
+    md: &mut String,
+    points: &[PointResult],
+    axes: &[AxisColumn],
+    spec: &armsim_arm::spec::ExperimentSpec,
+) {
+    let _ = writeln!(md, "| axis | varies | values |\n|---|---|---|");
+    for a in axes {
+        let v = sorted(
+            points
+                .iter()
+                .filter_map(|p| p.params.get(&a.name).copied())
+                .collect(),
+        );
+        let what = match a.parameter {
+            Parameter::FrictionVariation => format!("friction factor of {}", a.joints.join(", ")),
+            Parameter::DampingRatio => "damping ratio ζ of every drive".into(),
+            Parameter::StiffnessScale => "stiffness factor of every drive".into(),
+            Parameter::PayloadMass => format!(
+                "payload mass [kg] on `{}`",
+                spec.payload
+                    .as_ref()
+                    .map(|p| p.link.as_str())
+                    .unwrap_or("?")
+            ),
+            Parameter::Seed => "network seed".into(),
+            Parameter::DeadBand => "fuzzy dead band [deg]".into(),
+            Parameter::HuntingStep => "fuzzy hunting step (1: none)".into(),
+        };
+        let mut d = v.clone();
+        d.dedup();
+        let values = if d.len() <= 8 {
+            d.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
+        } else {
+            format!(
+                "{} values from {} to {}",
+                d.len(),
+                short(d[0]),
+                short(d[d.len() - 1])
+            )
+        };
+        let _ = writeln!(md, "| `{}` | {what} | {values} |", a.name);
+    }
+    md.push('\n');
+}
+
+/// The points that did not run or blew up, and the setup warnings the points ran with.
+fn problems_section(md: &mut String, points: &[PointResult]) {
+    for p in points.iter().filter(|p| p.status != PointStatus::Ok) {
+        let _ = writeln!(
+            md,
+            "- point {} ({}) {}: {}",
+            p.index,
+            params_text(&p.params),
+            status_name(p.status),
+            p.message.as_deref().unwrap_or("")
+        );
+    }
+    if points.iter().any(|p| p.status != PointStatus::Ok) {
+        md.push('\n');
+    }
+    let mut warnings: BTreeMap<&str, usize> = BTreeMap::new();
+    for p in points {
+        for w in &p.warnings {
+            *warnings.entry(w.as_str()).or_default() += 1;
+        }
+    }
+    if !warnings.is_empty() {
+        let _ = writeln!(
+            md,
+            "{} points ran with setup warnings ({} distinct):\n",
+            points.iter().filter(|p| !p.warnings.is_empty()).count(),
+            warnings.len()
+        );
+        for (w, n) in warnings.iter().take(10) {
+            let _ = writeln!(md, "- ×{n}: {w}");
+        }
+        md.push('\n');
+    }
+}
+
 /// Writes report.md, seed_quantiles.csv and the plots of the merged points.
 pub fn write_report(
     dir: &SweepDir,
@@ -144,75 +226,8 @@ pub fn write_report(
             )
         }
     );
-    let _ = writeln!(md, "| axis | varies | values |\n|---|---|---|");
-    for a in axes {
-        let v = sorted(
-            points
-                .iter()
-                .filter_map(|p| p.params.get(&a.name).copied())
-                .collect(),
-        );
-        let what = match a.parameter {
-            Parameter::FrictionVariation => format!("friction factor of {}", a.joints.join(", ")),
-            Parameter::DampingRatio => "damping ratio ζ of every drive".into(),
-            Parameter::StiffnessScale => "stiffness factor of every drive".into(),
-            Parameter::PayloadMass => format!(
-                "payload mass [kg] on `{}`",
-                spec.payload
-                    .as_ref()
-                    .map(|p| p.link.as_str())
-                    .unwrap_or("?")
-            ),
-            Parameter::Seed => "network seed".into(),
-            Parameter::DeadBand => "fuzzy dead band [deg]".into(),
-            Parameter::HuntingStep => "fuzzy hunting step (1: none)".into(),
-        };
-        let mut d = v.clone();
-        d.dedup();
-        let values = if d.len() <= 8 {
-            d.iter().map(|x| short(*x)).collect::<Vec<_>>().join(", ")
-        } else {
-            format!(
-                "{} values from {} to {}",
-                d.len(),
-                short(d[0]),
-                short(d[d.len() - 1])
-            )
-        };
-        let _ = writeln!(md, "| `{}` | {what} | {values} |", a.name);
-    }
-    md.push('\n');
-    for p in points.iter().filter(|p| p.status != PointStatus::Ok) {
-        let _ = writeln!(
-            md,
-            "- point {} ({}) {}: {}",
-            p.index,
-            params_text(&p.params),
-            status_name(p.status),
-            p.message.as_deref().unwrap_or("")
-        );
-    }
-    if points.iter().any(|p| p.status != PointStatus::Ok) {
-        md.push('\n');
-    }
-    let mut warnings: BTreeMap<&str, usize> = BTreeMap::new();
-    for p in points {
-        for w in &p.warnings {
-            *warnings.entry(w.as_str()).or_default() += 1;
-        }
-    }
-    if !warnings.is_empty() {
-        let _ = writeln!(
-            md,
-            "{} points ran with setup warnings ({} distinct):\n",
-            points.iter().filter(|p| !p.warnings.is_empty()).count(),
-            warnings.len()
-        );
-        for (w, n) in warnings.iter().take(10) {
-            let _ = writeln!(md, "- ×{n}: {w}");
-        }
-        md.push('\n');
-    }
+    axes_table(&mut md, points, axes, spec);
+    problems_section(&mut md, points);
     let has_fuzzy = modes.contains(&CompensationMode::NnFuzzy);
     if has_fuzzy {
         verdict_section(&mut md, points, &joints, axes, band);

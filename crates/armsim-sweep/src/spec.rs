@@ -275,73 +275,7 @@ impl SweepSpec {
                     ),
                 });
             }
-            let given = [
-                !axis.values.is_empty(),
-                axis.range.is_some(),
-                axis.uniform.is_some(),
-            ];
-            if given.iter().filter(|g| **g).count() != 1 {
-                return Err(SetupError::Conflict {
-                    spec: source.into(),
-                    message: format!(
-                        "`sweep.axes[{k}]` needs exactly one of `values`, `range` (with `steps`) or `uniform`"
-                    ),
-                });
-            }
-            match (axis.range, axis.steps) {
-                (Some(_), None) => {
-                    return Err(field(at("steps"), &"(missing)", "a count ≥ 2 for `range`"))
-                }
-                (None, Some(_)) => {
-                    return Err(SetupError::Conflict {
-                        spec: source.into(),
-                        message: format!("`{}` goes with `range`", at("steps")),
-                    })
-                }
-                (Some(_), Some(s)) if !(2..=MAX_POINTS).contains(&s) => {
-                    return Err(field(at("steps"), &s, "a count from 2 to 10⁶"))
-                }
-                _ => {}
-            }
-            for (f, pair) in [("range", axis.range), ("uniform", axis.uniform)] {
-                if let Some([lo, hi]) = pair {
-                    for (i, v) in [lo, hi].into_iter().enumerate() {
-                        axis.parameter
-                            .check(v)
-                            .map_err(|e| field(at(&format!("{f}[{i}]")), &v, e))?;
-                    }
-                    if lo >= hi {
-                        return Err(field(
-                            at(f),
-                            &format!("[{lo}, {hi}]"),
-                            "[lo, hi] with lo < hi",
-                        ));
-                    }
-                }
-            }
-            for (i, &v) in axis.values.iter().enumerate() {
-                axis.parameter
-                    .check(v)
-                    .map_err(|e| field(at(&format!("values[{i}]")), &v, e))?;
-            }
-            if axis.uniform.is_some() {
-                if self.sampling == Sampling::Grid {
-                    return Err(SetupError::Conflict {
-                        spec: source.into(),
-                        message: format!(
-                            "`{}` is a distribution: a grid needs `values` or `range` with `steps` (or use `sampling = \"random\"` or \"latin_hypercube\")",
-                            at("uniform")
-                        ),
-                    });
-                }
-                if axis.parameter == Parameter::Seed {
-                    return Err(field(
-                        at("uniform"),
-                        &"[..]",
-                        "`values` or `range` for a seed axis (seeds are whole numbers)",
-                    ));
-                }
-            }
+            axis.validate_values(k, source, self.sampling)?;
         }
         if friction_all && !friction_joints.is_empty() {
             return Err(SetupError::Conflict {
@@ -393,6 +327,89 @@ impl SweepSpec {
             ));
         }
         Ok(count)
+    }
+}
+
+impl Axis {
+    /// One axis's values: exactly one of `values`, `range` (with `steps`) or `uniform`, each value
+    /// one the parameter takes, and a distribution only where the sampling draws.
+    fn validate_values(
+        &self,
+        k: usize,
+        source: &str,
+        sampling: Sampling,
+    ) -> Result<(), SetupError> {
+        let field =
+            |f: String, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, &f, v, e);
+        let at = |f: &str| format!("sweep.axes[{k}].{f}");
+        let given = [
+            !self.values.is_empty(),
+            self.range.is_some(),
+            self.uniform.is_some(),
+        ];
+        if given.iter().filter(|g| **g).count() != 1 {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "`sweep.axes[{k}]` needs exactly one of `values`, `range` (with `steps`) or `uniform`"
+                ),
+            });
+        }
+        match (self.range, self.steps) {
+            (Some(_), None) => {
+                return Err(field(at("steps"), &"(missing)", "a count ≥ 2 for `range`"))
+            }
+            (None, Some(_)) => {
+                return Err(SetupError::Conflict {
+                    spec: source.into(),
+                    message: format!("`{}` goes with `range`", at("steps")),
+                })
+            }
+            (Some(_), Some(s)) if !(2..=MAX_POINTS).contains(&s) => {
+                return Err(field(at("steps"), &s, "a count from 2 to 10⁶"))
+            }
+            _ => {}
+        }
+        for (f, pair) in [("range", self.range), ("uniform", self.uniform)] {
+            if let Some([lo, hi]) = pair {
+                for (i, v) in [lo, hi].into_iter().enumerate() {
+                    self.parameter
+                        .check(v)
+                        .map_err(|e| field(at(&format!("{f}[{i}]")), &v, e))?;
+                }
+                if lo >= hi {
+                    return Err(field(
+                        at(f),
+                        &format!("[{lo}, {hi}]"),
+                        "[lo, hi] with lo < hi",
+                    ));
+                }
+            }
+        }
+        for (i, &v) in self.values.iter().enumerate() {
+            self.parameter
+                .check(v)
+                .map_err(|e| field(at(&format!("values[{i}]")), &v, e))?;
+        }
+        if self.uniform.is_some() {
+            if sampling == Sampling::Grid {
+                return Err(SetupError::Conflict {
+                    spec: source.into(),
+                    message: format!(
+                        "`{}` is a distribution: a grid needs `values` or `range` with `steps` (or use `sampling = \"random\"` or \"latin_hypercube\")",
+                        at("uniform")
+                    ),
+                });
+            }
+            if self.parameter == Parameter::Seed {
+                return Err(field(
+                    at("uniform"),
+                    &"[..]",
+                    "`values` or `range` for a seed axis (seeds are whole numbers)",
+                ));
+            }
+        }
+        Ok(())
     }
 }
 
