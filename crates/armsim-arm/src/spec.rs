@@ -21,7 +21,7 @@ fn d_dt() -> f64 {
     1e-3
 }
 fn d_gravity() -> [f64; 3] {
-    [0.0, 0.0, -9.81]
+    armsim_dynamics::DEFAULT_GRAVITY
 }
 fn d_true() -> bool {
     true

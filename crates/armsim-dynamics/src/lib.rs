@@ -42,4 +42,4 @@ pub use algorithms::{
     nonlinear_effects, potential_energy, rnea,
 };
 pub use engine::{DriveSprings, FeatherstoneEngine, LinkEngine};
-pub use multibody::{Coupling, Multibody, Workspace, DEFAULT_GRAVITY};
+pub use multibody::{Coupling, Multibody, Workspace, DEFAULT_GRAVITY, STANDARD_GRAVITY};

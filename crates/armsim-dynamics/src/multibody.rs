@@ -6,8 +6,11 @@ use nalgebra::{Matrix3, Matrix6, Rotation3, Unit, Vector3, Vector6};
 
 use crate::spatial::{Force, Inertia, Motion, Transform};
 
+/// The standard acceleration of gravity armsim uses \[m/s²\]: 9.81, the one place it is written.
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
 /// Standard gravity, −z \[m/s²\].
-pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -9.81];
+pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -STANDARD_GRAVITY];
 
 /// Per-body constants of the tree; `parent[i] < i`. Without `<mimic>` followers body `i` is moved by
 /// degree of freedom `i`; with them, [`Coupling`] maps bodies to degrees of freedom and every

@@ -82,7 +82,7 @@ pub struct RapierArmOptions {
 impl Default for RapierArmOptions {
     fn default() -> Self {
         RapierArmOptions {
-            gravity: [0.0, 0.0, -9.81],
+            gravity: armsim_dynamics::DEFAULT_GRAVITY,
             damping: Vec::new(),
             initial_pose: Vec::new(),
             self_collision: false,
@@ -636,7 +636,8 @@ fn gravity_torque_about_axis(
         return 0.0;
     }
     let d = first / m - origin;
-    9.81 * m * (d.dot(&d) - axis.dot(&d).powi(2)).max(0.0).sqrt()
+    // The standard |g|: the coupling spring is sized before any experiment sets its own gravity.
+    armsim_dynamics::STANDARD_GRAVITY * m * (d.dot(&d) - axis.dot(&d).powi(2)).max(0.0).sqrt()
 }
 
 /// Body `b` and every body it carries.
