@@ -164,14 +164,7 @@ pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     // Byte ranges of the text to replace before urdf-rs reads it (removed where the string is empty).
     let mut edits: Vec<(std::ops::Range<usize>, String)> = Vec::new();
     let warn = |facts: &mut XmlFacts, n: Node, line: u32, message: String| {
-        facts.warnings.push(ModelWarning {
-            location: Location {
-                file: file.to_path_buf(),
-                line: Some(line),
-            },
-            element: describe(n),
-            message,
-        });
+        facts.warnings.push(warning(file, n, line, message));
     };
     for n in root.descendants().filter(|n| n.is_element()) {
         let name = n.tag_name().name();
@@ -382,14 +375,7 @@ fn check_attributes(
 ) -> Result<(), ModelError> {
     let name = n.tag_name().name();
     let warn = |facts: &mut XmlFacts, n: Node, line: u32, message: String| {
-        facts.warnings.push(ModelWarning {
-            location: Location {
-                file: file.to_path_buf(),
-                line: Some(line),
-            },
-            element: describe(n),
-            message,
-        });
+        facts.warnings.push(warning(file, n, line, message));
     };
     for a in n.attributes() {
         if name == "mesh" && a.name() == "scale" {
@@ -470,6 +456,18 @@ fn apply_edits(text: &str, mut edits: Vec<(std::ops::Range<usize>, String)>) -> 
     }
     sanitized.push_str(&text[at..]);
     sanitized
+}
+
+/// A warning about element `n` on `line` of `file`.
+fn warning(file: &Path, n: Node, line: u32, message: String) -> ModelWarning {
+    ModelWarning {
+        location: Location {
+            file: file.to_path_buf(),
+            line: Some(line),
+        },
+        element: describe(n),
+        message,
+    }
 }
 
 fn check_joint(
