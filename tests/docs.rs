@@ -55,23 +55,23 @@ fn prose(text: &str) -> String {
 /// The fenced blocks of language `lang`.
 fn blocks(text: &str, lang: &str) -> Vec<String> {
     let mut out = Vec::new();
-    let mut current: Option<String> = None;
+    // The block being read, and whether it is one of `lang`'s.
+    let mut current: Option<(bool, String)> = None;
     for line in text.lines() {
         let t = line.trim_start();
         if let Some(rest) = t.strip_prefix("```") {
             match current.take() {
-                Some(b) => out.push(b),
-                None if rest.trim() == lang => current = Some(String::new()),
-                None => current = Some(String::from("\u{0}")), // another language: dropped below
+                Some((true, b)) => out.push(b),
+                Some((false, _)) => {}
+                None => current = Some((rest.trim() == lang, String::new())),
             }
             continue;
         }
-        if let Some(b) = current.as_mut() {
+        if let Some((_, b)) = current.as_mut() {
             b.push_str(line);
             b.push('\n');
         }
     }
-    out.retain(|b| !b.starts_with('\u{0}'));
     out
 }
 
