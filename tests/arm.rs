@@ -49,9 +49,16 @@ fn last(v: &[Option<f64>]) -> f64 {
     v.last().copied().flatten().expect("a move in that sense")
 }
 
+/// The paper's story on every joint of the small moves, with the hold floor off (`rest_floor = 0`):
+/// there the network's curve near breakaway leaves the +20% joints a residual that only the fuzzy
+/// gain removes. With the floor (the default, checked after the loop) the network alone brings
+/// them inside the dead band and their gains have nothing left to learn at the holds.
 #[test]
 fn the_papers_story_holds_on_every_joint() {
-    let (_, s) = default_run();
+    let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "small_moves").unwrap();
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
+    spec.rest_floor = Some(0.0);
+    let (_, s) = run(&ready(&spec));
     assert!(s.complete);
     for j in &s.joints {
         let none = &j.e_ss_deg["none"];
@@ -104,6 +111,25 @@ fn the_papers_story_holds_on_every_joint() {
             assert_eq!(
                 *f, 0.0,
                 "{} {mode}: small moves stay inside the fit",
+                j.name
+            );
+        }
+    }
+    let (_, floored) = default_run();
+    for j in &floored.joints {
+        let (nn, fz) = (&j.e_ss_deg["nn"], &j.e_ss_deg["nn_fuzzy"]);
+        for e in [last(&nn.pos), last(&nn.neg), last(&fz.pos), last(&fz.neg)] {
+            assert!(
+                e.abs() <= 0.05,
+                "{} with the hold floor: {nn:?} {fz:?}",
+                j.name
+            );
+        }
+        if j.friction_variation > 1.0 {
+            // Still short of the reference, in the move's sense: under-compensated, not over.
+            assert!(
+                last(&nn.pos) > 0.0 && last(&nn.neg) < 0.0,
+                "{}: {nn:?}",
                 j.name
             );
         }

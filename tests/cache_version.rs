@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (9, "e190bd4ce24e5990");
+const PINNED: (u32, &str) = (10, "0a71879bb63f14f5");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -44,7 +44,7 @@ fn network(sc: &PaperScenario) -> FrictionNet {
 }
 
 /// The 0 -> 2° move and its 6 s hold at gain `g`; `settling` applies the rest bound and the hold rule.
-fn hold(sc: &PaperScenario, net: &FrictionNet, g: f64, settling: Option<f64>) -> Hold {
+fn hold(sc: &PaperScenario, net: &FrictionNet, g: f64, settling: Option<(f64, f64)>) -> Hold {
     let plant = RigidJoint::new(sc.drive).unwrap();
     let friction = FrictionModel::new(sc.drive.friction).unwrap();
     let stick = friction.stick_velocity();
@@ -53,9 +53,10 @@ fn hold(sc: &PaperScenario, net: &FrictionNet, g: f64, settling: Option<f64>) ->
     let bounds = TorqueBounds {
         torque_limit: sc.drive.torque_limit,
         friction_envelope: f64::INFINITY,
-        rest: settling.map(|loop_gain| RestBound {
+        rest: settling.map(|(loop_gain, floor)| RestBound {
             loop_gain,
             speed: 2.0 * friction.velocity_limit(),
+            floor,
         }),
     };
     let dt = sc.control_period;
@@ -157,7 +158,7 @@ fn the_derived_boundary_separates_settling_from_hunting() {
             paper.e_ss_deg,
             paper.reversals
         );
-        let settling = hold(&sc, &net, g, Some(0.98));
+        let settling = hold(&sc, &net, g, Some((0.98, 0.0)));
         assert!(
             settling.stuck_at_end && settling.e_ss_deg.abs() < 0.1 * pd_alone,
             "g = {g} with the settling law: stuck {}, e_ss {}° (PD alone {pd_alone}°)",
@@ -165,6 +166,37 @@ fn the_derived_boundary_separates_settling_from_hunting() {
             settling.e_ss_deg
         );
     }
+}
+
+/// The hold floor (docs/model.md, "When a hold settles"): at a hold, with the rotor at rest, the
+/// compensation toward the reference is at least `ρ·|T_in|`, so Eq. 12 at rest is
+/// `T(k+1) ≥ (T_c − load) + ρ·T(k)` and the resulting torque reaches breakaway unless
+/// `|T_c − load| < (1 − ρ)·f_s*`: the joint stops within `(1 − ρ)·f_s*/Kp` of its reference,
+/// whatever the network's ratio to the torque near breakaway. At a gain of 0.9 on the paper's joint
+/// (its network's at-rest slope d = 0.70) the settling law without a floor sticks 1.6 times the
+/// floor's band away (0.149° against 0.094°); with ρ = 0.95 the joint creeps on until it sticks at
+/// the band's edge, inside it (5% for the PD's derivative term, which is zero only at rest).
+#[test]
+fn the_hold_floor_bounds_the_stick_band() {
+    let sc = PaperScenario::default();
+    let net = network(&sc);
+    let friction = FrictionModel::new(sc.drive.friction).unwrap();
+    let (a, rho) = (0.98, 0.95);
+    let band_deg = ((1.0 - rho) * friction.stiction_torque() / sc.kp).to_degrees();
+    let without = hold(&sc, &net, 0.9, Some((a, 0.0)));
+    assert!(
+        without.stuck_at_end && without.e_ss_deg.abs() > 1.5 * band_deg,
+        "no floor: stuck {}, e_ss {}° (the floor's band {band_deg}°)",
+        without.stuck_at_end,
+        without.e_ss_deg
+    );
+    let with = hold(&sc, &net, 0.9, Some((a, rho)));
+    assert!(
+        with.stuck_at_end && with.e_ss_deg.abs() <= 1.05 * band_deg,
+        "floor {rho}: stuck {}, e_ss {}° (band {band_deg}°)",
+        with.stuck_at_end,
+        with.e_ss_deg
+    );
 }
 
 fn arm(spec: &ExperimentSpec) -> ArmModel {
@@ -276,7 +308,8 @@ fn the_default_cycle_settles_on_both_engines() {
 /// Falling friction, sweep-sized: the bundled friction-drift sweep's experiment with every drive at
 /// ×0.8 of the friction its network was trained on. The networks over-compensate by 25%; under the
 /// hold rule nn and nn_fuzzy still settle at every hold of the last three repetitions (under the
-/// paper's law every joint hunted here), and nn_fuzzy ends inside the dead band.
+/// paper's law every joint hunted here), nn_fuzzy ends inside the dead band, and at least three of
+/// its gains (of the twelve) fall below 0.95, learnt from where the moves overshot.
 #[test]
 fn falling_friction_settles() {
     let text = std::fs::read_to_string(
@@ -299,4 +332,8 @@ fn falling_friction_settles() {
     let runs = run_experiment(&arm, &featherstone, &AtomicBool::new(false), &|_, _| {}).unwrap();
     assert_eq!(assert_settled(&runs, 3, "×0.8"), 2 * 3 * 2);
     assert_within_band(&arm, &runs, "×0.8");
+    // The over-compensated moves overshoot before the hold pulls them in: the gains learn from it.
+    let gains = nn_fuzzy(&runs).gains.last().unwrap();
+    let lowered = gains.iter().flatten().filter(|&&g| g < 0.95).count();
+    assert!(lowered >= 3, "×0.8: gains {gains:?}");
 }

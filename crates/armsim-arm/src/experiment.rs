@@ -301,7 +301,29 @@ pub fn run_experiment_to(
                     // An ideal joint has no network: its gains stay at 1.
                     for j in (0..n).filter(|&j| arm.joints[j].is_drive()) {
                         for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
-                            if let Some(e) = rep.steady_state_error[j][si] {
+                            if let Some(e_ss) = rep.steady_state_error[j][si] {
+                                // Under a hold floor the hold pulls an overshoot back in, so an
+                                // over-compensated move shows only where it first came to rest.
+                                let floored =
+                                    arm.joints[j].bounds.rest.is_some_and(|r| r.floor > 0.0);
+                                let band = spec.fuzzy_dead_band_deg;
+                                let signed = |x: f64| x.to_degrees() * sense.signum();
+                                let lead = [rep.landing_error[j][si], rep.motion_end_error[j][si]]
+                                    .into_iter()
+                                    .flatten()
+                                    .min_by(|a, b| signed(*a).total_cmp(&signed(*b)));
+                                // A lag where the reference stopped is the gain's evidence only
+                                // where the moves reach past the friction fit's junction (real
+                                // speed); inside the fit the move ends in the stick-slip band,
+                                // where the rest bound, not the gain, sets the compensation.
+                                let lag = rep.motion_end_lag[j][si].filter(|_| {
+                                    arm.joints[j].operating_range.velocity_knee.is_some()
+                                });
+                                let e = match (lead, lag) {
+                                    (Some(x), _) if floored && signed(x) < -band => x,
+                                    (_, Some(x)) if floored && signed(x) > band => x,
+                                    _ => e_ss,
+                                };
                                 let window = WindowQuality {
                                     saturated: rep.window_saturated[j][si].unwrap_or(false),
                                     settled: rep.settled[j][si].unwrap_or(true),

@@ -38,6 +38,14 @@ pub struct Repetition {
     /// Per joint and sense: the widest swing of e among the hunting windows \[rad\] (0 where none
     /// hunted).
     pub window_swing: Vec<[Option<f64>; 2]>,
+    /// Per joint and sense: the landing error \[rad\], e where the joint first came to rest after
+    /// the motion (mean over the holds used for e_ss that have one; `None` where none came to rest).
+    pub landing_error: Vec<[Option<f64>; 2]>,
+    /// Per joint and sense: e where the reference stopped \[rad\] (mean over the holds used).
+    pub motion_end_error: Vec<[Option<f64>; 2]>,
+    /// Per joint and sense: e where the reference stopped with the rotor still sliding \[rad\]
+    /// (mean over the holds used in which it was; `None` where in none).
+    pub motion_end_lag: Vec<[Option<f64>; 2]>,
     /// Per segment, the tracking during its motion (from its start to the start of its hold).
     pub segments: Vec<MotionMetrics>,
     /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
@@ -81,6 +89,14 @@ pub struct HoldWindow {
     pub saturated: bool,
     /// What the joint did through the second half of the hold (the window's context).
     pub motion: Option<HoldMotion>,
+    /// e at the first control instant after the motion's end with the rotor stuck (a stick branch
+    /// below θ̇_st): where the move left the joint, before the hold closed what was left \[rad\].
+    /// `None` where the rotor never stuck in the hold.
+    pub landing_error: Option<f64>,
+    /// e at the first control instant of the hold, where the reference stopped \[rad\].
+    pub motion_end_error: Option<f64>,
+    /// The rotor was sliding then, at or above the rest bound's speed (always, without the bound).
+    pub motion_end_sliding: bool,
 }
 
 impl HoldWindow {
@@ -128,6 +144,10 @@ struct Metrics {
     windows: Vec<Vec<Window>>,
     /// `[segment][joint]`: the second half of each hold.
     traces: Vec<Vec<HoldTrace>>,
+    /// `[segment][joint]`: e where the rotor first stuck after the motion's end.
+    landing: Vec<Vec<Option<f64>>>,
+    /// `[segment][joint]`: e at the motion's end, and whether the rotor was sliding then.
+    motion_end: Vec<Vec<Option<(f64, bool)>>>,
     sum_sq: Vec<f64>,
     max_abs: Vec<f64>,
     /// Per segment: sums of e² and the max |e| per joint, the end effector's, and the count.
@@ -143,6 +163,8 @@ impl Metrics {
         Metrics {
             windows: vec![vec![Window::default(); n]; model.trajectory.segments.len()],
             traces: vec![vec![HoldTrace::default(); n]; model.trajectory.segments.len()],
+            landing: vec![vec![None; n]; model.trajectory.segments.len()],
+            motion_end: vec![vec![None; n]; model.trajectory.segments.len()],
             sum_sq: vec![0.0; n],
             max_abs: vec![0.0; n],
             motion: vec![
@@ -208,6 +230,29 @@ impl Metrics {
         let in_late_hold = extended || t >= 0.5 * (seg.motion_end + seg.end) - 1e-12;
         for (j, x) in state.sample.iter().enumerate() {
             let e = x.e;
+            let jt = &model.joints[j];
+            let stuck = jt.is_drive()
+                && matches!(
+                    state.friction[j].branch,
+                    FrictionBranch::Stick | FrictionBranch::FinalStick
+                )
+                && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
+            if t >= seg.motion_end && seg.senses[j].is_some() {
+                let end = &mut self.motion_end[state.segment][j];
+                if end.is_none() {
+                    // A lag is the gain's to close only where the rotor still slides, outside the
+                    // rest bound's speed; below it the rest law decides where the joint stops.
+                    let sliding = jt
+                        .bounds
+                        .rest
+                        .is_none_or(|r| state.rotors[j].velocity.abs() >= r.speed);
+                    *end = Some((e, sliding));
+                }
+                let landing = &mut self.landing[state.segment][j];
+                if landing.is_none() && stuck {
+                    *landing = Some(e);
+                }
+            }
             if in_late_hold && seg.senses[j].is_some() {
                 self.traces[state.segment][j].observe(
                     e,
@@ -219,13 +264,6 @@ impl Metrics {
             }
             if in_window && seg.senses[j].is_some() {
                 let w = &mut self.windows[state.segment][j];
-                let jt = &model.joints[j];
-                let stuck = jt.is_drive()
-                    && matches!(
-                        state.friction[j].branch,
-                        FrictionBranch::Stick | FrictionBranch::FinalStick
-                    )
-                    && state.rotors[j].velocity.abs() < jt.friction.stick_velocity();
                 if w.n == 0 {
                     w.first = e;
                     w.all_stuck = true;
@@ -279,12 +317,16 @@ impl Metrics {
         self.windows
             .iter()
             .zip(&self.traces)
+            .zip(&self.landing)
+            .zip(&self.motion_end)
             .zip(&model.trajectory.segments)
-            .map(|((row, traces), seg)| {
+            .map(|((((row, traces), landing), motion_end), seg)| {
                 row.iter()
                     .zip(traces)
+                    .zip(landing)
+                    .zip(motion_end)
                     .zip(&seg.senses)
-                    .map(|((w, trace), sense)| {
+                    .map(|((((w, trace), landing), motion_end), sense)| {
                         let sense = (*sense)?;
                         (w.n > 0).then(|| HoldWindow {
                             sense,
@@ -293,6 +335,9 @@ impl Metrics {
                             drift: w.last - w.first,
                             saturated: w.saturated,
                             motion: trace.motion(),
+                            landing_error: *landing,
+                            motion_end_error: motion_end.map(|m| m.0),
+                            motion_end_sliding: motion_end.is_some_and(|m| m.1),
                         })
                     })
                     .collect()
@@ -321,7 +366,14 @@ fn per_sense(
     Vec<[Option<bool>; 2]>,
     Vec<[Option<bool>; 2]>,
     Vec<[Option<f64>; 2]>,
+    Vec<[Option<f64>; 2]>,
+    Vec<[Option<f64>; 2]>,
+    Vec<[Option<f64>; 2]>,
 ) {
+    let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
+    let mut motion_end = vec![[None; 2]; n];
+    let mut lag = vec![[None; 2]; n];
+    let mut landing = vec![[None; 2]; n];
     let mut swing = vec![[None; 2]; n];
     let mut e = vec![[None; 2]; n];
     let mut settled = vec![[None; 2]; n];
@@ -352,9 +404,19 @@ fn per_sense(
                     .filter_map(|w| w.motion.map(|m| m.swing))
                     .fold(0.0, f64::max),
             );
+            landing[j][si] = mean(used.iter().filter_map(|w| w.landing_error).collect());
+            motion_end[j][si] = mean(used.iter().filter_map(|w| w.motion_end_error).collect());
+            lag[j][si] = mean(
+                used.iter()
+                    .filter(|w| w.motion_end_sliding)
+                    .filter_map(|w| w.motion_end_error)
+                    .collect(),
+            );
         }
     }
-    (e, settled, drift, saturated, hunting, swing)
+    (
+        e, settled, drift, saturated, hunting, swing, landing, motion_end, lag,
+    )
 }
 
 /// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
@@ -433,8 +495,17 @@ pub fn run_repetition_into(
         }
     }
     let holds = metrics.holds(model);
-    let (steady_state_error, settled, window_drift, window_saturated, window_hunting, window_swing) =
-        per_sense(&holds, model.joints.len());
+    let (
+        steady_state_error,
+        settled,
+        window_drift,
+        window_saturated,
+        window_hunting,
+        window_swing,
+        landing_error,
+        motion_end_error,
+        motion_end_lag,
+    ) = per_sense(&holds, model.joints.len());
     let periods = state.period;
     Ok(Repetition {
         steady_state_error,
@@ -443,6 +514,9 @@ pub fn run_repetition_into(
         window_saturated,
         window_hunting,
         window_swing,
+        landing_error,
+        motion_end_error,
+        motion_end_lag,
         holds,
         hold_time: segments
             .iter()

@@ -437,11 +437,21 @@ fn build_joints(
             bounds: TorqueBounds {
                 torque_limit: a.torque_limit,
                 friction_envelope: envelope,
-                rest: spec.settling_law.then(|| RestBound {
-                    loop_gain: spec.rest_loop_gain.unwrap_or_else(|| {
+                rest: spec.settling_law.then(|| {
+                    let loop_gain = spec.rest_loop_gain.unwrap_or_else(|| {
                         rest_loop_gain(spec.fuzzy_dead_band_deg, pd.kp, &nominal_friction)
-                    }),
-                    speed: 2.0 * nominal_friction.velocity_limit(),
+                    });
+                    let floor = spec
+                        .rest_floor
+                        .unwrap_or_else(|| {
+                            rest_floor(spec.fuzzy_dead_band_deg, pd.kp, &nominal_friction)
+                        })
+                        .min(loop_gain);
+                    RestBound {
+                        loop_gain,
+                        speed: 2.0 * nominal_friction.velocity_limit(),
+                        floor,
+                    }
                 }),
             },
             pd,
@@ -461,6 +471,15 @@ fn build_joints(
 pub fn rest_loop_gain(dead_band_deg: f64, kp: f64, friction: &FrictionModel) -> f64 {
     (1.0 - dead_band_deg.to_radians() * kp / (2.0 * friction.stiction_torque()))
         .clamp(0.5, 1.0 - 1e-6)
+}
+
+/// The settling law's default hold floor for a drive of proportional gain `kp` \[rotor N·m/rad\]
+/// and nominal `friction`: `1 − e1·Kp/f_s*`, at least 0. A joint stuck at a hold with the floor
+/// binding has `|T_c − load| < (1 − ρ)·f_s`, so `|e| < e1` at the nominal friction (and
+/// `k·e1` where the friction is k times the nominal: a gain above 1 raises the floor toward the
+/// loop gain, `e1/2`).
+pub fn rest_floor(dead_band_deg: f64, kp: f64, friction: &FrictionModel) -> f64 {
+    (1.0 - dead_band_deg.to_radians() * kp / friction.stiction_torque()).max(0.0)
 }
 
 /// An ideal joint (no drive model) of link inertia `link_inertia` (M_jj at home): its servo

@@ -446,6 +446,14 @@ pub struct ExperimentSpec {
     /// friction.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub rest_loop_gain: Option<f64>,
+    /// The settling law's hold floor ρ in [0, 1), for every drive: while a joint's reference holds
+    /// still and its rotor is below twice the stick-slip speed, the network's compensation toward
+    /// the reference is at least `ρ·max(g, 1)·|T_in|`, capped by the loop gain
+    /// ([`armsim_control::RestBound::floor`]); 0 turns it off. Default: per drive
+    /// `1 − e1·Kp/f_s*`, so that a joint stuck at a hold is at most the dead band from its
+    /// reference at the nominal friction, whatever the network's curve near breakaway.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rest_floor: Option<f64>,
     /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
     /// never collide). Default false: no colliders at all.
     #[serde(default)]
@@ -544,6 +552,18 @@ impl ExperimentSpec {
                     "rest_loop_gain",
                     &a,
                     "a loop gain above 0 and below 1",
+                ));
+            }
+        }
+        if let Some(r) = s.rest_floor {
+            if !(r.is_finite() && (0.0..1.0).contains(&r)) {
+                return Err(field("rest_floor", &r, "a floor of at least 0 and below 1"));
+            }
+            if let Some(a) = s.rest_loop_gain.filter(|&a| r > a) {
+                return Err(field(
+                    "rest_floor",
+                    &r,
+                    &format!("a floor at most rest_loop_gain ({a})"),
                 ));
             }
         }

@@ -60,6 +60,13 @@ pub struct RestBound {
     pub loop_gain: f64,
     /// The rotor speed below which the bound applies \[rad/s\].
     pub speed: f64,
+    /// The hold floor ρ in [0, loop_gain]: while the reference holds still and the rotor is below
+    /// `speed`, a network's compensation in the servo's direction is at least `ρ·|T_in|` (0: no
+    /// floor). At rest the friction is the stick reaction, `T_at = T_in` up to breakaway, so a
+    /// correct estimate there is `T_in` itself; the floor keeps the hold's stick band at most
+    /// `(1 − ρ)·f_s/Kp` whatever the network's curve near breakaway (docs/model.md, "When a hold
+    /// settles").
+    pub floor: f64,
 }
 
 /// Saturation and envelope of one joint's motor torque.
@@ -144,9 +151,25 @@ impl Compensator {
                 self.estimated_friction = compensation / gain;
             }
         }
-        if phase == ReferencePhase::Holding && compensation * (control_torque - rotor_load) <= 0.0 {
-            compensation = 0.0;
-            self.estimated_friction = 0.0;
+        if phase == ReferencePhase::Holding {
+            let servo = control_torque - rotor_load;
+            if let Some(rest) = bounds.rest.filter(|r| {
+                net.is_some()
+                    && r.floor > 0.0
+                    && rotor_velocity.abs() < r.speed
+                    && input * servo > 0.0
+            }) {
+                // A gain above one raises the floor with the compensation, up to the bound.
+                let floor = (rest.floor * gain.max(1.0)).min(rest.loop_gain) * input;
+                if compensation.abs() < floor.abs() {
+                    compensation = floor;
+                    self.estimated_friction = compensation / gain;
+                }
+            }
+            if compensation * servo <= 0.0 {
+                compensation = 0.0;
+                self.estimated_friction = 0.0;
+            }
         }
         let wanted = control_torque + compensation;
         let next = bounds.clamp(wanted, rotor_load);
