@@ -136,6 +136,63 @@ fn the_papers_story_holds_on_every_joint() {
     }
 }
 
+/// The ablation's "gain alone" (`model_fuzzy`) beside nn and nn_fuzzy: adding a mode changes no other
+/// mode's numbers (each mode runs from the same start), the gain alone adapts its own gains, and
+/// report.md gets its ablation table with a row per joint.
+#[test]
+fn the_gain_alone_runs_beside_the_network_without_changing_it() {
+    let (_, s) = default_run();
+    let mut spec = ExperimentSpec::parse(SMALL_MOVES_SPEC, "small_moves").unwrap();
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
+    spec.repetitions = 3;
+    spec.modes = vec![
+        armsim_control::CompensationMode::Nn,
+        armsim_control::CompensationMode::NnFuzzy,
+        armsim_control::CompensationMode::ModelFuzzy,
+    ];
+    let arm = ready(&spec);
+    let (_, a) = run(&arm);
+    for (j, full) in a.joints.iter().zip(&s.joints) {
+        for mode in ["nn", "nn_fuzzy"] {
+            assert_eq!(
+                j.e_ss_deg[mode].pos[..],
+                full.e_ss_deg[mode].pos[..3],
+                "{} {mode}",
+                j.name
+            );
+            assert_eq!(j.e_ss_deg[mode].neg[..], full.e_ss_deg[mode].neg[..3]);
+        }
+        let g = j.model_gain.as_ref().expect("model_fuzzy gains");
+        assert_eq!(
+            g.pos.len(),
+            4,
+            "{}: gains before each repetition and after",
+            j.name
+        );
+        // The hold floor holds for any estimate: a joint stuck at a hold is within
+        // (1 − ρ)·k·f_s*/Kp = k·e1 of its reference (k its friction factor; docs/model.md §4).
+        // (Not k·e1/2: at k > 1 a stuck joint's torque passes the nominal breakaway, where the
+        // nominal model already reads sliding friction, below T_in.) 5% for the PD's derivative term.
+        let e = &j.e_ss_deg["model_fuzzy"];
+        let settled = &j.settled["model_fuzzy"];
+        let bound = 1.05 * j.friction_variation * spec.fuzzy_dead_band_deg;
+        for (x, ok) in [(&e.pos, &settled.pos), (&e.neg, &settled.neg)] {
+            if let (Some(x), Some(true)) = (x[2], ok[2]) {
+                assert!(
+                    x.abs() <= bound,
+                    "{}: model_fuzzy e_ss {x}° > {bound}°",
+                    j.name
+                );
+            }
+        }
+    }
+    let md = armsim_arm::report::report_markdown(&arm, &a);
+    let section = md.split("## Ablation").nth(1).expect("an ablation section");
+    for j in &a.joints {
+        assert!(section.contains(&format!("| {} |", j.name)), "{}", j.name);
+    }
+}
+
 /// Feeding the network T_m instead of the resulting torque degrades the loaded joints at least 5x.
 #[test]
 fn gravity_must_reach_the_network_as_resulting_torque() {

@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (10, "0a71879bb63f14f5");
+const PINNED: (u32, &str) = (11, "7969af716cca988f");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

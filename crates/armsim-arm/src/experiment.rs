@@ -87,6 +87,9 @@ pub struct JointSummary {
     pub e_ss_deg: BTreeMap<String, SenseSeries>,
     /// The nn_fuzzy gains per sense.
     pub gain: GainSeries,
+    /// The model_fuzzy gains per sense (the ablation's "gain alone"; absent unless that mode ran).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub model_gain: Option<GainSeries>,
     /// Whether each e_ss window was settled, per mode.
     pub settled: BTreeMap<String, SettledSeries>,
     /// What each nn_fuzzy update did (guards: saturation, no improvement, bounds).
@@ -296,7 +299,7 @@ pub fn run_experiment_to(
                     }
                 };
                 let mut next = current.clone();
-                if mode == CompensationMode::NnFuzzy {
+                if mode.adapts_gain() {
                     let mut status = vec![[Adaptation::Initial; 2]; n];
                     // An ideal joint has no network: its gains stay at 1.
                     for j in (0..n).filter(|&j| arm.joints[j].is_drive()) {
@@ -370,6 +373,7 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
         let mut motion_rms = BTreeMap::new();
         let mut max = BTreeMap::new();
         let mut gain = GainSeries::default();
+        let mut model_gain = None;
         let mut settled = BTreeMap::new();
         let mut adaptation = AdaptationSeries::default();
         let mut beyond = BTreeMap::new();
@@ -410,6 +414,13 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             if steps > 0 {
                 beyond.insert(name.clone(), out as f64 / steps as f64);
             }
+            if r.mode == CompensationMode::ModelFuzzy {
+                let kept = r.repetitions.len() + 1;
+                model_gain = Some(GainSeries {
+                    pos: r.gains.iter().take(kept).map(|g| g[j][0]).collect(),
+                    neg: r.gains.iter().take(kept).map(|g| g[j][1]).collect(),
+                });
+            }
             if r.mode == CompensationMode::NnFuzzy {
                 let kept = r.repetitions.len() + 1;
                 gain.pos = r.gains.iter().take(kept).map(|g| g[j][0]).collect();
@@ -433,6 +444,7 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             network: jt.network_quality.clone(),
             e_ss_deg: e_ss,
             gain,
+            model_gain,
             settled,
             adaptation,
             rms_error_deg: rms,

@@ -11,6 +11,7 @@
 //! `armsim-control`'s, the rigid bodies `armsim-dynamics`' and rapier's), nor for sweeps over
 //! experiments (`armsim-sweep`), which know the arm while the arm does not know them.
 
+pub mod ablation;
 pub mod engine;
 pub mod error;
 pub mod experiment;

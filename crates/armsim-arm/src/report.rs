@@ -856,6 +856,9 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
     ess_table(&mut r, arm, s);
     motion_tables(&mut r, s);
+    if let Some(a) = crate::ablation::ablation_markdown(s, spec.fuzzy_dead_band_deg) {
+        r.push_str(&a);
+    }
     if s.joints.iter().any(|j| j.network.is_some()) {
         let _ = writeln!(
             r,

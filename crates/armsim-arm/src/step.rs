@@ -22,7 +22,7 @@
 #![allow(clippy::needless_range_loop)] // per-joint loops index the model's and the state's arrays
 
 use armsim_actuator::Sense;
-use armsim_control::{BlowUp, CompensationMode, ReferencePhase};
+use armsim_control::{BlowUp, CompensationMode, FrictionEstimator, ReferencePhase};
 use armsim_dynamics::{gravity, rnea};
 
 use crate::engine::LinkEngine;
@@ -46,7 +46,7 @@ pub fn sense_index(s: Sense) -> usize {
 }
 
 /// Advances `state` by one control period in `mode`; `gains` multiply the network output in
-/// nn_fuzzy (and are ignored otherwise).
+/// nn_fuzzy and the nominal friction model's in model_fuzzy (and are ignored otherwise).
 pub fn step(
     model: &ArmModel,
     state: &mut ArmState,
@@ -155,10 +155,12 @@ fn control_and_compensate(
         } else if settings.gravity_feedforward {
             control += load;
         }
-        let (net, gain) = match mode {
+        let fuzzy_gain = gains[j][sense_index(state.sense[j])];
+        let (net, gain): (Option<&dyn FrictionEstimator>, f64) = match mode {
             CompensationMode::None => (None, 1.0),
-            CompensationMode::Nn => (jt.net.as_ref(), 1.0),
-            CompensationMode::NnFuzzy => (jt.net.as_ref(), gains[j][sense_index(state.sense[j])]),
+            CompensationMode::Nn => (jt.net.as_ref().map(|n| n as _), 1.0),
+            CompensationMode::NnFuzzy => (jt.net.as_ref().map(|n| n as _), fuzzy_gain),
+            CompensationMode::ModelFuzzy => (Some(&jt.nominal_friction), fuzzy_gain),
         };
         let gain = if net.is_some() { gain } else { 1.0 };
         let rotor = state.rotors[j];
@@ -169,7 +171,7 @@ fn control_and_compensate(
         };
         let comp = &mut state.compensators[j];
         let applied = comp.motor_torque;
-        let next = comp.next_motor_torque(
+        let next = comp.next_motor_torque_with(
             net,
             gain,
             control,

@@ -20,16 +20,50 @@ pub enum CompensationMode {
     Nn,
     /// PD plus the network's estimate times the fuzzy gain adapted over repetitions.
     NnFuzzy,
+    /// The gain alone, for the ablation: PD plus the fuzzy gain, adapted as in nn_fuzzy, times the
+    /// drive's *nominal* friction model evaluated at the network's inputs (the map the network is
+    /// trained to imitate) instead of the network. Not in the paper.
+    ModelFuzzy,
 }
 
 impl CompensationMode {
-    /// `"none"`, `"nn"` or `"nn_fuzzy"`.
+    /// `"none"`, `"nn"`, `"nn_fuzzy"` or `"model_fuzzy"`.
     pub fn name(self) -> &'static str {
         match self {
             CompensationMode::None => "none",
             CompensationMode::Nn => "nn",
             CompensationMode::NnFuzzy => "nn_fuzzy",
+            CompensationMode::ModelFuzzy => "model_fuzzy",
         }
+    }
+
+    /// Whether the fuzzy gains adapt over the repetitions (nn_fuzzy and model_fuzzy).
+    pub fn adapts_gain(self) -> bool {
+        matches!(
+            self,
+            CompensationMode::NnFuzzy | CompensationMode::ModelFuzzy
+        )
+    }
+}
+
+/// What the compensation law multiplies by the gain: an estimate of the friction from the torque
+/// input `T_in` \[N·m\] and the rotor velocity θ̇_r \[rad/s\].
+pub trait FrictionEstimator {
+    /// The estimated friction torque \[N·m\].
+    fn estimate(&self, torque: f64, rotor_velocity: f64) -> f64;
+}
+
+impl FrictionEstimator for FrictionNet {
+    fn estimate(&self, torque: f64, rotor_velocity: f64) -> f64 {
+        self.predict(torque, rotor_velocity)
+    }
+}
+
+/// The friction model itself as the estimate: the Gomes-Rosa algorithm at `(θ̇_r, T_in)`, the
+/// stick reaction at rest and the sliding friction in motion (what a network is trained on).
+impl FrictionEstimator for armsim_actuator::FrictionModel {
+    fn estimate(&self, torque: f64, rotor_velocity: f64) -> f64 {
+        self.evaluate(rotor_velocity, torque).torque
     }
 }
 
@@ -134,13 +168,38 @@ impl Compensator {
         bounds: &TorqueBounds,
         phase: ReferencePhase,
     ) -> f64 {
+        self.next_motor_torque_with(
+            net.map(|n| n as &dyn FrictionEstimator),
+            gain,
+            control_torque,
+            rotor_velocity,
+            rotor_load,
+            input,
+            bounds,
+            phase,
+        )
+    }
+
+    /// As [`Compensator::next_motor_torque`], with any [`FrictionEstimator`] in the network's place.
+    #[allow(clippy::too_many_arguments)] // as above
+    pub fn next_motor_torque_with(
+        &mut self,
+        net: Option<&dyn FrictionEstimator>,
+        gain: f64,
+        control_torque: f64,
+        rotor_velocity: f64,
+        rotor_load: f64,
+        input: NetworkInput,
+        bounds: &TorqueBounds,
+        phase: ReferencePhase,
+    ) -> f64 {
         let input = match input {
             NetworkInput::Resulting => self.motor_torque - rotor_load,
             NetworkInput::Motor => self.motor_torque,
         };
         self.network_torque_input = input;
         self.estimated_friction = match net {
-            Some(net) => net.predict(input, rotor_velocity),
+            Some(net) => net.estimate(input, rotor_velocity),
             None => 0.0,
         };
         let mut compensation = gain * self.estimated_friction;

@@ -22,7 +22,8 @@ mod weights;
 
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
 pub use compensation::{
-    CompensationMode, Compensator, NetworkInput, ReferencePhase, RestBound, TorqueBounds,
+    CompensationMode, Compensator, FrictionEstimator, NetworkInput, ReferencePhase, RestBound,
+    TorqueBounds,
 };
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use fuzzy_guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
