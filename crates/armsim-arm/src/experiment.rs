@@ -305,8 +305,13 @@ pub fn run_experiment_to(
                     for j in (0..n).filter(|&j| arm.joints[j].is_drive()) {
                         for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
                             if let Some(e_ss) = rep.steady_state_error[j][si] {
-                                // Under a hold floor the hold pulls an overshoot back in, so an
-                                // over-compensated move shows only where it first came to rest.
+                                // Under a hold floor the hold closes whatever the move left, so
+                                // e_ss says little of the compensation in motion: where the moves
+                                // reach past the fit's junction (real speed) the gain learns from
+                                // the mean lag or lead over the move; anywhere from an overshoot
+                                // (where the reference stopped, or the rotor first stuck after).
+                                // Inside the fit the moves end in the stick-slip band, where the
+                                // rest bound, not the gain, sets the compensation.
                                 let floored =
                                     arm.joints[j].bounds.rest.is_some_and(|r| r.floor > 0.0);
                                 let band = spec.fuzzy_dead_band_deg;
@@ -315,16 +320,12 @@ pub fn run_experiment_to(
                                     .into_iter()
                                     .flatten()
                                     .min_by(|a, b| signed(*a).total_cmp(&signed(*b)));
-                                // A lag where the reference stopped is the gain's evidence only
-                                // where the moves reach past the friction fit's junction (real
-                                // speed); inside the fit the move ends in the stick-slip band,
-                                // where the rest bound, not the gain, sets the compensation.
-                                let lag = rep.motion_end_lag[j][si].filter(|_| {
+                                let motion = rep.motion_mean_error[j][si].filter(|_| {
                                     arm.joints[j].operating_range.velocity_knee.is_some()
                                 });
-                                let e = match (lead, lag) {
-                                    (Some(x), _) if floored && signed(x) < -band => x,
-                                    (_, Some(x)) if floored && signed(x) > band => x,
+                                let e = match (motion, lead) {
+                                    (Some(x), _) if floored && signed(x).abs() > band => x,
+                                    (_, Some(x)) if floored && signed(x) < -band => x,
                                     _ => e_ss,
                                 };
                                 let window = WindowQuality {

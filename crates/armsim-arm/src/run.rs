@@ -43,9 +43,9 @@ pub struct Repetition {
     pub landing_error: Vec<[Option<f64>; 2]>,
     /// Per joint and sense: e where the reference stopped \[rad\] (mean over the holds used).
     pub motion_end_error: Vec<[Option<f64>; 2]>,
-    /// Per joint and sense: e where the reference stopped with the rotor still sliding \[rad\]
-    /// (mean over the holds used in which it was; `None` where in none).
-    pub motion_end_lag: Vec<[Option<f64>; 2]>,
+    /// Per joint and sense: the mean of e over the motions that led to the holds used \[rad\]:
+    /// positive a lag behind the reference in a "+" move, negative a lead.
+    pub motion_mean_error: Vec<[Option<f64>; 2]>,
     /// Per segment, the tracking during its motion (from its start to the start of its hold).
     pub segments: Vec<MotionMetrics>,
     /// Per segment and joint, the e_ss window at the end of its hold (`None` where the joint did
@@ -95,8 +95,8 @@ pub struct HoldWindow {
     pub landing_error: Option<f64>,
     /// e at the first control instant of the hold, where the reference stopped \[rad\].
     pub motion_end_error: Option<f64>,
-    /// The rotor was sliding then, at or above the rest bound's speed (always, without the bound).
-    pub motion_end_sliding: bool,
+    /// The mean of e over the segment's motion, before the hold \[rad\].
+    pub motion_mean_error: Option<f64>,
 }
 
 impl HoldWindow {
@@ -146,8 +146,10 @@ struct Metrics {
     traces: Vec<Vec<HoldTrace>>,
     /// `[segment][joint]`: e where the rotor first stuck after the motion's end.
     landing: Vec<Vec<Option<f64>>>,
-    /// `[segment][joint]`: e at the motion's end, and whether the rotor was sliding then.
-    motion_end: Vec<Vec<Option<(f64, bool)>>>,
+    /// `[segment][joint]`: e at the motion's end.
+    motion_end: Vec<Vec<Option<f64>>>,
+    /// `[segment][joint]`: the sum of e over the segment's motion (the count is `motion[s].samples`).
+    motion_sum: Vec<Vec<f64>>,
     sum_sq: Vec<f64>,
     max_abs: Vec<f64>,
     /// Per segment: sums of e² and the max |e| per joint, the end effector's, and the count.
@@ -165,6 +167,7 @@ impl Metrics {
             traces: vec![vec![HoldTrace::default(); n]; model.trajectory.segments.len()],
             landing: vec![vec![None; n]; model.trajectory.segments.len()],
             motion_end: vec![vec![None; n]; model.trajectory.segments.len()],
+            motion_sum: vec![vec![0.0; n]; model.trajectory.segments.len()],
             sum_sq: vec![0.0; n],
             max_abs: vec![0.0; n],
             motion: vec![
@@ -185,6 +188,7 @@ impl Metrics {
     fn observe_motion(&mut self, model: &ArmModel, state: &ArmState) {
         let m = &mut self.motion[state.segment];
         for (j, x) in state.sample.iter().enumerate() {
+            self.motion_sum[state.segment][j] += x.e;
             m.rms_error[j] += x.e * x.e;
             m.max_abs_error[j] = m.max_abs_error[j].max(x.e.abs());
             self.q[j] = x.q;
@@ -240,13 +244,7 @@ impl Metrics {
             if t >= seg.motion_end && seg.senses[j].is_some() {
                 let end = &mut self.motion_end[state.segment][j];
                 if end.is_none() {
-                    // A lag is the gain's to close only where the rotor still slides, outside the
-                    // rest bound's speed; below it the rest law decides where the joint stops.
-                    let sliding = jt
-                        .bounds
-                        .rest
-                        .is_none_or(|r| state.rotors[j].velocity.abs() >= r.speed);
-                    *end = Some((e, sliding));
+                    *end = Some(e);
                 }
                 let landing = &mut self.landing[state.segment][j];
                 if landing.is_none() && stuck {
@@ -319,29 +317,33 @@ impl Metrics {
             .zip(&self.traces)
             .zip(&self.landing)
             .zip(&self.motion_end)
+            .zip(self.motion_sum.iter().zip(&self.motion))
             .zip(&model.trajectory.segments)
-            .map(|((((row, traces), landing), motion_end), seg)| {
-                row.iter()
-                    .zip(traces)
-                    .zip(landing)
-                    .zip(motion_end)
-                    .zip(&seg.senses)
-                    .map(|((((w, trace), landing), motion_end), sense)| {
-                        let sense = (*sense)?;
-                        (w.n > 0).then(|| HoldWindow {
-                            sense,
-                            steady_state_error: w.sum / w.n as f64,
-                            settled: window_settled(w),
-                            drift: w.last - w.first,
-                            saturated: w.saturated,
-                            motion: trace.motion(),
-                            landing_error: *landing,
-                            motion_end_error: motion_end.map(|m| m.0),
-                            motion_end_sliding: motion_end.is_some_and(|m| m.1),
+            .map(
+                |(((((row, traces), landing), motion_end), (sums, m)), seg)| {
+                    row.iter()
+                        .zip(traces)
+                        .zip(landing)
+                        .zip(motion_end)
+                        .zip(sums)
+                        .zip(&seg.senses)
+                        .map(|(((((w, trace), landing), motion_end), sum), sense)| {
+                            let sense = (*sense)?;
+                            (w.n > 0).then(|| HoldWindow {
+                                sense,
+                                steady_state_error: w.sum / w.n as f64,
+                                settled: window_settled(w),
+                                drift: w.last - w.first,
+                                saturated: w.saturated,
+                                motion: trace.motion(),
+                                landing_error: *landing,
+                                motion_end_error: *motion_end,
+                                motion_mean_error: (m.samples > 0).then(|| sum / m.samples as f64),
+                            })
                         })
-                    })
-                    .collect()
-            })
+                        .collect()
+                },
+            )
             .collect()
     }
 }
@@ -372,7 +374,7 @@ fn per_sense(
 ) {
     let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mut motion_end = vec![[None; 2]; n];
-    let mut lag = vec![[None; 2]; n];
+    let mut motion_mean = vec![[None; 2]; n];
     let mut landing = vec![[None; 2]; n];
     let mut swing = vec![[None; 2]; n];
     let mut e = vec![[None; 2]; n];
@@ -406,16 +408,19 @@ fn per_sense(
             );
             landing[j][si] = mean(used.iter().filter_map(|w| w.landing_error).collect());
             motion_end[j][si] = mean(used.iter().filter_map(|w| w.motion_end_error).collect());
-            lag[j][si] = mean(
-                used.iter()
-                    .filter(|w| w.motion_end_sliding)
-                    .filter_map(|w| w.motion_end_error)
-                    .collect(),
-            );
+            motion_mean[j][si] = mean(used.iter().filter_map(|w| w.motion_mean_error).collect());
         }
     }
     (
-        e, settled, drift, saturated, hunting, swing, landing, motion_end, lag,
+        e,
+        settled,
+        drift,
+        saturated,
+        hunting,
+        swing,
+        landing,
+        motion_end,
+        motion_mean,
     )
 }
 
@@ -504,7 +509,7 @@ pub fn run_repetition_into(
         window_swing,
         landing_error,
         motion_end_error,
-        motion_end_lag,
+        motion_mean_error,
     ) = per_sense(&holds, model.joints.len());
     let periods = state.period;
     Ok(Repetition {
@@ -516,7 +521,7 @@ pub fn run_repetition_into(
         window_swing,
         landing_error,
         motion_end_error,
-        motion_end_lag,
+        motion_mean_error,
         holds,
         hold_time: segments
             .iter()
