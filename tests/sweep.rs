@@ -521,3 +521,76 @@ fn a_manifest_edited_by_hand_is_refused() {
     );
     drop(d);
 }
+
+/// Two light points of PD alone (a payload axis), for the provenance and path tests.
+fn light_sweep(repetitions: usize) -> SweepExperiment {
+    let base = SWEEP.split("[sweep]").next().unwrap().replace(
+        "modes = [\"none\", \"nn_fuzzy\"]\nrepetitions = 2",
+        &format!(
+            "modes = [\"none\"]\nrepetitions = {repetitions}\npayload = {{ link = \"tool0\", mass = 0.0 }}"
+        ),
+    );
+    spec(&format!(
+        "{base}[sweep]\n[[sweep.axes]]\nparameter = \"payload_mass\"\nvalues = [0.0, 0.5]\n"
+    ))
+}
+
+#[test]
+fn a_merge_refuses_a_point_file_of_another_plan() {
+    let (a, b) = (tempfile::tempdir().unwrap(), tempfile::tempdir().unwrap());
+    let da =
+        SweepDir::create(a.path(), plan(&light_sweep(1), "a.toml", 1).unwrap(), false).unwrap();
+    // Another experiment (two repetitions) with the same axis values.
+    let db =
+        SweepDir::create(b.path(), plan(&light_sweep(2), "b.toml", 1).unwrap(), false).unwrap();
+    assert_ne!(da.plan, db.plan);
+    assert_eq!(run_all(&da, 0, 1), 2);
+    let point = da.point_path(0);
+    let text = std::fs::read_to_string(&point).unwrap();
+    assert!(
+        text.contains(&format!("\"plan\":\"{}\"", da.plan)),
+        "{text}"
+    );
+    std::fs::create_dir_all(db.point_path(0).parent().unwrap()).unwrap();
+    std::fs::copy(&point, db.point_path(0)).unwrap();
+    let err = merge(&db, true).unwrap_err().to_string();
+    assert!(
+        err.contains("000000.json") && err.contains("another plan"),
+        "{err}"
+    );
+    assert!(!b.path().join("results.jsonl").exists());
+    // In its own folder it merges.
+    assert!(merge(&da, false).unwrap().written);
+}
+
+#[test]
+fn a_joint_name_from_a_point_file_never_leaves_the_sweep_folder() {
+    let outer = tempfile::tempdir().unwrap();
+    let root = outer.path().join("sweep");
+    let d = SweepDir::create(&root, plan(&light_sweep(1), "a.toml", 1).unwrap(), false).unwrap();
+    assert_eq!(run_all(&d, 0, 1), 2);
+    for i in 0..2 {
+        let path = d.point_path(i);
+        let mut p: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        p["summary"]["joints"][0]["name"] = serde_json::json!("../../X");
+        std::fs::write(&path, serde_json::to_string(&p).unwrap()).unwrap();
+    }
+    assert!(merge(&d, false).unwrap().written);
+    // The name became a plain file name inside plots/.
+    assert!(root.join("plots/_.._X.png").is_file());
+    assert!(!outer.path().join("X.png").exists());
+    assert!(!root.join("X.png").exists());
+    for i in 0..2 {
+        let path = d.point_path(i);
+        let mut p: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        p["summary"]["joints"][0]["name"] = serde_json::json!("..");
+        std::fs::write(&path, serde_json::to_string(&p).unwrap()).unwrap();
+    }
+    let err = merge(&d, false).unwrap_err().to_string();
+    assert!(
+        err.contains("000000.json") && err.contains("joint name"),
+        "{err}"
+    );
+}

@@ -64,6 +64,42 @@ pub struct DriveParams {
     pub rotor_speed_limit: f64,
 }
 
+/// The range a drive's parameter may take, `(name, lowest, highest)`, SI units (rotor side but
+/// `link_inertia`). Wide enough for any harmonic drive from a finger joint to a heavy robot's base,
+/// and narrow enough that no finite-but-absurd value (`1e300`, `1e-300`) reaches the integrator:
+/// docs/reference/limits.md lists them.
+pub const PHYSICAL_RANGES: [(&str, f64, f64); 7] = [
+    ("gear_ratio", 1.0, 1e4),
+    ("rotor_inertia", 1e-10, 10.0),
+    ("link_inertia", 1e-9, 1e5),
+    ("stiffness", 1e-3, 1e9),
+    ("torque_limit", 1e-6, 1e5),
+    ("rotor_speed_limit", 1e-3, 1e5),
+    ("damping_ratio", 0.0, 100.0),
+];
+
+/// Checks `value` of parameter `name` against [`PHYSICAL_RANGES`] (a name not listed: finite);
+/// the error names `prefix` + `name`.
+pub fn check_physical(prefix: &str, name: &str, value: f64) -> Result<(), ParamError> {
+    let range = PHYSICAL_RANGES.iter().find(|(n, _, _)| *n == name);
+    let ok = value.is_finite() && range.is_none_or(|&(_, lo, hi)| (lo..=hi).contains(&value));
+    if ok {
+        return Ok(());
+    }
+    Err(ParamError::new(
+        format!("{prefix}{name}"),
+        value,
+        match range {
+            Some(&(_, lo, hi)) => format!(
+                "a number from {} to {} (a real drive's range)",
+                crate::error::shown(lo),
+                crate::error::shown(hi)
+            ),
+            None => "a finite number".to_string(),
+        },
+    ))
+}
+
 impl DriveParams {
     /// The paper scenario's drive (DESIGN §8): n = 100, I_r = 1e-3, I_s = 50, K = 1e5, limit 0.44 N·m.
     pub fn paper() -> Self {
@@ -97,6 +133,7 @@ impl DriveParams {
                     "a finite positive number",
                 ));
             }
+            check_physical(prefix, name, value)?;
         }
         if !(self.damping_ratio.is_finite() && self.damping_ratio >= 0.0) {
             return Err(ParamError::new(
@@ -105,6 +142,7 @@ impl DriveParams {
                 "a finite number ≥ 0",
             ));
         }
+        check_physical(prefix, "damping_ratio", self.damping_ratio)?;
         self.friction.validate(&format!("{prefix}friction."))
     }
 

@@ -4,7 +4,7 @@ use thiserror::Error;
 
 /// A parameter that is not physical, naming its field (e.g. `drive.rotor_inertia`).
 #[derive(Debug, Clone, Error, PartialEq)]
-#[error("field `{field}` = {value}: expected {expected}")]
+#[error("field `{field}` = {}: expected {expected}", shown(*.value))]
 #[non_exhaustive]
 pub struct ParamError {
     /// Dotted path of the offending field.
@@ -29,5 +29,15 @@ impl ParamError {
     pub fn within(mut self, prefix: &str) -> Self {
         self.field = format!("{prefix}{}", self.field);
         self
+    }
+}
+
+/// `x` as written, or in scientific notation where that would take more than 20 characters.
+pub(crate) fn shown(x: f64) -> String {
+    let plain = x.to_string();
+    if plain.len() > 20 {
+        format!("{x:e}")
+    } else {
+        plain
     }
 }

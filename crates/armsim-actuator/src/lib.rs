@@ -24,8 +24,8 @@ mod rotor;
 
 pub use coupling::{ElasticDrive, RotorState};
 pub use drive::{
-    default_rotor_speed_limit, required_torque, DriveParams, PAPER_FRICTION_ENVELOPE,
-    RATED_INPUT_SPEED,
+    check_physical, default_rotor_speed_limit, required_torque, DriveParams,
+    PAPER_FRICTION_ENVELOPE, PHYSICAL_RANGES, RATED_INPUT_SPEED,
 };
 pub use error::ParamError;
 pub use friction::{

@@ -140,10 +140,17 @@ impl SetupError {
         value: impl std::fmt::Display,
         expected: impl Into<String>,
     ) -> Self {
+        // A huge or tiny number is shown in scientific notation, not as its 300 digits.
+        let mut value = value.to_string();
+        if value.len() > 20 {
+            if let Ok(x) = value.parse::<f64>() {
+                value = format!("{x:e}");
+            }
+        }
         SetupError::Field {
             spec: spec.to_string(),
             field: field.into(),
-            value: value.to_string(),
+            value,
             expected: expected.into(),
         }
     }

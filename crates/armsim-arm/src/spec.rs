@@ -503,7 +503,7 @@ pub const MAX_REPETITIONS: usize = 1000;
 /// The longest time one rest, move or hold may last \[s\]: one day.
 pub const MAX_SEGMENT_TIME: f64 = 86_400.0;
 /// The most video frames one run may render: 10⁵ (almost an hour at 30 fps).
-pub const MAX_VIDEO_FRAMES: f64 = 1e5;
+pub use armsim_output::limits::MAX_VIDEO_FRAMES;
 
 /// The bundled default experiment (`armsim run` without a spec): the real-speed UR5 cycle.
 pub const DEFAULT_SPEC: &str = include_str!("../../../assets/experiments/default.toml");
@@ -670,24 +670,24 @@ impl ExperimentSpec {
             });
         }
         for (name, v) in &s.friction_variation {
-            if !(v.is_finite() && *v > 0.0) {
+            if !(v.is_finite() && (1e-3..=1e3).contains(v)) {
                 return Err(field(
                     &format!("friction_variation.{name}"),
                     v,
-                    "a positive factor",
+                    "a factor from 0.001 to 1000",
                 ));
             }
         }
         if let Some(z) = s.damping_ratio {
-            if !(z.is_finite() && z >= 0.0) {
-                return Err(field("damping_ratio", &z, "ζ ≥ 0"));
+            if !(z.is_finite() && (0.0..=100.0).contains(&z)) {
+                return Err(field("damping_ratio", &z, "ζ from 0 to 100"));
             }
         }
-        if !(s.stiffness_scale.is_finite() && s.stiffness_scale > 0.0 && s.stiffness_scale <= 1e3) {
+        if !(s.stiffness_scale.is_finite() && (1e-3..=1e3).contains(&s.stiffness_scale)) {
             return Err(field(
                 "stiffness_scale",
                 &s.stiffness_scale,
-                "a positive factor up to 1000",
+                "a factor from 0.001 to 1000",
             ));
         }
         s.validate_fuzzy_and_settling(&field)?;
@@ -720,11 +720,18 @@ impl ExperimentSpec {
         if s.outputs.video {
             let o = &s.outputs;
             let [w, h] = o.video_size;
-            if !(16..=8192).contains(&w) || !(16..=8192).contains(&h) || w % 2 != 0 || h % 2 != 0 {
+            // The H.264 encoder's limits (level 5.2): 4096 a side, 36 864 macroblocks a frame.
+            let macroblocks = u64::from(w.div_ceil(16)) * u64::from(h.div_ceil(16));
+            if !(16..=4096).contains(&w)
+                || !(16..=4096).contains(&h)
+                || w % 2 != 0
+                || h % 2 != 0
+                || macroblocks * 256 > armsim_output::limits::MAX_IMAGE_PIXELS
+            {
                 return Err(field(
                     "outputs.video_size",
                     &format!("[{w}, {h}]"),
-                    "an even width and height, 16 to 8192 pixels",
+                    "an even width and height, 16 to 4096 pixels, at most 4096 x 2304 pixels in all (the H.264 encoder's limit)",
                 ));
             }
             if !(o.video_fps.is_finite() && o.video_fps > 0.0 && o.video_fps <= 240.0) {

@@ -33,6 +33,10 @@ use crate::state::{ArmState, JointSample};
 pub const RUNAWAY_LINK_VELOCITY: f64 = 100.0;
 /// A rotor has run away beyond this multiple of its speed limit (the drive's input-speed rating).
 pub const RUNAWAY_ROTOR_SPEED_FACTOR: f64 = 2.0;
+/// A drive is wound up beyond this torsion `|θ_r/n − q|` \[rad\], link side: one turn. A harmonic
+/// drive twists by milliradians at its rated torque; a turn is a state no drive can be in (a spring
+/// too soft for its load), even where every number is finite.
+pub const RUNAWAY_TORSION: f64 = std::f64::consts::TAU;
 
 /// `gains[j][sense]`: the fuzzy gain of joint j in each rotation sense (index 0 = +, 1 = −).
 pub type Gains = [[f64; 2]];
@@ -290,7 +294,7 @@ fn drive(
     Ok(())
 }
 
-/// Stage 5: non-finite or runaway q, q̇ or θ̇_r.
+/// Stage 5: non-finite or runaway q, q̇, θ̇_r or torsion θ_r/n − q.
 fn check(
     model: &ArmModel,
     state: &ArmState,
@@ -305,6 +309,15 @@ fn check(
                 "rotor velocity θ̇_r",
                 state.rotors[j].velocity,
                 RUNAWAY_ROTOR_SPEED_FACTOR * model.joints[j].rotor_speed_limit(),
+            ),
+            (
+                "drive torsion θ_r/n − q",
+                if model.joints[j].is_ideal() {
+                    0.0
+                } else {
+                    state.rotors[j].angle / model.joints[j].gear_ratio() - engine.q()[j]
+                },
+                RUNAWAY_TORSION,
             ),
         ];
         for (quantity, value, limit) in checks {

@@ -245,10 +245,13 @@ fn read_recorded_path(path: &Path, names: &JointNames) -> Result<RecordedPath, S
         spec: names.source.into(),
         message: format!("{shown}: {message}"),
     };
+    // Streamed from a regular file of bounded size (not a device or a pipe), refused at its first
+    // NUL byte or over-long line.
+    let stream = armsim_output::limits::open_text(path, armsim_output::limits::MAX_LOG_BYTES)
+        .map_err(|e| bad(format!("cannot read the recorded path: {e}")))?;
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| bad(format!("cannot read the recorded path: {e}")))?;
+        .from_reader(stream);
     let headers = reader
         .headers()
         .map_err(|e| bad(format!("line 1: {e}")))?

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use armsim_dynamics::*;
 use armsim_model::RobotModel;
 use nalgebra::{DMatrix, Vector3};
@@ -44,8 +44,7 @@ pub fn dynamics_json(
     ee: Option<&str>,
     gravity_vec: [f64; 3],
 ) -> Result<Value> {
-    let text = std::fs::read_to_string(states_path)
-        .with_context(|| format!("{}: cannot read", states_path.display()))?;
+    let text = crate::read_text(states_path)?;
     let input: StatesFile = serde_json::from_str(&text)
         .map_err(|e| anyhow::anyhow!("{}: {e}", states_path.display()))?;
     let n = model.dof();

@@ -79,6 +79,13 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
         );
     }
     if let Some(r) = &a.report {
+        // Checked before anything is written: a refusal leaves nothing behind.
+        if r.exists() && !r.is_dir() {
+            bail!(
+                "--report {}: that is a file; expected a folder to write report.md and its plots into",
+                r.display()
+            );
+        }
         if r.join("report.md").exists() && !a.force {
             bail!(
                 "{} already holds a report: pass --force to replace it",

@@ -59,6 +59,13 @@ enum Command {
     Train(train_cmd::TrainArgs),
 }
 
+/// Reads a text input whole: a regular file of at most
+/// [`armsim_output::limits::MAX_TEXT_BYTES`] (not a device, a pipe or a folder); errors name it.
+pub(crate) fn read_text(path: &std::path::Path) -> Result<String> {
+    armsim_output::limits::read_text(path, armsim_output::limits::MAX_TEXT_BYTES)
+        .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+}
+
 /// Mesa's Wayland probe prints "error: XDG_RUNTIME_DIR is invalid or not set" on a headless machine
 /// where the variable is unset. armsim never uses a display, so before any thread starts it points
 /// the variable at a private folder (0700, under the temporary directory) when it is unset; the probe

@@ -197,7 +197,7 @@ pub struct RenderJob<'a> {
 
 /// The fuzzy dead band \[deg\] of the run in `run_dir` (its spec.toml's, else Table I's).
 fn run_dead_band(run_dir: &Path) -> f64 {
-    std::fs::read_to_string(run_dir.join("spec.toml"))
+    crate::read_text(&run_dir.join("spec.toml"))
         .ok()
         .and_then(|text| armsim_arm::spec::ExperimentSpec::parse(&text, "spec.toml").ok())
         .map(|spec| spec.fuzzy_dead_band_deg)
@@ -216,10 +216,9 @@ fn run_model(
         return crate::robot_args::load(u, package_path, true);
     }
     let spec_path = run_dir.join("spec.toml");
-    let text = std::fs::read_to_string(&spec_path).with_context(|| {
+    let text = crate::read_text(&spec_path).with_context(|| {
         format!(
-            "{}: cannot read (is {} a directory that `armsim run` wrote?)",
-            spec_path.display(),
+            "is {} a directory that `armsim run` wrote?",
             run_dir.display()
         )
     })?;
@@ -286,6 +285,8 @@ pub fn render(a: RenderJob<'_>, cancel: &AtomicBool) -> Result<()> {
         )
     });
     let job = movie_job(&a, size, spec, encoder, out.clone(), caption);
+    // Every limit is checked before the graphics adapter opens.
+    armsim_render::check_movie(&job, recording.duration())?;
     let gpu = open_gpu(false, a.camera.aa)?;
     let stats = movie(gpu, &model, &recording, &job, cancel)?;
     println!(

@@ -30,11 +30,8 @@ pub struct InitJob<'a> {
 }
 
 pub fn init(a: InitJob<'_>) -> Result<()> {
-    if !(a.gear_ratio.is_finite() && a.gear_ratio >= 1.0) {
-        bail!(
-            "--gear-ratio {}: expected a ratio of at least 1",
-            a.gear_ratio
-        );
+    if let Err(e) = armsim_actuator::check_physical("", "gear_ratio", a.gear_ratio) {
+        bail!("--gear-ratio {:e}: expected {}", a.gear_ratio, e.expected);
     }
     let options = InitOptions {
         package_paths: a.package_path.to_vec(),
@@ -44,7 +41,15 @@ pub fn init(a: InitJob<'_>) -> Result<()> {
         ..InitOptions::default()
     };
     let mut plan = plan_robot(a.urdf, &options)?;
-    let out = a.out.unwrap_or_else(|| PathBuf::from(&plan.model.name));
+    // Without --out the folder is named after the robot, made a plain folder name of the current
+    // folder (the path policy: `../x` or `/abs` never leave it).
+    let out = match a.out {
+        Some(o) => o,
+        None => PathBuf::from(
+            armsim_output::names::folder_name(&plan.model.name, "the robot's name")
+                .map_err(|e| anyhow::anyhow!("{e}: give the folder with --out"))?,
+        ),
+    };
     let written = write_robot_folder(&mut plan, &out, a.package_path, a.force)?;
     println!(
         "armsim robot init: {} ({} drives{}) -> {}",

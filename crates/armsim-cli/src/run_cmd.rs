@@ -46,10 +46,7 @@ pub fn load_spec(
     engine: Option<EngineKind>,
 ) -> Result<(ExperimentSpec, String)> {
     let (text, source) = match path {
-        Some(p) => (
-            std::fs::read_to_string(p).with_context(|| format!("{}: cannot read", p.display()))?,
-            p.display().to_string(),
-        ),
+        Some(p) => (crate::read_text(p)?, p.display().to_string()),
         None => (
             DEFAULT_SPEC.to_string(),
             "assets/experiments/default.toml (built in)".to_string(),

@@ -12,8 +12,7 @@ use armsim_sweep::spec::{parse_sweep_spec, SweepExperiment};
 
 /// Reads a sweep spec; its relative paths resolve beside it.
 fn load(spec: &Path) -> Result<(SweepExperiment, String)> {
-    let text = std::fs::read_to_string(spec)
-        .with_context(|| format!("{}: cannot read", spec.display()))?;
+    let text = crate::read_text(spec)?;
     let source = spec.display().to_string();
     let mut s = parse_sweep_spec(&text, &source)?;
     if let Some(dir) = spec.parent() {
@@ -173,14 +172,18 @@ pub fn status_cmd(dir: &Path, shards_only: bool) -> Result<()> {
         d.manifest.points.len(),
         d.manifest.shards
     );
-    for s in 0..d.manifest.shards {
-        let points = d.manifest.shard_points(s);
-        let missing = d.missing(&points).len();
-        println!(
-            "  shard {s}: {} of {} points done",
-            points.len() - missing,
-            points.len()
-        );
+    // One pass over the points (a shard's points are `i mod shards`), not one per shard.
+    let shards = d.manifest.shards;
+    let mut done = vec![0usize; shards];
+    let mut planned = vec![0usize; shards];
+    for i in 0..d.manifest.points.len() {
+        planned[i % shards] += 1;
+        if d.read_point(i).is_some() {
+            done[i % shards] += 1;
+        }
+    }
+    for (s, (done, planned)) in done.iter().zip(&planned).enumerate() {
+        println!("  shard {s}: {done} of {planned} points done");
     }
     Ok(())
 }
@@ -289,7 +292,7 @@ pub struct SweepArgs {
     #[arg(long)]
     pub force: bool,
     /// Threads [default: one per core].
-    #[arg(long)]
+    #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
     pub threads: Option<usize>,
 }
 
@@ -317,7 +320,7 @@ pub enum SweepCommand {
         #[arg(long)]
         shard: Option<usize>,
         /// Threads [default: one per core].
-        #[arg(long)]
+        #[arg(long, value_parser = clap::builder::RangedU64ValueParser::<usize>::new().range(1..=1024))]
         threads: Option<usize>,
     },
     /// Collect the points: results.jsonl, results.csv, seed_quantiles.csv, report.md, plots/.

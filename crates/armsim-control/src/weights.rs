@@ -17,7 +17,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 11;
+pub const NETWORK_CODE_VERSION: u32 = 12;
 
 /// PD gains as written in a file; `kd` defaults to the critically damped rigid value.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -93,10 +93,19 @@ impl ActuatorFile {
 
     /// Reads, parses and validates the file at `path`.
     pub fn load(path: &Path) -> Result<Self, ActuatorFileError> {
-        let text = std::fs::read_to_string(path).map_err(|error| ActuatorFileError::Read {
+        let read = |error| ActuatorFileError::Read {
             path: path.to_path_buf(),
             error,
-        })?;
+        };
+        // A regular file of at most 256 MiB (the ceiling of every text input), not a device.
+        let meta = std::fs::metadata(path).map_err(read)?;
+        if !meta.is_file() || meta.len() > 256 << 20 {
+            return Err(read(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                "expected a regular file of at most 256 MiB (not a folder, a device or a pipe)",
+            )));
+        }
+        let text = std::fs::read_to_string(path).map_err(read)?;
         Self::parse(&text, path)
     }
 
@@ -144,8 +153,18 @@ pub fn toml_message(text: &str, error: &toml::de::Error) -> String {
         Some(span) => {
             let before = &text[..span.start.min(text.len())];
             let line = before.matches('\n').count() + 1;
-            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
-            format!("line {line}, column {column}: {message}")
+            let line_start = before.rfind('\n').map_or(0, |i| i + 1);
+            let column = before.len() - line_start + 1;
+            // Where the error is a value (`key = value`), name its key too.
+            let key = before[line_start..]
+                .trim_end()
+                .strip_suffix('=')
+                .map(str::trim)
+                .filter(|k| !k.is_empty() && !k.contains(['{', ',', '[', '#']));
+            match key {
+                Some(k) => format!("line {line}, column {column} (`{k}`): {message}"),
+                None => format!("line {line}, column {column}: {message}"),
+            }
         }
         None => message,
     }

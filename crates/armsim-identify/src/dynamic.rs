@@ -68,6 +68,10 @@ pub fn smooth_derivative(x: &[f64], dt: f64, h: usize) -> Vec<f64> {
         .collect()
 }
 
+/// The most differentiator steps (rows × window samples) one dynamic fit may take: 10⁹, about
+/// 5 s on one core.
+pub const MAX_DIFFERENTIATOR_STEPS: f64 = 1e9;
+
 /// Fits the law from any excitation of `drive` (its I_eq and θ̇_lim) logged in `log`.
 pub fn fit_dynamic(
     log: &BenchLog,
@@ -77,7 +81,27 @@ pub fn fit_dynamic(
 ) -> Result<DynamicFit, IdentifyError> {
     let n = log.len();
     let dt = (log.time[n - 1] - log.time[0]) / (n - 1) as f64;
+    // The differentiator costs rows × window samples: bounded before it starts.
+    let span = log.time[n - 1] - log.time[0];
+    if window_s > span {
+        return Err(IdentifyError::Insufficient {
+            path: path.to_path_buf(),
+            message: format!(
+                "--window {window_s} s is longer than the log ({span} s): expected a differentiator window of at most {span} s"
+            ),
+        });
+    }
     let h = ((window_s / dt / 2.0).round() as usize).max(1);
+    armsim_output::limits::Ceiling::check(
+        &format!("--window {window_s}: differentiator steps"),
+        n as f64 * (2 * h + 1) as f64,
+        MAX_DIFFERENTIATOR_STEPS,
+        &format!(
+            "{n} rows × {} samples a window; a window of at most {:.3} s fits",
+            2 * h + 1,
+            MAX_DIFFERENTIATOR_STEPS / n as f64 * dt
+        ),
+    )?;
     // The velocity from the angle where the log has it (an encoder's differenced velocity is
     // quantised), then the acceleration from the velocity, both by the same differentiator.
     let velocity = match &log.rotor_angle {

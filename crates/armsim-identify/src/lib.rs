@@ -57,4 +57,10 @@ pub enum IdentifyError {
     /// An output could not be written.
     #[error(transparent)]
     Output(#[from] armsim_output::OutputError),
+    /// The drive's parameters are not physical.
+    #[error(transparent)]
+    Param(#[from] armsim_actuator::ParamError),
+    /// The work or memory asked for is over a ceiling (docs/reference/limits.md).
+    #[error(transparent)]
+    Ceiling(#[from] armsim_output::limits::Ceiling),
 }

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use crate::IdentifyError;
 
-/// The most rows a log may have (10⁸).
-pub const MAX_ROWS: usize = 100_000_000;
+/// The most rows a log may have.
+pub const MAX_ROWS: usize = armsim_output::limits::MAX_LOG_ROWS;
 
 /// A bench log's samples, in time order.
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -25,17 +25,29 @@ pub struct BenchLog {
 
 impl BenchLog {
     /// Reads `path`.
+    ///
+    /// Streamed: a regular file of at most [`armsim_output::limits::MAX_LOG_BYTES`], refused at
+    /// its first NUL byte or over-long line, and at its first bad row, without reading the rest.
     pub fn read(path: &Path) -> Result<Self, IdentifyError> {
-        let text = std::fs::read_to_string(path).map_err(|e| IdentifyError::Log {
+        let stream = armsim_output::limits::open_text(path, armsim_output::limits::MAX_LOG_BYTES)
+            .map_err(|message| IdentifyError::Log {
             path: path.to_path_buf(),
             line: 0,
-            message: format!("cannot read: {e}"),
+            message,
         })?;
-        Self::parse(&text, path)
+        Self::parse_from(stream, path)
     }
 
     /// Parses CSV `text`; `path` names it in errors.
     pub fn parse(text: &str, path: &Path) -> Result<Self, IdentifyError> {
+        Self::parse_from(
+            armsim_output::limits::TextStream::new(text.as_bytes()),
+            path,
+        )
+    }
+
+    /// Parses CSV from `source`; `path` names it in errors.
+    pub fn parse_from(source: impl std::io::Read, path: &Path) -> Result<Self, IdentifyError> {
         let err = |line: usize, message: String| IdentifyError::Log {
             path: path.to_path_buf(),
             line,
@@ -44,7 +56,7 @@ impl BenchLog {
         let mut reader = csv::ReaderBuilder::new()
             .has_headers(true)
             .trim(csv::Trim::All)
-            .from_reader(text.as_bytes());
+            .from_reader(source);
         let headers = reader
             .headers()
             .map_err(|e| err(1, format!("cannot read the header: {e}")))?

@@ -84,10 +84,7 @@ fn gaussian(rng: &mut SplitMix64) -> f64 {
 
 /// Runs the protocol on `drive` (rigid load, no gravity): per sense, 1 s at rest, then every level
 /// of [`levels`] in increasing order, then back to rest.
-pub fn synthesize(
-    drive: &DriveParams,
-    bench: &Bench,
-) -> Result<BenchLog, armsim_actuator::ParamError> {
+pub fn synthesize(drive: &DriveParams, bench: &Bench) -> Result<BenchLog, crate::IdentifyError> {
     let plant = RigidJoint::new(*drive)?;
     let friction = *plant.friction();
     let dt = bench.sample_period;
@@ -131,6 +128,14 @@ pub fn synthesize(
         }
     }
     schedule.push((0.0, 1.0));
+    // The log's length is known before a sample is drawn: refuse one that would not fit in memory.
+    let samples: f64 = schedule.iter().map(|(_, hold)| (hold / dt).round()).sum();
+    armsim_output::limits::Ceiling::check(
+        "--synthesize: log samples",
+        samples,
+        armsim_output::limits::MAX_SYNTH_SAMPLES,
+        "fewer --high-speed-levels, or a drive whose levels settle sooner",
+    )?;
     let mut rng = SplitMix64::new(bench.seed);
     let resolution = 2.0 * std::f64::consts::PI / bench.encoder_counts.max(1) as f64;
     let window = ((bench.velocity_window / dt).round() as usize).max(1);

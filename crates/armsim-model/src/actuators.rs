@@ -413,6 +413,7 @@ fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
         if !(v.is_finite() && v > 0.0) {
             return Err((f.into(), v, "a finite positive number".into()));
         }
+        armsim_actuator::check_physical("", f, v).map_err(|e| (e.field, e.value, e.expected))?;
     }
     if !(a.damping_ratio.is_finite() && a.damping_ratio >= 0.0) {
         return Err((
@@ -421,6 +422,8 @@ fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
             "a finite number ≥ 0".into(),
         ));
     }
+    armsim_actuator::check_physical("", "damping_ratio", a.damping_ratio)
+        .map_err(|e| (e.field, e.value, e.expected))?;
     if let Some(kd) = a.kd {
         if !(kd.is_finite() && kd >= 0.0) {
             return Err(("kd".into(), kd, "a finite gain ≥ 0".into()));

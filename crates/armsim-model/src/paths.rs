@@ -2,7 +2,7 @@
 //! `ROS_PACKAGE_PATH`, then a spec's or robot folder's `package_paths`, then the URDF's folders; relative and `file://` paths against the URDF's
 //! folder. urdf-rs's own helper shells out to `rospack` and is not used.
 
-use std::path::{Path, PathBuf};
+use std::path::{Component, Path, PathBuf};
 
 /// Where `package://` URIs are looked up.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -33,6 +33,16 @@ impl PackagePaths {
         let base = urdf.parent().unwrap_or(Path::new("."));
         if let Some(rest) = uri.strip_prefix("package://") {
             let (package, relative) = rest.split_once('/').unwrap_or((rest, ""));
+            // As ROS resolves it: inside the package folder. `package://pkg//abs` is `abs` in the
+            // package (a join would drop the folder), and a `..` that would climb out of the
+            // package finds nothing.
+            let relative = relative.trim_start_matches('/');
+            if Path::new(relative)
+                .components()
+                .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir))
+            {
+                return None;
+            }
             let mut candidates: Vec<PathBuf> = Vec::new();
             for (name, dir) in &self.explicit {
                 if name == package {
@@ -68,5 +78,43 @@ impl PackagePaths {
             base.join(p)
         };
         full.is_file().then_some(full)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_package_uri_stays_inside_its_package() {
+        let dir = tempfile::tempdir().unwrap();
+        let pkg = dir.path().join("pkg");
+        std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+        std::fs::write(pkg.join("meshes/a.stl"), b"x").unwrap();
+        std::fs::write(dir.path().join("outside.stl"), b"x").unwrap();
+        let abs = dir.path().join("outside.stl");
+        let paths = PackagePaths {
+            explicit: vec![("pkg".into(), pkg.clone())],
+            ..Default::default()
+        };
+        let urdf = dir.path().join("r.urdf");
+        assert_eq!(
+            paths.resolve("package://pkg/meshes/a.stl", &urdf),
+            Some(pkg.join("meshes/a.stl"))
+        );
+        // A doubled slash is a path inside the package, not an absolute path.
+        assert_eq!(
+            paths.resolve("package://pkg//meshes/a.stl", &urdf),
+            Some(pkg.join("meshes/a.stl"))
+        );
+        assert_eq!(
+            paths.resolve(&format!("package://pkg/{}", abs.display()), &urdf),
+            None
+        );
+        assert_eq!(paths.resolve("package://pkg/../outside.stl", &urdf), None);
+        assert_eq!(
+            paths.resolve("package://pkg/meshes/../../outside.stl", &urdf),
+            None
+        );
     }
 }

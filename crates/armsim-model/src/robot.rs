@@ -139,9 +139,9 @@ pub fn resolve_robot(
 }
 
 fn read_robot_file(path: &Path) -> Result<RobotFile, RobotError> {
-    let text = std::fs::read_to_string(path).map_err(|e| RobotError::RobotFile {
+    let text = crate::error::read_text(path).map_err(|e| RobotError::RobotFile {
         path: path.display().to_string(),
-        message: format!("cannot read: {e}"),
+        message: e.message,
     })?;
     toml::from_str(&text).map_err(|e| {
         let line = e

@@ -2,8 +2,14 @@
 //! run directory is staged beside its final name and renamed when complete. Also the CSV writer every
 //! table goes through, and the error of a report (a file or a plot).
 //!
+//! Also the policies every output shares: [`names`] (a name from a file becomes a path only as one
+//! plain component, and a computed path stays under its folder) and [`limits`] (the ceilings on work
+//! and memory).
+//!
 //! It is **not** a format library: what goes into the files is each subsystem's business.
 
+pub mod limits;
+pub mod names;
 pub mod recording;
 
 use std::fs;
@@ -74,6 +80,18 @@ pub struct StagedDir {
     target: PathBuf,
     staging: PathBuf,
     committed: bool,
+    /// The parent folders this staging created, deepest first: removed again (where still empty)
+    /// when nothing is committed, so that a refusal leaves no empty folders behind.
+    created_parents: Vec<PathBuf>,
+}
+
+/// The ancestors of `dir` that do not exist yet, deepest first.
+fn missing_ancestors(dir: &Path) -> Vec<PathBuf> {
+    dir.ancestors()
+        .filter(|p| !p.as_os_str().is_empty())
+        .take_while(|p| !p.exists())
+        .map(Path::to_path_buf)
+        .collect()
 }
 
 impl StagedDir {
@@ -82,7 +100,9 @@ impl StagedDir {
         if target.exists() && !force {
             return Err(OutputError::Exists(target.to_path_buf()));
         }
+        let mut created_parents = Vec::new();
         if let Some(parent) = target.parent().filter(|p| !p.as_os_str().is_empty()) {
+            created_parents = missing_ancestors(parent);
             fs::create_dir_all(parent).map_err(io_err(parent))?;
         }
         let staging = sibling(target, "partial");
@@ -94,6 +114,7 @@ impl StagedDir {
             target: target.to_path_buf(),
             staging,
             committed: false,
+            created_parents,
         })
     }
 
@@ -148,6 +169,12 @@ impl Drop for StagedDir {
     fn drop(&mut self) {
         if !self.committed {
             let _ = fs::remove_dir_all(&self.staging);
+            for p in &self.created_parents {
+                // Only an empty folder is removed: anything another process put there stays.
+                if fs::remove_dir(p).is_err() {
+                    break;
+                }
+            }
         }
     }
 }

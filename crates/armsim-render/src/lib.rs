@@ -40,8 +40,8 @@ pub use geometry::{
 pub use gpu::{backends_from_env, describe, open, open_with, Gpu};
 pub use image::{temp_path, write_atomic, Image};
 pub use movie::{
-    frame_count, render_comparison, render_recording, MovieJob, MovieStats, TRAIL_POINTS,
-    TRAIL_WINDOW,
+    check_movie, frame_count, render_comparison, render_recording, MovieJob, MovieStats,
+    TRAIL_POINTS, TRAIL_WINDOW,
 };
 pub use overlay::Caption;
 pub use recording::Recording;

@@ -244,15 +244,10 @@ fn movie_stats(parts: &[Side], video: VideoStats, render_s: f64, start: Instant)
     }
 }
 
-fn render_sides(
-    gpu: Arc<Gpu>,
-    model: &RobotModel,
-    sides: &[(&Recording, Option<String>)],
-    job: &MovieJob,
-    cancel: &AtomicBool,
-    progress: &dyn Fn(usize, usize),
-) -> Result<MovieStats, RenderError> {
-    let start = Instant::now();
+/// Checks `job` for a recording of `duration` seconds before anything is drawn (camera, size,
+/// speed, the encoder's limits and the ceiling on frames,
+/// [`armsim_output::limits::MAX_VIDEO_FRAMES`]); returns the video's config.
+pub fn check_movie(job: &MovieJob, duration: f64) -> Result<VideoConfig, RenderError> {
     job.camera.validate()?;
     job.options.validate("--size")?;
     if !(job.speed.is_finite() && job.speed > 0.0) {
@@ -269,6 +264,34 @@ fn render_sides(
         bitrate: None,
     };
     config.validate()?;
+    if job.mp4.is_some() {
+        config.validate_encoder_size()?;
+    }
+    let frames = duration * job.fps / job.speed;
+    armsim_output::limits::Ceiling::check(
+        "video frames",
+        frames,
+        armsim_output::limits::MAX_VIDEO_FRAMES,
+        &format!(
+            "a recording of {duration} s at {} fps and --speed {}: raise --speed or lower --fps",
+            job.fps, job.speed
+        ),
+    )
+    .map_err(|e| RenderError::invalid("--speed", e.to_string()))?;
+    Ok(config)
+}
+
+fn render_sides(
+    gpu: Arc<Gpu>,
+    model: &RobotModel,
+    sides: &[(&Recording, Option<String>)],
+    job: &MovieJob,
+    cancel: &AtomicBool,
+    progress: &dyn Fn(usize, usize),
+) -> Result<MovieStats, RenderError> {
+    let start = Instant::now();
+    let duration = sides.last().map_or(0.0, |(r, _)| r.duration());
+    let config = check_movie(job, duration)?;
     let scene = RobotScene::new(model)?;
     // The last side's recording sets the length (the mode of interest, after its baseline); the
     // others run on the same clock and hold their last pose if they are shorter.

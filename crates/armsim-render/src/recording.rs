@@ -33,6 +33,12 @@ impl Recording {
         mode: &str,
         repetition: Option<usize>,
     ) -> Result<PathBuf, RenderError> {
+        armsim_output::names::file_component(mode, "--mode").map_err(|e| {
+            RenderError::Recording {
+                path: run_dir.join("csv"),
+                message: e.to_string(),
+            }
+        })?;
         let dir = run_dir.join("csv").join(mode);
         if !dir.is_dir() {
             let mut modes: Vec<String> = std::fs::read_dir(run_dir.join("csv"))
@@ -81,7 +87,11 @@ impl Recording {
 
     /// Reads one CSV (the `csv` crate); errors name the line.
     pub fn read(path: &Path) -> Result<Recording, RenderError> {
-        let text = std::fs::read_to_string(path).map_err(|e| RenderError::io(path, e))?;
+        let text = armsim_output::limits::read_text(path, armsim_output::limits::MAX_LOG_BYTES)
+            .map_err(|message| RenderError::Recording {
+                path: path.to_path_buf(),
+                message,
+            })?;
         let bad = |line: u64, m: String| RenderError::Recording {
             path: path.to_path_buf(),
             message: format!("line {line}: {m}"),

@@ -5,6 +5,7 @@
 //! bounded queues. The MP4 is written to a temporary file beside the final name and renamed only
 //! when complete: an error or an interrupt leaves no truncated MP4 under the final name.
 
+use armsim_output::limits::{MAX_IMAGE_PIXELS, MAX_IMAGE_SIDE};
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
@@ -90,6 +91,23 @@ impl VideoConfig {
                     format!("{b}: expected at least 10000 bit/s"),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// Checks the size against the H.264 encoder's limits ([`MAX_IMAGE_SIDE`] a side and
+    /// [`MAX_IMAGE_PIXELS`] a frame, level 5.2's 36 864 macroblocks), before anything is drawn.
+    pub fn validate_encoder_size(&self) -> Result<(), RenderError> {
+        let pixels = u64::from(self.width.div_ceil(16)) * u64::from(self.height.div_ceil(16)) * 256;
+        if self.width > MAX_IMAGE_SIDE || self.height > MAX_IMAGE_SIDE || pixels > MAX_IMAGE_PIXELS
+        {
+            return Err(RenderError::invalid(
+                "--size",
+                format!(
+                    "{}x{}: the H.264 encoder codes at most {MAX_IMAGE_SIDE} pixels a side and {MAX_IMAGE_PIXELS} pixels a frame (4096x2304); write PNG frames with --frames for larger images",
+                    self.width, self.height
+                ),
+            ));
         }
         Ok(())
     }

@@ -333,7 +333,7 @@ impl RobotPlan {
         let _ = writeln!(
             s,
             "# Harmonic-drive actuators of `{}`, written by `armsim robot init` (README.md beside this file says\n# how each value was chosen). Units: SI, rotor side unless 'link'.",
-            self.model.name
+            self.model.name.escape_debug()
         );
         for d in &self.drives {
             let size = if d.size.extrapolated {
@@ -347,7 +347,7 @@ impl RobotPlan {
             let _ = writeln!(
                 s,
                 "\n[joints.{}]  # worst gravity load {:.3} N·m (link), M_jj {:.3e} … {:.3e} kg·m²; {size}",
-                d.name, d.load.worst_gravity_load, d.load.inertia[0], d.load.inertia[1]
+                toml_key(&d.name), d.load.worst_gravity_load, d.load.inertia[0], d.load.inertia[1]
             );
             let _ = writeln!(s, "gear_ratio = {}  # --gear-ratio", d.gear_ratio);
             let _ = writeln!(
@@ -398,7 +398,7 @@ impl RobotPlan {
                 "\n[locked]  # held at a position and merged like fixed joints [rad or m]"
             );
             for (name, v, why) in &self.locked {
-                let _ = writeln!(s, "{name} = {v}  # {why}");
+                let _ = writeln!(s, "{} = {v}  # {}", toml_key(name), why.escape_debug());
             }
         }
         s
@@ -410,7 +410,8 @@ impl RobotPlan {
         let _ = writeln!(
             s,
             "# A first experiment on `{}`, written by `armsim robot init`: every drive moves out by a tenth of its\n# range (at most 20°) in {} s (peak speed at most a quarter of its limit) and back, each followed by a hold\n# that goes on until every joint has settled or hunts (hold_max). +20% friction on the two joints with the\n# largest gravity load; PD alone, PD + network and PD + network x fuzzy gain, 10 repetitions each.",
-            self.model.name, self.move_duration
+            self.model.name.escape_debug(),
+            self.move_duration
         );
         let _ = writeln!(
             s,
@@ -418,11 +419,11 @@ impl RobotPlan {
         );
         let _ = writeln!(s, "[friction_variation]");
         for v in &self.varied {
-            let _ = writeln!(s, "{v} = {FRICTION_VARIATION}");
+            let _ = writeln!(s, "{} = {FRICTION_VARIATION}", toml_key(v));
         }
         let _ = writeln!(s, "\n[trajectory]\nrest = 0.2\n\n[trajectory.home]");
         for (j, joint) in self.model.joints.iter().enumerate() {
-            let _ = writeln!(s, "{} = {}", joint.name, self.home[j]);
+            let _ = writeln!(s, "{} = {}", toml_key(&joint.name), self.home[j]);
         }
         for (label, k) in [("out", 1.0), ("back", 0.0)] {
             let _ = writeln!(
@@ -431,7 +432,12 @@ impl RobotPlan {
                 self.move_duration
             );
             for (j, joint) in self.model.joints.iter().enumerate() {
-                let _ = writeln!(s, "{} = {}", joint.name, self.home[j] + k * self.moves[j]);
+                let _ = writeln!(
+                    s,
+                    "{} = {}",
+                    toml_key(&joint.name),
+                    self.home[j] + k * self.moves[j]
+                );
             }
         }
         let _ = writeln!(s, "\n[outputs]\nvideo = true");
@@ -504,6 +510,16 @@ pub fn write_robot_folder(
     package_paths: &[(String, PathBuf)],
     force: bool,
 ) -> Result<PathBuf, InitError> {
+    // The folder the URDF lives in is never replaced: it holds the URDF and its meshes.
+    let canonical = |p: &Path| std::fs::canonicalize(p).ok();
+    let urdf_dir = plan.urdf.parent().filter(|p| !p.as_os_str().is_empty());
+    let urdf_dir = urdf_dir.unwrap_or(Path::new("."));
+    if canonical(out).is_some() && canonical(out) == canonical(urdf_dir) {
+        return Err(InitError::BadOption(format!(
+            "--out {}: that is the URDF's own folder, which robot init never replaces (it holds the URDF and its meshes); choose a new folder",
+            out.display()
+        )));
+    }
     let dir = armsim_output::StagedDir::create(out, force)?;
     dir.write("robot.toml", plan.robot_toml(out, package_paths).as_bytes())?;
     dir.write("actuators.toml", plan.actuators_toml().as_bytes())?;
@@ -658,4 +674,18 @@ pub fn check_model(model: &RobotModel, file: &ActuatorsFile, physics_dt: f64) ->
             }
         })
         .collect()
+}
+
+/// `name` as a TOML key: bare where TOML allows it (letters, digits, `_`, `-`), else a quoted
+/// string, so that any name a URDF allows reads back as itself.
+pub fn toml_key(name: &str) -> String {
+    if !name.is_empty()
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+    {
+        name.to_string()
+    } else {
+        toml::Value::String(name.to_string()).to_string()
+    }
 }

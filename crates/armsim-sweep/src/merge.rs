@@ -40,16 +40,18 @@ struct ResultLine<'a> {
 }
 
 /// The points of the plan in index order: those with a result, and the indices of those without.
-pub fn collect(dir: &SweepDir) -> (Vec<PointResult>, Vec<usize>) {
+/// A point file that is not this plan's (another plan's mark, index or values) or unreadable is an
+/// error naming it: a merge never takes in what another plan made.
+pub fn collect(dir: &SweepDir) -> Result<(Vec<PointResult>, Vec<usize>), SweepError> {
     let mut found = Vec::new();
     let mut missing = Vec::new();
     for p in &dir.manifest.points {
-        match dir.read_point(p.index) {
+        match dir.read_point_file(p.index)? {
             Some(r) => found.push(r),
             None => missing.push(p.index),
         }
     }
-    (found, missing)
+    Ok((found, missing))
 }
 
 /// The commands that run the missing points again (each shard's run skips what it has).
@@ -64,7 +66,7 @@ pub fn rerun_commands(dir: &SweepDir, missing: &[usize]) -> Vec<String> {
 /// Merges the folder's points. With points missing, nothing is written unless `partial` (then the
 /// report names them).
 pub fn merge(dir: &SweepDir, partial: bool) -> Result<MergeOutcome, SweepError> {
-    let (points, missing) = collect(dir);
+    let (points, missing) = collect(dir)?;
     if !missing.is_empty() && !partial {
         return Ok(MergeOutcome {
             points: points.len(),

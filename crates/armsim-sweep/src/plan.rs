@@ -61,6 +61,16 @@ impl Manifest {
             .collect()
     }
 
+    /// The plan's mark: blake3 of what [`Self::same_points`] compares (format, experiment, axes,
+    /// points; not the shard count), as 32 hex digits. Every point file carries it, and a merge
+    /// refuses a point file whose mark differs.
+    pub fn plan_hash(&self) -> String {
+        let text =
+            serde_json::to_string(&(self.format, &self.experiment, &self.axes, &self.points))
+                .unwrap_or_default();
+        blake3::hash(text.as_bytes()).to_hex()[..32].to_string()
+    }
+
     /// Whether `other` plans the same points of the same experiment (the shard count aside).
     pub fn same_points(&self, other: &Manifest) -> bool {
         self.format == other.format

@@ -32,6 +32,10 @@ pub enum PointStatus {
 /// on the machine, the thread count or the shard (wall times are left out).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct PointResult {
+    /// The mark of the plan that made it ([`crate::plan::Manifest::plan_hash`]); empty until the
+    /// runner writes it.
+    #[serde(default)]
+    pub plan: String,
     /// The point's index in the manifest.
     pub index: usize,
     /// Axis name → value.
@@ -139,6 +143,7 @@ pub fn run_point(
             let mut metrics = BTreeMap::new();
             metrics.insert(format!("{}.nn_fuzzy.verdict", b.joint), "blow_up".into());
             return Ok(Some(PointResult {
+                plan: String::new(),
                 index,
                 params: params.clone(),
                 status: PointStatus::BlowUp,
@@ -175,6 +180,7 @@ pub fn run_point(
         }
     }
     Ok(Some(PointResult {
+        plan: String::new(),
         index,
         params: params.clone(),
         status: PointStatus::Ok,
@@ -189,6 +195,7 @@ pub fn run_point(
 /// A refused point's result.
 pub fn refused(index: usize, params: &BTreeMap<String, f64>, message: String) -> PointResult {
     PointResult {
+        plan: String::new(),
         index,
         params: params.clone(),
         status: PointStatus::Refused,

@@ -191,6 +191,27 @@ pub fn write_report(
                 .collect()
         })
         .unwrap_or_default();
+    // Each joint names a plot file through the path policy (armsim_output::names): a separator or
+    // other character a file name cannot hold becomes `_`; a name left empty, or two joints left
+    // with one file name, stop the merge naming the point file.
+    let mut plot_files: Vec<String> = Vec::new();
+    if let Some(p) = ok.first() {
+        let bad = |message: String| SweepError::Manifest {
+            path: dir.point_path(p.index),
+            message,
+        };
+        for j in &joints {
+            let f = armsim_output::names::folder_name(j, "joint name")
+                .map_err(|e| bad(e.to_string()))?;
+            if let Some(k) = plot_files.iter().position(|g| *g == f) {
+                return Err(bad(format!(
+                    "joints `{}` and `{j}` would share the plot file plots/{f}.png",
+                    joints[k]
+                )));
+            }
+            plot_files.push(f);
+        }
+    }
     let modes: Vec<CompensationMode> = spec.modes.clone();
     let mode_names: Vec<&str> = modes.iter().map(|m| m.name()).collect();
     let band = spec.fuzzy_dead_band_deg;
@@ -239,9 +260,13 @@ pub fn write_report(
         path: plots.clone(),
         source,
     })?;
-    for joint in &joints {
+    for (joint, file) in joints.iter().zip(&plot_files) {
         joint_plot(
-            &plots.join(format!("{joint}.png")),
+            &armsim_output::names::contained(&dir.root, &["plots", &format!("{file}.png")])
+                .map_err(|e| SweepError::Manifest {
+                    path: plots.clone(),
+                    message: e.to_string(),
+                })?,
             &ok,
             joint,
             &modes,

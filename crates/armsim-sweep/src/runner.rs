@@ -21,6 +21,7 @@ use armsim_arm::error::SetupError;
 use armsim_arm::experiment::EngineFactory;
 use armsim_arm::setup::{prepare, train_networks, ArmModel};
 use armsim_arm::spec::ExperimentSpec;
+use armsim_output::limits::MAX_SHARDS;
 use armsim_output::{write_atomic, OutputError};
 
 /// Why a sweep command stopped.
@@ -50,9 +51,9 @@ pub enum SweepError {
 /// and every axis, resolves the friction axes' joints, and draws the points.
 pub fn plan(spec: &SweepExperiment, source: &str, shards: usize) -> Result<Manifest, SweepError> {
     let sweep = &spec.sweep;
-    if !(1..=100_000).contains(&shards) {
+    if !(1..=MAX_SHARDS).contains(&shards) {
         return Err(SweepError::Shard(format!(
-            "--shards {shards}: expected from 1 to 100000 shards"
+            "--shards {shards}: expected from 1 to {MAX_SHARDS} shards"
         )));
     }
     let count = sweep.validate(source, spec.base.payload.is_some())?;
@@ -111,6 +112,8 @@ pub struct SweepDir {
     pub base: ExperimentSpec,
     /// The manifest's `[sweep]` table.
     pub sweep: SweepSpec,
+    /// The plan's mark ([`Manifest::plan_hash`]).
+    pub plan: String,
 }
 
 /// The manifest's path in `dir`.
@@ -172,9 +175,10 @@ impl SweepDir {
             path: path.clone(),
             message,
         };
-        let text = std::fs::read_to_string(&path).map_err(|e| {
+        let text = armsim_output::limits::read_text(&path, armsim_output::limits::MAX_TEXT_BYTES)
+            .map_err(|e| {
             bad(format!(
-                "cannot read ({e}): is {} a folder that `armsim sweep plan` wrote?",
+                "{e}: is {} a folder that `armsim sweep plan` wrote?",
                 dir.display()
             ))
         })?;
@@ -186,8 +190,18 @@ impl SweepDir {
                 manifest.format
             )));
         }
-        if manifest.shards == 0 {
-            return Err(bad("`shards` is 0".into()));
+        if !(1..=MAX_SHARDS).contains(&manifest.shards) {
+            return Err(bad(format!(
+                "`shards` = {}: expected from 1 to {MAX_SHARDS} shards",
+                manifest.shards
+            )));
+        }
+        if manifest.points.len() > crate::spec::MAX_POINTS {
+            return Err(bad(format!(
+                "{} points, more than the ceiling of {} points a plan may have",
+                manifest.points.len(),
+                crate::spec::MAX_POINTS
+            )));
         }
         // A manifest edited by hand must still name every axis at every point, in order.
         for (i, p) in manifest.points.iter().enumerate() {
@@ -210,6 +224,7 @@ impl SweepDir {
             parse_sweep_spec(&manifest.experiment, &path.display().to_string())?;
         Ok(SweepDir {
             root: dir.to_path_buf(),
+            plan: manifest.plan_hash(),
             manifest,
             base,
             sweep,
@@ -223,9 +238,38 @@ impl SweepDir {
 
     /// Point `index`'s result, if it was written for this plan.
     pub fn read_point(&self, index: usize) -> Option<PointResult> {
-        let text = std::fs::read_to_string(self.point_path(index)).ok()?;
-        let r: PointResult = serde_json::from_str(&text).ok()?;
-        (r.index == index && r.params == self.manifest.points.get(index)?.params).then_some(r)
+        self.read_point_file(index).ok().flatten()
+    }
+
+    /// Point `index`'s result: `Ok(None)` where it has no file, an error naming the file where it
+    /// has one that is unreadable or not this plan's (another plan's mark, index or values).
+    pub fn read_point_file(&self, index: usize) -> Result<Option<PointResult>, SweepError> {
+        let path = self.point_path(index);
+        if !path.exists() {
+            return Ok(None);
+        }
+        let bad = |message: String| SweepError::Manifest {
+            path: path.clone(),
+            message,
+        };
+        let text = armsim_output::limits::read_text(&path, armsim_output::limits::MAX_TEXT_BYTES)
+            .map_err(bad)?;
+        let r: PointResult =
+            serde_json::from_str(&text).map_err(|e| bad(format!("not a point file: {e}")))?;
+        if r.plan != self.plan {
+            return Err(bad(format!(
+                "made by another plan (its mark `{}`, this folder's `{}`): remove it, or merge it in the folder that planned it",
+                r.plan, self.plan
+            )));
+        }
+        let planned = self.manifest.points.get(index).map(|p| &p.params);
+        if r.index != index || Some(&r.params) != planned {
+            return Err(bad(format!(
+                "holds point {} with other axis values than this plan's point {index}",
+                r.index
+            )));
+        }
+        Ok(Some(r))
     }
 
     /// The points of `indices` without a result yet.
@@ -310,6 +354,10 @@ impl SweepDir {
                 };
                 let Some(result) = result else {
                     return Ok(false);
+                };
+                let result = PointResult {
+                    plan: self.plan.clone(),
+                    ..result
                 };
                 let text = serde_json::to_string(&result).unwrap_or_default();
                 write_atomic(&self.point_path(*i), text.as_bytes(), true)?;

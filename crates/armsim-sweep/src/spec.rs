@@ -50,9 +50,9 @@ impl Parameter {
     fn check(self, v: f64) -> Result<(), &'static str> {
         let ok = v.is_finite()
             && match self {
-                Parameter::FrictionVariation => v > 0.0 && v <= 100.0,
+                Parameter::FrictionVariation => (1e-3..=100.0).contains(&v),
                 Parameter::DampingRatio => (0.0..=100.0).contains(&v),
-                Parameter::StiffnessScale => v > 0.0 && v <= 1e3,
+                Parameter::StiffnessScale => (1e-3..=1e3).contains(&v),
                 Parameter::PayloadMass => (0.0..=1e4).contains(&v),
                 Parameter::Seed => v >= 0.0 && v.fract() == 0.0 && v <= 9.007_199_254_740_992e15,
                 Parameter::DeadBand => v > 0.0 && v < 0.3,
@@ -62,9 +62,9 @@ impl Parameter {
             return Ok(());
         }
         Err(match self {
-            Parameter::FrictionVariation => "a friction factor in (0, 100]",
+            Parameter::FrictionVariation => "a friction factor in [0.001, 100]",
             Parameter::DampingRatio => "a damping ratio ζ in [0, 100]",
-            Parameter::StiffnessScale => "a stiffness factor in (0, 1000]",
+            Parameter::StiffnessScale => "a stiffness factor in [0.001, 1000]",
             Parameter::PayloadMass => "a mass from 0 to 1e4 kg",
             Parameter::Seed => "a whole number from 0 to 2^53",
             Parameter::DeadBand => "a dead band in (0, 0.3) degrees",
@@ -98,7 +98,11 @@ pub struct Axis {
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<String>,
     /// The values (a grid, or the list random and Latin-hypercube draws pick from).
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(
+        default,
+        skip_serializing_if = "Vec::is_empty",
+        deserialize_with = "exact_numbers"
+    )]
     pub values: Vec<f64>,
     /// `[lo, hi]`: with `steps`, that many evenly spaced values (ends included).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -480,4 +484,47 @@ impl SweepExperiment {
             sweep: self.sweep.clone(),
         }
     }
+}
+
+/// Numbers read exactly: an integer beyond ±2⁵³ has no exact f64 and is refused (a seed of
+/// 2⁵³ + 1 would otherwise be planned as 2⁵³ without a word).
+fn exact_numbers<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
+    struct Exact(f64);
+    struct ExactVisitor;
+    const EXACT: u64 = 1 << 53;
+    fn beyond<E: serde::de::Error>(shown: String) -> E {
+        E::custom(format!(
+            "{shown} is beyond ±2^53 and has no exact value: expected a whole number of at most 9007199254740992"
+        ))
+    }
+    impl serde::de::Visitor<'_> for ExactVisitor {
+        type Value = Exact;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a number")
+        }
+        fn visit_f64<E: serde::de::Error>(self, v: f64) -> Result<Exact, E> {
+            Ok(Exact(v))
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<Exact, E> {
+            if v.unsigned_abs() > EXACT {
+                return Err(beyond(v.to_string()));
+            }
+            Ok(Exact(v as f64))
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<Exact, E> {
+            if v > EXACT {
+                return Err(beyond(v.to_string()));
+            }
+            Ok(Exact(v as f64))
+        }
+    }
+    impl<'de> Deserialize<'de> for Exact {
+        fn deserialize<D2: serde::Deserializer<'de>>(d: D2) -> Result<Self, D2::Error> {
+            d.deserialize_any(ExactVisitor)
+        }
+    }
+    Ok(Vec::<Exact>::deserialize(d)?
+        .into_iter()
+        .map(|x| x.0)
+        .collect())
 }

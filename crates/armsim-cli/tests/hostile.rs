@@ -1,0 +1,288 @@
+//! Every input safe, round two (issue 26): each CLI subcommand given a minimal bad input of each
+//! class (unbounded work or memory, a path out of its folder, a huge but finite number, litter)
+//! exits non-zero, names the flag, field or file and what was expected, and leaves its folder as it
+//! was: no manifest, no partial file, no empty parent folder.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn armsim(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_armsim"));
+    c.current_dir(dir).env("ARMSIM_CACHE", cache());
+    c
+}
+
+fn cache() -> PathBuf {
+    PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache")
+}
+
+fn repo(p: &str) -> PathBuf {
+    std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)).unwrap()
+}
+
+/// Every file and folder under `dir` with its size: what a refusal must leave unchanged.
+fn listing(dir: &Path) -> BTreeMap<PathBuf, u64> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let e = e.unwrap();
+            let meta = e.metadata().unwrap();
+            let rel = e.path().strip_prefix(dir).unwrap().to_path_buf();
+            if meta.is_dir() {
+                stack.push(e.path());
+                out.insert(rel, 0);
+            } else {
+                out.insert(rel, meta.len());
+            }
+        }
+    }
+    out
+}
+
+/// Runs `args` in `dir` and checks the refusal: a failing exit, every one of `expect` in the
+/// message, no panic, and `dir` unchanged.
+fn refused(dir: &Path, args: &[&str], expect: &[&str]) -> String {
+    let before = listing(dir);
+    let out = armsim(dir).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!out.status.success(), "accepted {args:?}: {err}");
+    for e in expect {
+        assert!(err.contains(e), "{args:?}: no `{e}` in: {err}");
+    }
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert!(err.len() < 2000, "{args:?}: an unbounded message: {err}");
+    assert_eq!(before, listing(dir), "{args:?} changed its folder");
+    err
+}
+
+/// A tenth of a second of the UR5 holding still, PD alone, Featherstone: a run folder to render.
+fn small_spec(robot: &Path, extra: &str) -> String {
+    format!(
+        r#"robot = "{}"
+engine = "featherstone"
+modes = ["none"]
+repetitions = 1
+{extra}
+[trajectory]
+rest = 0.05
+[[trajectory.segments]]
+duration = 0.1
+hold = 0.3
+targets = {{ shoulder_pan_joint = 0.001 }}
+[outputs]
+video = false
+plots = false
+"#,
+        robot.display()
+    )
+}
+
+#[test]
+fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = repo("robots/ur5");
+    // Huge but finite numbers, each refused with its key and a short number.
+    for (extra, key) in [
+        ("damping_ratio = 1e300", "damping_ratio"),
+        ("stiffness_scale = 1e-300", "stiffness_scale"),
+        ("seed = -1", "`seed`"),
+    ] {
+        std::fs::write(d.join("bad.toml"), small_spec(&robot, extra)).unwrap();
+        let err = refused(d, &["run", "bad.toml", "--out", "a/b/c"], &[key]);
+        assert!(!err.contains("0000000000"), "{err}");
+        std::fs::remove_file(d.join("bad.toml")).unwrap();
+    }
+    // A file segment on a device is refused before it is read.
+    let spec = small_spec(&robot, "").replace(
+        "duration = 0.1\nhold = 0.3\ntargets = { shoulder_pan_joint = 0.001 }",
+        "hold = 0.3\nfile = \"/dev/zero\"",
+    );
+    std::fs::write(d.join("dev.toml"), spec).unwrap();
+    refused(
+        d,
+        &["run", "dev.toml", "--out", "a/b/c"],
+        &["/dev/zero", "not a regular file"],
+    );
+    std::fs::remove_file(d.join("dev.toml")).unwrap();
+
+    // A real run to render.
+    std::fs::write(d.join("ok.toml"), small_spec(&robot, "")).unwrap();
+    let out = armsim(d)
+        .args(["run", "ok.toml", "--out", "run"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    refused(
+        d,
+        &["render", "run", "--mode", "none", "--speed", "1e-9"],
+        &["--speed", "ceiling of 1e5"],
+    );
+    refused(
+        d,
+        &["render", "run", "--mode", "none", "--size", "8192x8192"],
+        &["--size", "H.264"],
+    );
+    refused(
+        d,
+        &["render", "run", "--mode", "../../x"],
+        &["--mode", "path separator"],
+    );
+}
+
+#[test]
+fn identify_reads_only_what_it_can_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let paper = repo("assets/actuators/paper.toml");
+    let paper = paper.to_str().unwrap();
+    refused(
+        d,
+        &["identify", "/dev/zero"],
+        &["/dev/zero", "not a regular file"],
+    );
+    // A megabyte of NUL bytes is refused at its first byte.
+    std::fs::write(d.join("nul.csv"), vec![0u8; 1 << 20]).unwrap();
+    refused(d, &["identify", "nul.csv"], &["nul.csv", "NUL byte"]);
+    // A line longer than the ceiling is refused without reading the rest.
+    std::fs::write(d.join("long.csv"), vec![b'a'; 2 << 20]).unwrap();
+    refused(
+        d,
+        &["identify", "long.csv"],
+        &["long.csv", "longer than the ceiling"],
+    );
+    refused(
+        d,
+        &[
+            "identify",
+            "--synthesize",
+            paper,
+            "--high-speed-levels",
+            "1000000",
+            "--out",
+            "s.csv",
+        ],
+        &["--synthesize", "ceiling of 5e7"],
+    );
+    // A real log for the window and report checks.
+    let out = armsim(d)
+        .args(["identify", "--synthesize", paper, "--out", "log.csv"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    refused(
+        d,
+        &[
+            "identify", "log.csv", "--method", "dynamic", "--drive", paper, "--window", "1e6",
+        ],
+        &["--window", "longer than the log"],
+    );
+    std::fs::write(d.join("report"), b"a file").unwrap();
+    refused(
+        d,
+        &["identify", "log.csv", "--report", "report"],
+        &["--report", "a file"],
+    );
+}
+
+#[test]
+fn sweep_refusals_leave_no_manifest_and_bound_the_manifest() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = repo("robots/ur5");
+    let base = small_spec(&robot, "");
+    std::fs::write(
+        d.join("s.toml"),
+        format!("{base}[sweep]\n[[sweep.axes]]\nparameter = \"seed\"\nvalues = [1, 2]\n"),
+    )
+    .unwrap();
+    refused(d, &["sweep", "s.toml", "--threads", "0"], &["--threads"]);
+    std::fs::write(
+        d.join("big.toml"),
+        format!(
+            "{base}[sweep]\n[[sweep.axes]]\nparameter = \"seed\"\nvalues = [1, 9007199254740993]\n"
+        ),
+    )
+    .unwrap();
+    refused(
+        d,
+        &["sweep", "plan", "big.toml", "--shards", "1", "--out", "p"],
+        &["big.toml", "2^53"],
+    );
+    // A manifest that claims 10^15 shards is refused, not listed.
+    let out = armsim(d)
+        .args(["sweep", "plan", "s.toml", "--shards", "1", "--out", "p"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let path = d.join("p/manifest.json");
+    let mut m: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    m["shards"] = serde_json::json!(1_000_000_000_000_000u64);
+    std::fs::write(&path, serde_json::to_string(&m).unwrap()).unwrap();
+    refused(
+        d,
+        &["sweep", "status", "p"],
+        &["manifest.json", "`shards` = 1000000000000000"],
+    );
+}
+
+#[test]
+fn robot_init_keeps_every_folder_and_name_inside() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let urdf = std::fs::read_to_string(repo("robots/ur5/robot.urdf")).unwrap();
+    let name_start = urdf.find("<robot name=\"").unwrap() + "<robot name=\"".len();
+    let name_end = name_start + urdf[name_start..].find('"').unwrap();
+    std::fs::create_dir(d.join("u")).unwrap();
+    for (name, folder) in [("../ESCAPED", "_ESCAPED"), ("/abs/olute", "_abs_olute")] {
+        let text = format!(
+            "{}{name}{}",
+            &urdf[..name_start],
+            &urdf[name_end..].replace("shoulder_pan_joint", "arm/shoulder")
+        );
+        std::fs::write(d.join("u/r.urdf"), text).unwrap();
+        let out = armsim(&d.join("u"))
+            .args(["robot", "init", "r.urdf"])
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(out.status.success(), "{name}: {err}");
+        // Written inside the current folder, under a plain name, and the joint named `arm/shoulder`
+        // round-trips through the TOML it wrote (robot init checks its own experiment).
+        let written = d.join("u").join(folder);
+        assert!(written.join("experiment.toml").is_file(), "{name}");
+        let exp = std::fs::read_to_string(written.join("experiment.toml")).unwrap();
+        assert!(exp.contains("\"arm/shoulder\" = "), "{exp}");
+        assert!(!d.join("ESCAPED").exists() && !Path::new("/abs/olute").exists());
+        std::fs::remove_dir_all(written).unwrap();
+    }
+    refused(
+        d,
+        &[
+            "robot",
+            "init",
+            "u/r.urdf",
+            "--gear-ratio",
+            "1e300",
+            "--out",
+            "g",
+        ],
+        &["--gear-ratio 1e300", "from 1 to 10000"],
+    );
+    refused(
+        d,
+        &["robot", "init", "u/r.urdf", "--out", "u", "--force"],
+        &["--out u", "the URDF's own folder"],
+    );
+}
