@@ -7,7 +7,10 @@
 //!   crates/armsim-model/tests/broken/*.urdf; what loads also goes through gravity and CRBA;
 //! - the actuators.toml reader: robots/*/actuators.toml, against the UR5 model;
 //! - the spec reader with its validation and setup: assets/experiments/*.toml and tests/bad_specs/;
-//! - the recorded-CSV reader: a recorded run's CSV header and rows, and broken ones.
+//! - the recorded-CSV reader: a recorded run's CSV header and rows, and broken ones;
+//! - the sweep readers: sweep specs (assets/sweeps/*.toml), a planned manifest, a point file;
+//! - the identify log reader: the head of a synthesized bench log of the paper's drive;
+//! - a recorded path (`file` segment): the default cycle's spec with a file segment on a mutated CSV.
 //!
 //! Each input is a seed with up to 8 mutations: a byte range deleted, duplicated or overwritten by a
 //! token that readers treat specially (quotes, brackets, `nan`, `inf`, `${`, huge numbers, NUL,
@@ -257,5 +260,111 @@ fn fuzz_recorded_csv_reader() {
     fuzz("recorded csv", seeds, |input| {
         std::fs::write(&path, input).unwrap();
         let _ = armsim_render::Recording::read(&path);
+    });
+}
+
+#[test]
+fn fuzz_sweep_spec_reader() {
+    let seeds = corpus(&files("assets/sweeps", "toml"));
+    fuzz("sweep spec", seeds, |input| {
+        if let Ok(s) = armsim_sweep::spec::parse_sweep_spec(&text(input), "fuzz.toml") {
+            let _ = s.sweep.validate("fuzz.toml", s.base.payload.is_some());
+        }
+    });
+}
+
+/// A planned folder of the light bench sweep (its robot loaded once), for the manifest and point
+/// targets.
+fn planned_sweep(dir: &Path) -> armsim_sweep::runner::SweepDir {
+    let text = armsim_sweep::spec::BENCH_SWEEP;
+    let s = armsim_sweep::spec::parse_sweep_spec(text, "bench.toml").unwrap();
+    let manifest = armsim_sweep::runner::plan(&s, "bench.toml", 2).unwrap();
+    armsim_sweep::runner::SweepDir::create(dir, manifest, false).unwrap()
+}
+
+#[test]
+fn fuzz_sweep_manifest_and_point_readers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = planned_sweep(dir.path());
+    let manifest = std::fs::read(dir.path().join("manifest.json")).unwrap();
+    let point = serde_json::json!({
+        "plan": d.plan,
+        "index": 0,
+        "params": d.manifest.points[0].params,
+        "status": "refused",
+        "message": "a point",
+        "metrics": { "shoulder_pan_joint.none.e_ss_deg.pos": 0.5 },
+        "summary": { "joints": [{ "name": "shoulder_pan_joint" }] }
+    });
+    let point = serde_json::to_vec(&point).unwrap();
+    let scratch = tempfile::tempdir().unwrap();
+    std::fs::write(scratch.path().join("manifest.json"), &manifest).unwrap();
+    assert!(armsim_sweep::runner::SweepDir::open(scratch.path()).is_ok());
+    fuzz("sweep manifest", vec![manifest], |input| {
+        std::fs::write(scratch.path().join("manifest.json"), input).unwrap();
+        if let Ok(opened) = armsim_sweep::runner::SweepDir::open(scratch.path()) {
+            let _ = armsim_sweep::merge::collect(&opened);
+        }
+    });
+    std::fs::create_dir_all(d.point_path(0).parent().unwrap()).unwrap();
+    std::fs::write(d.point_path(0), &point).unwrap();
+    assert!(
+        matches!(d.read_point_file(0), Ok(Some(_))),
+        "the seed must read"
+    );
+    fuzz("sweep point file", vec![point], |input| {
+        std::fs::write(d.point_path(0), input).unwrap();
+        let _ = d.read_point_file(0);
+    });
+}
+
+#[test]
+fn fuzz_identify_log_reader() {
+    let drive = armsim_actuator::DriveParams::paper();
+    let log = armsim_identify::synthesize::synthesize(&drive, &Default::default()).unwrap();
+    let mut csv = String::from("t_s,motor_torque_Nm,rotor_velocity_rad_s,rotor_angle_rad\n");
+    for k in (0..log.len()).step_by(log.len() / 40) {
+        csv.push_str(&format!(
+            "{},{},{},{}\n",
+            log.time[k],
+            log.motor_torque[k],
+            log.rotor_velocity[k],
+            log.rotor_angle.as_ref().unwrap()[k]
+        ));
+    }
+    let path = Path::new("fuzz.csv");
+    assert!(armsim_identify::log::BenchLog::parse_from(csv.as_bytes(), path).is_ok());
+    let seeds = vec![csv.into_bytes(), b"t_s,motor_torque_Nm\n0,0\n".to_vec()];
+    fuzz("identify log", seeds, |input| {
+        let _ = armsim_identify::log::BenchLog::parse_from(input, path);
+    });
+}
+
+#[test]
+fn fuzz_recorded_path_reader() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("path.csv");
+    let mut rows = String::from("t_s,shoulder_pan_joint,elbow_joint\n");
+    for k in 0..20 {
+        rows.push_str(&format!(
+            "{},{},{}\n",
+            k as f64 * 0.05,
+            0.001 * k as f64,
+            0.0
+        ));
+    }
+    let spec_text = format!(
+        "robot = \"robots/ur5\"\nengine = \"featherstone\"\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nhold = 0.3\nfile = \"{}\"\n",
+        path.display()
+    );
+    let spec = ExperimentSpec::parse(&spec_text, "fuzz.toml").unwrap();
+    std::fs::write(&path, &rows).unwrap();
+    if let Err(e) = prepare(&spec, "fuzz.toml") {
+        panic!("the seed must prepare: {e}");
+    }
+    let seeds = vec![rows.into_bytes(), b"t_s\n0\n1\n".to_vec()];
+    fuzz("recorded path", seeds, |input| {
+        std::fs::write(&path, input).unwrap();
+        let _ = prepare(&spec, "fuzz.toml");
     });
 }

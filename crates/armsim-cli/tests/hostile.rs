@@ -286,3 +286,124 @@ fn robot_init_keeps_every_folder_and_name_inside() {
         &["--out u", "the URDF's own folder"],
     );
 }
+
+/// Polls until `done` holds (at most a minute).
+fn wait_for(mut done: impl FnMut() -> bool) {
+    let start = std::time::Instant::now();
+    while !done() {
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "timed out waiting for the child"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+}
+
+fn point_files(dir: &Path) -> usize {
+    std::fs::read_dir(dir.join("points"))
+        .map(|d| d.filter_map(|e| e.ok()).count())
+        .unwrap_or(0)
+}
+
+#[test]
+fn a_sweep_killed_mid_run_resumes_to_the_uninterrupted_result_byte_for_byte() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = repo("robots/ur5");
+    // Six points of PD alone, each a few tenths of a second of work.
+    let spec = small_spec(&robot, "").replace("hold = 0.3", "hold = 20.0");
+    std::fs::write(
+        d.join("s.toml"),
+        format!("{spec}[sweep]\n[[sweep.axes]]\nparameter = \"friction_variation\"\njoints = [\"shoulder_pan_joint\"]\nvalues = [0.8, 0.9, 1.0, 1.1, 1.2, 1.3]\n"),
+    )
+    .unwrap();
+    let sweep = |out: &str| {
+        let o = armsim(d)
+            .args(["sweep", "s.toml", "--threads", "1", "--out", out])
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    sweep("full");
+    let mut child = armsim(d)
+        .args(["sweep", "s.toml", "--threads", "1", "--out", "cut"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    wait_for(|| point_files(&d.join("cut")) >= 1);
+    child.kill().unwrap(); // SIGKILL: no handler runs
+    child.wait().unwrap();
+    let before = point_files(&d.join("cut"));
+    assert!(before < 6, "every point had finished before the kill");
+    assert!(!d.join("cut/results.jsonl").exists());
+    sweep("cut"); // the same command resumes
+    let files = |root: &str| -> Vec<(String, Vec<u8>)> {
+        let mut names: Vec<String> = ["results.jsonl", "results.csv", "report.md"]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
+        let mut points: Vec<String> = std::fs::read_dir(d.join(root).join("points"))
+            .unwrap()
+            .map(|e| format!("points/{}", e.unwrap().file_name().to_string_lossy()))
+            .collect();
+        points.sort();
+        names.extend(points);
+        names
+            .into_iter()
+            .map(|n| {
+                let bytes = std::fs::read(d.join(root).join(&n)).unwrap();
+                (n, bytes)
+            })
+            .collect()
+    };
+    let (full, cut) = (files("full"), files("cut"));
+    assert_eq!(full.len(), cut.len());
+    for ((name, a), (other, b)) in full.iter().zip(&cut) {
+        assert_eq!(name, other);
+        assert!(
+            a == b,
+            "{name} differs:\n{}\n---\n{}",
+            String::from_utf8_lossy(a),
+            String::from_utf8_lossy(b)
+        );
+    }
+}
+
+#[test]
+fn a_run_killed_while_it_writes_leaves_the_earlier_run_intact() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let robot = repo("robots/ur5");
+    std::fs::write(d.join("r.toml"), small_spec(&robot, "")).unwrap();
+    let o = armsim(d)
+        .args(["run", "r.toml", "--out", "R"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let before = listing(&d.join("R"));
+    let summary = std::fs::read(d.join("R/summary.json")).unwrap();
+    // A longer run replacing it, killed while its staging folder is being written.
+    let long = small_spec(&robot, "").replace("hold = 0.3", "hold = 600.0");
+    std::fs::write(d.join("long.toml"), long).unwrap();
+    let mut child = armsim(d)
+        .args(["run", "long.toml", "--out", "R", "--force"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let staging = |d: &Path| {
+        std::fs::read_dir(d).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .starts_with(".R.partial")
+        })
+    };
+    wait_for(|| staging(d));
+    std::thread::sleep(std::time::Duration::from_millis(50));
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(before, listing(&d.join("R")));
+    assert_eq!(summary, std::fs::read(d.join("R/summary.json")).unwrap());
+}

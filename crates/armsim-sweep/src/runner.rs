@@ -281,6 +281,26 @@ impl SweepDir {
             .collect()
     }
 
+    /// Removes what a killed writer left of the points of `todo`: their temporary files
+    /// (`.NNNNNN.json.tmp-PID`). Only the shard that owns a point writes it, so no live writer's
+    /// file is touched.
+    fn remove_stale_writes(&self, todo: &[usize]) {
+        let Ok(entries) = std::fs::read_dir(self.root.join("points")) else {
+            return;
+        };
+        let todo: std::collections::BTreeSet<usize> = todo.iter().copied().collect();
+        for e in entries.filter_map(Result::ok) {
+            let name = e.file_name().to_string_lossy().into_owned();
+            let index = name
+                .strip_prefix('.')
+                .and_then(|n| n.split_once(".json.tmp-"))
+                .and_then(|(i, _)| i.parse::<usize>().ok());
+            if index.is_some_and(|i| todo.contains(&i)) {
+                let _ = std::fs::remove_file(e.path());
+            }
+        }
+    }
+
     /// Runs the points of `indices` that have no result yet, in parallel (rayon's pool), each
     /// written as it finishes. Networks are trained once per distinct drive, PD, protocol and seed
     /// (through `cache` when given). Stops between points on `cancel`. Returns the number of points
@@ -293,6 +313,7 @@ impl SweepDir {
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<usize, SweepError> {
         let todo = self.missing(indices);
+        self.remove_stale_writes(&todo);
         // Messages name the spec as it was planned, not this folder: a point's result must not
         // depend on where the sweep runs.
         let source = self.manifest.source.clone();
