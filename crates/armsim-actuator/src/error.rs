@@ -32,12 +32,11 @@ impl ParamError {
     }
 }
 
-/// `x` as written, or in scientific notation where that would take more than 20 characters.
+/// `x` as written, or in scientific notation where it is 10⁶ or more, or below 10⁻³ (not 0).
 pub(crate) fn shown(x: f64) -> String {
-    let plain = x.to_string();
-    if plain.len() > 20 {
+    if x.is_finite() && x != 0.0 && !(1e-3..1e6).contains(&x.abs()) {
         format!("{x:e}")
     } else {
-        plain
+        x.to_string()
     }
 }

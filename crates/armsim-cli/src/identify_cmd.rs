@@ -242,12 +242,12 @@ pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
     if encoder_counts == 0 {
         bail!("--encoder-counts 0: expected at least 1 count per revolution");
     }
-    if !(window.is_finite() && window > 0.0) {
-        bail!("--window {window}: expected a positive time [s]");
+    if !(window.is_finite() && window > 0.0 && window <= 3600.0) {
+        bail!("--window {window}: expected a positive time of at most 3600 s");
     }
     if let Some(v) = stuck_velocity {
-        if !(v.is_finite() && v > 0.0) {
-            bail!("--stuck-velocity {v}: expected a positive speed [rad/s]");
+        if !(v.is_finite() && v > 0.0 && v <= 1e3) {
+            bail!("--stuck-velocity {v}: expected a positive speed of at most 1000 rad/s");
         }
     }
     identify(IdentifyJob {

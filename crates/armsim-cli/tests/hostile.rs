@@ -181,6 +181,13 @@ fn identify_reads_only_what_it_can_bound() {
         &[
             "identify", "log.csv", "--method", "dynamic", "--drive", paper, "--window", "1e6",
         ],
+        &["--window", "at most 3600 s"],
+    );
+    refused(
+        d,
+        &[
+            "identify", "log.csv", "--method", "dynamic", "--drive", paper, "--window", "3000",
+        ],
         &["--window", "longer than the log"],
     );
     std::fs::write(d.join("report"), b"a file").unwrap();
@@ -406,4 +413,44 @@ fn a_run_killed_while_it_writes_leaves_the_earlier_run_intact() {
     child.wait().unwrap();
     assert_eq!(before, listing(&d.join("R")));
     assert_eq!(summary, std::fs::read(d.join("R/summary.json")).unwrap());
+}
+
+#[test]
+fn a_joint_that_cannot_move_is_locked_and_an_absurd_drive_is_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    // wrist_3's limits made equal: it is locked at them, with the reason, and gets no drive.
+    let urdf = std::fs::read_to_string(repo("robots/ur5/robot.urdf")).unwrap();
+    let limit = r#"lower="-6.28319" upper="6.28319" effort="28" velocity="3.2""#;
+    let start = urdf.find("name=\"wrist_3_joint\"").unwrap();
+    let at = start + urdf[start..].find(limit).unwrap();
+    let text = format!(
+        "{}{}{}",
+        &urdf[..at],
+        r#"lower="0.5" upper="0.5" effort="28" velocity="3.2""#,
+        &urdf[at + limit.len()..]
+    );
+    std::fs::write(d.join("r.urdf"), text).unwrap();
+    let out = armsim(d)
+        .args(["robot", "init", "r.urdf", "--out", "w"])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("wrist_3_joint: locked at 0.5"), "{err}");
+    let actuators = std::fs::read_to_string(d.join("w/actuators.toml")).unwrap();
+    assert!(!actuators.contains("[joints.wrist_3_joint]"), "{actuators}");
+    assert!(actuators.contains("wrist_3_joint = 0.5"), "{actuators}");
+    // A drive with a link inertia of 1e9 kg·m² (finite, positive, absurd) is refused by train.
+    let paper = std::fs::read_to_string(repo("assets/actuators/paper.toml")).unwrap();
+    std::fs::write(
+        d.join("heavy.toml"),
+        paper.replace("link_inertia = 50.0", "link_inertia = 1e9"),
+    )
+    .unwrap();
+    refused(
+        d,
+        &["train", "--actuator", "heavy.toml", "--out", "n.json"],
+        &["heavy.toml", "link_inertia", "= 1e9", "from 1e-9 to 100000"],
+    );
 }

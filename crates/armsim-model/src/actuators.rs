@@ -425,9 +425,20 @@ fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
     armsim_actuator::check_physical("", "damping_ratio", a.damping_ratio)
         .map_err(|e| (e.field, e.value, e.expected))?;
     if let Some(kd) = a.kd {
-        if !(kd.is_finite() && kd >= 0.0) {
-            return Err(("kd".into(), kd, "a finite gain ≥ 0".into()));
+        if !(kd.is_finite() && (0.0..=1e6).contains(&kd)) {
+            return Err(("kd".into(), kd, "a gain from 0 to 1e6 N·m·s/rad".into()));
         }
+    }
+    // The gains and the friction size a real drive can have (docs/reference/limits.md).
+    if !(1e-6..=1e6).contains(&a.kp) {
+        return Err(("kp".into(), a.kp, "a gain from 1e-6 to 1e6 N·m/rad".into()));
+    }
+    if !(1e-3..=1e3).contains(&a.friction_scale) {
+        return Err((
+            "friction_scale".into(),
+            a.friction_scale,
+            "a factor from 0.001 to 1000".into(),
+        ));
     }
     a.friction
         .validate("friction.")

@@ -250,10 +250,13 @@ fn movie_stats(parts: &[Side], video: VideoStats, render_s: f64, start: Instant)
 pub fn check_movie(job: &MovieJob, duration: f64) -> Result<VideoConfig, RenderError> {
     job.camera.validate()?;
     job.options.validate("--size")?;
-    if !(job.speed.is_finite() && job.speed > 0.0) {
+    if !(job.speed.is_finite() && job.speed > 0.0 && job.speed <= 1e4) {
         return Err(RenderError::invalid(
             "--speed",
-            format!("{}: expected a positive playback speed", job.speed),
+            format!(
+                "{}: expected a positive playback speed of at most 10000",
+                job.speed
+            ),
         ));
     }
     let config = VideoConfig {

@@ -141,7 +141,7 @@ fn check_options(free: &RobotModel, options: &InitOptions, urdf: &Path) -> Resul
 }
 
 /// The joints to lock, each with its value and why, and the couplings to report: prismatic joints
-/// are locked at their zero within the limits; a `<mimic>` follower is locked with its leader where
+/// are locked at their zero within the limits, a revolute joint whose limits are equal at them; a `<mimic>` follower is locked with its leader where
 /// the leader is locked (at m·v + o, what the loader would do), and is otherwise coupled to it (the
 /// leader's drive then carries it).
 #[allow(clippy::type_complexity)] // (name, value, why) per lock, one line per coupling
@@ -152,6 +152,13 @@ fn locks_and_couplings(free: &RobotModel) -> (Vec<(String, f64, String)>, Vec<St
             let value = 0.0_f64.clamp(j.lower, j.upper);
             let why = "prismatic (a gripper finger or a linear axis): no harmonic drive";
             locked.push((j.name.clone(), value, why.to_string()));
+        } else if j.kind == JointKind::Revolute && j.upper - j.lower <= 1e-9 {
+            // A range of zero width: no move to make, nothing for a drive to do.
+            let why = format!(
+                "revolute with lower = upper = {} rad: it cannot move, so it gets no drive",
+                j.lower
+            );
+            locked.push((j.name.clone(), j.lower, why));
         }
     }
     let mut coupled = Vec::new();
