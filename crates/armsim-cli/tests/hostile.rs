@@ -57,6 +57,14 @@ fn refused(dir: &Path, args: &[&str], expect: &[&str]) -> String {
     err
 }
 
+/// Runs `args` in `dir`, which must succeed; returns its stderr.
+fn succeeds(dir: &Path, args: &[&str]) -> String {
+    let out = armsim(dir).args(args).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {err}");
+    err
+}
+
 /// A tenth of a second of the UR5 holding still, PD alone, Featherstone: a run folder to render.
 fn small_spec(robot: &Path, extra: &str) -> String {
     format!(
@@ -110,15 +118,7 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
 
     // A real run to render.
     std::fs::write(d.join("ok.toml"), small_spec(&robot, "")).unwrap();
-    let out = armsim(d)
-        .args(["run", "ok.toml", "--out", "run"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeeds(d, &["run", "ok.toml", "--out", "run"]);
     refused(
         d,
         &["render", "run", "--mode", "none", "--speed", "1e-9"],
@@ -171,11 +171,7 @@ fn identify_reads_only_what_it_can_bound() {
         &["--synthesize", "ceiling of 5e7"],
     );
     // A real log for the window and report checks.
-    let out = armsim(d)
-        .args(["identify", "--synthesize", paper, "--out", "log.csv"])
-        .output()
-        .unwrap();
-    assert!(out.status.success());
+    succeeds(d, &["identify", "--synthesize", paper, "--out", "log.csv"]);
     refused(
         d,
         &[
@@ -223,14 +219,9 @@ fn sweep_refusals_leave_no_manifest_and_bound_the_manifest() {
         &["big.toml", "2^53"],
     );
     // A manifest that claims 10^15 shards is refused, not listed.
-    let out = armsim(d)
-        .args(["sweep", "plan", "s.toml", "--shards", "1", "--out", "p"])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
+    succeeds(
+        d,
+        &["sweep", "plan", "s.toml", "--shards", "1", "--out", "p"],
     );
     let path = d.join("p/manifest.json");
     let mut m: serde_json::Value =
@@ -259,12 +250,7 @@ fn robot_init_keeps_every_folder_and_name_inside() {
             &urdf[name_end..].replace("shoulder_pan_joint", "arm/shoulder")
         );
         std::fs::write(d.join("u/r.urdf"), text).unwrap();
-        let out = armsim(&d.join("u"))
-            .args(["robot", "init", "r.urdf"])
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert!(out.status.success(), "{name}: {err}");
+        succeeds(&d.join("u"), &["robot", "init", "r.urdf"]);
         // Written inside the current folder, under a plain name, and the joint named `arm/shoulder`
         // round-trips through the TOML it wrote (robot init checks its own experiment).
         let written = d.join("u").join(folder);
@@ -324,13 +310,7 @@ fn a_sweep_killed_mid_run_resumes_to_the_uninterrupted_result_byte_for_byte() {
         format!("{spec}[sweep]\n[[sweep.axes]]\nparameter = \"friction_variation\"\njoints = [\"shoulder_pan_joint\"]\nvalues = [0.8, 0.9, 1.0, 1.1, 1.2, 1.3]\n"),
     )
     .unwrap();
-    let sweep = |out: &str| {
-        let o = armsim(d)
-            .args(["sweep", "s.toml", "--threads", "1", "--out", out])
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    };
+    let sweep = |out: &str| succeeds(d, &["sweep", "s.toml", "--threads", "1", "--out", out]);
     sweep("full");
     let mut child = armsim(d)
         .args(["sweep", "s.toml", "--threads", "1", "--out", "cut"])
@@ -383,11 +363,7 @@ fn a_run_killed_while_it_writes_leaves_the_earlier_run_intact() {
     let d = tmp.path();
     let robot = repo("robots/ur5");
     std::fs::write(d.join("r.toml"), small_spec(&robot, "")).unwrap();
-    let o = armsim(d)
-        .args(["run", "r.toml", "--out", "R"])
-        .output()
-        .unwrap();
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    succeeds(d, &["run", "r.toml", "--out", "R"]);
     let before = listing(&d.join("R"));
     let summary = std::fs::read(d.join("R/summary.json")).unwrap();
     // A longer run replacing it, killed while its staging folder is being written.
@@ -431,12 +407,7 @@ fn a_joint_that_cannot_move_is_locked_and_an_absurd_drive_is_refused() {
         &urdf[at + limit.len()..]
     );
     std::fs::write(d.join("r.urdf"), text).unwrap();
-    let out = armsim(d)
-        .args(["robot", "init", "r.urdf", "--out", "w"])
-        .output()
-        .unwrap();
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{err}");
+    let err = succeeds(d, &["robot", "init", "r.urdf", "--out", "w"]);
     assert!(err.contains("wrist_3_joint: locked at 0.5"), "{err}");
     let actuators = std::fs::read_to_string(d.join("w/actuators.toml")).unwrap();
     assert!(!actuators.contains("[joints.wrist_3_joint]"), "{actuators}");
