@@ -214,3 +214,82 @@ pub enum ReportError {
     #[error(transparent)]
     Plot(#[from] armsim_plot::PlotError),
 }
+
+#[cfg(test)]
+mod tests {
+    use super::limits::{self, Ceiling, TextStream};
+    use super::*;
+
+    #[test]
+    fn an_uncommitted_staging_leaves_no_folder_it_created() {
+        let tmp = tempfile::tempdir().unwrap();
+        std::fs::create_dir(tmp.path().join("kept")).unwrap();
+        let target = tmp.path().join("kept/a/b/run");
+        let staged = StagedDir::create(&target, false).unwrap();
+        staged.write("summary.json", b"{}").unwrap();
+        assert!(tmp.path().join("kept/a/b").is_dir());
+        drop(staged); // a run that stopped
+        assert!(!tmp.path().join("kept/a").exists());
+        assert!(tmp.path().join("kept").is_dir());
+        // A folder someone else filled meanwhile stays.
+        let staged = StagedDir::create(&target, false).unwrap();
+        std::fs::write(tmp.path().join("kept/a/theirs.txt"), b"x").unwrap();
+        drop(staged);
+        assert!(tmp.path().join("kept/a/theirs.txt").is_file());
+        assert!(!tmp.path().join("kept/a/b").exists());
+        // A committed one stays whole.
+        let staged = StagedDir::create(&target, false).unwrap();
+        staged.write("summary.json", b"{}").unwrap();
+        assert_eq!(staged.commit().unwrap(), target);
+        assert!(target.join("summary.json").is_file());
+    }
+
+    #[test]
+    fn a_text_stream_stops_at_the_first_nul_or_overlong_line() {
+        use std::io::Read;
+        let mut out = String::new();
+        let ok = TextStream::new(&b"a,b\n1,2\n"[..]).read_to_string(&mut out);
+        assert!(ok.is_ok() && out == "a,b\n1,2\n");
+        let mut buf = Vec::new();
+        let e = TextStream::new(&b"a,b\n1,\0"[..])
+            .read_to_end(&mut buf)
+            .unwrap_err();
+        assert!(e.to_string().contains("line 2: a NUL byte"), "{e}");
+        let long = vec![b'x'; limits::MAX_LINE_BYTES + 1];
+        let e = TextStream::new(&long[..])
+            .read_to_end(&mut buf)
+            .unwrap_err();
+        assert!(e.to_string().contains("line 1: longer than"), "{e}");
+        let mut fine = vec![b'x'; limits::MAX_LINE_BYTES];
+        fine.push(b'\n');
+        fine.extend(vec![b'y'; limits::MAX_LINE_BYTES]);
+        assert!(TextStream::new(&fine[..]).read_to_end(&mut buf).is_ok());
+    }
+
+    #[test]
+    fn ceilings_and_regular_files() {
+        assert!(Ceiling::check("frames", 1e5, limits::MAX_VIDEO_FRAMES, "").is_ok());
+        let e = Ceiling::check("frames", 1e10, limits::MAX_VIDEO_FRAMES, "raise --speed");
+        let e = e.unwrap_err().to_string();
+        assert!(
+            e.contains("1.0000e10") && e.contains("1e5") && e.contains("raise --speed"),
+            "{e}"
+        );
+        let tmp = tempfile::tempdir().unwrap();
+        assert!(limits::read_text(tmp.path(), 10)
+            .unwrap_err()
+            .contains("not a regular file"));
+        std::fs::write(tmp.path().join("f"), b"12345").unwrap();
+        assert!(limits::read_text(&tmp.path().join("f"), 4)
+            .unwrap_err()
+            .contains("5 bytes, more than the ceiling of 4"));
+        assert_eq!(
+            limits::read_text(&tmp.path().join("f"), 5).unwrap(),
+            "12345"
+        );
+        #[cfg(unix)]
+        assert!(limits::read_text(Path::new("/dev/zero"), 1 << 30)
+            .unwrap_err()
+            .contains("not a regular file"));
+    }
+}
