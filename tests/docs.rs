@@ -222,3 +222,97 @@ fn the_outputs_reference_names_every_recording_column_and_summary_key() {
         );
     }
 }
+
+/// The documented default of one line of the spec reference's block, `key = value  # … (default V)`:
+/// `(default)` means the line's own value; a V that is a TOML value or a bare word is that value;
+/// `none` means the key is absent; anything else (a rule, `: actuators.toml`) is prose, skipped.
+fn documented_default(line: &str) -> Option<(String, Option<toml::Value>)> {
+    let line = line.trim_start_matches('#').trim();
+    let (assignment, comment) = line.split_once('#')?;
+    let (key, value) = assignment.split_once('=')?;
+    let key = key.trim();
+    if key.is_empty() || key.contains([' ', '[', '{']) {
+        return None;
+    }
+    let at = comment.find("(default")?;
+    let rest = &comment[at + "(default".len()..];
+    let v = rest[..rest.find(')')?].trim();
+    let parse = |text: &str| -> Option<toml::Value> {
+        toml::from_str::<toml::Table>(&format!("x = {text}"))
+            .ok()
+            .and_then(|t| t.get("x").cloned())
+    };
+    let expected = if v.is_empty() {
+        Some(parse(value.trim())?)
+    } else if v == "none" {
+        None
+    } else if let Some(x) = parse(v) {
+        Some(x)
+    } else if v.chars().all(|c| c.is_ascii_alphanumeric() || c == '_') {
+        Some(toml::Value::String(v.to_string()))
+    } else {
+        return None;
+    };
+    Some((key.to_string(), expected))
+}
+
+fn same_value(a: &toml::Value, b: &toml::Value) -> bool {
+    match (a, b) {
+        (toml::Value::Array(x), toml::Value::Array(y)) => {
+            x.len() == y.len() && x.iter().zip(y).all(|(a, b)| same_value(a, b))
+        }
+        _ => match (
+            a.as_float().or(a.as_integer().map(|i| i as f64)),
+            b.as_float().or(b.as_integer().map(|i| i as f64)),
+        ) {
+            (Some(x), Some(y)) => x == y,
+            _ => a == b,
+        },
+    }
+}
+
+#[test]
+fn the_spec_reference_states_each_default_as_the_code_has_it() {
+    let page = std::fs::read_to_string(root().join("docs/reference/spec.md")).unwrap();
+    let block = blocks(&page, "toml").into_iter().next().unwrap();
+    // What a spec with nothing but one segment holds: every default filled in.
+    let minimal = "[[trajectory.segments]]\nduration = 1.0\nhold = 1.0\ntargets = {}\n";
+    let spec = armsim_arm::spec::ExperimentSpec::parse(minimal, "minimal.toml").unwrap();
+    let defaults: toml::Table = toml::from_str(&toml::to_string(&spec).unwrap()).unwrap();
+    let mut table: Option<String> = None;
+    let mut checked = 0;
+    for line in block.lines() {
+        let t = line.trim();
+        if t.starts_with("[[") {
+            table = Some("segments".into()); // a segment's keys are the trajectory guide's
+            continue;
+        }
+        if let Some(name) = t.strip_prefix('[') {
+            table = Some(name[..name.find(']').unwrap()].to_string());
+            continue;
+        }
+        let Some((key, expected)) = documented_default(t) else {
+            continue;
+        };
+        let here = match table.as_deref() {
+            None => Some(&defaults),
+            Some("segments") => continue,
+            Some(name) => defaults.get(name).and_then(toml::Value::as_table),
+        };
+        let actual = here.and_then(|h| h.get(&key));
+        let what = format!(
+            "docs/reference/spec.md: `{key}` in [{}]",
+            table.as_deref().unwrap_or("")
+        );
+        match (&expected, actual) {
+            (None, None) => {}
+            (Some(e), Some(a)) => assert!(
+                same_value(e, a),
+                "{what}: documented default {e}, the code's {a}"
+            ),
+            (e, a) => panic!("{what}: documented default {e:?}, the code's {a:?}"),
+        }
+        checked += 1;
+    }
+    assert!(checked >= 25, "only {checked} documented defaults found");
+}
