@@ -389,6 +389,9 @@ fn a_run_killed_while_it_writes_leaves_the_earlier_run_intact() {
     child.wait().unwrap();
     assert_eq!(before, listing(&d.join("R")));
     assert_eq!(summary, std::fs::read(d.join("R/summary.json")).unwrap());
+    // The next run to that folder removes the dead run's staging folder.
+    succeeds(d, &["run", "r.toml", "--out", "R", "--force"]);
+    assert!(!staging(d));
 }
 
 #[test]

@@ -85,6 +85,39 @@ pub struct StagedDir {
     created_parents: Vec<PathBuf>,
 }
 
+/// Removes the staging folders of `target` (`.NAME.partial-PID`) left by processes that no longer
+/// run (a `kill -9`, a power loss). A folder whose process is alive, or where that cannot be told
+/// (no `/proc`), is kept.
+fn remove_dead_stagings(target: &Path) {
+    let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
+        return;
+    };
+    let parent = if parent.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        parent
+    };
+    if !Path::new("/proc/self").exists() {
+        return;
+    }
+    let prefix = format!(".{}.partial-", name.to_string_lossy());
+    let Ok(entries) = fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.filter_map(Result::ok) {
+        let file = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = file
+            .strip_prefix(&prefix)
+            .and_then(|p| p.parse::<u32>().ok())
+        else {
+            continue;
+        };
+        if !Path::new(&format!("/proc/{pid}")).exists() {
+            let _ = fs::remove_dir_all(e.path());
+        }
+    }
+}
+
 /// The ancestors of `dir` that do not exist yet, deepest first.
 fn missing_ancestors(dir: &Path) -> Vec<PathBuf> {
     dir.ancestors()
@@ -109,6 +142,7 @@ impl StagedDir {
         if staging.exists() {
             fs::remove_dir_all(&staging).map_err(io_err(&staging))?;
         }
+        remove_dead_stagings(target);
         fs::create_dir_all(&staging).map_err(io_err(&staging))?;
         Ok(StagedDir {
             target: target.to_path_buf(),
@@ -242,6 +276,27 @@ mod tests {
         staged.write("summary.json", b"{}").unwrap();
         assert_eq!(staged.commit().unwrap(), target);
         assert!(target.join("summary.json").is_file());
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_dead_process_staging_folder_is_removed_and_a_live_one_kept() {
+        let tmp = tempfile::tempdir().unwrap();
+        let target = tmp.path().join("run");
+        // PIDs above the kernel's pid_max (4194304 at most) belong to no process.
+        let dead = tmp.path().join(".run.partial-999999999");
+        let live = tmp.path().join(format!(
+            ".run.partial-{}",
+            std::os::unix::process::parent_id()
+        ));
+        let other = tmp.path().join(".other.partial-999999999");
+        for d in [&dead, &live, &other] {
+            std::fs::create_dir_all(d.join("csv")).unwrap();
+        }
+        let staged = StagedDir::create(&target, false).unwrap();
+        assert!(!dead.exists());
+        assert!(live.is_dir() && other.is_dir());
+        drop(staged);
     }
 
     #[test]
