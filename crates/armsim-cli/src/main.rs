@@ -129,9 +129,32 @@ fn main() {
         let _ = std::fs::remove_dir_all(dir);
     }
     if let Err(e) = result {
-        eprintln!("error: {e:#}");
+        eprintln!("error: {}", short_numbers(&format!("{e:#}")));
         std::process::exit(1);
     }
+}
+
+/// `text` with every number written with more than 20 digits (a finite but absurd input echoed
+/// back, `1e300` as its 301 digits) in scientific notation instead.
+fn short_numbers(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(start) = rest.find(|c: char| c.is_ascii_digit()) {
+        out.push_str(&rest[..start]);
+        let tail = &rest[start..];
+        let end = tail
+            .find(|c: char| !(c.is_ascii_digit() || c == '.'))
+            .unwrap_or(tail.len());
+        let number = &tail[..end];
+        let digits = number.chars().filter(char::is_ascii_digit).count();
+        match number.parse::<f64>() {
+            Ok(x) if digits > 20 => out.push_str(&format!("{x:e}")),
+            _ => out.push_str(number),
+        }
+        rest = &tail[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -177,4 +200,20 @@ pub(crate) fn bar(len: u64, message: &str) -> ProgressBar {
 /// UTC `YYYYmmdd-HHMMSS` from the system clock.
 pub(crate) fn timestamp() -> String {
     jiff::Timestamp::now().strftime("%Y%m%d-%H%M%S").to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn absurd_numbers_are_shortened_and_others_kept() {
+        let long = format!("--fov: {}: expected 0 < fov < 170", 1e300);
+        assert_eq!(
+            super::short_numbers(&long),
+            "--fov: 1e300: expected 0 < fov < 170"
+        );
+        let tiny = format!("x = {}", 1e-30);
+        assert_eq!(super::short_numbers(&tiny), "x = 1e-30");
+        let kept = "line 12, column 8: 0.05 and 366.51914291880917 and v1.2.3";
+        assert_eq!(super::short_numbers(kept), kept);
+    }
 }

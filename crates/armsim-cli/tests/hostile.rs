@@ -134,6 +134,15 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
         &["render", "run", "--mode", "../../x"],
         &["--mode", "path separator"],
     );
+    // A huge number echoed back is short, whichever command checks it.
+    let urdf = repo("robots/ur5/robot.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let err = refused(
+        d,
+        &["snapshot", urdf, "--fov", "1e300", "--out", "s.png"],
+        &["--fov", "1e300"],
+    );
+    assert!(!err.contains("0000000000"), "{err}");
 }
 
 #[test]
