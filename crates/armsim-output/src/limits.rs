@@ -21,6 +21,9 @@ pub const MAX_LOG_BYTES: u64 = 2 << 30;
 pub const MAX_LOG_ROWS: usize = 50_000_000;
 /// The longest line of a log or recorded path \[bytes\] (a header with many columns fits).
 pub const MAX_LINE_BYTES: usize = 1 << 20;
+/// The largest mesh file the renderer loads \[bytes\]: 512 MiB (a detailed CAD export is tens of
+/// MB), a regular file.
+pub const MAX_MESH_BYTES: u64 = 512 << 20;
 /// The most samples one synthesized identification log may hold: 5 × 10⁷.
 pub const MAX_SYNTH_SAMPLES: f64 = 5e7;
 /// The most shards of one sweep plan.

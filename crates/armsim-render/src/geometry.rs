@@ -274,6 +274,13 @@ fn read_mesh_file(path: &Path) -> Result<Vec<SubMesh>, RenderError> {
             ),
         });
     }
+    // A regular file of bounded size: the loader reads it whole.
+    armsim_output::limits::regular_file_size(path, armsim_output::limits::MAX_MESH_BYTES).map_err(
+        |message| RenderError::Mesh {
+            path: path.to_path_buf(),
+            message,
+        },
+    )?;
     let scene = mesh_loader::Loader::default()
         .merge_meshes(false)
         .load(path)
