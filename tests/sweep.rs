@@ -594,3 +594,23 @@ fn a_joint_name_from_a_point_file_never_leaves_the_sweep_folder() {
         "{err}"
     );
 }
+
+#[cfg(unix)]
+#[test]
+fn points_are_never_written_through_a_symbolic_link_out_of_the_folder() {
+    let tmp = tempfile::tempdir().unwrap();
+    let elsewhere = tempfile::tempdir().unwrap();
+    let root = tmp.path().join("sweep");
+    let d = SweepDir::create(&root, plan(&light_sweep(1), "a.toml", 1).unwrap(), false).unwrap();
+    std::os::unix::fs::symlink(elsewhere.path(), root.join("points")).unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let err = pool
+        .install(|| d.run_points(&[0, 1], Some(&cache()), &AtomicBool::new(false), &|_, _| {}))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("symbolic link"), "{err}");
+    assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+}

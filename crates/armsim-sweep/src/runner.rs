@@ -313,6 +313,13 @@ impl SweepDir {
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<usize, SweepError> {
         let todo = self.missing(indices);
+        // The points are written under the sweep folder, through no symbolic link out of it.
+        armsim_output::names::contained(&self.root, &["points"]).map_err(|e| {
+            SweepError::Manifest {
+                path: self.root.join("points"),
+                message: e.to_string(),
+            }
+        })?;
         self.remove_stale_writes(&todo);
         // Messages name the spec as it was planned, not this folder: a point's result must not
         // depend on where the sweep runs.
