@@ -26,11 +26,11 @@ use std::path::PathBuf;
 #[non_exhaustive]
 pub enum IdentifyError {
     /// The log is malformed at a line.
-    #[error("{path}:{line}: {message}")]
+    #[error("{}{}: {message}", path.display(), if *line > 0 { format!(":{line}") } else { String::new() })]
     Log {
         /// The log.
         path: PathBuf,
-        /// 1-based line (1 is the header).
+        /// 1-based line (1 is the header; 0: the file as a whole).
         line: usize,
         /// What is wrong and what was expected.
         message: String,
