@@ -134,6 +134,17 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
         &["render", "run", "--mode", "../../x"],
         &["--mode", "path separator"],
     );
+    // A recording whose last row is at t = 1e9 s asks for 3e10 frames at the default speed.
+    let csv = d.join("run/csv/none/rep01.csv");
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let last = text.lines().last().unwrap();
+    let (_, rest) = last.split_once(',').unwrap();
+    std::fs::write(&csv, format!("{text}1000000000.0000,{rest}\n")).unwrap();
+    refused(
+        d,
+        &["render", "run", "--mode", "none"],
+        &["video frames", "3.0000e10", "ceiling of 1e5"],
+    );
     // A huge number echoed back is short, whichever command checks it.
     let urdf = repo("robots/ur5/robot.urdf");
     let urdf = urdf.to_str().unwrap();
@@ -269,6 +280,14 @@ fn robot_init_keeps_every_folder_and_name_inside() {
         assert!(!d.join("ESCAPED").exists() && !Path::new("/abs/olute").exists());
         std::fs::remove_dir_all(written).unwrap();
     }
+    // A name that leaves nothing to name a folder by is refused, asking for --out.
+    let text = format!("{}..{}", &urdf[..name_start], &urdf[name_end..]);
+    std::fs::write(d.join("u/dots.urdf"), text).unwrap();
+    refused(
+        &d.join("u"),
+        &["robot", "init", "dots.urdf"],
+        &["the robot's name `..`", "--out"],
+    );
     refused(
         d,
         &[
