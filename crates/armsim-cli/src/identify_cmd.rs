@@ -208,7 +208,7 @@ pub struct IdentifyArgs {
     #[arg(long, default_value_t = 0.01)]
     pub torque_noise: f64,
     /// --synthesize: the noise's seed.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// --synthesize: levels per sense beyond the fit's junction (to identify the continuation's
     /// high-speed slope; each is held 20 of its slow time constants).

@@ -91,7 +91,7 @@ pub struct PaperArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Seed of the training patterns and weights.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Replace an existing output directory.
     #[arg(long)]

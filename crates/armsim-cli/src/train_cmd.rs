@@ -65,7 +65,7 @@ pub struct TrainArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// Seed of the training patterns and weights.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, allow_negative_numbers = true)]
     pub seed: u64,
     /// Replace an existing weights file.
     #[arg(long)]

@@ -456,3 +456,40 @@ fn a_joint_that_cannot_move_is_locked_and_an_absurd_drive_is_refused() {
         &["heavy.toml", "link_inertia", "= 1e9", "from 1e-9 to 100000"],
     );
 }
+
+#[test]
+fn every_other_subcommand_refuses_a_device_a_missing_folder_or_a_bad_number() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let urdf = repo("robots/ur5/robot.urdf");
+    let urdf = urdf.to_str().unwrap();
+    refused(
+        d,
+        &["paper", "--actuator", "/dev/zero", "--out", "p"],
+        &["/dev/zero", "regular file"],
+    );
+    refused(d, &["paper", "--seed", "-1", "--out", "p"], &["--seed"]);
+    refused(
+        d,
+        &["train", "--actuator", "/dev/zero", "--out", "w.json"],
+        &["/dev/zero"],
+    );
+    refused(d, &["inspect", "/dev/zero"], &["/dev/zero"]);
+    refused(d, &["robot", "check", "/dev/zero"], &["/dev/zero"]);
+    refused(
+        d,
+        &["dynamics", urdf, "--states", "/dev/zero"],
+        &["/dev/zero", "not a regular file"],
+    );
+    refused(
+        d,
+        &["sweep", "merge", "nowhere"],
+        &["nowhere/manifest.json"],
+    );
+    refused(
+        d,
+        &["sweep", "status", "nowhere"],
+        &["nowhere/manifest.json"],
+    );
+    refused(d, &["bench", "sim", "--seconds", "1e12"], &["--seconds"]);
+}
