@@ -380,6 +380,8 @@ fn compare(
         .iter()
         .map(|(r, rep, m)| (r, format!("{m}   repetition {rep}   {}", model.name)))
         .collect();
+    // The last side sets the video's length; every limit is checked before the adapter opens.
+    armsim_render::check_movie(&job, sides.last().map_or(0.0, |(r, _)| r.duration()))?;
     let gpu = open_gpu(false, a.camera.aa)?;
     let stats = compare_movie(gpu, &model, &sides, &job, cancel)?;
     println!(
