@@ -202,7 +202,7 @@ pub struct DynamicsArgs {
     #[arg(long = "package-path", value_parser = crate::robot_args::parse_package_path)]
     pub package_path: Vec<(String, PathBuf)>,
     /// Gravity in the world frame, X,Y,Z [m/s²].
-    #[arg(long, value_parser = crate::robot_args::parse_vec3, default_value = "0,0,-9.81", allow_hyphen_values = true)]
+    #[arg(long, value_parser = crate::robot_args::parse_gravity, default_value = crate::robot_args::DEFAULT_GRAVITY_ARG, allow_hyphen_values = true)]
     pub gravity: [f64; 3],
     /// Write the JSON here (atomically) instead of standard output.
     #[arg(long)]

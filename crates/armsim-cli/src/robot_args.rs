@@ -36,6 +36,21 @@ pub fn parse_vec3(s: &str) -> Result<[f64; 3], String> {
     }
 }
 
+/// `--gravity X,Y,Z` [m/s²]: three numbers, each at most 1000 m/s² in size, as a spec's `gravity`.
+pub fn parse_gravity(s: &str) -> Result<[f64; 3], String> {
+    let g = parse_vec3(s)?;
+    if g.iter().any(|x| x.abs() > 1000.0) {
+        return Err(format!(
+            "`{s}`: expected an acceleration of at most 1000 m/s² on each axis"
+        ));
+    }
+    Ok(g)
+}
+
+/// The default of `--gravity`, as clap shows it: [`armsim_dynamics::DEFAULT_GRAVITY`] (a unit test
+/// checks that they agree).
+pub const DEFAULT_GRAVITY_ARG: &str = "0,0,-9.81";
+
 /// Loads a robot folder (its URDF, package paths and locked joints) or a URDF, with the package
 /// paths; prints warnings to stderr when `warn`.
 pub fn load(robot: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
@@ -50,4 +65,17 @@ pub fn load(robot: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Re
         }
     }
     Ok(model)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn the_gravity_flag_defaults_to_the_standard_gravity_and_refuses_absurd_values() {
+        assert_eq!(
+            super::parse_gravity(super::DEFAULT_GRAVITY_ARG),
+            Ok(armsim_dynamics::DEFAULT_GRAVITY)
+        );
+        assert!(super::parse_gravity("1e300,0,0").is_err());
+        assert!(super::parse_gravity("0,0,-1000").is_ok());
+    }
 }
