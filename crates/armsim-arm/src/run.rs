@@ -357,21 +357,7 @@ fn window_settled(w: &Window) -> bool {
 /// windows (over all of them, marked unsettled, where none settled); saturated if any window used
 /// was; the drift of the last window used; the widest swing of the hunting windows. With one hold per sense (as in the small-move
 /// experiment) it is that hold's window.
-#[allow(clippy::type_complexity)] // four parallel per-joint, per-sense tables
-fn per_sense(
-    holds: &[Vec<Option<HoldWindow>>],
-    n: usize,
-) -> (
-    Vec<[Option<f64>; 2]>,
-    Vec<[Option<bool>; 2]>,
-    Vec<[Option<f64>; 2]>,
-    Vec<[Option<bool>; 2]>,
-    Vec<[Option<bool>; 2]>,
-    Vec<[Option<f64>; 2]>,
-    Vec<[Option<f64>; 2]>,
-    Vec<[Option<f64>; 2]>,
-    Vec<[Option<f64>; 2]>,
-) {
+fn per_sense(holds: &[Vec<Option<HoldWindow>>], n: usize) -> SenseTables {
     let mean = |v: Vec<f64>| (!v.is_empty()).then(|| v.iter().sum::<f64>() / v.len() as f64);
     let mut motion_end = vec![[None; 2]; n];
     let mut motion_mean = vec![[None; 2]; n];
@@ -411,17 +397,30 @@ fn per_sense(
             motion_mean[j][si] = mean(used.iter().filter_map(|w| w.motion_mean_error).collect());
         }
     }
-    (
-        e,
+    SenseTables {
+        steady_state_error: e,
         settled,
-        drift,
-        saturated,
-        hunting,
-        swing,
-        landing,
-        motion_end,
-        motion_mean,
-    )
+        window_drift: drift,
+        window_saturated: saturated,
+        window_hunting: hunting,
+        window_swing: swing,
+        landing_error: landing,
+        motion_end_error: motion_end,
+        motion_mean_error: motion_mean,
+    }
+}
+
+/// [`per_sense`]'s tables, per joint and sense, named as the [`Repetition`] fields they fill.
+struct SenseTables {
+    steady_state_error: Vec<[Option<f64>; 2]>,
+    settled: Vec<[Option<bool>; 2]>,
+    window_drift: Vec<[Option<f64>; 2]>,
+    window_saturated: Vec<[Option<bool>; 2]>,
+    window_hunting: Vec<[Option<bool>; 2]>,
+    window_swing: Vec<[Option<f64>; 2]>,
+    landing_error: Vec<[Option<f64>; 2]>,
+    motion_end_error: Vec<[Option<f64>; 2]>,
+    motion_mean_error: Vec<[Option<f64>; 2]>,
 }
 
 /// Where recorded samples go as a repetition runs: kept in memory, streamed to a file, or both.
@@ -500,7 +499,7 @@ pub fn run_repetition_into(
         }
     }
     let holds = metrics.holds(model);
-    let (
+    let SenseTables {
         steady_state_error,
         settled,
         window_drift,
@@ -510,7 +509,7 @@ pub fn run_repetition_into(
         landing_error,
         motion_end_error,
         motion_mean_error,
-    ) = per_sense(&holds, model.joints.len());
+    } = per_sense(&holds, model.joints.len());
     let periods = state.period;
     Ok(Repetition {
         steady_state_error,
