@@ -89,15 +89,9 @@ pub fn folder_name(name: &str, what: &str) -> Result<String, NameError> {
     let cleaned = cleaned.trim_start_matches(['.', '-']).to_string();
     // The error names the name as given, not what was left of it.
     file_component(&cleaned, what).map_err(|e| match e {
-        NameError::NotAComponent { reason, .. } if cleaned.is_empty() => refuse(
-            what,
-            name,
-            if reason == "it is empty" && !name.is_empty() {
-                "nothing of it is left for a folder name"
-            } else {
-                reason
-            },
-        ),
+        NameError::NotAComponent { .. } if cleaned.is_empty() && !name.is_empty() => {
+            refuse(what, name, "nothing of it is left for a folder name")
+        }
         NameError::NotAComponent { reason, .. } => refuse(what, name, reason),
         other => other,
     })?;

@@ -521,7 +521,7 @@ pub fn write_robot_folder(
     let canonical = |p: &Path| std::fs::canonicalize(p).ok();
     let urdf_dir = plan.urdf.parent().filter(|p| !p.as_os_str().is_empty());
     let urdf_dir = urdf_dir.unwrap_or(Path::new("."));
-    if canonical(out).is_some() && canonical(out) == canonical(urdf_dir) {
+    if canonical(out).is_some_and(|o| Some(o) == canonical(urdf_dir)) {
         return Err(InitError::BadOption(format!(
             "--out {}: that is the URDF's own folder, which robot init never replaces (it holds the URDF and its meshes); choose a new folder",
             out.display()
