@@ -155,7 +155,7 @@ fn every_toml_block_parses_as_what_it_shows() {
                 armsim_sweep::spec::parse_sweep_spec(&spec, &at).unwrap_or_else(|e| panic!("{e}"));
                 kinds.insert("sweep");
             } else if v.contains_key("drive") {
-                armsim_control::ActuatorFile::parse(&block, Path::new(&at))
+                armsim_model::ActuatorFile::parse(&block, Path::new(&at))
                     .unwrap_or_else(|e| panic!("{e}"));
                 kinds.insert("actuator");
             } else if block.contains("[[trajectory.segments]]") || v.contains_key("trajectory") {
@@ -278,6 +278,13 @@ fn the_spec_reference_states_each_default_as_the_code_has_it() {
     // What a spec with nothing but one segment holds: every default filled in.
     let minimal = "[[trajectory.segments]]\nduration = 1.0\nhold = 1.0\ntargets = {}\n";
     let spec = armsim_arm::spec::ExperimentSpec::parse(minimal, "minimal.toml").unwrap();
+    // serde fills what is missing from `impl Default`, the one place the defaults are written.
+    let mut expected = armsim_arm::spec::ExperimentSpec::default();
+    expected.trajectory.segments = spec.trajectory.segments.clone();
+    assert_eq!(
+        spec, expected,
+        "a minimal spec is not `ExperimentSpec::default()`"
+    );
     let defaults: toml::Table = toml::from_str(&toml::to_string(&spec).unwrap()).unwrap();
     let mut table: Option<String> = None;
     let mut checked = 0;

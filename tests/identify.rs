@@ -7,13 +7,13 @@ use std::path::Path;
 use std::sync::atomic::AtomicBool;
 
 use armsim_actuator::{DriveParams, FrictionModel, FrictionParams, Sense};
-use armsim_control::ActuatorFile;
 use armsim_identify::dynamic::fit_dynamic;
 use armsim_identify::fit::{identify_law, Identified};
 use armsim_identify::log::BenchLog;
 use armsim_identify::output::actuator_toml;
 use armsim_identify::plateaus::plateaus;
 use armsim_identify::synthesize::{synthesize, Bench};
+use armsim_model::ActuatorFile;
 use armsim_paper::{run_paper, PaperScenario};
 
 fn identify(log: &BenchLog) -> Result<Identified, String> {

@@ -3,7 +3,7 @@
 //! ([`crate::ElasticJoint`]) and by the arm (where an engine integrates the link side).
 
 use crate::friction::{FrictionEval, FrictionModel};
-use crate::rotor::{rotor_velocity_step, FrictionIntegrator};
+use crate::rotor::{FrictionIntegrator, RotorState};
 
 /// The elastic drive between rotor and link: gear, rotor inertia, spring and damper.
 ///
@@ -49,26 +49,13 @@ impl ElasticDrive {
         dt: f64,
     ) -> (FrictionEval, f64) {
         let resulting = motor_torque - link_torque / self.gear_ratio;
-        let (velocity, eval) = rotor_velocity_step(
+        let eval = rotor.advance(
             friction,
             FrictionIntegrator::SemiImplicit,
             self.rotor_inertia,
-            rotor.velocity,
-            resulting,
             resulting,
             dt,
         );
-        rotor.velocity = velocity;
-        rotor.angle += dt * velocity;
         (eval, resulting)
     }
-}
-
-/// The rotor side of one drive.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RotorState {
-    /// Rotor angle `θ_r` \[rad\].
-    pub angle: f64,
-    /// Rotor velocity `θ̇_r` \[rad/s\].
-    pub velocity: f64,
 }

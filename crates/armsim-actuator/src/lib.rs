@@ -22,7 +22,7 @@ mod friction;
 mod plant;
 mod rotor;
 
-pub use coupling::{ElasticDrive, RotorState};
+pub use coupling::ElasticDrive;
 pub use drive::{
     check_physical, default_rotor_speed_limit, required_torque, DriveParams,
     PAPER_FRICTION_ENVELOPE, PHYSICAL_RANGES, RATED_INPUT_SPEED,
@@ -33,4 +33,4 @@ pub use friction::{
     CATALOGUE_REFERENCE_SPEED,
 };
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};
-pub use rotor::{rotor_velocity_step, FrictionIntegrator};
+pub use rotor::{rotor_velocity_step, FrictionIntegrator, RotorState};

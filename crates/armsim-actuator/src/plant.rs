@@ -5,11 +5,11 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::coupling::{ElasticDrive, RotorState};
+use crate::coupling::ElasticDrive;
 use crate::drive::DriveParams;
 use crate::error::ParamError;
 use crate::friction::{FrictionEval, FrictionModel};
-use crate::rotor::{rotor_velocity_step, FrictionIntegrator};
+use crate::rotor::{FrictionIntegrator, RotorState};
 
 /// The state of one joint, both sides of the gear.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -91,18 +91,20 @@ impl JointPlant for RigidJoint {
         let n = self.drive.gear_ratio;
         let load = link_load_torque / n;
         let resulting = motor_torque - load;
-        let (velocity, eval) = rotor_velocity_step(
+        let mut rotor = RotorState {
+            angle: state.rotor_angle,
+            velocity: state.rotor_velocity,
+        };
+        let eval = rotor.advance(
             &self.friction,
             self.integrator,
             self.drive.equivalent_inertia(),
-            state.rotor_velocity,
-            resulting,
             resulting,
             dt,
         );
-        state.rotor_velocity = velocity;
-        state.rotor_angle += dt * velocity;
-        state.link_velocity = velocity / n;
+        state.rotor_velocity = rotor.velocity;
+        state.rotor_angle = rotor.angle;
+        state.link_velocity = rotor.velocity / n;
         state.link_angle = state.rotor_angle / n;
         state.friction = eval;
         state.resulting_torque = resulting;

@@ -43,3 +43,40 @@ pub fn rotor_velocity_step(
     }
     (next, eval)
 }
+
+/// The rotor side of one drive.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RotorState {
+    /// Rotor angle `θ_r` \[rad\].
+    pub angle: f64,
+    /// Rotor velocity `θ̇_r` \[rad/s\].
+    pub velocity: f64,
+}
+
+impl RotorState {
+    /// One physics step under the resulting torque `T_res` \[N·m\] (rotor side, everything but
+    /// friction) on the inertia `inertia` \[kg·m²\]: the velocity by [`rotor_velocity_step`], then
+    /// `θ_r⁺ = θ_r + dt·θ̇_r⁺`. The one rotor update of the rigid plant, the elastic plant and the
+    /// arm. Returns the friction evaluation of the step.
+    pub fn advance(
+        &mut self,
+        friction: &FrictionModel,
+        integrator: FrictionIntegrator,
+        inertia: f64,
+        resulting_torque: f64,
+        dt: f64,
+    ) -> FrictionEval {
+        let (velocity, eval) = rotor_velocity_step(
+            friction,
+            integrator,
+            inertia,
+            self.velocity,
+            resulting_torque,
+            resulting_torque,
+            dt,
+        );
+        self.velocity = velocity;
+        self.angle += dt * velocity;
+        eval
+    }
+}

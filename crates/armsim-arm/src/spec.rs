@@ -11,57 +11,6 @@ use crate::error::SetupError;
 
 pub use armsim_control::NetworkInput;
 
-fn d_robot() -> PathBuf {
-    PathBuf::from("robots/ur5")
-}
-fn d_engine() -> EngineKind {
-    EngineKind::Rapier
-}
-fn d_dt() -> f64 {
-    1e-3
-}
-fn d_gravity() -> [f64; 3] {
-    armsim_dynamics::DEFAULT_GRAVITY
-}
-fn d_true() -> bool {
-    true
-}
-fn d_input() -> NetworkInput {
-    NetworkInput::Resulting
-}
-fn d_modes() -> Vec<CompensationMode> {
-    vec![
-        CompensationMode::None,
-        CompensationMode::Nn,
-        CompensationMode::NnFuzzy,
-    ]
-}
-fn d_reps() -> usize {
-    10
-}
-fn d_seed() -> u64 {
-    1
-}
-fn d_window() -> f64 {
-    0.2
-}
-fn d_rest() -> f64 {
-    0.2
-}
-fn d_csv_every() -> usize {
-    10
-}
-fn d_one() -> f64 {
-    1.0
-}
-fn d_fuzzy_rule() -> armsim_control::FuzzyRule {
-    armsim_control::FuzzyRule::Evidence
-}
-
-fn d_dead_band() -> f64 {
-    armsim_control::FuzzyTable::default().error_deg[0]
-}
-
 /// A point mass carried by a link: a payload at the end effector (or anywhere on the arm).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -279,55 +228,47 @@ impl Segment {
 
 /// The trajectory: a home pose, a rest, then segments.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct TrajectorySpec {
     /// Start pose \[rad\] per joint; unlisted joints start at 0. Default: all 0.
-    #[serde(default)]
     pub home: BTreeMap<String, f64>,
     /// Rest at home before the first segment \[s\]. Default 0.2.
-    #[serde(default = "d_rest")]
     pub rest: f64,
     /// The segments, in order. Required (at least one).
     pub segments: Vec<Segment>,
 }
 
+impl Default for TrajectorySpec {
+    /// Home at 0, a rest of 0.2 s, no segments (a spec must give at least one).
+    fn default() -> Self {
+        TrajectorySpec {
+            home: BTreeMap::new(),
+            rest: 0.2,
+            segments: Vec::new(),
+        }
+    }
+}
+
 /// What is written.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct OutputSpec {
     /// One CSV per mode and repetition. Default true.
-    #[serde(default = "d_true")]
     pub csv: bool,
     /// Keep every this many control instants in the CSVs. Default 10 (10 ms rows at 1 ms).
-    #[serde(default = "d_csv_every")]
     pub csv_every: usize,
     /// PNG plots and report.md. Default true.
-    #[serde(default = "d_true")]
     pub plots: bool,
     /// An MP4 (`video.mp4`) of the last repetition of `video_mode`, beside the last repetition of
     /// `none` (split screen) where both ran and the width splits into even halves, rendered headless
     /// from the CSVs (so `csv` must be on). Default false.
-    #[serde(default)]
     pub video: bool,
     /// Video frame size \[px\], [width, height], even, 16 to 8192. Default [1280, 720].
-    #[serde(default = "d_video_size")]
     pub video_size: [u32; 2],
     /// Video frames per second, in (0, 240]. Default 30.
-    #[serde(default = "d_video_fps")]
     pub video_fps: f64,
     /// The mode whose last repetition the video shows; one of `modes`. Default nn_fuzzy.
-    #[serde(default = "d_video_mode")]
     pub video_mode: CompensationMode,
-}
-
-fn d_video_size() -> [u32; 2] {
-    [1280, 720]
-}
-fn d_video_fps() -> f64 {
-    30.0
-}
-fn d_video_mode() -> CompensationMode {
-    CompensationMode::NnFuzzy
 }
 
 impl Default for OutputSpec {
@@ -337,114 +278,96 @@ impl Default for OutputSpec {
             csv_every: 10,
             plots: true,
             video: false,
-            video_size: d_video_size(),
-            video_fps: d_video_fps(),
-            video_mode: d_video_mode(),
+            video_size: [1280, 720],
+            video_fps: 30.0,
+            video_mode: CompensationMode::NnFuzzy,
         }
     }
 }
 
 /// An arm experiment.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct ExperimentSpec {
     /// A robot folder (`robot.urdf` or `robot.toml`, and `actuators.toml`) or a URDF file; relative
     /// to the spec's folder, else to the current directory. Default `robots/ur5`.
-    #[serde(default = "d_robot")]
     pub robot: PathBuf,
     /// The actuators file (relative as `robot`). Required where `robot` is a URDF; overrides a robot
     /// folder's `actuators.toml`.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub actuators: Option<PathBuf>,
     /// `package://NAME/...` lookups, NAME → folder relative to the spec's folder; searched after
     /// `--package-path` flags and `ROS_PACKAGE_PATH`.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub package_paths: BTreeMap<String, PathBuf>,
     /// Joints held at a position \[rad or m\] and merged like fixed joints, on top of (and over)
     /// the actuators file's `[locked]` table.
-    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    #[serde(skip_serializing_if = "BTreeMap::is_empty")]
     pub locked: BTreeMap<String, f64>,
     /// Joints that follow their reference ideally (position servos without a drive model: no rotor,
     /// friction, network or fuzzy gain), on top of the actuators file's `ideal` list; a table the
     /// file has for one of them is not used. Default none.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    #[serde(skip_serializing_if = "Vec::is_empty")]
     pub ideal: Vec<String>,
     /// `rapier` or `featherstone`. Default rapier.
-    #[serde(default = "d_engine")]
     pub engine: EngineKind,
     /// Physics step \[s\]. Default 1e-3.
-    #[serde(default = "d_dt")]
     pub physics_dt: f64,
     /// Control period \[s\], a multiple of the physics step. Default 1e-3.
-    #[serde(default = "d_dt")]
     pub control_period: f64,
     /// Gravity in the world frame \[m/s²\]. Default [0, 0, −9.81].
-    #[serde(default = "d_gravity")]
     pub gravity: [f64; 3],
     /// PD + G: add the model's gravity torque g_j(q)/n to the PD torque. Default true.
-    #[serde(default = "d_true")]
     pub gravity_feedforward: bool,
     /// What PD adds besides its own torque: `gravity` (the paper's PD + G, g_j(q)/n at the measured
     /// q; needs `gravity_feedforward = true`) or `inverse_dynamics` (RNEA on the reference,
     /// `τ(q_ref, q̇_ref, q̈_ref)/n`, plus the rotor's own inertia `n·I_r·q̈_ref`, rotor side).
     /// Default gravity.
-    #[serde(default)]
     pub feedforward: Feedforward,
     /// The network's torque input: `resulting` (T_m − g_j/n) or `motor` (T_m). Default resulting.
-    #[serde(default = "d_input")]
     pub network_input: NetworkInput,
     /// Compensation modes to compare. Default ["none", "nn", "nn_fuzzy"].
-    #[serde(default = "d_modes")]
     pub modes: Vec<CompensationMode>,
     /// Repetitions of the trajectory per mode. Default 10.
-    #[serde(default = "d_reps")]
     pub repetitions: usize,
     /// Seed of the networks' patterns and weights. Default 1.
-    #[serde(default = "d_seed")]
     pub seed: u64,
     /// Window at the end of each hold over which e_ss is averaged \[s\]. Default 0.2.
-    #[serde(default = "d_window")]
     pub steady_state_window: f64,
     /// Friction variation per joint (1.2 = +20%) on top of the actuator's own friction; the networks
     /// are trained on the nominal friction. Default: none.
-    #[serde(default)]
     pub friction_variation: BTreeMap<String, f64>,
     /// Overrides every drive's damping ratio ζ (e.g. 0 for the undamped drive). Default: none.
-    #[serde(default)]
     pub damping_ratio: Option<f64>,
     /// Scales every drive's stiffness K (the damping follows from ζ); the networks are trained for
     /// the scaled drive. Default 1.
-    #[serde(default = "d_one")]
     pub stiffness_scale: f64,
     /// A point mass on a link (`payload = { link, mass, com }`), added to the link's inertia in both
     /// engines, the sizing checks and the networks' training drives. Default: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub payload: Option<PayloadSpec>,
     /// The fuzzy table's dead band e1 \[deg\]: |e_ss| below it leaves the gain alone (Table I's
     /// first breakpoint). Above 0 and below the next breakpoint, e2 = 0.3°. Default 0.05.
-    #[serde(default = "d_dead_band")]
     pub fuzzy_dead_band_deg: f64,
     /// Where set (in (1, 2]), a sense whose holds hunted (a limit cycle: the compensation exceeds
     /// the friction while sliding) has its nn_fuzzy gain divided by this after the repetition. Not
     /// in the paper, whose rule learns nothing from an unsettled window. Default: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub fuzzy_hunting_step: Option<f64>,
     /// Which windows the nn_fuzzy gains learn from: `evidence` (the paper's rule on settled holds,
     /// lengthened by a secant step, plus what hunting and approaching holds say) or `paper` (settled
     /// holds only). Default evidence.
-    #[serde(default = "d_fuzzy_rule")]
     pub fuzzy_rule: armsim_control::FuzzyRule,
     /// The settling law (docs/model.md, "When a hold settles"): below twice a rotor's stick-slip
     /// speed the compensation is bounded by `rest_loop_gain·|T_in|` ([`armsim_control::RestBound`]),
     /// and while a joint's reference holds still it acts only in the servo's direction
     /// ([`armsim_control::ReferencePhase`]). `false`: Eq. 12 as the paper writes it. Default true.
-    #[serde(default = "d_true")]
     pub settling_law: bool,
     /// The settling law's loop gain at rest, in (0, 1), for every drive. Default: per drive,
     /// `1 − e1·Kp/(2 f_s*)` (e1 the fuzzy dead band in rad, f_s* the drive's nominal stiction), so
     /// that a joint stuck at rest is at most half the dead band from its reference at the nominal
     /// friction.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_loop_gain: Option<f64>,
     /// The settling law's hold floor ρ in [0, 1), for every drive: while a joint's reference holds
     /// still and its rotor is below twice the stick-slip speed, the network's compensation toward
@@ -452,46 +375,90 @@ pub struct ExperimentSpec {
     /// ([`armsim_control::RestBound::floor`]); 0 turns it off. Default: per drive
     /// `1 − e1·Kp/f_s*`, so that a joint stuck at a hold is at most the dead band from its
     /// reference at the nominal friction, whatever the network's curve near breakaway.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub rest_floor: Option<f64>,
     /// Self-collision between the links' URDF collision shapes (rapier engine only; jointed neighbours
     /// never collide). Default false: no colliders at all.
-    #[serde(default)]
     pub self_collision: bool,
     /// Also run the side studies of the report (one repetition each): the network fed T_m instead of
     /// the resulting torque, the undamped drive (ζ = 0) at a 0.1 ms step, and PD without gravity
     /// feed-forward. Written to `studies.json` and report.md. Default false.
-    #[serde(default)]
     pub studies: bool,
     /// Run drives that break the sizing rule (torque limit below
     /// `max(1.5·|g_j/n|, |g_j/n| + 0.44 N·m × friction_scale)` along the trajectory) with a warning
     /// instead of refusing them. Default false.
-    #[serde(default)]
     pub allow_undersized: bool,
     /// The link whose origin's position error (FK of q against FK of q_ref) the tracking metrics
     /// report \[mm\]. Default: the URDF's end effector (the last link of its longest chain).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub end_effector: Option<String>,
-    /// The trajectory.
+    /// The trajectory. Required: a `[trajectory]` with at least one segment.
     pub trajectory: TrajectorySpec,
     /// The folder the spec's relative paths (`file` segments) are read from; set by the loader, not
     /// by the spec. Default: the current directory.
     #[serde(skip)]
     pub spec_dir: PathBuf,
     /// Outputs.
-    #[serde(default)]
     pub outputs: OutputSpec,
     /// Network training. Default: [`TrainConfig::default`].
-    #[serde(default)]
     pub training: TrainConfig,
     /// Training patterns. Default: [`PatternProtocol::default`].
-    #[serde(default)]
     pub patterns: PatternProtocol,
     /// The `[sweep]` table, as written: a sweep over this experiment, read and checked by
     /// `armsim-sweep` (`armsim sweep`); the arm keeps it opaque and `armsim run` refuses a spec that
     /// has one. Default: none.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub sweep: Option<toml::Table>,
+}
+
+impl Default for ExperimentSpec {
+    /// Every default the field docs state, with an empty trajectory: the one place they are
+    /// written (`tests/docs.rs` checks the spec reference against it). A spec without
+    /// `[trajectory]` segments is refused by [`ExperimentSpec::validate`].
+    fn default() -> Self {
+        ExperimentSpec {
+            robot: PathBuf::from("robots/ur5"),
+            actuators: None,
+            package_paths: BTreeMap::new(),
+            locked: BTreeMap::new(),
+            ideal: Vec::new(),
+            engine: EngineKind::Rapier,
+            physics_dt: 1e-3,
+            control_period: 1e-3,
+            gravity: armsim_dynamics::DEFAULT_GRAVITY,
+            gravity_feedforward: true,
+            feedforward: Feedforward::Gravity,
+            network_input: NetworkInput::Resulting,
+            modes: vec![
+                CompensationMode::None,
+                CompensationMode::Nn,
+                CompensationMode::NnFuzzy,
+            ],
+            repetitions: 10,
+            seed: 1,
+            steady_state_window: 0.2,
+            friction_variation: BTreeMap::new(),
+            damping_ratio: None,
+            stiffness_scale: 1.0,
+            payload: None,
+            fuzzy_dead_band_deg: armsim_control::FuzzyTable::default().error_deg[0],
+            fuzzy_hunting_step: None,
+            fuzzy_rule: armsim_control::FuzzyRule::Evidence,
+            settling_law: true,
+            rest_loop_gain: None,
+            rest_floor: None,
+            self_collision: false,
+            studies: false,
+            allow_undersized: false,
+            end_effector: None,
+            trajectory: TrajectorySpec::default(),
+            spec_dir: PathBuf::new(),
+            outputs: OutputSpec::default(),
+            training: TrainConfig::default(),
+            patterns: PatternProtocol::default(),
+            sweep: None,
+        }
+    }
 }
 
 /// The most physics steps one run may ask for, all modes and repetitions together: 10⁹ (about
@@ -515,7 +482,7 @@ impl ExperimentSpec {
     pub fn parse(text: &str, source: &str) -> Result<Self, SetupError> {
         toml::from_str(text).map_err(|e| SetupError::Parse {
             spec: source.to_string(),
-            message: armsim_control::toml_message(text, &e),
+            message: armsim_model::toml_message(text, &e),
         })
     }
 

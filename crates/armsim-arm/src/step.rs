@@ -22,7 +22,9 @@
 #![allow(clippy::needless_range_loop)] // per-joint loops index the model's and the state's arrays
 
 use armsim_actuator::Sense;
-use armsim_control::{BlowUp, CompensationMode, FrictionEstimator, ReferencePhase};
+use armsim_control::{
+    BlowUp, CompensationMode, FrictionEstimator, JointCommand, JointReading, ReferencePhase,
+};
 use armsim_dynamics::{gravity, rnea};
 
 use crate::engine::LinkEngine;
@@ -152,13 +154,13 @@ fn control_and_compensate(
         }
         let ng = jt.gear_ratio();
         let load = state.gravity_torque[j] / ng;
-        let mut control = jt.pd.torque(e, r.velocity - qd);
-        if settings.inverse_dynamics {
-            control +=
-                state.feedforward_torque[j] / ng + jt.elastic.rotor_inertia * ng * r.acceleration;
+        let feedforward = if settings.inverse_dynamics {
+            Some(state.feedforward_torque[j] / ng + jt.elastic.rotor_inertia * ng * r.acceleration)
         } else if settings.gravity_feedforward {
-            control += load;
-        }
+            Some(load)
+        } else {
+            None
+        };
         let fuzzy_gain = gains[j][sense_index(state.sense[j])];
         let (net, gain): (Option<&dyn FrictionEstimator>, f64) = match mode {
             CompensationMode::None => (None, 1.0),
@@ -174,13 +176,22 @@ fn control_and_compensate(
             ReferencePhase::Moving
         };
         let comp = &mut state.compensators[j];
-        let applied = comp.motor_torque;
-        let next = comp.next_motor_torque_with(
+        let reading = JointReading {
+            position_error: e,
+            velocity_error: r.velocity - qd,
+            rotor_velocity: rotor.velocity,
+            rotor_load: load,
+            feedforward,
+        };
+        let JointCommand {
+            control_torque: control,
+            applied,
+            next,
+        } = comp.command(
+            &jt.pd,
+            &reading,
             net,
             gain,
-            control,
-            rotor.velocity,
-            load,
             settings.network_input,
             &jt.bounds,
             phase,

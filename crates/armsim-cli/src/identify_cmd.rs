@@ -4,13 +4,13 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use armsim_control::ActuatorFile;
 use armsim_identify::dynamic::{fit_dynamic, DEFAULT_WINDOW_S};
 use armsim_identify::fit::identify_law;
 use armsim_identify::log::BenchLog;
 use armsim_identify::output::{actuator_toml, write_report};
 use armsim_identify::plateaus::plateaus;
 use armsim_identify::synthesize::{synthesize, Bench};
+use armsim_model::ActuatorFile;
 use armsim_output::write_atomic;
 
 /// The options of `armsim identify`.

@@ -6,7 +6,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{bail, Result};
-use armsim_control::ActuatorFile;
+use armsim_model::ActuatorFile;
 use armsim_output::StagedDir;
 use armsim_paper::report::write_paper_output;
 use armsim_paper::{run_paper, PaperError, PaperScenario};

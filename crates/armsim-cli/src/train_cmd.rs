@@ -5,7 +5,8 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use anyhow::{bail, Context, Result};
-use armsim_control::{train_network, ActuatorFile};
+use armsim_control::train_network;
+use armsim_model::ActuatorFile;
 use armsim_output::write_atomic;
 
 use crate::bar;

@@ -5,7 +5,10 @@ use armsim_actuator::{FrictionBranch, JointPlant};
 use serde::Serialize;
 use thiserror::Error;
 
-use crate::compensation::{Compensator, NetworkInput, ReferencePhase, TorqueBounds};
+use crate::compensation::{
+    Compensator, FrictionEstimator, JointCommand, JointReading, NetworkInput, ReferencePhase,
+    TorqueBounds,
+};
 use crate::network::FrictionNet;
 use crate::pd::PdGains;
 use crate::trajectory::{MinimumJerkMove, Reference};
@@ -106,14 +109,22 @@ pub fn run_move(
             position, velocity, ..
         } = trajectory.sample(t);
         let error = position - state.link_angle;
-        let control = config.pd.torque(error, velocity - state.link_velocity);
-        let applied = comp.motor_torque;
-        let next = comp.next_motor_torque(
-            net,
+        let reading = JointReading {
+            position_error: error,
+            velocity_error: velocity - state.link_velocity,
+            rotor_velocity: state.rotor_velocity,
+            rotor_load: 0.0,
+            feedforward: None,
+        };
+        let JointCommand {
+            control_torque: control,
+            applied,
+            next,
+        } = comp.command(
+            &config.pd,
+            &reading,
+            net.map(|n| n as &dyn FrictionEstimator),
             gain,
-            control,
-            state.rotor_velocity,
-            0.0,
             NetworkInput::Resulting,
             &bounds,
             ReferencePhase::Moving,

@@ -9,6 +9,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::network::FrictionNet;
+use crate::pd::PdGains;
 
 /// What the controller adds to the PD torque.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, PartialOrd, Ord)]
@@ -234,5 +235,72 @@ impl Compensator {
         let next = bounds.clamp(wanted, rotor_load);
         self.saturated = next != wanted;
         next
+    }
+}
+
+/// A joint at one control instant, as its PD and Eq. 12 read it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointReading {
+    /// `e = q_ref − q` \[rad\], link side.
+    pub position_error: f64,
+    /// `ė = q̇_ref − q̇` \[rad/s\], link side.
+    pub velocity_error: f64,
+    /// `θ̇_r(k)` \[rad/s\].
+    pub rotor_velocity: f64,
+    /// The rotor-side load `g_j/n` \[N·m\] (0 for a free joint).
+    pub rotor_load: f64,
+    /// What PD adds to its own torque \[N·m\], rotor side (the gravity load or the inverse
+    /// dynamics); `None`: PD alone.
+    pub feedforward: Option<f64>,
+}
+
+/// What a joint's loop commands at one control instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct JointCommand {
+    /// `T_c(k)`, PD plus the feed-forward \[N·m\].
+    pub control_torque: f64,
+    /// `T_m(k)`, applied over the coming period \[N·m\].
+    pub applied: f64,
+    /// `T_m(k+1)`, from Eq. 12 \[N·m\].
+    pub next: f64,
+}
+
+impl Compensator {
+    /// One control instant of a joint's loop, the sequence the single-joint loop, the training
+    /// patterns and the arm's step share: `T_c = Kp e + Kd ė` (+ the feed-forward), then
+    /// `T_m(k+1)` by [`Compensator::next_motor_torque_with`]. `T_m(k)` stays in
+    /// [`Compensator::motor_torque`] until the caller moves `next` there.
+    #[allow(clippy::too_many_arguments)] // the law's own inputs, as next_motor_torque's
+    pub fn command(
+        &mut self,
+        pd: &PdGains,
+        reading: &JointReading,
+        net: Option<&dyn FrictionEstimator>,
+        gain: f64,
+        input: NetworkInput,
+        bounds: &TorqueBounds,
+        phase: ReferencePhase,
+    ) -> JointCommand {
+        let pd_torque = pd.torque(reading.position_error, reading.velocity_error);
+        let control_torque = match reading.feedforward {
+            Some(f) => pd_torque + f,
+            None => pd_torque,
+        };
+        let applied = self.motor_torque;
+        let next = self.next_motor_torque_with(
+            net,
+            gain,
+            control_torque,
+            reading.rotor_velocity,
+            reading.rotor_load,
+            input,
+            bounds,
+            phase,
+        );
+        JointCommand {
+            control_torque,
+            applied,
+            next,
+        }
     }
 }

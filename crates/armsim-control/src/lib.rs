@@ -22,8 +22,8 @@ mod weights;
 
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
 pub use compensation::{
-    CompensationMode, Compensator, FrictionEstimator, NetworkInput, ReferencePhase, RestBound,
-    TorqueBounds,
+    CompensationMode, Compensator, FrictionEstimator, JointCommand, JointReading, NetworkInput,
+    ReferencePhase, RestBound, TorqueBounds,
 };
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use fuzzy_guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
@@ -40,7 +40,4 @@ pub use pd::PdGains;
 pub use rng::SplitMix64;
 pub use training::train_network;
 pub use trajectory::{MinimumJerkMove, Reference};
-pub use weights::{
-    toml_message, ActuatorFile, ActuatorFileError, PdSpec, TrainedWeights, NETWORK_CODE_VERSION,
-    WEIGHTS_FORMAT,
-};
+pub use weights::{TrainedWeights, WeightsError, NETWORK_CODE_VERSION, WEIGHTS_FORMAT};

@@ -11,7 +11,7 @@ use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compensation::{Compensator, NetworkInput, ReferencePhase, TorqueBounds};
+use crate::compensation::{Compensator, JointReading, NetworkInput, ReferencePhase, TorqueBounds};
 use crate::network::Pattern;
 use crate::pd::PdGains;
 use crate::rng::SplitMix64;
@@ -554,21 +554,24 @@ fn simulate(
             let mut rec = Recorder::new(protocol.stick_keep_every, gated);
             for k in 0..steps {
                 let r = traj.sample(k as f64 * period);
-                let control = gains.torque(
-                    r.position - state.link_angle,
-                    r.velocity - state.link_velocity,
-                );
-                let applied = comp.motor_torque;
-                comp.motor_torque = comp.next_motor_torque(
+                let reading = JointReading {
+                    position_error: r.position - state.link_angle,
+                    velocity_error: r.velocity - state.link_velocity,
+                    rotor_velocity: state.rotor_velocity,
+                    rotor_load: 0.0,
+                    feedforward: None,
+                };
+                let command = comp.command(
+                    &gains,
+                    &reading,
                     None,
-                    0.0,
-                    control,
-                    state.rotor_velocity,
                     0.0,
                     NetworkInput::Resulting,
                     &bounds,
                     ReferencePhase::Moving,
                 );
+                let applied = command.applied;
+                comp.motor_torque = command.next;
                 let velocity = state.rotor_velocity;
                 plant.step(&mut state, applied, 0.0, period);
                 rec.push(

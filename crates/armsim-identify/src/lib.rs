@@ -45,7 +45,7 @@ pub enum IdentifyError {
     },
     /// An actuator file (`--drive`, or the one synthesized from).
     #[error(transparent)]
-    Actuator(#[from] armsim_control::ActuatorFileError),
+    Actuator(#[from] armsim_model::ActuatorFileError),
     /// The identified parameters do not make a valid law.
     #[error("{path}: the identified friction is not a valid law: {message}")]
     Invalid {

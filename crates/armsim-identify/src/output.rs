@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use armsim_actuator::{FrictionModel, Sense};
-use armsim_control::ActuatorFile;
+use armsim_model::ActuatorFile;
 use armsim_plot::{draw_png, Panel, Series, Style};
 
 use crate::fit::Identified;

@@ -34,6 +34,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Location, ModelError};
 use crate::model::RobotModel;
+use crate::text_file::line_of;
 
 fn default_damping_ratio() -> f64 {
     0.05
@@ -222,14 +223,7 @@ fn error_at(path: &Path) -> impl Fn(Option<u32>, String, String) -> ModelError +
 
 /// `text` as TOML into `T`; the error names the line.
 fn parse_toml<T: serde::de::DeserializeOwned>(text: &str, path: &Path) -> Result<T, ModelError> {
-    toml::from_str(text).map_err(|e| {
-        let line = e.span().map(|s| line_of(text, s.start));
-        error_at(path)(line, "TOML".into(), e.message().trim().replace('\n', " "))
-    })
-}
-
-fn line_of(text: &str, offset: usize) -> u32 {
-    text[..offset.min(text.len())].matches('\n').count() as u32 + 1
+    crate::text_file::parse_toml(text).map_err(|e| error_at(path)(e.line, "TOML".into(), e.message))
 }
 
 impl ActuatorsFile {

@@ -53,32 +53,14 @@ impl fmt::Display for ModelWarning {
     }
 }
 
-/// Reads a whole text file; a failure names the file.
-/// It must be a regular file (not a device, a pipe or a folder) of at most [`MAX_TEXT_BYTES`].
+/// Reads a whole text file ([`crate::text_file::read_text_file`]); a failure names the file.
 pub(crate) fn read_text(path: &Path) -> Result<String, ModelError> {
-    let bad = |message: String| ModelError {
+    crate::text_file::read_text_file(path).map_err(|e| ModelError {
         location: Location {
             file: path.to_path_buf(),
             line: None,
         },
         element: "file".into(),
-        message,
-    };
-    let meta = std::fs::metadata(path).map_err(|e| bad(format!("cannot read: {e}")))?;
-    if !meta.is_file() {
-        return Err(bad(
-            "not a regular file (a folder, a device or a pipe): expected a file".into(),
-        ));
-    }
-    if meta.len() > MAX_TEXT_BYTES {
-        return Err(bad(format!(
-            "{} bytes, more than the ceiling of {MAX_TEXT_BYTES} bytes",
-            meta.len()
-        )));
-    }
-    std::fs::read_to_string(path).map_err(|e| bad(format!("cannot read: {e}")))
+        message: e.to_string(),
+    })
 }
-
-/// The largest URDF, robot or actuators file read \[bytes\]: 256 MiB (the ceiling
-/// `armsim_output::limits::MAX_TEXT_BYTES` of the other readers).
-pub const MAX_TEXT_BYTES: u64 = 256 << 20;

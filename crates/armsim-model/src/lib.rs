@@ -15,19 +15,23 @@
 mod actuators;
 mod build;
 mod error;
+mod joint_file;
 mod model;
 mod paths;
 pub mod robot;
+pub mod text_file;
 mod xml_check;
 
 pub use actuators::{ActuatorsFile, JointActuator, JointDrive};
 pub use build::{load_urdf, parse_urdf, LoadOptions};
 pub use error::{Location, ModelError, ModelWarning};
+pub use joint_file::{ActuatorFile, ActuatorFileError, PdSpec};
 pub use model::{
     Body, BodyJoint, Geometry, Joint, JointKind, Link, MassProperties, MimicJoint, RobotModel,
     Shape,
 };
 pub use paths::PackagePaths;
+pub use text_file::{toml_message, TomlError};
 
 /// The pose type of the model (nalgebra's, f64).
 pub type IsometryF64 = nalgebra::Isometry3<f64>;

@@ -83,7 +83,7 @@ impl PaperScenario {
     /// The scenario on another joint: drive, gains, training and patterns from an actuator file. The
     /// elastic case uses the file's `drive.damping_ratio` (its default is 0, the paper's undamped
     /// Eq. 1), not the scenario's 0.05.
-    pub fn with_actuator(mut self, file: &armsim_control::ActuatorFile) -> Self {
+    pub fn with_actuator(mut self, file: &armsim_model::ActuatorFile) -> Self {
         self.drive = file.drive;
         self.elastic_damping_ratio = file.drive.damping_ratio;
         self.kp = file.pd.kp;

@@ -8,10 +8,6 @@ use armsim_arm::spec::ExperimentSpec;
 /// The most points one sweep may have: 10⁶.
 pub const MAX_POINTS: usize = 1_000_000;
 
-fn d_seed() -> u64 {
-    1
-}
-
 /// What an axis varies; each maps onto one key of the experiment spec.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -194,33 +190,40 @@ impl Metric {
     ];
 }
 
-fn d_metrics() -> Vec<Metric> {
-    Metric::ALL.to_vec()
-}
-
 /// The `[sweep]` table.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(default, deny_unknown_fields)]
 pub struct SweepSpec {
-    /// The axes (`[[sweep.axes]]`), at least one.
+    /// The axes (`[[sweep.axes]]`). Required: at least one.
     pub axes: Vec<Axis>,
     /// `grid` (default), `random` or `latin_hypercube`.
-    #[serde(default)]
     pub sampling: Sampling,
     /// The number of points: required for random and Latin-hypercube sampling; a grid has the
     /// product of its axes' sizes (`samples` may be given, and must equal it).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub samples: Option<usize>,
     /// Seed of the sampling (not of the networks: that is the `seed` axis). Default 1.
-    #[serde(default = "d_seed")]
     pub seed: u64,
     /// The metric families written to results.jsonl and results.csv. Default: all.
-    #[serde(default = "d_metrics")]
     pub metrics: Vec<Metric>,
     /// Keep each point's CSVs, `points/NNNNNN/<mode>/repNN.csv` (every `outputs.csv_every` control
     /// periods). Default false: a point keeps only its summary.
-    #[serde(default)]
     pub csv: bool,
+}
+
+impl Default for SweepSpec {
+    /// No axes (a sweep must give at least one: [`SweepSpec::validate`]), a grid, seed 1, every
+    /// metric, no kept CSVs.
+    fn default() -> Self {
+        SweepSpec {
+            axes: Vec::new(),
+            sampling: Sampling::Grid,
+            samples: None,
+            seed: 1,
+            metrics: Metric::ALL.to_vec(),
+            csv: false,
+        }
+    }
 }
 
 impl SweepSpec {
@@ -452,7 +455,7 @@ pub fn parse_sweep_spec(text: &str, source: &str) -> Result<SweepExperiment, Set
     let mut base = ExperimentSpec::parse(text, source)?;
     let table: SweepTable = toml::from_str(text).map_err(|e| SetupError::Parse {
         spec: source.to_string(),
-        message: armsim_control::toml_message(text, &e),
+        message: armsim_model::toml_message(text, &e),
     })?;
     let Some(sweep) = table.sweep else {
         return Err(SetupError::field(
