@@ -11,12 +11,12 @@ use thiserror::Error;
 #[non_exhaustive]
 pub enum SetupError {
     /// The spec text does not parse (TOML syntax, a wrong type, an unknown or missing key).
-    #[error("{spec}: {message}")]
+    #[error("{spec}: {error}")]
     Parse {
         /// The spec's name (its path, or the built-in default's).
         spec: String,
-        /// `line L, column C: what`.
-        message: String,
+        /// Line, column, key and the parser's message.
+        error: armsim_model::TomlError,
     },
     /// A field holds a value outside its range.
     #[error("{spec}: `{field}` = {value}: expected {expected}")]

@@ -480,9 +480,9 @@ pub const SMALL_MOVES_SPEC: &str = include_str!("../../../assets/experiments/sma
 impl ExperimentSpec {
     /// Parses TOML, naming `source` and the line in errors.
     pub fn parse(text: &str, source: &str) -> Result<Self, SetupError> {
-        toml::from_str(text).map_err(|e| SetupError::Parse {
+        armsim_model::text_file::parse_toml(text).map_err(|error| SetupError::Parse {
             spec: source.to_string(),
-            message: armsim_model::toml_message(text, &e),
+            error,
         })
     }
 

@@ -31,7 +31,7 @@ pub use model::{
     Shape,
 };
 pub use paths::PackagePaths;
-pub use text_file::{toml_message, TomlError};
+pub use text_file::TomlError;
 
 /// The pose type of the model (nalgebra's, f64).
 pub type IsometryF64 = nalgebra::Isometry3<f64>;

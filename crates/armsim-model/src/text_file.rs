@@ -1,6 +1,6 @@
 //! The reader of the model layer's files (URDFs, robot folders and both actuator formats): a regular
 //! file under a size ceiling; and TOML parse errors as a line, a column and the key of the value,
-//! from the parser's span, for every TOML armsim reads (the specs too, through [`toml_message`]).
+//! from the parser's span, for every TOML armsim reads (the specs too, through [`parse_toml`]).
 //! (The CLI's and the sweep's streaming reader of logs and specs is `armsim_output::limits`.)
 
 use std::fmt;
@@ -114,11 +114,6 @@ impl fmt::Display for TomlError {
 /// `text` as TOML into `T`.
 pub fn parse_toml<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, TomlError> {
     toml::from_str(text).map_err(|e| TomlError::new(text, &e))
-}
-
-/// `line L, column C (`key`): message` from a TOML error ([`TomlError`]'s text).
-pub fn toml_message(text: &str, error: &toml::de::Error) -> String {
-    TomlError::new(text, error).to_string()
 }
 
 /// The 1-based line of byte `offset` in `text`.

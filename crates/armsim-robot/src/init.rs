@@ -73,8 +73,13 @@ pub enum InitError {
         message: String,
     },
     /// A `--effort` or `--velocity` that names no joint or is not positive.
-    #[error("{0}")]
-    BadOption(String),
+    #[error("{option}: {expected}")]
+    BadOption {
+        /// The option as given, e.g. `--effort elbow=-3`.
+        option: String,
+        /// What is wrong with it and what was expected.
+        expected: String,
+    },
     /// Writing the folder.
     #[error(transparent)]
     Output(#[from] armsim_output::OutputError),
@@ -125,15 +130,16 @@ fn check_options(free: &RobotModel, options: &InitOptions, urdf: &Path) -> Resul
     ] {
         for (name, v) in map {
             if free.joint_index(name).is_none() {
-                return Err(InitError::BadOption(format!(
-                    "{flag} {name}={v}: no moving joint `{name}` in {}",
-                    urdf.display()
-                )));
+                return Err(InitError::BadOption {
+                    option: format!("{flag} {name}={v}"),
+                    expected: format!("no moving joint `{name}` in {}", urdf.display()),
+                });
             }
             if !(v.is_finite() && *v > 0.0) {
-                return Err(InitError::BadOption(format!(
-                    "{flag} {name}={v}: expected a positive number"
-                )));
+                return Err(InitError::BadOption {
+                    option: format!("{flag} {name}={v}"),
+                    expected: "expected a positive number".into(),
+                });
             }
         }
     }
@@ -522,10 +528,10 @@ pub fn write_robot_folder(
     let urdf_dir = plan.urdf.parent().filter(|p| !p.as_os_str().is_empty());
     let urdf_dir = urdf_dir.unwrap_or(Path::new("."));
     if canonical(out).is_some_and(|o| Some(o) == canonical(urdf_dir)) {
-        return Err(InitError::BadOption(format!(
-            "--out {}: that is the URDF's own folder, which robot init never replaces (it holds the URDF and its meshes); choose a new folder",
-            out.display()
-        )));
+        return Err(InitError::BadOption {
+            option: format!("--out {}", out.display()),
+            expected: "that is the URDF's own folder, which robot init never replaces (it holds the URDF and its meshes); choose a new folder".into(),
+        });
     }
     let dir = armsim_output::StagedDir::create(out, force)?;
     dir.write("robot.toml", plan.robot_toml(out, package_paths).as_bytes())?;

@@ -42,9 +42,17 @@ pub enum SweepError {
         /// What is wrong and what to do.
         message: String,
     },
-    /// No shard index was given or found in the environment.
-    #[error("{0}")]
-    Shard(String),
+    /// A shard count or index out of range, or unreadable.
+    #[error("{given}: {expected}")]
+    Shard {
+        /// Where the number came from and its value, e.g. `--shards 0` or `SLURM_ARRAY_TASK_ID="x"`.
+        given: String,
+        /// What was expected.
+        expected: String,
+    },
+    /// No shard index was given, nor found in the environment.
+    #[error("no shard given: pass --shard I, or run as a Slurm array task (SLURM_ARRAY_TASK_ID) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX)")]
+    NoShard,
 }
 
 /// Plans `spec` (a sweep spec, its `spec_dir` set) in `shards` shards: checks the base experiment
@@ -52,9 +60,10 @@ pub enum SweepError {
 pub fn plan(spec: &SweepExperiment, source: &str, shards: usize) -> Result<Manifest, SweepError> {
     let sweep = &spec.sweep;
     if !(1..=MAX_SHARDS).contains(&shards) {
-        return Err(SweepError::Shard(format!(
-            "--shards {shards}: expected from 1 to {MAX_SHARDS} shards"
-        )));
+        return Err(SweepError::Shard {
+            given: format!("--shards {shards}"),
+            expected: format!("expected from 1 to {MAX_SHARDS} shards"),
+        });
     }
     let count = sweep.validate(source, spec.base.payload.is_some())?;
     // The base experiment must be valid as it stands (its robot, trajectory and sizing).
@@ -487,28 +496,25 @@ pub fn shard_index(
             let mut found = None;
             for var in ["SLURM_ARRAY_TASK_ID", "JOB_COMPLETION_INDEX"] {
                 if let Some(v) = env(var) {
-                    let i = v.trim().parse::<usize>().map_err(|_| {
-                        SweepError::Shard(format!(
-                            "{var}={v:?}: expected a shard index, a whole number from 0 to {}",
+                    let i = v.trim().parse::<usize>().map_err(|_| SweepError::Shard {
+                        given: format!("{var}={v:?}"),
+                        expected: format!(
+                            "expected a shard index, a whole number from 0 to {}",
                             shards - 1
-                        ))
+                        ),
                     })?;
                     found = Some((i, var.to_string()));
                     break;
                 }
             }
-            found.ok_or_else(|| {
-                SweepError::Shard(
-                    "no shard given: pass --shard I, or run as a Slurm array task (SLURM_ARRAY_TASK_ID) or a Kubernetes Indexed Job (JOB_COMPLETION_INDEX)".into(),
-                )
-            })?
+            found.ok_or(SweepError::NoShard)?
         }
     };
     if index >= shards {
-        return Err(SweepError::Shard(format!(
-            "{from} = {index}, but the plan has {shards} shards (0 to {})",
-            shards - 1
-        )));
+        return Err(SweepError::Shard {
+            given: format!("{from} = {index}"),
+            expected: format!("the plan has {shards} shards (0 to {})", shards - 1),
+        });
     }
     Ok(index)
 }

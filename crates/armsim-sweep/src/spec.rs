@@ -453,10 +453,11 @@ struct SweepFile<'a> {
 /// then its `[sweep]` table, which must be there.
 pub fn parse_sweep_spec(text: &str, source: &str) -> Result<SweepExperiment, SetupError> {
     let mut base = ExperimentSpec::parse(text, source)?;
-    let table: SweepTable = toml::from_str(text).map_err(|e| SetupError::Parse {
-        spec: source.to_string(),
-        message: armsim_model::toml_message(text, &e),
-    })?;
+    let table: SweepTable =
+        armsim_model::text_file::parse_toml(text).map_err(|error| SetupError::Parse {
+            spec: source.to_string(),
+            error,
+        })?;
     let Some(sweep) = table.sweep else {
         return Err(SetupError::field(
             source,
