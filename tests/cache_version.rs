@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (13, "ab2db0421fd7f2f7");
+const PINNED: (u32, &str) = (14, "d30510cd280f1f81");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -79,7 +79,7 @@ fn hold(sc: &PaperScenario, net: &FrictionNet, g: f64, settling: Option<(f64, f6
         };
         let applied = comp.motor_torque;
         let next = comp.next_motor_torque(
-            Some(net),
+            Some(net as &dyn armsim_control::FrictionEstimator),
             g,
             control,
             st.rotor_velocity,

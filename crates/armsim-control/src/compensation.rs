@@ -157,33 +157,10 @@ impl Compensator {
     /// The network's torque input is `T_m(k) − g_j/n` ([`NetworkInput::Resulting`]) or `T_m(k)`.
     /// With `net = None` it is PD alone (still saturated and delayed by one period). `phase` says
     /// whether the reference holds still ([`ReferencePhase`]).
+    /// `net` is the network, or any [`FrictionEstimator`] in its place (the ablation's nominal
+    /// friction model).
     #[allow(clippy::too_many_arguments)] // the law's own inputs; a struct would only rename them
     pub fn next_motor_torque(
-        &mut self,
-        net: Option<&FrictionNet>,
-        gain: f64,
-        control_torque: f64,
-        rotor_velocity: f64,
-        rotor_load: f64,
-        input: NetworkInput,
-        bounds: &TorqueBounds,
-        phase: ReferencePhase,
-    ) -> f64 {
-        self.next_motor_torque_with(
-            net.map(|n| n as &dyn FrictionEstimator),
-            gain,
-            control_torque,
-            rotor_velocity,
-            rotor_load,
-            input,
-            bounds,
-            phase,
-        )
-    }
-
-    /// As [`Compensator::next_motor_torque`], with any [`FrictionEstimator`] in the network's place.
-    #[allow(clippy::too_many_arguments)] // as above
-    pub fn next_motor_torque_with(
         &mut self,
         net: Option<&dyn FrictionEstimator>,
         gain: f64,
@@ -268,7 +245,7 @@ pub struct JointCommand {
 impl Compensator {
     /// One control instant of a joint's loop, the sequence the single-joint loop, the training
     /// patterns and the arm's step share: `T_c = Kp e + Kd ė` (+ the feed-forward), then
-    /// `T_m(k+1)` by [`Compensator::next_motor_torque_with`]. `T_m(k)` stays in
+    /// `T_m(k+1)` by [`Compensator::next_motor_torque`]. `T_m(k)` stays in
     /// [`Compensator::motor_torque`] until the caller moves `next` there.
     #[allow(clippy::too_many_arguments)] // the law's own inputs, as next_motor_torque's
     pub fn command(
@@ -287,7 +264,7 @@ impl Compensator {
             None => pd_torque,
         };
         let applied = self.motor_torque;
-        let next = self.next_motor_torque_with(
+        let next = self.next_motor_torque(
             net,
             gain,
             control_torque,

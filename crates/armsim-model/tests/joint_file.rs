@@ -28,14 +28,20 @@ fn the_bundled_file_loads_and_a_wrong_value_names_its_line_column_and_key() {
     assert_eq!(error.key.as_deref(), Some("kp"));
     let text = err.to_string();
     assert!(
-        text.starts_with(&format!("bad.toml: line {}, column 6 (`kp`): ", line_no + 1)),
+        text.starts_with(&format!(
+            "bad.toml: line {}, column 6 (`kp`): ",
+            line_no + 1
+        )),
         "{text}"
     );
 }
 
 #[test]
 fn a_folder_or_a_device_is_refused_before_it_is_read() {
-    for path in [Path::new("/dev/zero"), Path::new(env!("CARGO_MANIFEST_DIR"))] {
+    for path in [
+        Path::new("/dev/zero"),
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+    ] {
         let err = ActuatorFile::load(path).unwrap_err();
         assert!(
             matches!(err, ActuatorFileError::Read { .. }),
