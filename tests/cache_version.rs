@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (14, "d30510cd280f1f81");
+const PINNED: (u32, &str) = (15, "cb9f86ec9f9f2b43");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

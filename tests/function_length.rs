@@ -1,12 +1,17 @@
 //! Functions a reader can hold: no function in a library crate (every crate but armsim-cli) is over
 //! [`LIMIT`] lines, counted from its `fn` to its closing brace, except those in [`STILL_LONG`], which
-//! may not grow; and none in the CLI either. The scanner skips comments, strings and character
+//! may not grow; and none in the CLI either. One over [`REASON_LIMIT`] lines says why in a comment
+//! line `// Long: …` (or a doc line "Long by design: …") among the comments and attributes right
+//! above it. The scanner skips comments, strings and character
 //! literals, so braces inside them do not count.
 
 use std::path::{Path, PathBuf};
 
 /// The most lines a function may have.
 const LIMIT: usize = 150;
+
+/// Over this many lines a function states its reason (`// Long: …` above it).
+const REASON_LIMIT: usize = 120;
 
 /// Functions still over the limit, with their length when this list was last cut: each may shrink
 /// (then lower its figure or drop it), never grow. (file, function, lines)
@@ -218,4 +223,48 @@ fn no_function_is_over_the_limit_or_grew() {
             "{f} `{n}` is no longer over the limit: drop it from STILL_LONG"
         );
     }
+}
+
+/// Whether the comment and attribute lines right above line `line` (1-based) of `text` hold a
+/// `// Long:` reason.
+fn states_a_reason(text: &str, line: usize) -> bool {
+    text.lines()
+        .take(line - 1)
+        .collect::<Vec<_>>()
+        .iter()
+        .rev()
+        .map(|l| l.trim())
+        .take_while(|l| l.starts_with("//") || l.starts_with("#["))
+        .any(|l| l.starts_with("// Long:") || l.contains("Long by design"))
+}
+
+#[test]
+fn a_function_over_the_reason_limit_says_why() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut silent = Vec::new();
+    for path in sources() {
+        let rel = path
+            .strip_prefix(root)
+            .unwrap()
+            .to_string_lossy()
+            .replace('\\', "/");
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (name, line, lines) in functions(&text) {
+            if lines > REASON_LIMIT && !states_a_reason(&text, line) {
+                silent.push(format!("{rel}:{line} `{name}` is {lines} lines"));
+            }
+        }
+    }
+    assert!(
+        silent.is_empty(),
+        "over {REASON_LIMIT} lines without a `// Long: …` reason above:\n{}",
+        silent.join("\n")
+    );
+}
+
+#[test]
+fn a_reason_is_read_from_the_lines_right_above() {
+    let text = "/// Doc.\n// Long: a table of checks, one per field.\n#[allow(x)]\nfn f() {}\n\n// Long: not this one\nstruct S;\nfn g() {}\n";
+    assert!(states_a_reason(text, 4));
+    assert!(!states_a_reason(text, 8));
 }

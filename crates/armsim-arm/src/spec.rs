@@ -539,6 +539,8 @@ impl ExperimentSpec {
 
     /// The checks that need only the spec itself (the robot's are in
     /// [`crate::setup::prepare`]); errors name `source` and the field.
+    // Long: one range check per field, in the spec's order, each naming its field; splitting it
+    // would only scatter the list a reader compares with the reference.
     pub fn validate(&self, source: &str) -> Result<(), SetupError> {
         let s = self;
         let field =

@@ -37,40 +37,46 @@ fn base_file(drive: Option<&Path>) -> Result<ActuatorFile> {
     })
 }
 
+/// `--synthesize ACTUATOR --out LOG.csv`: a plateau log of the actuator's drive.
+fn synthesize_log(a: &IdentifyJob<'_>, actuator: &Path) -> Result<()> {
+    let out = a
+        .out
+        .clone()
+        .context("--synthesize needs --out LOG.csv, the log to write")?;
+    if out.exists() && !a.force {
+        bail!(
+            "{} already exists: pass --force to replace it",
+            out.display()
+        );
+    }
+    let file = ActuatorFile::load(actuator)?;
+    let log = synthesize(&file.drive, &a.bench).with_context(|| actuator.display().to_string())?;
+    write_atomic(&out, log.to_csv().as_bytes(), a.force)?;
+    println!(
+        "armsim identify --synthesize: {} rows ({:.0} s at {} s) from {} -> {} (encoder {} counts/rev, velocity over {} s, torque noise {}%, seed {})",
+        log.len(),
+        log.time.last().copied().unwrap_or(0.0),
+        a.bench.sample_period,
+        actuator.display(),
+        out.display(),
+        a.bench.encoder_counts,
+        a.bench.velocity_window,
+        100.0 * a.bench.torque_noise,
+        a.bench.seed
+    );
+    Ok(())
+}
+
 pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     if let Some(actuator) = a.synthesize {
-        let out = a
-            .out
-            .context("--synthesize needs --out LOG.csv, the log to write")?;
-        if out.exists() && !a.force {
-            bail!(
-                "{} already exists: pass --force to replace it",
-                out.display()
-            );
-        }
-        let file = ActuatorFile::load(actuator)?;
-        let log =
-            synthesize(&file.drive, &a.bench).with_context(|| actuator.display().to_string())?;
-        write_atomic(&out, log.to_csv().as_bytes(), a.force)?;
-        println!(
-            "armsim identify --synthesize: {} rows ({:.0} s at {} s) from {} -> {} (encoder {} counts/rev, velocity over {} s, torque noise {}%, seed {})",
-            log.len(),
-            log.time.last().copied().unwrap_or(0.0),
-            a.bench.sample_period,
-            actuator.display(),
-            out.display(),
-            a.bench.encoder_counts,
-            a.bench.velocity_window,
-            100.0 * a.bench.torque_noise,
-            a.bench.seed
-        );
-        return Ok(());
+        return synthesize_log(&a, actuator);
     }
     let Some(path) = a.log else {
         bail!("give a bench log (`armsim identify LOG.csv`) or `--synthesize ACTUATOR.toml --out LOG.csv`");
     };
     let out = a
         .out
+        .clone()
         .unwrap_or_else(|| path.with_extension("actuator.toml"));
     if out.exists() && !a.force {
         bail!(
@@ -96,76 +102,96 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     let base = base_file(a.drive)?;
     let log = BenchLog::read(path)?;
     match a.method {
-        "plateaus" => {
-            let p = plateaus(&log, a.stuck_velocity);
-            let id = identify_law(path, &p, &base.drive.friction)?;
-            let text = actuator_toml(&base, &id, path, "plateaus");
-            // The file must load as `armsim train` reads it.
-            ActuatorFile::parse(&text, &out).context("the identified file does not load back")?;
-            write_atomic(&out, text.as_bytes(), a.force)?;
-            if let Some(r) = &a.report {
-                write_report(r, path, &p, &id, a.force)?;
-            }
-            let f = armsim_actuator::FrictionModel::new(id.params)?;
-            println!(
-                "armsim identify: {} plateaus of {} -> {}{}",
-                p.len(),
-                path.display(),
-                out.display(),
-                a.report
-                    .as_ref()
-                    .map(|r| format!(" (report in {})", r.display()))
-                    .unwrap_or_default()
-            );
-            for (name, s) in [("+", &id.pos), ("−", &id.neg)] {
-                println!(
-                    "  {name}: f = {:.6} ± {:.1e}, f_v = {:.6} ± {:.1e}, c = {:.6} ± {:.1e} ({} points on the law, {} in the band, RMS {:.1e} N·m)",
-                    s.dry, s.se[0], s.viscous, s.se[1], s.quadratic, s.se[2], s.points, s.band_points, s.rms
-                );
-            }
-            println!(
-                "  θ̇_lim = {:.5} rad/s, f_s* = {:.5} N·m",
-                f.velocity_limit(),
-                f.stiction_torque()
-            );
-        }
-        "dynamic" => {
-            if a.drive.is_none() {
-                bail!("--method dynamic needs --drive FILE.toml: I_eq (rotor and link inertia, gear ratio) and θ̇_lim come from it");
-            }
-            let fit = fit_dynamic(&log, &base.drive, a.window, path)?;
-            let mut file = base.clone();
-            let fr = &mut file.drive.friction;
-            [fr.dry_pos, fr.viscous_pos, fr.quadratic_pos] = fit.pos.coefficients;
-            [fr.dry_neg, fr.viscous_neg, fr.quadratic_neg] = fit.neg.coefficients;
-            fr.scale = 1.0;
-            fr.validate("drive.friction.").map_err(|e| {
-                anyhow::anyhow!(
-                    "{}: the identified friction is not a valid law: {e}",
-                    path.display()
-                )
-            })?;
-            let mut text = format!(
-                "# Identified by `armsim identify --method dynamic` from {} (T_at = T_m − I_eq θ̈_r, θ̈_r by a least-squares slope over {:.3} s, samples faster than {:.4} rad/s).\n# Coefficients ± standard error (samples taken as independent): + f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}; − f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}. θ̇_lim and f_s*'s ratio are the --drive file's.\n",
-                path.display(), fit.window_s, fit.min_speed,
-                fit.pos.coefficients[0], fit.pos.se[0], fit.pos.coefficients[1], fit.pos.se[1], fit.pos.coefficients[2], fit.pos.se[2],
-                fit.neg.coefficients[0], fit.neg.se[0], fit.neg.coefficients[1], fit.neg.se[1], fit.neg.coefficients[2], fit.neg.se[2],
-            );
-            text.push_str(&toml::to_string_pretty(&file)?);
-            ActuatorFile::parse(&text, &out).context("the identified file does not load back")?;
-            write_atomic(&out, text.as_bytes(), a.force)?;
-            println!(
-                "armsim identify --method dynamic: {} -> {}; residual RMS {:.2e} (+) and {:.2e} (−) N·m over {} and {} samples",
-                path.display(),
-                out.display(),
-                fit.pos.rms,
-                fit.neg.rms,
-                fit.pos.samples,
-                fit.neg.samples
-            );
-        }
+        "plateaus" => by_plateaus(&a, path, &log, &base, &out)?,
+        "dynamic" => by_dynamics(&a, path, &log, &base, &out)?,
         other => bail!("--method {other}: expected plateaus or dynamic"),
     }
+    Ok(())
+}
+
+/// `--method plateaus`: the law per sense from the log's plateaus of constant torque.
+fn by_plateaus(
+    a: &IdentifyJob<'_>,
+    path: &Path,
+    log: &BenchLog,
+    base: &ActuatorFile,
+    out: &Path,
+) -> Result<()> {
+    let p = plateaus(log, a.stuck_velocity);
+    let id = identify_law(path, &p, &base.drive.friction)?;
+    let text = actuator_toml(base, &id, path, "plateaus");
+    // The file must load as `armsim train` reads it.
+    ActuatorFile::parse(&text, out).context("the identified file does not load back")?;
+    write_atomic(out, text.as_bytes(), a.force)?;
+    if let Some(r) = &a.report {
+        write_report(r, path, &p, &id, a.force)?;
+    }
+    let f = armsim_actuator::FrictionModel::new(id.params)?;
+    println!(
+        "armsim identify: {} plateaus of {} -> {}{}",
+        p.len(),
+        path.display(),
+        out.display(),
+        a.report
+            .as_ref()
+            .map(|r| format!(" (report in {})", r.display()))
+            .unwrap_or_default()
+    );
+    for (name, s) in [("+", &id.pos), ("−", &id.neg)] {
+        println!(
+            "  {name}: f = {:.6} ± {:.1e}, f_v = {:.6} ± {:.1e}, c = {:.6} ± {:.1e} ({} points on the law, {} in the band, RMS {:.1e} N·m)",
+            s.dry, s.se[0], s.viscous, s.se[1], s.quadratic, s.se[2], s.points, s.band_points, s.rms
+        );
+    }
+    println!(
+        "  θ̇_lim = {:.5} rad/s, f_s* = {:.5} N·m",
+        f.velocity_limit(),
+        f.stiction_torque()
+    );
+    Ok(())
+}
+
+/// `--method dynamic`: the law per sense from any excitation, `T_at = T_m − I_eq θ̈_r`.
+fn by_dynamics(
+    a: &IdentifyJob<'_>,
+    path: &Path,
+    log: &BenchLog,
+    base: &ActuatorFile,
+    out: &Path,
+) -> Result<()> {
+    if a.drive.is_none() {
+        bail!("--method dynamic needs --drive FILE.toml: I_eq (rotor and link inertia, gear ratio) and θ̇_lim come from it");
+    }
+    let fit = fit_dynamic(log, &base.drive, a.window, path)?;
+    let mut file = base.clone();
+    let fr = &mut file.drive.friction;
+    [fr.dry_pos, fr.viscous_pos, fr.quadratic_pos] = fit.pos.coefficients;
+    [fr.dry_neg, fr.viscous_neg, fr.quadratic_neg] = fit.neg.coefficients;
+    fr.scale = 1.0;
+    fr.validate("drive.friction.").map_err(|e| {
+        anyhow::anyhow!(
+            "{}: the identified friction is not a valid law: {e}",
+            path.display()
+        )
+    })?;
+    let mut text = format!(
+        "# Identified by `armsim identify --method dynamic` from {} (T_at = T_m − I_eq θ̈_r, θ̈_r by a least-squares slope over {:.3} s, samples faster than {:.4} rad/s).\n# Coefficients ± standard error (samples taken as independent): + f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}; − f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}. θ̇_lim and f_s*'s ratio are the --drive file's.\n",
+        path.display(), fit.window_s, fit.min_speed,
+        fit.pos.coefficients[0], fit.pos.se[0], fit.pos.coefficients[1], fit.pos.se[1], fit.pos.coefficients[2], fit.pos.se[2],
+        fit.neg.coefficients[0], fit.neg.se[0], fit.neg.coefficients[1], fit.neg.se[1], fit.neg.coefficients[2], fit.neg.se[2],
+    );
+    text.push_str(&toml::to_string_pretty(&file)?);
+    ActuatorFile::parse(&text, out).context("the identified file does not load back")?;
+    write_atomic(out, text.as_bytes(), a.force)?;
+    println!(
+        "armsim identify --method dynamic: {} -> {}; residual RMS {:.2e} (+) and {:.2e} (−) N·m over {} and {} samples",
+        path.display(),
+        out.display(),
+        fit.pos.rms,
+        fit.neg.rms,
+        fit.pos.samples,
+        fit.neg.samples
+    );
     Ok(())
 }
 

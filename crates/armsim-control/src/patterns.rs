@@ -465,6 +465,8 @@ fn open_loop(
     rec.out
 }
 
+// Long: one arm per pattern experiment (staircase, ramps, steps, PD moves), each a short
+// simulation loop of its own; the arms share only the plant and the recorder.
 fn simulate(
     plant: &RigidJoint,
     pd: &PdGains,

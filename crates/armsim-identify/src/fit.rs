@@ -124,6 +124,8 @@ pub fn quadratic_fit(x: &[f64], y: &[f64]) -> Option<QuadraticFit> {
 /// Fits one sense from the plateaus: the stationary points split into the law (the faster ones) and
 /// the stick-slip band (the slowest, on a slip line through the origin), where that split explains
 /// them better by the Bayesian information criterion than the law alone.
+// Long: the two candidate fits (the law alone; the law with the stick-slip band) and the BIC
+// choice between them share the plateau set and its weights; each step is commented in place.
 pub fn fit_sense(
     path: &Path,
     plateaus: &[Plateau],

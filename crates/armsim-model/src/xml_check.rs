@@ -139,6 +139,7 @@ fn too_deep(text: &str, limit: usize) -> Option<u32> {
 /// A single walk over the XML tree checking each element as it passes, after the checks on the text
 /// (`prologue`) and on the document (`refuse_non_urdf`); the per-element checks that share the walk's
 /// state (lines, maps, cuts) are the arms of one match.
+// Long: see above; the walk's state is shared by every arm.
 pub(crate) fn check(text: &str, file: &Path) -> Result<XmlFacts, ModelError> {
     let err = |line: Option<u32>, element: &str, message: String| ModelError {
         location: Location {

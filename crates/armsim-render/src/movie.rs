@@ -284,6 +284,8 @@ pub fn check_movie(job: &MovieJob, duration: f64) -> Result<VideoConfig, RenderE
     Ok(config)
 }
 
+// Long: the frame loop of a side-by-side video: per frame each side's pose, ghost, trail and
+// strip chart, the partial redraw and the encoder, which share the frame's cancel and progress.
 fn render_sides(
     gpu: Arc<Gpu>,
     model: &RobotModel,

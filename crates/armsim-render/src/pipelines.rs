@@ -194,6 +194,8 @@ pub(crate) struct Pipelines {
     pub depth_reset: wgpu::RenderPipeline,
 }
 
+// Long: wgpu's pipeline descriptors are struct literals, one per pass (scene, ghost, grid,
+// shadow, depth reset); the shared parts are bound once at the top.
 pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) -> Pipelines {
     let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
         label: Some("armsim scene"),

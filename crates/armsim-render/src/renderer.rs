@@ -362,6 +362,8 @@ const PIPELINE_DEPTH: usize = 4;
 impl Renderer {
     /// Uploads `scene`'s meshes and builds the pipelines for `options`; `stage` fixes ground and
     /// light (see [`Renderer::stage_for`]).
+    // Long: the device objects in the order wgpu needs them (buffers, textures, bind groups,
+    // pipelines, readback), each a descriptor literal.
     pub fn new(
         gpu: Arc<Gpu>,
         scene: &RobotScene,

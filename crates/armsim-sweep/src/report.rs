@@ -168,6 +168,8 @@ fn problems_section(md: &mut String, points: &[PointResult]) {
 }
 
 /// Writes report.md, seed_quantiles.csv and the plots of the merged points.
+// Long: report.md's sections in order, seed_quantiles.csv and the plots, each section computed
+// from the merged points it states.
 pub fn write_report(
     dir: &SweepDir,
     points: &[PointResult],
