@@ -481,6 +481,28 @@ fn points_keep_their_csvs_when_asked() {
         d.read_point(0).unwrap().metrics,
         d.read_point(1).unwrap().metrics
     );
+    // Each folder carries the plan's mark; CSVs with another mark, or none, are not this plan's:
+    // the merge refuses them naming the folder, and a shard's run counts the point as missing.
+    let mark = d.csv_dir(1).join(armsim_sweep::point::CSV_MARK_FILE);
+    assert_eq!(std::fs::read_to_string(&mark).unwrap().trim(), d.plan);
+    assert!(merge(&d, false).unwrap().written);
+    std::fs::write(&mark, "0123456789abcdef\n").unwrap();
+    let err = merge(&d, false).unwrap_err().to_string();
+    assert!(
+        err.contains("000001") && err.contains("another plan") && err.contains("0123456789abcdef"),
+        "{err}"
+    );
+    assert_eq!(d.missing(&[0, 1]), vec![1]);
+    std::fs::remove_file(&mark).unwrap();
+    let err = merge(&d, false).unwrap_err().to_string();
+    assert!(
+        err.contains("000001") && err.contains("without this plan's mark"),
+        "{err}"
+    );
+    // Run again, the point replaces the folder and carries the mark.
+    assert_eq!(run_all(&d, 0, 2), 1);
+    assert_eq!(std::fs::read_to_string(&mark).unwrap().trim(), d.plan);
+    assert!(merge(&d, false).unwrap().written);
 }
 
 fn walk(dir: &Path) -> Vec<String> {

@@ -101,15 +101,23 @@ impl Verdict {
     }
 }
 
-/// Runs a prepared point (its networks in place) and returns its result.
+/// The file in a point's kept CSV folder that holds the mark of the plan that made it.
+pub const CSV_MARK_FILE: &str = "plan_mark.txt";
+
+/// Runs a prepared point (its networks in place) and returns its result. Its CSVs, where
+/// `csv_dir` is given, are kept there with `plan`'s mark ([`CSV_MARK_FILE`]).
 pub fn run_point(
     arm: &ArmModel,
     index: usize,
     params: &BTreeMap<String, f64>,
     make_engine: &EngineFactory,
     cancel: &AtomicBool,
-    csv_dir: Option<&Path>,
+    csv_dir: Option<(&Path, &str)>,
 ) -> Result<Option<PointResult>, OutputError> {
+    let (csv_dir, plan) = match csv_dir {
+        Some((d, plan)) => (Some(d), plan),
+        None => (None, ""),
+    };
     // CSVs go to a staging folder beside `csv_dir`, renamed into place once the point is done.
     let staging = csv_dir.map(|d| {
         let name = d
@@ -170,6 +178,7 @@ pub fn run_point(
             std::fs::remove_dir_all(d).map_err(io)?;
         }
         std::fs::create_dir_all(s).map_err(io)?;
+        std::fs::write(s.join(CSV_MARK_FILE), format!("{plan}\n")).map_err(io)?;
         std::fs::rename(s, d).map_err(io)?;
     }
     let metrics = metrics(&summary, arm.spec.fuzzy_dead_band_deg);

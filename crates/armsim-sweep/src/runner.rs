@@ -245,6 +245,11 @@ impl SweepDir {
         self.root.join("points").join(format!("{index:06}.json"))
     }
 
+    /// Where point `index` keeps its CSVs (with the sweep's `csv = true`).
+    pub fn csv_dir(&self, index: usize) -> PathBuf {
+        self.root.join("points").join(format!("{index:06}"))
+    }
+
     /// Point `index`'s result, if it was written for this plan.
     pub fn read_point(&self, index: usize) -> Option<PointResult> {
         self.read_point_file(index).ok().flatten()
@@ -278,7 +283,37 @@ impl SweepDir {
                 r.index
             )));
         }
+        self.check_csv_mark(index)?;
         Ok(Some(r))
+    }
+
+    /// A point's kept CSV folder, where there is one, must carry this plan's mark: CSVs that
+    /// another plan made (copied in, or left by a folder planned again) are never taken for this
+    /// plan's.
+    fn check_csv_mark(&self, index: usize) -> Result<(), SweepError> {
+        let dir = self.csv_dir(index);
+        if !dir.is_dir() {
+            return Ok(());
+        }
+        let mark_path = dir.join(crate::point::CSV_MARK_FILE);
+        let bad = |message: String| SweepError::Manifest {
+            path: dir.clone(),
+            message,
+        };
+        let mark = armsim_output::limits::read_text(&mark_path, 4096).map_err(|e| {
+            bad(format!(
+                "kept CSVs without this plan's mark ({}: {e}): remove the folder, and run the point again",
+                crate::point::CSV_MARK_FILE
+            ))
+        })?;
+        if mark.trim() != self.plan {
+            return Err(bad(format!(
+                "kept CSVs made by another plan (their mark `{}`, this folder's `{}`): remove the folder, and run the point again",
+                mark.trim(),
+                self.plan
+            )));
+        }
+        Ok(())
     }
 
     /// The points of `indices` without a result yet.
@@ -384,9 +419,9 @@ impl SweepDir {
                             joint.net = from.net.clone();
                             joint.network_quality = from.network_quality.clone();
                         }
-                        let csv =
-                            keep_csv.then(|| self.root.join("points").join(format!("{i:06}")));
-                        run_point(&arm, *i, params, engine.as_ref(), cancel, csv.as_deref())?
+                        let csv = keep_csv.then(|| self.csv_dir(*i));
+                        let csv = csv.as_deref().map(|d| (d, self.plan.as_str()));
+                        run_point(&arm, *i, params, engine.as_ref(), cancel, csv)?
                     }
                 };
                 let Some(result) = result else {
