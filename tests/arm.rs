@@ -348,6 +348,54 @@ fn a_blow_up_names_the_time_the_joint_and_the_quantity() {
     assert!(err.to_string().contains("link angle"), "{err}");
 }
 
+/// An engine whose link slips by 7 rad at one step, finite but beyond any drive's wind-up.
+struct Slipped(FeatherstoneEngine, usize);
+impl LinkEngine for Slipped {
+    fn q(&self) -> &[f64] {
+        self.0.q()
+    }
+    fn qd(&self) -> &[f64] {
+        self.0.qd()
+    }
+    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.0.set_state(q, qd)
+    }
+    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
+        self.1 += 1;
+        self.0.step(s, tq, tqd, dt);
+        if self.1 == 800 {
+            let mut q = self.0.q().to_vec();
+            q[1] += 7.0;
+            let qd = self.0.qd().to_vec();
+            self.0.set_state(&q, &qd);
+        }
+    }
+}
+
+/// A finite but absurd state stops the run too: a drive wound more than a turn
+/// ([`armsim_arm::step::RUNAWAY_TORSION`], 2π) between rotor and link, with the time and the joint.
+#[test]
+fn a_drive_wound_past_a_turn_stops_the_run() {
+    let (arm, _) = default_run();
+    let mut e = Slipped(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home), 0);
+    let err = armsim_arm::run::run_repetition(
+        arm,
+        &mut e,
+        armsim_control::CompensationMode::None,
+        &[[1.0; 2]; 6],
+        0,
+    )
+    .unwrap_err();
+    assert_eq!(err.joint, "shoulder_lift_joint");
+    assert_eq!(err.quantity, "drive torsion θ_r/n − q");
+    // The 800th physics step of 1 ms ends at 0.8 s.
+    assert!((err.time - 0.8).abs() < 1e-9, "{}", err.time);
+    assert!(
+        err.value.abs() > armsim_arm::step::RUNAWAY_TORSION && err.value.is_finite(),
+        "{err}"
+    );
+}
+
 /// Any URDF with an actuators.toml works without code changes: the PUMA 560.
 #[test]
 fn the_second_robot_runs_a_short_experiment() {

@@ -316,11 +316,8 @@ fn check(
         let checks = [
             ("link angle q", engine.q()[j], f64::INFINITY),
             ("link velocity q̇", engine.qd()[j], RUNAWAY_LINK_VELOCITY),
-            (
-                "rotor velocity θ̇_r",
-                state.rotors[j].velocity,
-                RUNAWAY_ROTOR_SPEED_FACTOR * model.joints[j].rotor_speed_limit(),
-            ),
+            // Before the rotor's speed: a link that parted from its rotor winds the spring, whose
+            // torque then spins the rotor in the same step; the torsion is the cause to name.
             (
                 "drive torsion θ_r/n − q",
                 if model.joints[j].is_ideal() {
@@ -329,6 +326,11 @@ fn check(
                     state.rotors[j].angle / model.joints[j].gear_ratio() - engine.q()[j]
                 },
                 RUNAWAY_TORSION,
+            ),
+            (
+                "rotor velocity θ̇_r",
+                state.rotors[j].velocity,
+                RUNAWAY_ROTOR_SPEED_FACTOR * model.joints[j].rotor_speed_limit(),
             ),
         ];
         for (quantity, value, limit) in checks {
