@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (15, "cb9f86ec9f9f2b43");
+const PINNED: (u32, &str) = (17, "e4bbd776f1886225");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use armsim_arm::engine::EngineKind;
 use armsim_arm::experiment::run_experiment;
 use armsim_arm::run::HoldEnd;
+use armsim_arm::setup::engine_factory;
 use armsim_arm::setup::{prepare, ArmModel};
 use armsim_arm::spec::ExperimentSpec;
 use armsim_robot::init::{check_robot, plan_robot, write_robot_folder, InitOptions};
-use armsim_sweep::runner::engine_factory;
 
 /// For each bundled robot: init writes a folder whose experiment passes `armsim run`'s checks (the
 /// write does them), whose every drive holds its worst gravity load with the sizing rule's margin and

@@ -400,7 +400,7 @@ fn ideal_joints_follow_their_reference_with_its_inverse_dynamics() {
         assert!(arm.joints.iter().all(|j| j.is_ideal()));
         let mode = armsim_control::CompensationMode::None;
         let gains = vec![[1.0; 2]; n];
-        let mut eng = armsim_sweep::runner::engine_factory(arm.spec.engine)(&arm);
+        let mut eng = armsim_arm::setup::engine_factory(arm.spec.engine)(&arm);
         let rep = armsim_arm::run::run_repetition(&arm, eng.as_mut(), mode, &gains, 1).unwrap();
         // Per sample, the reference's inverse dynamics τ and the servo's feed-forward g + M_jj q̈_ref.
         let mut ws = arm.multibody.workspace();
@@ -560,7 +560,7 @@ fn ideal_joints_from_the_file_or_the_spec() {
         "{:?}",
         arm.warnings
     );
-    let factory = armsim_sweep::runner::engine_factory(arm.spec.engine);
+    let factory = armsim_arm::setup::engine_factory(arm.spec.engine);
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let runs =
         armsim_arm::experiment::run_experiment(&arm, &*factory, &cancel, &|_, _| {}).unwrap();

@@ -163,6 +163,49 @@ impl FrictionParams {
         self
     }
 
+    /// The magnitudes a real drive can have (docs/reference/limits.md), so that no finite but
+    /// absurd coefficient (1e300, 1e-300) reaches the law's products and quotients.
+    fn check_magnitudes(&self, prefix: &str) -> Result<(), ParamError> {
+        let field = |name: &str| format!("{prefix}{name}");
+        let magnitudes = [
+            ("dry_pos", self.dry_pos.abs(), 1e-9, 1e5),
+            ("dry_neg", self.dry_neg.abs(), 1e-9, 1e5),
+            ("viscous_pos", self.viscous_pos, 1e-12, 1e5),
+            ("viscous_neg", self.viscous_neg, 1e-12, 1e5),
+            ("quadratic_pos", self.quadratic_pos.abs(), 0.0, 1e5),
+            ("quadratic_neg", self.quadratic_neg.abs(), 0.0, 1e5),
+            ("velocity_limit", self.velocity_limit, 1e-9, 1e3),
+            ("scale", self.scale, 1e-6, 1e6),
+            (
+                "high_speed_viscous",
+                self.high_speed_viscous.unwrap_or(1.0),
+                1e-12,
+                1e5,
+            ),
+        ];
+        for (name, magnitude, lo, hi) in magnitudes {
+            if !(lo..=hi).contains(&magnitude) {
+                let value = match name {
+                    "dry_pos" => self.dry_pos,
+                    "dry_neg" => self.dry_neg,
+                    "quadratic_pos" => self.quadratic_pos,
+                    "quadratic_neg" => self.quadratic_neg,
+                    _ => magnitude,
+                };
+                return Err(ParamError::new(
+                    field(name),
+                    value,
+                    format!(
+                        "a magnitude from {} to {} (a real drive's range)",
+                        crate::error::shown(lo),
+                        crate::error::shown(hi)
+                    ),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Checks that the parameters describe a physical friction law; `prefix` names the table.
     pub fn validate(&self, prefix: &str) -> Result<(), ParamError> {
         let field = |name: &str| format!("{prefix}{name}");
@@ -205,6 +248,14 @@ impl FrictionParams {
                 let shown = if name == "dry_neg" { -value } else { value };
                 return Err(ParamError::new(field(name), shown, expected));
             }
+        }
+        self.check_magnitudes(prefix)?;
+        if self.zero_velocity >= self.velocity_limit {
+            return Err(ParamError::new(
+                field("zero_velocity"),
+                self.zero_velocity,
+                format!("a speed below velocity_limit ({})", self.velocity_limit),
+            ));
         }
         if !(self.stick_velocity_ratio > 0.0 && self.stick_velocity_ratio < 1.0) {
             return Err(ParamError::new(

@@ -228,3 +228,34 @@ fn a_constant_torque_above_the_fit_settles_at_the_predicted_speed() {
         assert!(state.friction.beyond_fit);
     }
 }
+
+/// Finite but absurd coefficients are refused with the field and the range, and their neighbours
+/// inside the range load: the paper's law with each coefficient set to the range's edge.
+#[test]
+fn coefficients_outside_a_real_drives_range_are_refused() {
+    type Spoil = fn(&mut FrictionParams);
+    let bad: [(&str, Spoil); 7] = [
+        ("dry_pos", |p| p.dry_pos = 1e300),
+        ("dry_neg", |p| p.dry_neg = -1e-300),
+        ("viscous_neg", |p| p.viscous_neg = 1e6),
+        ("quadratic_neg", |p| p.quadratic_neg = -1e300),
+        ("velocity_limit", |p| p.velocity_limit = 1e-300),
+        ("scale", |p| p.scale = 1e300),
+        ("zero_velocity", |p| p.zero_velocity = 0.5),
+    ];
+    for (name, spoil) in bad {
+        let mut p = FrictionParams::paper();
+        spoil(&mut p);
+        let err = p.validate("drive.friction.").expect_err(name).to_string();
+        assert!(
+            err.contains(&format!("drive.friction.{name}")),
+            "{name}: {err}"
+        );
+    }
+    let mut p = FrictionParams::paper();
+    p.scale = 1e-6;
+    p.validate("").unwrap();
+    let mut p = FrictionParams::paper();
+    p.viscous_pos = 1e5;
+    p.validate("").unwrap();
+}

@@ -541,3 +541,30 @@ pub fn rapier_engine(
         arm.spec.self_collision,
     )
 }
+
+/// A fresh engine of `kind` at the arm's home, for [`crate::experiment::run_experiment_to`]. Call
+/// [`check_engine`] on the arm first: a rapier model that cannot be built is refused there.
+pub fn engine_factory(kind: crate::engine::EngineKind) -> Box<crate::experiment::EngineFactory> {
+    use crate::engine::{EngineKind, FeatherstoneEngine, LinkEngine};
+    match kind {
+        EngineKind::Featherstone => Box::new(|arm: &ArmModel| {
+            Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
+                as Box<dyn LinkEngine>
+        }),
+        EngineKind::Rapier => Box::new(|arm: &ArmModel| {
+            Box::new(rapier_engine(arm).expect("checked by check_engine before the run"))
+                as Box<dyn LinkEngine>
+        }),
+    }
+}
+
+/// Refuses a model the arm's engine cannot build, before any output.
+pub fn check_engine(arm: &ArmModel) -> Result<(), SetupError> {
+    if arm.spec.engine == crate::engine::EngineKind::Rapier {
+        rapier_engine(arm).map_err(|e| SetupError::Conflict {
+            spec: arm.model.source.display().to_string(),
+            message: e.to_string(),
+        })?;
+    }
+    Ok(())
+}

@@ -5,7 +5,7 @@ use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use anyhow::{anyhow, Context, Result};
-use armsim_arm::engine::{EngineKind, LinkEngine};
+use armsim_arm::engine::EngineKind;
 use armsim_arm::experiment::{run_experiment_to, summarize, EngineFactory};
 use armsim_arm::report::write_experiment;
 use armsim_arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
@@ -13,31 +13,14 @@ use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
 use armsim_control::CompensationMode;
 use armsim_output::StagedDir;
 
-/// Builds an engine of `kind` for `arm` at home.
+/// Builds an engine of `kind` for `arm` at home ([`armsim_arm::setup::engine_factory`]).
 pub fn engine_factory(kind: EngineKind) -> Result<Box<EngineFactory>> {
-    match kind {
-        EngineKind::Featherstone => Ok(Box::new(|arm: &ArmModel| {
-            Box::new(armsim_arm::engine::FeatherstoneEngine::new(
-                arm.multibody.clone(),
-                &arm.home,
-            )) as Box<dyn LinkEngine>
-        })),
-        EngineKind::Rapier => Ok(Box::new(|arm: &ArmModel| {
-            Box::new(
-                armsim_arm::setup::rapier_engine(arm)
-                    .expect("checked by check_engine before the run"),
-            ) as Box<dyn LinkEngine>
-        })),
-    }
+    Ok(armsim_arm::setup::engine_factory(kind))
 }
 
 /// Refuses a model the chosen engine cannot build, before any output.
 pub fn check_engine(arm: &ArmModel) -> Result<()> {
-    if arm.spec.engine == EngineKind::Rapier {
-        armsim_arm::setup::rapier_engine(arm)
-            .map_err(|e| anyhow!("{}: {e}", arm.model.source.display()))?;
-    }
-    Ok(())
+    Ok(armsim_arm::setup::check_engine(arm)?)
 }
 
 /// Loads and resolves a spec (the built-in default when `path` is None).

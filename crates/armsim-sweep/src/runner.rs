@@ -16,10 +16,8 @@ use rayon::prelude::*;
 use crate::plan::{draw_points, point_spec, AxisColumn, Manifest, MANIFEST_FORMAT};
 use crate::point::{refused, run_point, PointResult};
 use crate::spec::{parse_sweep_spec, Parameter, SweepExperiment, SweepSpec};
-use armsim_arm::engine::{EngineKind, FeatherstoneEngine, LinkEngine};
 use armsim_arm::error::SetupError;
-use armsim_arm::experiment::EngineFactory;
-use armsim_arm::setup::{prepare, train_networks, ArmModel};
+use armsim_arm::setup::{check_engine, engine_factory, prepare, train_networks, ArmModel};
 use armsim_arm::spec::ExperimentSpec;
 use armsim_output::limits::MAX_SHARDS;
 use armsim_output::{write_atomic, OutputError};
@@ -489,33 +487,6 @@ fn training_key(arm: &ArmModel) -> String {
         "networks": needs_networks(&arm.spec),
     })
     .to_string()
-}
-
-/// A fresh engine of `kind` at the arm's home.
-pub fn engine_factory(kind: EngineKind) -> Box<EngineFactory> {
-    match kind {
-        EngineKind::Featherstone => Box::new(|arm: &ArmModel| {
-            Box::new(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home))
-                as Box<dyn LinkEngine>
-        }),
-        EngineKind::Rapier => Box::new(|arm: &ArmModel| {
-            Box::new(
-                armsim_arm::setup::rapier_engine(arm)
-                    .expect("checked by check_engine before the run"),
-            ) as Box<dyn LinkEngine>
-        }),
-    }
-}
-
-/// Refuses a model the chosen engine cannot build.
-pub fn check_engine(arm: &ArmModel) -> Result<(), SetupError> {
-    if arm.spec.engine == EngineKind::Rapier {
-        armsim_arm::setup::rapier_engine(arm).map_err(|e| SetupError::Conflict {
-            spec: arm.model.source.display().to_string(),
-            message: e.to_string(),
-        })?;
-    }
-    Ok(())
 }
 
 /// The shard to run: `flag`, else `SLURM_ARRAY_TASK_ID`, else `JOB_COMPLETION_INDEX` (Kubernetes
