@@ -1,0 +1,99 @@
+"""Type stubs of armsim (the native module armsim._native and its Python side)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Vector = Union[npt.NDArray[np.float64], Sequence[float]]
+
+class ArmsimError(Exception):
+    """An input armsim refuses, or a run that stopped; the message is the CLI's."""
+
+class Robot:
+    """A robot: its moving joints (the order of every vector) and its links."""
+
+    @staticmethod
+    def load(
+        path: Union[str, PathLike[str]],
+        package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = None,
+    ) -> "Robot":
+        """A robot folder (robot.urdf or robot.toml) or a URDF; ``package_paths`` maps
+        ``package://NAME`` to folders, searched before ``ROS_PACKAGE_PATH``."""
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int:
+        """The number of moving joints: the length of q."""
+    @property
+    def joints(self) -> List[Dict[str, Any]]:
+        """name, kind, lower/upper [rad or m], velocity [rad/s or m/s], effort [N·m or N],
+        parent_link, child_link."""
+    @property
+    def links(self) -> List[str]: ...
+    @property
+    def end_effector(self) -> str:
+        """The default end effector: the last link of the longest chain."""
+    def fk(self, q: _Vector, link: Optional[str] = None) -> npt.NDArray[np.float64]:
+        """world_from_link, shape (4, 4) [m]; link defaults to the end effector."""
+    def jacobian(self, q: _Vector, link: Optional[str] = None) -> npt.NDArray[np.float64]:
+        """Shape (6, dof): rows 0-2 linear [m/s], rows 3-5 angular [rad/s], world axes."""
+    def rnea(
+        self, q: _Vector, qd: _Vector, qdd: _Vector, gravity: Optional[_Vector] = None
+    ) -> npt.NDArray[np.float64]:
+        """τ = M q̈ + C q̇ + g, shape (dof,) [N·m or N]; gravity [m/s²] defaults to (0, 0, -9.81)."""
+    def gravity(self, q: _Vector, gravity: Optional[_Vector] = None) -> npt.NDArray[np.float64]:
+        """g(q), shape (dof,) [N·m or N]."""
+    def crba(self, q: _Vector) -> npt.NDArray[np.float64]:
+        """M(q), shape (dof, dof) [kg·m² or kg], symmetric."""
+    def aba(
+        self, q: _Vector, qd: _Vector, tau: _Vector, gravity: Optional[_Vector] = None
+    ) -> npt.NDArray[np.float64]:
+        """q̈ = M⁻¹ (τ − C q̇ − g), shape (dof,) [rad/s² or m/s²]."""
+
+class Experiment:
+    """An experiment spec, checked as ``armsim run`` checks it."""
+
+    @staticmethod
+    def from_toml(path_or_text: str) -> "Experiment":
+        """A spec file's path, or TOML text."""
+    @property
+    def source(self) -> str: ...
+    @property
+    def modes(self) -> List[str]: ...
+    @property
+    def repetitions(self) -> int: ...
+    @property
+    def engine(self) -> str: ...
+    def run(
+        self,
+        engine: Optional[str] = None,
+        threads: Optional[int] = None,
+        out: Optional[Union[str, PathLike[str]]] = None,
+        progress: bool = True,
+        force: bool = False,
+    ) -> "Run":
+        """Runs it as ``armsim run`` does (no video); Ctrl-C raises KeyboardInterrupt."""
+
+class Run:
+    """A finished run."""
+
+    @property
+    def summary(self) -> Dict[str, Any]:
+        """summary.json as a dict."""
+    @property
+    def summary_json(self) -> str: ...
+    @property
+    def out(self) -> Optional["PathLike[str]"]:
+        """The run folder (a pathlib.Path), where run() was given out."""
+    @property
+    def complete(self) -> bool: ...
+    def samples(self, mode: str, repetition: int = -1) -> Dict[str, npt.NDArray[np.float64]]:
+        """Column name (t_s, JOINT.q_rad, ...) -> float64 array of shape (rows,); repetition is
+        1-based, negative from the last."""
+
+def samples_frame(run: Run, mode: str, repetition: int = -1) -> Any:
+    """run.samples(...) as a pandas DataFrame indexed by t_s."""
