@@ -7,15 +7,27 @@ The numbers come from the same Rust code as the ``armsim`` command line:
   ABA, gravity) on numpy arrays, joints in the order of ``Robot.joints``;
 - :class:`Experiment` -- an arm experiment spec (the TOML ``armsim run`` reads); ``run()`` returns a
   :class:`Run` whose ``summary`` equals summary.json and whose ``samples(mode, repetition)`` are
-  the recording's columns as numpy arrays.
+  the recording's columns as numpy arrays;
+- :class:`Sim` -- the experiment's arm stepped one control period at a time under the caller's
+  motor torques (a controller of one's own in the loop) or the built-in law, with each joint's
+  :class:`JointCompensator` (PD, the trained network, Eq. 12) to call or replace.
 
 Units are SI (rad, rad/s, N·m, kg·m², s). Errors armsim reports raise :class:`ArmsimError` with the
 CLI's message; bad arrays raise ``ValueError`` naming the argument.
 """
 
-from ._native import ArmsimError, Experiment, Robot, Run, __version__
+from ._native import ArmsimError, Experiment, JointCompensator, Robot, Run, Sim, __version__
 
-__all__ = ["ArmsimError", "Experiment", "Robot", "Run", "__version__", "samples_frame"]
+__all__ = [
+    "ArmsimError",
+    "Experiment",
+    "JointCompensator",
+    "Robot",
+    "Run",
+    "Sim",
+    "__version__",
+    "samples_frame",
+]
 
 
 def samples_frame(run: Run, mode: str, repetition: int = -1):

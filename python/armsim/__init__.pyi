@@ -95,5 +95,62 @@ class Run:
         """Column name (t_s, JOINT.q_rad, ...) -> float64 array of shape (rows,); repetition is
         1-based, negative from the last."""
 
+class JointCompensator:
+    """One joint's PD and Eq. 12 (with the settling law and the bounds) and its T_m(k)."""
+
+    name: str
+    motor_torque: float
+    @property
+    def kp(self) -> float: ...
+    @property
+    def kd(self) -> float: ...
+    @property
+    def gear_ratio(self) -> float: ...
+    @property
+    def compensates(self) -> bool: ...
+    @property
+    def estimated_friction(self) -> float: ...
+    @property
+    def saturated(self) -> bool: ...
+    def pd_torque(self, position_error: float, velocity_error: float) -> float:
+        """Kp e + Kd ė [N·m], rotor side."""
+    def estimate(self, torque_input: float, rotor_velocity: float) -> float:
+        """NN(T_in, θ̇_r) [N·m]."""
+    def next(
+        self,
+        control_torque: float,
+        rotor_velocity: float,
+        rotor_load: float,
+        holding: bool,
+        gain: float = 1.0,
+    ) -> float:
+        """T_m(k+1) [N·m] from T_c(k), θ̇_r(k), g/n and whether the reference holds."""
+
+class Sim:
+    """The experiment's arm at home, stepped one control period at a time."""
+
+    def __init__(
+        self, experiment: Experiment, mode: str = "nn_fuzzy", engine: Optional[str] = None
+    ) -> None: ...
+    @property
+    def joints(self) -> List[str]: ...
+    @property
+    def period(self) -> int: ...
+    @property
+    def control_period(self) -> float: ...
+    @property
+    def steps(self) -> int: ...
+    @property
+    def has_feedforward(self) -> bool: ...
+    def observe(self) -> Dict[str, Any]:
+        """t, q, qd, q_ref, qd_ref, qdd_ref, gravity_torque, rotor_load, feedforward, holding,
+        sense, rotor_angle, rotor_velocity, motor_torque, friction_branch, friction_torque,
+        link_torque (arrays of shape (dof,), SI units)."""
+    def step(self, motor_torques: _Vector) -> Dict[str, Any]:
+        """Applies T_m [N·m] over one period; the state at its end."""
+    def step_builtin(self, gains: Optional[Sequence[Sequence[float]]] = None) -> Dict[str, Any]:
+        """One period of the built-in controller in the Sim's mode."""
+    def compensator(self, joint: Union[int, str]) -> JointCompensator: ...
+
 def samples_frame(run: Run, mode: str, repetition: int = -1) -> Any:
     """run.samples(...) as a pandas DataFrame indexed by t_s."""

@@ -48,8 +48,9 @@ def test_samples_are_the_recordings_columns(short_spec):
     np.testing.assert_allclose(np.diff(t), 0.01, atol=1e-9)
     assert len(s) == 1 + 12 * 6
     e = s["elbow_joint.e_rad"]
-    # The recording keeps 10 significant digits: e = q_ref − q to 5e-9 rad at |q| ≤ 0.1 rad.
-    np.testing.assert_allclose(e, s["elbow_joint.q_ref_rad"] - s["elbow_joint.q_rad"], atol=1e-8)
+    # The recording keeps eight significant digits: each of e, q_ref and q is within 5e-9 rad of
+    # its value at |x| ≤ 0.1 rad, so e = q_ref − q to 1.5e-8.
+    np.testing.assert_allclose(e, s["elbow_joint.q_ref_rad"] - s["elbow_joint.q_rad"], atol=1.5e-8)
     # The reference reaches the target 0.1 rad and comes back.
     assert abs(s["elbow_joint.q_ref_rad"].max() - 0.1) < 1e-9
     with pytest.raises(ValueError, match="repetition 3"):

@@ -118,6 +118,26 @@ impl ArmState {
         }
     }
 
+    /// q at the last sensing \[rad or m\] ([`crate::step::observe`]).
+    pub fn link_angles(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// q̇ at the last sensing \[rad/s or m/s\].
+    pub fn link_velocities(&self) -> &[f64] {
+        &self.qd
+    }
+
+    /// g(q) at the last sensing \[N·m or N\], link side.
+    pub fn gravity_torques(&self) -> &[f64] {
+        &self.gravity_torque
+    }
+
+    /// Each joint's reference (q_ref, q̇_ref, q̈_ref) at the last sensing.
+    pub fn references(&self) -> &[armsim_control::Reference] {
+        &self.reference
+    }
+
     /// The time at the start of the current period \[s\].
     pub fn time(&self, model: &ArmModel) -> f64 {
         self.period as f64 * model.settings.control_period

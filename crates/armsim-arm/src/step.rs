@@ -71,6 +71,54 @@ pub fn step(
     Ok(())
 }
 
+/// Stage 1 alone: what a controller reads at the start of the period (q, q̇, g(q), the references,
+/// the move senses and holds, the inverse dynamics of the reference) into `state`. [`step`] and
+/// [`step_with_motor_torques`] begin with it; calling it first changes nothing.
+pub fn observe(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine) {
+    sense(model, state, engine, state.trajectory_time(model));
+}
+
+/// The feed-forward the built-in controller adds to PD for joint `j` after [`observe`] \[N·m\],
+/// rotor side: the reference's inverse dynamics plus the rotor's inertia, or the gravity load
+/// `g_j/n` with PD + G; `None` for PD alone.
+pub fn feedforward(model: &ArmModel, state: &ArmState, j: usize) -> Option<f64> {
+    let jt = &model.joints[j];
+    let ng = jt.gear_ratio();
+    if model.settings.inverse_dynamics {
+        Some(
+            state.feedforward_torque[j] / ng
+                + jt.elastic.rotor_inertia * ng * state.reference[j].acceleration,
+        )
+    } else if model.settings.gravity_feedforward {
+        Some(state.gravity_torque[j] / ng)
+    } else {
+        None
+    }
+}
+
+/// One control period under motor torques `T_m` the caller chose (\[N·m\], rotor side, one per
+/// joint; an ideal joint's is ignored: it follows its servo): stage 1, the torques applied over the
+/// period, then stages 4 and 5. The built-in PD and Eq. 12 are not called, so a controller of the
+/// caller's own (armsim's Python `Sim`) is in the loop; with the torques [`step`] would apply, the
+/// state is the same bit for bit.
+pub fn step_with_motor_torques(
+    model: &ArmModel,
+    state: &mut ArmState,
+    engine: &mut dyn LinkEngine,
+    motor_torques: &[f64],
+) -> Result<(), BlowUp> {
+    let t = state.time(model);
+    sense(model, state, engine, state.trajectory_time(model));
+    for (j, (c, &tm)) in state.compensators.iter_mut().zip(motor_torques).enumerate() {
+        if !model.joints[j].is_ideal() {
+            c.motor_torque = tm;
+        }
+    }
+    drive(model, state, engine, t, state.trajectory_time(model))?;
+    state.period += 1;
+    Ok(())
+}
+
 /// Stage 1: q, q̇, g(q), the segment and each joint's current move sense, at trajectory time `t`.
 fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64) {
     state.segment = model.trajectory.segment_at(t);
@@ -154,13 +202,7 @@ fn control_and_compensate(
         }
         let ng = jt.gear_ratio();
         let load = state.gravity_torque[j] / ng;
-        let feedforward = if settings.inverse_dynamics {
-            Some(state.feedforward_torque[j] / ng + jt.elastic.rotor_inertia * ng * r.acceleration)
-        } else if settings.gravity_feedforward {
-            Some(load)
-        } else {
-            None
-        };
+        let feedforward = feedforward(model, state, j);
         let fuzzy_gain = gains[j][sense_index(state.sense[j])];
         let (net, gain): (Option<&dyn FrictionEstimator>, f64) = match mode {
             CompensationMode::None => (None, 1.0),

@@ -23,8 +23,8 @@ use crate::armsim_error;
 /// An experiment spec, parsed and checked as `armsim run` checks it.
 #[pyclass(module = "armsim._native", frozen)]
 pub struct Experiment {
-    spec: ExperimentSpec,
-    source: String,
+    pub(crate) spec: ExperimentSpec,
+    pub(crate) source: String,
 }
 
 #[pymethods]

@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 mod arrays;
 mod experiment;
 mod robot;
+mod sim;
 
 pyo3::create_exception!(
     _native,
@@ -42,6 +43,8 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Robot>()?;
     m.add_class::<experiment::Experiment>()?;
     m.add_class::<experiment::Run>()?;
+    m.add_class::<sim::Sim>()?;
+    m.add_class::<sim::JointCompensator>()?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }

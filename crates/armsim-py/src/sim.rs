@@ -1,0 +1,449 @@
+//! `armsim.Sim`: the arm of an experiment stepped one control period at a time, with the caller's
+//! motor torques (a controller written in Python in the loop) or the built-in law; and
+//! `armsim.JointCompensator`, one joint's PD and Eq. 12 with its trained network, to call from
+//! Python or to replace.
+
+use armsim_actuator::Sense;
+use armsim_arm::engine::{EngineKind, LinkEngine};
+use armsim_arm::model::ArmModel;
+use armsim_arm::setup::{check_engine, default_cache_dir, engine_factory, prepare, train_networks};
+use armsim_arm::state::ArmState;
+use armsim_arm::step::{feedforward, observe, step, step_with_motor_torques};
+use armsim_control::{
+    CompensationMode, Compensator, FrictionEstimator, FrictionNet, NetworkInput, PdGains,
+    ReferencePhase, TorqueBounds,
+};
+use numpy::PyArray1;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::armsim_error;
+use crate::arrays::vector;
+use crate::experiment::Experiment;
+
+/// The arm of an experiment at home, stepped by the caller.
+#[pyclass(module = "armsim._native", unsendable)]
+pub struct Sim {
+    arm: ArmModel,
+    state: ArmState,
+    engine: Box<dyn LinkEngine>,
+    mode: CompensationMode,
+}
+
+fn mode_of(name: &str) -> PyResult<CompensationMode> {
+    [
+        CompensationMode::None,
+        CompensationMode::Nn,
+        CompensationMode::NnFuzzy,
+        CompensationMode::ModelFuzzy,
+    ]
+    .into_iter()
+    .find(|m| m.name() == name)
+    .ok_or_else(|| {
+        PyValueError::new_err(format!(
+            "mode = {name:?}: expected \"none\", \"nn\", \"nn_fuzzy\" or \"model_fuzzy\""
+        ))
+    })
+}
+
+impl Sim {
+    fn array<'py>(&self, py: Python<'py>, f: impl Fn(usize) -> f64) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_vec(py, (0..self.arm.joints.len()).map(f).collect())
+    }
+
+    /// The drive side of the state: rotors, the motor torques `applied` (or T_m now), friction,
+    /// link torques.
+    fn drive_state<'py>(
+        &self,
+        py: Python<'py>,
+        d: &Bound<'py, PyDict>,
+        applied: Option<&[f64]>,
+    ) -> PyResult<()> {
+        let (q, qd) = (self.engine.q(), self.engine.qd());
+        let s = &self.state;
+        d.set_item("rotor_angle", self.array(py, |j| s.rotors[j].angle))?;
+        d.set_item("rotor_velocity", self.array(py, |j| s.rotors[j].velocity))?;
+        d.set_item(
+            "motor_torque",
+            self.array(py, |j| {
+                applied.map_or(s.compensators[j].motor_torque, |a| a[j])
+            }),
+        )?;
+        d.set_item(
+            "friction_branch",
+            self.array(py, |j| f64::from(s.friction[j].branch.code())),
+        )?;
+        d.set_item("friction_torque", self.array(py, |j| s.friction[j].torque))?;
+        d.set_item(
+            "link_torque",
+            self.array(py, |j| {
+                let r = s.rotors[j];
+                self.arm.joints[j]
+                    .elastic
+                    .link_torque(r.angle, r.velocity, q[j], qd[j])
+            }),
+        )?;
+        Ok(())
+    }
+
+    /// The state after a step, at the period's end; `motor_torque` is what was `applied` over it.
+    fn after_step<'py>(&self, py: Python<'py>, applied: &[f64]) -> PyResult<Bound<'py, PyDict>> {
+        let d = PyDict::new(py);
+        d.set_item("t", self.state.time(&self.arm))?;
+        d.set_item("q", PyArray1::from_slice(py, self.engine.q()))?;
+        d.set_item("qd", PyArray1::from_slice(py, self.engine.qd()))?;
+        self.drive_state(py, &d, Some(applied))?;
+        Ok(d)
+    }
+}
+
+#[pymethods]
+impl Sim {
+    /// The experiment's arm at home, in static equilibrium, with its networks (trained or from
+    /// the cache, as `armsim run` does) for `mode`'s compensators; `engine` overrides the spec's.
+    #[new]
+    #[pyo3(signature = (experiment, mode = "nn_fuzzy", engine = None))]
+    fn new(experiment: &Experiment, mode: &str, engine: Option<&str>) -> PyResult<Self> {
+        let mode = mode_of(mode)?;
+        let mut spec = experiment.spec.clone();
+        if let Some(e) = engine {
+            spec.engine = match e {
+                "rapier" => EngineKind::Rapier,
+                "featherstone" => EngineKind::Featherstone,
+                other => {
+                    return Err(PyValueError::new_err(format!(
+                        "engine = {other:?}: expected \"rapier\" or \"featherstone\""
+                    )))
+                }
+            };
+        }
+        let mut arm = prepare(&spec, &experiment.source).map_err(armsim_error)?;
+        check_engine(&arm).map_err(armsim_error)?;
+        if matches!(mode, CompensationMode::Nn | CompensationMode::NnFuzzy) {
+            train_networks(&mut arm, default_cache_dir().as_deref()).map_err(armsim_error)?;
+        }
+        let mut engine = engine_factory(arm.spec.engine)(&arm);
+        let state = ArmState::at_home(&arm, engine.as_mut());
+        Ok(Sim {
+            arm,
+            state,
+            engine,
+            mode,
+        })
+    }
+
+    /// The moving joints' names, in the order of every array.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.arm.joints.iter().map(|j| j.name.clone()).collect()
+    }
+
+    /// Control periods done.
+    #[getter]
+    fn period(&self) -> usize {
+        self.state.period
+    }
+
+    /// The control period \[s\].
+    #[getter]
+    fn control_period(&self) -> f64 {
+        self.arm.settings.control_period
+    }
+
+    /// The trajectory's length in control periods (holds at their nominal length).
+    #[getter]
+    fn steps(&self) -> usize {
+        self.arm.control_steps()
+    }
+
+    /// Whether the built-in controller adds a feed-forward to PD (`observe()["feedforward"]`).
+    #[getter]
+    fn has_feedforward(&self) -> bool {
+        self.arm.settings.inverse_dynamics || self.arm.settings.gravity_feedforward
+    }
+
+    /// What a controller reads at the start of the period: `t` \[s\], `q`, `qd`, `q_ref`,
+    /// `qd_ref`, `qdd_ref` (rad, rad/s, rad/s²), `gravity_torque` g(q) (N·m, link side),
+    /// `rotor_load` g/n and `feedforward` (N·m, rotor side; 0 where `has_feedforward` is false),
+    /// `holding` (the reference holds still), `sense` (+1/−1, the move's), and the drive state
+    /// (`rotor_angle`, `rotor_velocity`, `motor_torque` T_m applied now, `friction_branch`
+    /// 0 sliding 1 slip 2 stick 3 final stick, `friction_torque`, `link_torque` τ_s).
+    fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        observe(&self.arm, &mut self.state, self.engine.as_ref());
+        let s = &self.state;
+        let n = self.arm.joints.len();
+        let r = s.references();
+        let d = PyDict::new(py);
+        d.set_item("t", s.time(&self.arm))?;
+        d.set_item("q", PyArray1::from_slice(py, s.link_angles()))?;
+        d.set_item("qd", PyArray1::from_slice(py, s.link_velocities()))?;
+        d.set_item("q_ref", self.array(py, |j| r[j].position))?;
+        d.set_item("qd_ref", self.array(py, |j| r[j].velocity))?;
+        d.set_item("qdd_ref", self.array(py, |j| r[j].acceleration))?;
+        d.set_item(
+            "gravity_torque",
+            PyArray1::from_slice(py, s.gravity_torques()),
+        )?;
+        d.set_item(
+            "rotor_load",
+            self.array(py, |j| {
+                s.gravity_torques()[j] / self.arm.joints[j].gear_ratio()
+            }),
+        )?;
+        d.set_item(
+            "feedforward",
+            self.array(py, |j| feedforward(&self.arm, s, j).unwrap_or(0.0)),
+        )?;
+        d.set_item("holding", s.holding.clone())?;
+        let senses: Vec<i8> = (0..n)
+            .map(|j| if s.sense[j] == Sense::Pos { 1 } else { -1 })
+            .collect();
+        d.set_item("sense", senses)?;
+        self.drive_state(py, &d, None)?;
+        Ok(d)
+    }
+
+    /// One control period under `motor_torques` T_m (N·m, rotor side, one per joint; an ideal
+    /// joint's is ignored), applied over the whole period; returns the state at its end (`t`,
+    /// `q`, `qd` and the drive state, `motor_torque` the torques applied). A blow-up raises ArmsimError with the time, the joint and
+    /// the quantity.
+    fn step<'py>(
+        &mut self,
+        py: Python<'py>,
+        motor_torques: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.arm.joints.len();
+        let tm = vector(
+            motor_torques,
+            "motor_torques",
+            n,
+            "one per moving joint, N·m",
+        )?;
+        step_with_motor_torques(&self.arm, &mut self.state, self.engine.as_mut(), &tm)
+            .map_err(armsim_error)?;
+        // An ideal joint's servo torque, not the caller's number, is what it applied.
+        let applied: Vec<f64> = (0..n)
+            .map(|j| self.state.compensators[j].motor_torque)
+            .collect();
+        self.after_step(py, &applied)
+    }
+
+    /// One control period of the built-in controller in the Sim's mode (PD, the feed-forward and
+    /// Eq. 12 with the settling law), with `gains` \[[g+, g−] per joint\] on the network (default 1).
+    #[pyo3(signature = (gains = None))]
+    fn step_builtin<'py>(
+        &mut self,
+        py: Python<'py>,
+        gains: Option<Vec<[f64; 2]>>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let n = self.arm.joints.len();
+        let gains = gains.unwrap_or_else(|| vec![[1.0; 2]; n]);
+        if gains.len() != n || gains.iter().flatten().any(|g| !g.is_finite()) {
+            return Err(PyValueError::new_err(format!(
+                "gains: expected {n} finite pairs [g+, g-], one per moving joint"
+            )));
+        }
+        let applied: Vec<f64> = self
+            .state
+            .compensators
+            .iter()
+            .map(|c| c.motor_torque)
+            .collect();
+        step(
+            &self.arm,
+            &mut self.state,
+            self.engine.as_mut(),
+            self.mode,
+            &gains,
+        )
+        .map_err(armsim_error)?;
+        self.after_step(py, &applied)
+    }
+
+    /// Joint `joint`'s built-in controller (a name or an index) as the Sim's mode sets it up,
+    /// with its T_m(k) as the Sim holds it now.
+    fn compensator(&self, joint: &Bound<'_, PyAny>) -> PyResult<JointCompensator> {
+        let n = self.arm.joints.len();
+        let j = match joint.extract::<usize>() {
+            Ok(j) if j < n => j,
+            Ok(j) => {
+                return Err(PyValueError::new_err(format!(
+                    "joint {j}: expected an index below {n}"
+                )))
+            }
+            Err(_) => {
+                let name: String = joint.extract()?;
+                self.arm
+                    .joints
+                    .iter()
+                    .position(|jt| jt.name == name)
+                    .ok_or_else(|| {
+                        PyValueError::new_err(format!(
+                            "joint `{name}`: expected one of {}",
+                            self.joints().join(", ")
+                        ))
+                    })?
+            }
+        };
+        let jt = &self.arm.joints[j];
+        let estimator = match self.mode {
+            CompensationMode::None => None,
+            CompensationMode::Nn | CompensationMode::NnFuzzy => jt.net.clone().map(Estimator::Net),
+            CompensationMode::ModelFuzzy => Some(Estimator::Model(jt.nominal_friction)),
+        };
+        Ok(JointCompensator {
+            name: jt.name.clone(),
+            ideal: jt.is_ideal(),
+            estimator,
+            bounds: jt.bounds,
+            input: self.arm.settings.network_input,
+            pd: jt.pd,
+            gear_ratio: jt.gear_ratio(),
+            law: self.state.compensators[j],
+        })
+    }
+}
+
+#[derive(Clone)]
+enum Estimator {
+    Net(FrictionNet),
+    Model(armsim_actuator::FrictionModel),
+}
+
+/// One joint's PD and compensation law (Eq. 12 with the settling law and the torque bounds), with
+/// its own T_m(k).
+#[pyclass(module = "armsim._native")]
+pub struct JointCompensator {
+    name: String,
+    ideal: bool,
+    estimator: Option<Estimator>,
+    bounds: TorqueBounds,
+    input: NetworkInput,
+    pd: PdGains,
+    gear_ratio: f64,
+    law: Compensator,
+}
+
+impl JointCompensator {
+    fn net(&self) -> Option<&dyn FrictionEstimator> {
+        match &self.estimator {
+            Some(Estimator::Net(n)) => Some(n as &dyn FrictionEstimator),
+            Some(Estimator::Model(m)) => Some(m as &dyn FrictionEstimator),
+            None => None,
+        }
+    }
+}
+
+#[pymethods]
+impl JointCompensator {
+    /// The joint's name.
+    #[getter]
+    fn name(&self) -> String {
+        self.name.clone()
+    }
+
+    /// T_m(k), the motor torque applied now \[N·m\]; set it to `next()`'s result after each step.
+    #[getter]
+    fn get_motor_torque(&self) -> f64 {
+        self.law.motor_torque
+    }
+
+    #[setter]
+    fn set_motor_torque(&mut self, value: f64) -> PyResult<()> {
+        if !value.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "motor_torque = {value}: expected a finite torque"
+            )));
+        }
+        self.law.motor_torque = value;
+        Ok(())
+    }
+
+    /// The PD gains: Kp \[rotor N·m per link rad\].
+    #[getter]
+    fn kp(&self) -> f64 {
+        self.pd.kp
+    }
+
+    /// Kd \[rotor N·m per link rad/s\].
+    #[getter]
+    fn kd(&self) -> f64 {
+        self.pd.kd
+    }
+
+    /// The gear ratio n.
+    #[getter]
+    fn gear_ratio(&self) -> f64 {
+        self.gear_ratio
+    }
+
+    /// Whether a network (or the nominal model in model_fuzzy) is on: false in mode none and on
+    /// an ideal joint.
+    #[getter]
+    fn compensates(&self) -> bool {
+        self.estimator.is_some() && !self.ideal
+    }
+
+    /// The last estimate T̂_at as applied \[N·m\].
+    #[getter]
+    fn estimated_friction(&self) -> f64 {
+        self.law.estimated_friction
+    }
+
+    /// Whether the last command was clamped by the torque limit or the friction envelope.
+    #[getter]
+    fn saturated(&self) -> bool {
+        self.law.saturated
+    }
+
+    /// PD's torque `Kp e + Kd ė` \[N·m\], rotor side.
+    fn pd_torque(&self, position_error: f64, velocity_error: f64) -> f64 {
+        self.pd.torque(position_error, velocity_error)
+    }
+
+    /// The network's (or model's) estimate NN(T_in, θ̇_r) \[N·m\]; 0 without one.
+    fn estimate(&self, torque_input: f64, rotor_velocity: f64) -> f64 {
+        self.net()
+            .map_or(0.0, |n| n.estimate(torque_input, rotor_velocity))
+    }
+
+    /// T_m(k+1) from the control torque T_c(k) (PD plus the feed-forward), θ̇_r(k), the rotor-side
+    /// load g/n and whether the reference holds: Eq. 12 with the gain on the estimate, the
+    /// settling law and the bounds, as the arm's step computes it. An ideal joint keeps T_m.
+    #[pyo3(signature = (control_torque, rotor_velocity, rotor_load, holding, gain = 1.0))]
+    fn next(
+        &mut self,
+        control_torque: f64,
+        rotor_velocity: f64,
+        rotor_load: f64,
+        holding: bool,
+        gain: f64,
+    ) -> f64 {
+        if self.ideal {
+            return self.law.motor_torque;
+        }
+        let net = self.net();
+        let gain = if net.is_some() { gain } else { 1.0 };
+        let phase = if holding && self.bounds.rest.is_some() {
+            ReferencePhase::Holding
+        } else {
+            ReferencePhase::Moving
+        };
+        let (bounds, input) = (self.bounds, self.input);
+        // The estimator is borrowed from self while the law (a copy) is advanced.
+        let mut law = self.law;
+        let next = law.next_motor_torque(
+            net,
+            gain,
+            control_torque,
+            rotor_velocity,
+            rotor_load,
+            input,
+            &bounds,
+            phase,
+        );
+        self.law = law;
+        next
+    }
+}

@@ -1,0 +1,78 @@
+"""The step-level Sim: a PD + compensation loop written in Python reproduces the built-in
+nn_fuzzy controller bit for bit, and the built-in steps reproduce `Experiment.run`'s recording."""
+
+import numpy as np
+import pytest
+
+import armsim
+
+
+def python_controller_step(sim, comps, gains):
+    """What the arm's step does for each joint, written with the Sim's readings and each joint's
+    JointCompensator: PD (+ the feed-forward), then Eq. 12; T_m(k) applied, T_m(k+1) kept."""
+    o = sim.observe()
+    applied, nxt = [], []
+    for j, c in enumerate(comps):
+        control = c.pd_torque(o["q_ref"][j] - o["q"][j], o["qd_ref"][j] - o["qd"][j])
+        if sim.has_feedforward:
+            control = control + o["feedforward"][j]
+        gain = gains[j][0 if o["sense"][j] > 0 else 1]
+        applied.append(c.motor_torque)
+        nxt.append(c.next(control, o["rotor_velocity"][j], o["rotor_load"][j],
+                          bool(o["holding"][j]), gain))
+    state = sim.step(applied)
+    for c, x in zip(comps, nxt):
+        c.motor_torque = x
+    return state
+
+
+@pytest.mark.parametrize("gains", [1.0, 1.15])
+def test_a_python_loop_reproduces_the_builtin_nn_fuzzy_exactly(short_spec, gains):
+    e = armsim.Experiment.from_toml(str(short_spec))
+    builtin = armsim.Sim(e, mode="nn_fuzzy")
+    mine = armsim.Sim(e, mode="nn_fuzzy")
+    comps = [mine.compensator(j) for j in range(len(mine.joints))]
+    assert comps[2].name == "elbow_joint" and comps[2].compensates
+    g = [[gains, 1.0 / gains]] * len(comps)
+    reach = 0.0
+    while builtin.period < builtin.steps:
+        a = builtin.step_builtin(g)
+        b = python_controller_step(mine, comps, g)
+        reach = max(reach, b["q"][2])
+        for key in ("q", "qd", "rotor_angle", "rotor_velocity", "motor_torque", "link_torque"):
+            np.testing.assert_array_equal(a[key], b[key], err_msg=f"{key} at t = {a['t']}")
+    # The elbow moved out to its 0.1 rad target and the compensators were at work.
+    assert reach > 0.09 and mine.period == builtin.steps
+    assert any(c.estimated_friction != 0.0 for c in comps)
+
+
+def test_the_builtin_steps_are_the_runs_first_repetition(short_spec):
+    """nn_fuzzy's first repetition runs at gain 1: the Sim's built-in steps give its recording
+    row by row, to the recording's eight significant digits (a relative rounding of 5e-8)."""
+    e = armsim.Experiment.from_toml(str(short_spec))
+    rec = e.run(progress=False).samples("nn_fuzzy", 1)
+    sim = armsim.Sim(e, mode="nn_fuzzy")
+    every = round((rec["t_s"][1] - rec["t_s"][0]) / sim.control_period)
+    q = []
+    for k in range(sim.steps):
+        if k % every == 0:
+            q.append(sim.observe()["q"][2])
+        sim.step_builtin()
+    np.testing.assert_allclose(q[: len(rec["t_s"])], rec["elbow_joint.q_rad"], rtol=5e-8, atol=1e-15)
+
+
+def test_bad_sim_input_is_named(short_spec):
+    e = armsim.Experiment.from_toml(str(short_spec))
+    sim = armsim.Sim(e, mode="none")
+    with pytest.raises(ValueError, match="motor_torques has 2 values"):
+        sim.step([0.0, 0.0])
+    with pytest.raises(ValueError, match=r"motor_torques\[1\] = NaN"):
+        sim.step([0.0, float("nan"), 0, 0, 0, 0])
+    with pytest.raises(ValueError, match="joint `nope`"):
+        sim.compensator("nope")
+    with pytest.raises(ValueError, match="mode = \"pid\""):
+        armsim.Sim(e, mode="pid")
+    # A torque far beyond any drive's spins the rotor away: the run stops naming the joint.
+    with pytest.raises(armsim.ArmsimError, match="blow-up at t = .* joint `shoulder_pan_joint`"):
+        for _ in range(1000):
+            sim.step([1e6, 0, 0, 0, 0, 0])
