@@ -10,23 +10,41 @@ The numbers come from the same Rust code as the ``armsim`` command line:
   the recording's columns as numpy arrays;
 - :class:`Sim` -- the experiment's arm stepped one control period at a time under the caller's
   motor torques (a controller of one's own in the loop) or the built-in law, with each joint's
-  :class:`JointCompensator` (PD, the trained network, Eq. 12) to call or replace.
+  :class:`JointCompensator` (PD, the trained network, Eq. 12) to call or replace;
+- :func:`identify` and :func:`synthesize_log` -- ``armsim identify``: a drive's friction from a
+  bench log, and a bench log from an actuator file;
+- ``Robot.snapshot`` and ``Run.snapshot`` -- images as (H, W, 3) uint8 arrays; ``Run.render`` -- an
+  MP4, as ``armsim render`` makes it; :class:`Camera` the view.
 
 Units are SI (rad, rad/s, N·m, kg·m², s). Errors armsim reports raise :class:`ArmsimError` with the
 CLI's message; bad arrays raise ``ValueError`` naming the argument.
 """
 
-from ._native import ArmsimError, Experiment, JointCompensator, Robot, Run, Sim, __version__
+from ._native import (
+    ArmsimError,
+    Camera,
+    Experiment,
+    JointCompensator,
+    Robot,
+    Run,
+    Sim,
+    __version__,
+    identify,
+    synthesize_log,
+)
 
 __all__ = [
     "ArmsimError",
+    "Camera",
     "Experiment",
     "JointCompensator",
     "Robot",
     "Run",
     "Sim",
     "__version__",
+    "identify",
     "samples_frame",
+    "synthesize_log",
 ]
 
 

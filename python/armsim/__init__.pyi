@@ -1,7 +1,7 @@
 """Type stubs of armsim (the native module armsim._native and its Python side)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -12,6 +12,25 @@ _Vector = Union[npt.NDArray[np.float64], Sequence[float]]
 
 class ArmsimError(Exception):
     """An input armsim refuses, or a run that stopped; the message is the CLI's."""
+
+class Camera:
+    """The view: an orbit around the robot by default, a look-at from ``eye`` where given."""
+
+    def __init__(
+        self,
+        *,
+        azimuth: Optional[float] = None,
+        elevation: Optional[float] = None,
+        distance: Optional[float] = None,
+        target: Optional[Sequence[float]] = None,
+        eye: Optional[Sequence[float]] = None,
+        fov: Optional[float] = None,
+    ) -> None:
+        """azimuth from +x towards +y [deg; 45], elevation [deg, -90 to 90; 25], distance eye to
+        target [m; the whole robot in view], target [m; the robot's centre], eye a look-at camera's
+        eye [m], fov the vertical field of view [deg; 40]."""
+
+_Image = npt.NDArray[np.uint8]
 
 class Robot:
     """A robot: its moving joints (the order of every vector) and its links."""
@@ -53,6 +72,17 @@ class Robot:
         self, q: _Vector, qd: _Vector, tau: _Vector, gravity: Optional[_Vector] = None
     ) -> npt.NDArray[np.float64]:
         """q̈ = M⁻¹ (τ − C q̇ − g), shape (dof,) [rad/s² or m/s²]."""
+    def snapshot(
+        self,
+        q: Optional[_Vector] = None,
+        size: Tuple[int, int] = (640, 480),
+        camera: Optional[Camera] = None,
+        shadows: bool = True,
+        grid: bool = True,
+        antialias: str = "auto",
+    ) -> _Image:
+        """The robot at q (default all 0) as (height, width, 3) uint8 sRGB, as ``armsim snapshot``
+        draws it; antialias is auto, msaa, smooth or off."""
 
 class Experiment:
     """An experiment spec, checked as ``armsim run`` checks it."""
@@ -94,6 +124,41 @@ class Run:
     def samples(self, mode: str, repetition: int = -1) -> Dict[str, npt.NDArray[np.float64]]:
         """Column name (t_s, JOINT.q_rad, ...) -> float64 array of shape (rows,); repetition is
         1-based, negative from the last."""
+    def snapshot(
+        self,
+        t: Optional[float] = None,
+        mode: str = "nn_fuzzy",
+        repetition: int = -1,
+        size: Tuple[int, int] = (640, 480),
+        camera: Optional[Camera] = None,
+        ghost: bool = True,
+        shadows: bool = True,
+        grid: bool = True,
+        antialias: str = "auto",
+    ) -> _Image:
+        """The arm at t [s from the repetition's start; default its end], the reference arm
+        translucent over it where ghost, as (height, width, 3) uint8."""
+    def render(
+        self,
+        out: Union[str, PathLike[str]],
+        mode: str = "nn_fuzzy",
+        repetition: int = -1,
+        fps: float = 30.0,
+        size: Tuple[int, int] = (1280, 720),
+        speed: float = 1.0,
+        camera: Optional[Camera] = None,
+        caption: bool = True,
+        chart: bool = True,
+        ghost: bool = True,
+        trail: bool = True,
+        shadows: bool = True,
+        grid: bool = True,
+        antialias: str = "auto",
+        encoder: str = "openh264",
+        force: bool = False,
+    ) -> Dict[str, Any]:
+        """An MP4 of the repetition, as ``armsim render`` makes it: out, frames, bytes, render_s,
+        wall_s. Ctrl-C raises KeyboardInterrupt and leaves no partial file."""
 
 class JointCompensator:
     """One joint's PD and Eq. 12 (with the settling law and the bounds) and its T_m(k)."""
@@ -142,15 +207,60 @@ class Sim:
     def steps(self) -> int: ...
     @property
     def has_feedforward(self) -> bool: ...
+    def reference(self, t: float) -> Dict[str, npt.NDArray[np.float64]]:
+        """q_ref, qd_ref, qdd_ref (shape (dof,), rad, rad/s, rad/s²) at trajectory time t [s]
+        (``observe()["t_trajectory"]``, the clock that extended holds stop)."""
     def observe(self) -> Dict[str, Any]:
-        """t, q, qd, q_ref, qd_ref, qdd_ref, gravity_torque, rotor_load, feedforward, holding,
+        """t, t_trajectory, q, qd, q_ref, qd_ref, qdd_ref, gravity_torque, rotor_load, feedforward, holding,
         sense, rotor_angle, rotor_velocity, motor_torque, friction_branch, friction_torque,
         link_torque (arrays of shape (dof,), SI units)."""
-    def step(self, motor_torques: _Vector) -> Dict[str, Any]:
-        """Applies T_m [N·m] over one period; the state at its end."""
-    def step_builtin(self, gains: Optional[Sequence[Sequence[float]]] = None) -> Dict[str, Any]:
-        """One period of the built-in controller in the Sim's mode."""
+    @property
+    def q(self) -> npt.NDArray[np.float64]:
+        """The link angles now [rad or m], shape (dof,)."""
+    @property
+    def qd(self) -> npt.NDArray[np.float64]:
+        """The link velocities now [rad/s or m/s], shape (dof,)."""
+    @property
+    def readings(self) -> List[str]:
+        """The rows of observe_into, in order (observe()'s keys; holding 1.0/0.0, sense ±1.0)."""
+    def observe_into(self, out: npt.NDArray[np.float64]) -> float:
+        """observe() written into out, float64 of shape (len(readings), dof), C-contiguous, kept
+        by the caller (no arrays made); returns t [s]."""
+    def step(self, motor_torques: _Vector, state: bool = True) -> Optional[Dict[str, Any]]:
+        """Applies T_m [N·m] over one period; the state at its end (None with state=False)."""
+    def step_builtin(
+        self, gains: Optional[Sequence[Sequence[float]]] = None, state: bool = True
+    ) -> Optional[Dict[str, Any]]:
+        """One period of the built-in controller in the Sim's mode (None with state=False)."""
     def compensator(self, joint: Union[int, str]) -> JointCompensator: ...
+
+def identify(
+    log_path: Union[str, PathLike[str]],
+    method: str = "plateaus",
+    drive: Optional[Union[str, PathLike[str]]] = None,
+    stuck_velocity: Optional[float] = None,
+    window: float = ...,
+    out: Optional[Union[str, PathLike[str]]] = None,
+    report: Optional[Union[str, PathLike[str]]] = None,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """``armsim identify LOG``: method "plateaus" or "dynamic" (needs drive; window [s]);
+    stuck_velocity [rad/s]. With out, the identified actuator file is written (as the CLI writes
+    it); with report, report.md and plots. Returns method, log, actuator_toml, actuator (a dict),
+    out, pos/neg (dry [N·m], viscous [N·m·s/rad], quadratic [N·m·s²/rad²], se, rms [N·m], ...),
+    and plateaus, velocity_limit [rad/s], stiction_torque [N·m] or window_s, min_speed."""
+
+def synthesize_log(
+    actuator: Union[str, PathLike[str]],
+    out: Union[str, PathLike[str]],
+    encoder_counts: int = 4096,
+    torque_noise: float = 0.01,
+    seed: int = 1,
+    high_speed_levels: int = 0,
+    force: bool = False,
+) -> Dict[str, Any]:
+    """``armsim identify --synthesize ACTUATOR --out OUT``: a plateau bench log of the drive; returns
+    rows, duration_s [s], out."""
 
 def samples_frame(run: Run, mode: str, repetition: int = -1) -> Any:
     """run.samples(...) as a pandas DataFrame indexed by t_s."""

@@ -76,3 +76,51 @@ def test_bad_sim_input_is_named(short_spec):
     with pytest.raises(armsim.ArmsimError, match="blow-up at t = .* joint `shoulder_pan_joint`"):
         for _ in range(1000):
             sim.step([1e6, 0, 0, 0, 0, 0])
+
+
+def test_reference_is_what_observe_reads(short_spec):
+    sim = armsim.Sim(armsim.Experiment.from_toml(str(short_spec)), mode="none")
+    moved = 0.0
+    while sim.period < sim.steps:
+        o = sim.observe()
+        if sim.period % 97 == 0:
+            r = sim.reference(o["t_trajectory"])
+            for key in ("q_ref", "qd_ref", "qdd_ref"):
+                np.testing.assert_array_equal(r[key], o[key], err_msg=f"{key} at t = {o['t']}")
+            moved = max(moved, abs(r["qd_ref"][2]))
+        sim.step_builtin()
+    assert moved > 0.01, "the reference was sampled while the elbow moved"
+    with pytest.raises(ValueError, match="t = inf"):
+        sim.reference(float("inf"))
+
+
+def test_a_step_without_its_state_changes_nothing_but_the_return(short_spec):
+    e = armsim.Experiment.from_toml(str(short_spec))
+    a, b = armsim.Sim(e, mode="nn_fuzzy"), armsim.Sim(e, mode="nn_fuzzy")
+    for k in range(300):
+        sa = a.step_builtin()
+        assert b.step_builtin(state=False) is None
+        np.testing.assert_array_equal(sa["q"], b.q)
+        np.testing.assert_array_equal(sa["qd"], b.qd)
+    torques = a.observe()["motor_torque"]
+    sa = a.step(torques)
+    assert b.step(torques, state=False) is None
+    np.testing.assert_array_equal(sa["q"], b.q)
+
+
+def test_observe_into_fills_the_callers_array_with_observes_readings(short_spec):
+    e = armsim.Experiment.from_toml(str(short_spec))
+    a, b = armsim.Sim(e, mode="nn_fuzzy"), armsim.Sim(e, mode="nn_fuzzy")
+    out = np.zeros((len(b.readings), len(b.joints)))
+    for k in range(1200):
+        o = a.observe()
+        t = b.observe_into(out)
+        assert t == o["t"]
+        for row, name in enumerate(b.readings):
+            np.testing.assert_array_equal(out[row], np.asarray(o[name], float), err_msg=f"{name} at {t}")
+        a.step_builtin(state=False)
+        b.step_builtin(state=False)
+    with pytest.raises(ValueError, match="shape"):
+        b.observe_into(np.zeros((3, 6)))
+    with pytest.raises(ValueError, match="contiguous"):
+        b.observe_into(np.zeros((len(b.joints), len(b.readings))).T)

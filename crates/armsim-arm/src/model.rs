@@ -173,6 +173,12 @@ impl ArmTrajectory {
             .unwrap_or(self.segments.len() - 1)
     }
 
+    /// Joint `j`'s reference (q_ref, q̇_ref, q̈_ref) at trajectory time `t` \[s\] (the trajectory's
+    /// clock, which extended holds stop; past the end, the last segment's).
+    pub fn reference(&self, j: usize, t: f64) -> armsim_control::Reference {
+        self.segments[self.segment_at(t)].moves[j].sample(t)
+    }
+
     /// Per joint, the sense of its first move (+ where it never moves).
     pub fn first_senses(&self, n: usize) -> Vec<Sense> {
         (0..n)

@@ -4,11 +4,11 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
-use armsim_identify::dynamic::{fit_dynamic, DEFAULT_WINDOW_S};
-use armsim_identify::fit::identify_law;
+use armsim_identify::dynamic::DEFAULT_WINDOW_S;
+use armsim_identify::fit::Identified;
+use armsim_identify::job::{check_options, identify_log, paper_drive, Found, Method};
 use armsim_identify::log::BenchLog;
-use armsim_identify::output::{actuator_toml, write_report};
-use armsim_identify::plateaus::plateaus;
+use armsim_identify::output::write_report;
 use armsim_identify::synthesize::{synthesize, Bench};
 use armsim_model::ActuatorFile;
 use armsim_output::write_atomic;
@@ -30,10 +30,7 @@ pub struct IdentifyJob<'a> {
 fn base_file(drive: Option<&Path>) -> Result<ActuatorFile> {
     Ok(match drive {
         Some(p) => ActuatorFile::load(p)?,
-        None => {
-            let text = include_str!("../../../assets/actuators/paper.toml");
-            ActuatorFile::parse(text, Path::new("assets/actuators/paper.toml (built in)"))?
-        }
+        None => paper_drive()?,
     })
 }
 
@@ -101,35 +98,52 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     }
     let base = base_file(a.drive)?;
     let log = BenchLog::read(path)?;
-    match a.method {
-        "plateaus" => by_plateaus(&a, path, &log, &base, &out)?,
-        "dynamic" => by_dynamics(&a, path, &log, &base, &out)?,
+    let method = match a.method {
+        "plateaus" => Method::Plateaus {
+            stuck_velocity: a.stuck_velocity,
+        },
+        "dynamic" => {
+            if a.drive.is_none() {
+                bail!("--method dynamic needs --drive FILE.toml: I_eq (rotor and link inertia, gear ratio) and θ̇_lim come from it");
+            }
+            Method::Dynamic { window_s: a.window }
+        }
         other => bail!("--method {other}: expected plateaus or dynamic"),
+    };
+    let id = identify_log(path, &log, &base, method, &out)?;
+    write_atomic(&out, id.actuator_toml.as_bytes(), a.force)?;
+    match &id.found {
+        Found::Plateaus { plateaus, law } => {
+            if let Some(r) = &a.report {
+                write_report(r, path, plateaus, law, a.force)?;
+            }
+            print_plateaus(&a, path, &out, plateaus.len(), law)?;
+        }
+        Found::Dynamic(fit) => println!(
+            "armsim identify --method dynamic: {} -> {}; residual RMS {:.2e} (+) and {:.2e} (−) N·m over {} and {} samples",
+            path.display(),
+            out.display(),
+            fit.pos.rms,
+            fit.neg.rms,
+            fit.pos.samples,
+            fit.neg.samples
+        ),
     }
     Ok(())
 }
 
-/// `--method plateaus`: the law per sense from the log's plateaus of constant torque.
-fn by_plateaus(
+/// What `--method plateaus` found, as the CLI prints it.
+fn print_plateaus(
     a: &IdentifyJob<'_>,
     path: &Path,
-    log: &BenchLog,
-    base: &ActuatorFile,
     out: &Path,
+    count: usize,
+    id: &Identified,
 ) -> Result<()> {
-    let p = plateaus(log, a.stuck_velocity);
-    let id = identify_law(path, &p, &base.drive.friction)?;
-    let text = actuator_toml(base, &id, path, "plateaus");
-    // The file must load as `armsim train` reads it.
-    ActuatorFile::parse(&text, out).context("the identified file does not load back")?;
-    write_atomic(out, text.as_bytes(), a.force)?;
-    if let Some(r) = &a.report {
-        write_report(r, path, &p, &id, a.force)?;
-    }
     let f = armsim_actuator::FrictionModel::new(id.params)?;
     println!(
         "armsim identify: {} plateaus of {} -> {}{}",
-        p.len(),
+        count,
         path.display(),
         out.display(),
         a.report
@@ -147,50 +161,6 @@ fn by_plateaus(
         "  θ̇_lim = {:.5} rad/s, f_s* = {:.5} N·m",
         f.velocity_limit(),
         f.stiction_torque()
-    );
-    Ok(())
-}
-
-/// `--method dynamic`: the law per sense from any excitation, `T_at = T_m − I_eq θ̈_r`.
-fn by_dynamics(
-    a: &IdentifyJob<'_>,
-    path: &Path,
-    log: &BenchLog,
-    base: &ActuatorFile,
-    out: &Path,
-) -> Result<()> {
-    if a.drive.is_none() {
-        bail!("--method dynamic needs --drive FILE.toml: I_eq (rotor and link inertia, gear ratio) and θ̇_lim come from it");
-    }
-    let fit = fit_dynamic(log, &base.drive, a.window, path)?;
-    let mut file = base.clone();
-    let fr = &mut file.drive.friction;
-    [fr.dry_pos, fr.viscous_pos, fr.quadratic_pos] = fit.pos.coefficients;
-    [fr.dry_neg, fr.viscous_neg, fr.quadratic_neg] = fit.neg.coefficients;
-    fr.scale = 1.0;
-    fr.validate("drive.friction.").map_err(|e| {
-        anyhow::anyhow!(
-            "{}: the identified friction is not a valid law: {e}",
-            path.display()
-        )
-    })?;
-    let mut text = format!(
-        "# Identified by `armsim identify --method dynamic` from {} (T_at = T_m − I_eq θ̈_r, θ̈_r by a least-squares slope over {:.3} s, samples faster than {:.4} rad/s).\n# Coefficients ± standard error (samples taken as independent): + f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}; − f {:.6} ± {:.1e}, f_v {:.6} ± {:.1e}, c {:.6} ± {:.1e}. θ̇_lim and f_s*'s ratio are the --drive file's.\n",
-        path.display(), fit.window_s, fit.min_speed,
-        fit.pos.coefficients[0], fit.pos.se[0], fit.pos.coefficients[1], fit.pos.se[1], fit.pos.coefficients[2], fit.pos.se[2],
-        fit.neg.coefficients[0], fit.neg.se[0], fit.neg.coefficients[1], fit.neg.se[1], fit.neg.coefficients[2], fit.neg.se[2],
-    );
-    text.push_str(&toml::to_string_pretty(&file)?);
-    ActuatorFile::parse(&text, out).context("the identified file does not load back")?;
-    write_atomic(out, text.as_bytes(), a.force)?;
-    println!(
-        "armsim identify --method dynamic: {} -> {}; residual RMS {:.2e} (+) and {:.2e} (−) N·m over {} and {} samples",
-        path.display(),
-        out.display(),
-        fit.pos.rms,
-        fit.neg.rms,
-        fit.pos.samples,
-        fit.neg.samples
     );
     Ok(())
 }
@@ -262,19 +232,20 @@ pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
         high_speed_levels,
         force,
     } = a;
-    if !(torque_noise.is_finite() && (0.0..=1.0).contains(&torque_noise)) {
-        bail!("--torque-noise {torque_noise}: expected a fraction from 0 to 1");
-    }
-    if encoder_counts == 0 {
-        bail!("--encoder-counts 0: expected at least 1 count per revolution");
-    }
-    if !(window.is_finite() && window > 0.0 && window <= 3600.0) {
-        bail!("--window {window}: expected a positive time of at most 3600 s");
-    }
-    if let Some(v) = stuck_velocity {
-        if !(v.is_finite() && v > 0.0 && v <= 1e3) {
-            bail!("--stuck-velocity {v}: expected a positive speed of at most 1000 rad/s");
-        }
+    let bench = armsim_identify::synthesize::Bench {
+        encoder_counts,
+        torque_noise,
+        seed,
+        high_speed_levels,
+        ..Default::default()
+    };
+    if let Err(b) = check_options(window, stuck_velocity, &bench) {
+        bail!(
+            "--{} {}: expected {}",
+            b.option.replace('_', "-"),
+            b.value,
+            b.expected
+        );
     }
     identify(IdentifyJob {
         log: log.as_deref(),
@@ -285,13 +256,7 @@ pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
         stuck_velocity,
         window,
         synthesize: synthesize.as_deref(),
-        bench: armsim_identify::synthesize::Bench {
-            encoder_counts,
-            torque_noise,
-            seed,
-            high_speed_levels,
-            ..Default::default()
-        },
+        bench,
         force,
     })
 }

@@ -5,7 +5,8 @@
 //! test's build lock). pytest's summary line is written to `target/python-tests.txt`, which
 //! `.ci/run` prints.
 //!
-//! It needs CPython ≥ 3.9 with venv and pip, and PyPI (maturin, numpy, pytest). Where one is
+//! It needs CPython ≥ 3.9 with venv and pip, and PyPI (maturin, numpy, pytest, and Pinocchio's
+//! `pin` and matplotlib, which the suite compares with and plots with). Where one is
 //! missing it says so and passes, except under CI (`CI` set), where it fails.
 
 use std::path::{Path, PathBuf};
@@ -67,7 +68,9 @@ fn the_python_package_installs_and_its_tests_pass() {
             what,
         )
     };
-    if need(pip(&["numpy", "pytest"], "pip install numpy pytest")).is_none() {
+    // Pinocchio (PyPI `pin`) for test_pinocchio.py, matplotlib for the example in examples/.
+    let extras = ["numpy", "pytest", "pin", "matplotlib"];
+    if need(pip(&extras, "pip install numpy pytest pin matplotlib")).is_none() {
         return;
     }
     // The README's install command.
@@ -85,7 +88,9 @@ fn the_python_package_installs_and_its_tests_pass() {
                 "python/tests",
             ])
             .current_dir(root())
-            .env("ARMSIM_BIN", env!("CARGO_BIN_EXE_armsim")),
+            .env("ARMSIM_BIN", env!("CARGO_BIN_EXE_armsim"))
+            .env("ARMSIM_REQUIRE_PINOCCHIO", "1")
+            .env("MPLBACKEND", "Agg"),
         "pytest python/tests",
     )
     .unwrap_or_else(|e| panic!("{e}"));

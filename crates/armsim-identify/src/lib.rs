@@ -9,11 +9,13 @@
 //! - [`dynamic`]: Eq. 2 on any excitation, `T_at = T_m − I_eq θ̈_r`.
 //! - [`synthesize`]: a plateau log from the simulator, with an encoder and torque noise.
 //! - [`output`]: the identified actuator file and the report.
+//! - [`job`]: one identification as the CLI and Python run it (options, method, load-back check).
 //!
 //! It is **not** a general system-identification toolbox: it fits the one law armsim simulates.
 
 pub mod dynamic;
 pub mod fit;
+pub mod job;
 pub mod log;
 pub mod output;
 pub mod plateaus;
@@ -53,6 +55,12 @@ pub enum IdentifyError {
         path: PathBuf,
         /// The validation's message.
         message: String,
+    },
+    /// The identified actuator file does not load back as `armsim train` reads it.
+    #[error("the identified file does not load back: {source}")]
+    LoadBack {
+        /// Why it does not.
+        source: Box<armsim_model::ActuatorFileError>,
     },
     /// An output could not be written.
     #[error(transparent)]

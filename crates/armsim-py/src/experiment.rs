@@ -3,8 +3,7 @@
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 use armsim_arm::engine::EngineKind;
 use armsim_arm::experiment::{run_experiment_to, summarize};
@@ -18,7 +17,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::armsim_error;
+use crate::{armsim_error, interruptible};
 
 /// An experiment spec, parsed and checked as `armsim run` checks it.
 #[pyclass(module = "armsim._native", frozen)]
@@ -129,45 +128,14 @@ impl Experiment {
             pool = pool.num_threads(n);
         }
         let pool = pool.build().map_err(armsim_error)?;
-        let cancel = AtomicBool::new(false);
         let source = self.source.clone();
-        let (tx, rx) = mpsc::channel();
-        let mut interrupt = None;
-        let outcome = std::thread::scope(|scope| {
-            let (spec, cancel, pool) = (&spec, &cancel, &pool);
-            scope.spawn(move || {
-                let r = pool.install(|| execute(spec, &source, out, force, cancel, progress));
-                let _ = tx.send(r);
-            });
-            let mut rx = rx;
-            loop {
-                let (back, got) = py.detach(move || {
-                    let got = rx.recv_timeout(Duration::from_millis(100));
-                    (rx, got)
-                });
-                rx = back;
-                match got {
-                    Ok(r) => break r,
-                    Err(mpsc::RecvTimeoutError::Timeout) => {
-                        if let Err(e) = py.check_signals() {
-                            cancel.store(true, Ordering::Relaxed);
-                            interrupt.get_or_insert(e);
-                        }
-                    }
-                    Err(mpsc::RecvTimeoutError::Disconnected) => {
-                        break Err("the run's thread ended without a result".to_string())
-                    }
-                }
-            }
+        let outcome = interruptible(py, |cancel| {
+            pool.install(|| execute(&spec, &source, out, force, cancel, progress))
         });
         if progress {
             eprintln!();
         }
-        match (outcome, interrupt) {
-            (_, Some(e)) => Err(e),
-            (Ok(run), None) => Ok(run),
-            (Err(message), None) => Err(armsim_error(message)),
-        }
+        outcome
     }
 
     fn __repr__(&self) -> String {
@@ -272,6 +240,8 @@ fn execute(
         modes: spec.modes.iter().map(|m| m.name().to_string()).collect(),
         repetitions: runs.iter().map(|r| r.repetitions.len()).collect(),
         complete: summary.complete,
+        model: arm.model.clone(),
+        dead_band_deg: spec.fuzzy_dead_band_deg,
         _scratch: scratch,
     })
 }
@@ -285,7 +255,40 @@ pub struct Run {
     modes: Vec<String>,
     repetitions: Vec<usize>,
     complete: bool,
+    /// The run's robot (for snapshots and videos).
+    pub(crate) model: armsim_model::RobotModel,
+    /// The fuzzy dead band \[deg\] (the error chart's band).
+    pub(crate) dead_band_deg: f64,
     _scratch: Option<Scratch>,
+}
+
+impl Run {
+    /// The recording of `mode`'s repetition (1-based, negative from the last), or why not.
+    pub(crate) fn recording_path(&self, mode: &str, repetition: isize) -> PyResult<PathBuf> {
+        let Some(root) = &self.csv_root else {
+            return Err(armsim_error(
+                "this run kept no samples: its spec has `outputs.csv = false`",
+            ));
+        };
+        let Some(m) = self.modes.iter().position(|x| x == mode) else {
+            return Err(PyValueError::new_err(format!(
+                "mode {mode:?}: expected one of the run's modes {:?}",
+                self.modes
+            )));
+        };
+        let n = self.repetitions[m] as isize;
+        let rep = if repetition < 0 {
+            n + 1 + repetition
+        } else {
+            repetition
+        };
+        if !(1..=n).contains(&rep) {
+            return Err(PyValueError::new_err(format!(
+                "repetition {repetition}: {mode} ran {n} repetitions (1 to {n}, or -1 for the last)"
+            )));
+        }
+        Ok(root.join(mode).join(format!("rep{rep:02}.csv")))
+    }
 }
 
 #[pymethods]
@@ -326,29 +329,7 @@ impl Run {
         mode: &str,
         repetition: isize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let Some(root) = &self.csv_root else {
-            return Err(armsim_error(
-                "this run kept no samples: its spec has `outputs.csv = false`",
-            ));
-        };
-        let Some(m) = self.modes.iter().position(|x| x == mode) else {
-            return Err(PyValueError::new_err(format!(
-                "mode {mode:?}: expected one of the run's modes {:?}",
-                self.modes
-            )));
-        };
-        let n = self.repetitions[m] as isize;
-        let rep = if repetition < 0 {
-            n + 1 + repetition
-        } else {
-            repetition
-        };
-        if !(1..=n).contains(&rep) {
-            return Err(PyValueError::new_err(format!(
-                "repetition {repetition}: {mode} ran {n} repetitions (1 to {n}, or -1 for the last)"
-            )));
-        }
-        let path = root.join(mode).join(format!("rep{rep:02}.csv"));
+        let path = self.recording_path(mode, repetition)?;
         let columns = read_recording(&path).map_err(armsim_error)?;
         let d = PyDict::new(py);
         for (name, values) in columns {

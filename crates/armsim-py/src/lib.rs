@@ -9,10 +9,20 @@
 //! It is **not** a second implementation of anything: every number comes from the workspace's
 //! crates. The package's Python side (python/armsim/__init__.py) adds the stubs and conveniences.
 
+// Python functions take their options as keyword arguments, as numpy and mujoco do: a Rust
+// function per Python signature has one parameter per keyword.
+#![allow(clippy::too_many_arguments)]
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::time::Duration;
+
 use pyo3::prelude::*;
 
 mod arrays;
 mod experiment;
+mod identify;
+mod render;
 mod robot;
 mod sim;
 
@@ -26,6 +36,50 @@ pyo3::create_exception!(
 /// `ArmsimError` with `error`'s message.
 pub(crate) fn armsim_error(error: impl std::fmt::Display) -> PyErr {
     ArmsimError::new_err(error.to_string())
+}
+
+/// Runs `work` on a thread of its own while this one waits with the GIL released, looking for
+/// Ctrl-C every 100 ms. A Ctrl-C sets the flag `work` is given (it stops at its next check and
+/// returns) and is raised as KeyboardInterrupt once `work` has returned; `work`'s own error is
+/// raised as ArmsimError.
+pub(crate) fn interruptible<T: Send>(
+    py: Python<'_>,
+    work: impl FnOnce(&AtomicBool) -> Result<T, String> + Send,
+) -> PyResult<T> {
+    let cancel = AtomicBool::new(false);
+    let (tx, rx) = mpsc::channel();
+    let mut interrupt = None;
+    let outcome = std::thread::scope(|scope| {
+        let cancel = &cancel;
+        scope.spawn(move || {
+            let _ = tx.send(work(cancel));
+        });
+        let mut rx = rx;
+        loop {
+            let (back, got) = py.detach(move || {
+                let got = rx.recv_timeout(Duration::from_millis(100));
+                (rx, got)
+            });
+            rx = back;
+            match got {
+                Ok(r) => break r,
+                Err(mpsc::RecvTimeoutError::Timeout) => {
+                    if let Err(e) = py.check_signals() {
+                        cancel.store(true, Ordering::Relaxed);
+                        interrupt.get_or_insert(e);
+                    }
+                }
+                Err(mpsc::RecvTimeoutError::Disconnected) => {
+                    break Err("the work's thread ended without a result".to_string())
+                }
+            }
+        }
+    });
+    match (outcome, interrupt) {
+        (_, Some(e)) => Err(e),
+        (Ok(v), None) => Ok(v),
+        (Err(message), None) => Err(armsim_error(message)),
+    }
 }
 
 /// Panics inside Rust, for the test that a panic becomes a Python exception.
@@ -43,8 +97,11 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<robot::Robot>()?;
     m.add_class::<experiment::Experiment>()?;
     m.add_class::<experiment::Run>()?;
+    m.add_class::<render::Camera>()?;
     m.add_class::<sim::Sim>()?;
     m.add_class::<sim::JointCompensator>()?;
+    m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(identify::synthesize_log, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     Ok(())
 }

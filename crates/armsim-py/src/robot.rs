@@ -20,7 +20,7 @@ use crate::arrays::{matrix, vector};
 /// A robot: its model (joints in the order of every vector) and its multibody.
 #[pyclass(module = "armsim._native", frozen)]
 pub struct Robot {
-    model: RobotModel,
+    pub(crate) model: RobotModel,
     multibody: Multibody,
 }
 
@@ -38,7 +38,7 @@ impl Robot {
         )
     }
 
-    fn q(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
+    pub(crate) fn q(&self, obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Vec<f64>> {
         vector(obj, name, self.dof(), &self.joint_list())
     }
 

@@ -3,7 +3,6 @@
 //! `armsim.JointCompensator`, one joint's PD and Eq. 12 with its trained network, to call from
 //! Python or to replace.
 
-use armsim_actuator::Sense;
 use armsim_arm::engine::{EngineKind, LinkEngine};
 use armsim_arm::model::ArmModel;
 use armsim_arm::setup::{check_engine, default_cache_dir, engine_factory, prepare, train_networks};
@@ -13,7 +12,7 @@ use armsim_control::{
     CompensationMode, Compensator, FrictionEstimator, FrictionNet, NetworkInput, PdGains,
     ReferencePhase, TorqueBounds,
 };
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArray2, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -47,7 +46,58 @@ fn mode_of(name: &str) -> PyResult<CompensationMode> {
     })
 }
 
+/// The rows of `Sim.observe_into`, in order: what [`Sim::reading`] gives.
+const READINGS: [&str; 16] = [
+    "q",
+    "qd",
+    "q_ref",
+    "qd_ref",
+    "qdd_ref",
+    "gravity_torque",
+    "rotor_load",
+    "feedforward",
+    "holding",
+    "sense",
+    "rotor_angle",
+    "rotor_velocity",
+    "motor_torque",
+    "friction_branch",
+    "friction_torque",
+    "link_torque",
+];
+
 impl Sim {
+    /// Reading `row` of [`READINGS`] for joint `j`, from the last sensing (holding 1/0, sense ±1,
+    /// the friction branch's code).
+    fn reading(&self, row: usize, j: usize) -> f64 {
+        let s = &self.state;
+        let r = s.references()[j];
+        let rotor = s.rotors[j];
+        match row {
+            0 => s.link_angles()[j],
+            1 => s.link_velocities()[j],
+            2 => r.position,
+            3 => r.velocity,
+            4 => r.acceleration,
+            5 => s.gravity_torques()[j],
+            6 => s.gravity_torques()[j] / self.arm.joints[j].gear_ratio(),
+            7 => feedforward(&self.arm, s, j).unwrap_or(0.0),
+            8 => f64::from(u8::from(s.holding[j])),
+            9 => s.sense[j].signum(),
+            10 => rotor.angle,
+            11 => rotor.velocity,
+            12 => s.compensators[j].motor_torque,
+            13 => f64::from(s.friction[j].branch.code()),
+            14 => s.friction[j].torque,
+            _ => {
+                let (q, qd) = (self.engine.q(), self.engine.qd());
+                self.arm.joints[j]
+                    .elastic
+                    .link_torque(rotor.angle, rotor.velocity, q[j], qd[j])
+            }
+        }
+    }
+
     fn array<'py>(&self, py: Python<'py>, f: impl Fn(usize) -> f64) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_vec(py, (0..self.arm.joints.len()).map(f).collect())
     }
@@ -60,30 +110,13 @@ impl Sim {
         d: &Bound<'py, PyDict>,
         applied: Option<&[f64]>,
     ) -> PyResult<()> {
-        let (q, qd) = (self.engine.q(), self.engine.qd());
-        let s = &self.state;
-        d.set_item("rotor_angle", self.array(py, |j| s.rotors[j].angle))?;
-        d.set_item("rotor_velocity", self.array(py, |j| s.rotors[j].velocity))?;
-        d.set_item(
-            "motor_torque",
-            self.array(py, |j| {
-                applied.map_or(s.compensators[j].motor_torque, |a| a[j])
-            }),
-        )?;
-        d.set_item(
-            "friction_branch",
-            self.array(py, |j| f64::from(s.friction[j].branch.code())),
-        )?;
-        d.set_item("friction_torque", self.array(py, |j| s.friction[j].torque))?;
-        d.set_item(
-            "link_torque",
-            self.array(py, |j| {
-                let r = s.rotors[j];
-                self.arm.joints[j]
-                    .elastic
-                    .link_torque(r.angle, r.velocity, q[j], qd[j])
-            }),
-        )?;
+        for (row, name) in READINGS.iter().enumerate().skip(10) {
+            let value = match (row, applied) {
+                (12, Some(a)) => PyArray1::from_slice(py, a),
+                _ => self.array(py, |j| self.reading(row, j)),
+            };
+            d.set_item(*name, value)?;
+        }
         Ok(())
     }
 
@@ -133,6 +166,18 @@ impl Sim {
         })
     }
 
+    /// The link angles now \[rad or m\], shape (dof,).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.engine.q())
+    }
+
+    /// The link velocities now \[rad/s or m/s\], shape (dof,).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
+        PyArray1::from_slice(py, self.engine.qd())
+    }
+
     /// The moving joints' names, in the order of every array.
     #[getter]
     fn joints(&self) -> Vec<String> {
@@ -157,13 +202,34 @@ impl Sim {
         self.arm.control_steps()
     }
 
+    /// The trajectory's reference at trajectory time `t` \[s\]: `q_ref`, `qd_ref`, `qdd_ref`
+    /// (rad, rad/s, rad/s², shape (dof,)). The trajectory's clock is `observe()["t_trajectory"]`:
+    /// the Sim's time less what extended holds have added (the settling law's longer holds).
+    fn reference<'py>(&self, py: Python<'py>, t: f64) -> PyResult<Bound<'py, PyDict>> {
+        if !t.is_finite() {
+            return Err(PyValueError::new_err(format!(
+                "t = {t}: expected a finite time in seconds"
+            )));
+        }
+        let traj = &self.arm.trajectory;
+        let r: Vec<_> = (0..self.arm.joints.len())
+            .map(|j| traj.reference(j, t))
+            .collect();
+        let d = PyDict::new(py);
+        d.set_item("q_ref", self.array(py, |j| r[j].position))?;
+        d.set_item("qd_ref", self.array(py, |j| r[j].velocity))?;
+        d.set_item("qdd_ref", self.array(py, |j| r[j].acceleration))?;
+        Ok(d)
+    }
+
     /// Whether the built-in controller adds a feed-forward to PD (`observe()["feedforward"]`).
     #[getter]
     fn has_feedforward(&self) -> bool {
         self.arm.settings.inverse_dynamics || self.arm.settings.gravity_feedforward
     }
 
-    /// What a controller reads at the start of the period: `t` \[s\], `q`, `qd`, `q_ref`,
+    /// What a controller reads at the start of the period: `t` \[s\], `t_trajectory` (the
+    /// trajectory's clock \[s\], which extended holds stop), `q`, `qd`, `q_ref`,
     /// `qd_ref`, `qdd_ref` (rad, rad/s, rad/s²), `gravity_torque` g(q) (N·m, link side),
     /// `rotor_load` g/n and `feedforward` (N·m, rotor side; 0 where `has_feedforward` is false),
     /// `holding` (the reference holds still), `sense` (+1/−1, the move's), and the drive state
@@ -171,48 +237,71 @@ impl Sim {
     /// 0 sliding 1 slip 2 stick 3 final stick, `friction_torque`, `link_torque` τ_s).
     fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         observe(&self.arm, &mut self.state, self.engine.as_ref());
-        let s = &self.state;
         let n = self.arm.joints.len();
-        let r = s.references();
         let d = PyDict::new(py);
-        d.set_item("t", s.time(&self.arm))?;
-        d.set_item("q", PyArray1::from_slice(py, s.link_angles()))?;
-        d.set_item("qd", PyArray1::from_slice(py, s.link_velocities()))?;
-        d.set_item("q_ref", self.array(py, |j| r[j].position))?;
-        d.set_item("qd_ref", self.array(py, |j| r[j].velocity))?;
-        d.set_item("qdd_ref", self.array(py, |j| r[j].acceleration))?;
-        d.set_item(
-            "gravity_torque",
-            PyArray1::from_slice(py, s.gravity_torques()),
-        )?;
-        d.set_item(
-            "rotor_load",
-            self.array(py, |j| {
-                s.gravity_torques()[j] / self.arm.joints[j].gear_ratio()
-            }),
-        )?;
-        d.set_item(
-            "feedforward",
-            self.array(py, |j| feedforward(&self.arm, s, j).unwrap_or(0.0)),
-        )?;
-        d.set_item("holding", s.holding.clone())?;
-        let senses: Vec<i8> = (0..n)
-            .map(|j| if s.sense[j] == Sense::Pos { 1 } else { -1 })
-            .collect();
+        d.set_item("t", self.state.time(&self.arm))?;
+        d.set_item("t_trajectory", self.state.trajectory_time(&self.arm))?;
+        for (row, name) in READINGS.iter().enumerate().take(8) {
+            d.set_item(*name, self.array(py, |j| self.reading(row, j)))?;
+        }
+        d.set_item("holding", self.state.holding.clone())?;
+        let senses: Vec<i8> = (0..n).map(|j| self.reading(9, j) as i8).collect();
         d.set_item("sense", senses)?;
         self.drive_state(py, &d, None)?;
         Ok(d)
     }
 
+    /// The names of `observe_into`'s rows, in order (as `observe()`'s keys; holding is 1.0/0.0 and
+    /// sense ±1.0 there).
+    #[getter]
+    fn readings(&self) -> Vec<&'static str> {
+        READINGS.to_vec()
+    }
+
+    /// `observe()` into `out`, a float64 array of shape (len(readings), dof) that the caller keeps
+    /// (C-contiguous, written in place: no arrays made, as `mujoco.MjData`'s fields are read),
+    /// rows in the order of `readings`; returns the time \[s\].
+    fn observe_into(&mut self, out: &Bound<'_, PyArray2<f64>>) -> PyResult<f64> {
+        let n = self.arm.joints.len();
+        if !out.is_c_contiguous() {
+            return Err(PyValueError::new_err(
+                "out: expected a C-contiguous array (numpy.zeros((rows, dof)))",
+            ));
+        }
+        let mut view = out.try_readwrite().map_err(|e| {
+            PyValueError::new_err(format!("out: expected a writable float64 array: {e}"))
+        })?;
+        let shape = view.as_array().shape().to_vec();
+        if shape != [READINGS.len(), n] {
+            return Err(PyValueError::new_err(format!(
+                "out has shape {shape:?}: expected ({}, {n}), a row per reading and a column per joint",
+                READINGS.len()
+            )));
+        }
+        let flat = view.as_slice_mut().map_err(|_| {
+            PyValueError::new_err("out: expected a C-contiguous array (numpy.zeros((rows, dof)))")
+        })?;
+        observe(&self.arm, &mut self.state, self.engine.as_ref());
+        for row in 0..READINGS.len() {
+            for j in 0..n {
+                flat[row * n + j] = self.reading(row, j);
+            }
+        }
+        Ok(self.state.time(&self.arm))
+    }
+
     /// One control period under `motor_torques` T_m (N·m, rotor side, one per joint; an ideal
     /// joint's is ignored), applied over the whole period; returns the state at its end (`t`,
     /// `q`, `qd` and the drive state, `motor_torque` the torques applied). A blow-up raises ArmsimError with the time, the joint and
-    /// the quantity.
+    /// the quantity. With `state=False` it returns None (as `mujoco.mj_step` does), saving the
+    /// arrays' cost where the caller reads only what it needs (`observe()`, `q`, `qd`).
+    #[pyo3(signature = (motor_torques, state = true))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         motor_torques: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+        state: bool,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let n = self.arm.joints.len();
         let tm = vector(
             motor_torques,
@@ -222,21 +311,26 @@ impl Sim {
         )?;
         step_with_motor_torques(&self.arm, &mut self.state, self.engine.as_mut(), &tm)
             .map_err(armsim_error)?;
+        if !state {
+            return Ok(None);
+        }
         // An ideal joint's servo torque, not the caller's number, is what it applied.
         let applied: Vec<f64> = (0..n)
             .map(|j| self.state.compensators[j].motor_torque)
             .collect();
-        self.after_step(py, &applied)
+        self.after_step(py, &applied).map(Some)
     }
 
     /// One control period of the built-in controller in the Sim's mode (PD, the feed-forward and
-    /// Eq. 12 with the settling law), with `gains` \[[g+, g−] per joint\] on the network (default 1).
-    #[pyo3(signature = (gains = None))]
+    /// Eq. 12 with the settling law), with `gains` \[[g+, g−] per joint\] on the network (default 1);
+    /// None with `state=False`.
+    #[pyo3(signature = (gains = None, state = true))]
     fn step_builtin<'py>(
         &mut self,
         py: Python<'py>,
         gains: Option<Vec<[f64; 2]>>,
-    ) -> PyResult<Bound<'py, PyDict>> {
+        state: bool,
+    ) -> PyResult<Option<Bound<'py, PyDict>>> {
         let n = self.arm.joints.len();
         let gains = gains.unwrap_or_else(|| vec![[1.0; 2]; n]);
         if gains.len() != n || gains.iter().flatten().any(|g| !g.is_finite()) {
@@ -258,7 +352,10 @@ impl Sim {
             &gains,
         )
         .map_err(armsim_error)?;
-        self.after_step(py, &applied)
+        if !state {
+            return Ok(None);
+        }
+        self.after_step(py, &applied).map(Some)
     }
 
     /// Joint `joint`'s built-in controller (a name or an index) as the Sim's mode sets it up,
