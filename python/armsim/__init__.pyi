@@ -191,12 +191,49 @@ class JointCompensator:
     ) -> float:
         """T_m(k+1) [N·m] from T_c(k), θ̇_r(k), g/n and whether the reference holds."""
 
+class FuzzyGain:
+    """One joint's fuzzy gain in one sense (Tables I-II, Eqs. 9-11) behind the run's guards."""
+
+    @property
+    def gain(self) -> float: ...
+    @property
+    def status(self) -> str:
+        """initial, adapting, in_dead_band, saturated, not_improving, at_bound, unsettled,
+        hunting or approaching."""
+    @property
+    def rule(self) -> str:
+        """"paper" (learns from settled windows only) or "evidence" (every window)."""
+    @property
+    def table(self) -> Tuple[List[float], List[float]]:
+        """Breakpoints e1..e5 [deg] and factors w1..w5."""
+    def factor(self, error_deg: float, move_sign: float) -> float: ...
+    def update(
+        self,
+        error_deg: float,
+        move_sign: float,
+        settled: bool = True,
+        saturated: bool = False,
+        hunting: bool = False,
+        swing_deg: float = 0.0,
+    ) -> float:
+        """One evaluation at the end of a hold from its e_ss [deg]; the new gain."""
+
 class Sim:
     """The experiment's arm at home, stepped one control period at a time."""
 
     def __init__(
         self, experiment: Experiment, mode: str = "nn_fuzzy", engine: Optional[str] = None
     ) -> None: ...
+    @staticmethod
+    def from_robot(
+        robot: Union[str, PathLike[str]],
+        actuators: Optional[Union[str, PathLike[str]]] = None,
+        mode: str = "nn_fuzzy",
+        engine: Optional[str] = None,
+        duration: float = 10.0,
+        package_paths: Optional[Mapping[str, Union[str, PathLike[str]]]] = None,
+    ) -> "Sim":
+        """A robot folder or URDF with its drives, at home, holding still for duration [s]."""
     @property
     def joints(self) -> List[str]: ...
     @property
@@ -233,6 +270,8 @@ class Sim:
     ) -> Optional[Dict[str, Any]]:
         """One period of the built-in controller in the Sim's mode (None with state=False)."""
     def compensator(self, joint: Union[int, str]) -> JointCompensator: ...
+    def fuzzy_gain(self) -> FuzzyGain:
+        """A gain at 1 with the experiment's table, rule and hunting step."""
 
 def identify(
     log_path: Union[str, PathLike[str]],

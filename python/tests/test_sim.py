@@ -124,3 +124,44 @@ def test_observe_into_fills_the_callers_array_with_observes_readings(short_spec)
         b.observe_into(np.zeros((3, 6)))
     with pytest.raises(ValueError, match="contiguous"):
         b.observe_into(np.zeros((len(b.joints), len(b.readings))).T)
+
+
+def test_the_fuzzy_gain_follows_tables_one_and_two(short_spec):
+    """Closed forms from Tables I-II: |e| = 0.4° is half S (peak 0.3°, output w1 = 1.05) and half M
+    (peak 0.5°, w2 = 1.10), so ŵ = (1.05 + 1.10) / 2 = 1.075; passing the reference mirrors each
+    output to 2 − w (Eq. 9): 0.925. Rounding: two products and a sum, within 1e-15."""
+    sim = armsim.Sim(armsim.Experiment.from_toml(str(short_spec)), mode="none")
+    g = sim.fuzzy_gain()
+    assert g.gain == 1.0 and g.status == "initial"
+    assert g.table == ([0.05, 0.3, 0.5, 0.7, 1.0], [1.05, 1.10, 1.15, 1.20, 1.25])
+    assert g.factor(0.4, 1.0) == pytest.approx(1.075, abs=1e-15)
+    assert g.factor(-0.4, 1.0) == pytest.approx(0.925, abs=1e-15)
+    assert g.update(0.4, 1.0) == pytest.approx(1.075, abs=1e-15) and g.status == "adapting"
+    assert g.update(0.01, 1.0) == pytest.approx(1.075, abs=1e-15) and g.status == "in_dead_band"
+    # An unsettled window: the paper's rule keeps the gain; the evidence rule (the arm's default)
+    # judges the approaching window by the paper's table on its error.
+    if g.rule == "paper":
+        assert g.update(0.8, 1.0, settled=False) == pytest.approx(1.075, abs=1e-15)
+        assert g.status == "unsettled"
+    else:
+        assert g.rule == "evidence"
+        assert g.update(0.8, 1.0, settled=False) == pytest.approx(1.075 * g.factor(0.8, 1.0), abs=1e-15)
+        assert g.status == "approaching"
+    with pytest.raises(ValueError, match="move_sign"):
+        g.update(0.4, 0.5)
+
+
+def test_a_sim_from_a_robot_holds_at_home(root):
+    sim = armsim.Sim.from_robot(root / "robots/ur5", mode="none", duration=0.5)
+    assert sim.steps == 500 and len(sim.joints) == 6
+    o = sim.observe()
+    np.testing.assert_array_equal(o["qd_ref"], np.zeros(6))
+    start = o["q"].copy()
+    while sim.period < sim.steps:
+        sim.step_builtin(state=False)
+    # PD alone holds the arm where it started, in static equilibrium, to well under a degree.
+    assert np.degrees(np.abs(sim.q - start)).max() < 0.5
+    with pytest.raises(ValueError, match="duration"):
+        armsim.Sim.from_robot(root / "robots/ur5", duration=0.0)
+    with pytest.raises(armsim.ArmsimError, match="nowhere"):
+        armsim.Sim.from_robot(root / "robots/nowhere")

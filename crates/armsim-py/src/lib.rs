@@ -21,6 +21,7 @@ use pyo3::prelude::*;
 
 mod arrays;
 mod experiment;
+mod fuzzy;
 mod identify;
 mod render;
 mod robot;
@@ -98,6 +99,7 @@ fn native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<experiment::Experiment>()?;
     m.add_class::<experiment::Run>()?;
     m.add_class::<render::Camera>()?;
+    m.add_class::<fuzzy::FuzzyGain>()?;
     m.add_class::<sim::Sim>()?;
     m.add_class::<sim::JointCompensator>()?;
     m.add_function(wrap_pyfunction!(identify::identify, m)?)?;

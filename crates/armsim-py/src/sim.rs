@@ -3,9 +3,13 @@
 //! `armsim.JointCompensator`, one joint's PD and Eq. 12 with its trained network, to call from
 //! Python or to replace.
 
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
 use armsim_arm::engine::{EngineKind, LinkEngine};
 use armsim_arm::model::ArmModel;
 use armsim_arm::setup::{check_engine, default_cache_dir, engine_factory, prepare, train_networks};
+use armsim_arm::spec::{ExperimentSpec, Motion, Segment};
 use armsim_arm::state::ArmState;
 use armsim_arm::step::{feedforward, observe, step, step_with_motor_torques};
 use armsim_control::{
@@ -176,6 +180,48 @@ impl Sim {
     #[getter]
     fn qd<'py>(&self, py: Python<'py>) -> Bound<'py, PyArray1<f64>> {
         PyArray1::from_slice(py, self.engine.qd())
+    }
+
+    /// A robot (a robot folder, or a URDF) with its drives (`actuators`, an actuators.toml;
+    /// default: the folder's, else the paper's drive on every joint), at home and holding still
+    /// for `duration` \[s\] (at least a control period and the steady-state window), the rest of
+    /// the spec at its defaults (docs/reference/spec.md): the arm without an experiment, for a
+    /// controller that brings its own references. Relative paths are from the current directory.
+    #[staticmethod]
+    #[pyo3(signature = (robot, actuators = None, mode = "nn_fuzzy", engine = None, duration = 10.0, package_paths = None))]
+    fn from_robot(
+        robot: PathBuf,
+        actuators: Option<PathBuf>,
+        mode: &str,
+        engine: Option<&str>,
+        duration: f64,
+        package_paths: Option<BTreeMap<String, PathBuf>>,
+    ) -> PyResult<Self> {
+        let mut spec = ExperimentSpec {
+            robot,
+            actuators,
+            package_paths: package_paths.unwrap_or_default(),
+            modes: vec![mode_of(mode)?],
+            ..Default::default()
+        };
+        // One control period of "motion" to nowhere, then the hold: e_ss is measured over its end.
+        let (dt, window) = (spec.control_period, spec.steady_state_window);
+        if !(duration.is_finite() && duration >= dt + window && duration <= 86400.0) {
+            return Err(PyValueError::new_err(format!(
+                "duration = {duration}: expected from {} s (a control period and the steady-state window) to 86400 s",
+                dt + window
+            )));
+        }
+        spec.trajectory.rest = 0.0;
+        spec.trajectory.segments = vec![Segment {
+            duration: Some(dt),
+            hold: duration - dt,
+            hold_max: None,
+            motion: Motion::Targets(BTreeMap::new()),
+        }];
+        let source = "<Sim.from_robot>".to_string();
+        spec.validate(&source).map_err(armsim_error)?;
+        Sim::new(&Experiment { spec, source }, mode, engine)
     }
 
     /// The moving joints' names, in the order of every array.
@@ -356,6 +402,22 @@ impl Sim {
             return Ok(None);
         }
         self.after_step(py, &applied).map(Some)
+    }
+
+    /// A fuzzy gain at 1 (N = g = 1), with the experiment's table (`fuzzy_dead_band_deg`, Tables
+    /// I-II), rule and hunting step, as `armsim run` starts each joint's gain in each sense: feed
+    /// it a hold's e_ss with `update` and pass its `gain` to `JointCompensator.next`. (Which error
+    /// a run learns from, and when a window counts as settled, are the run's metrics:
+    /// docs/guide/experiments.md.)
+    fn fuzzy_gain(&self) -> crate::fuzzy::FuzzyGain {
+        let spec = &self.arm.spec;
+        let mut gain = armsim_control::GuardedGain::new(1.0);
+        gain.hunting_step = spec.fuzzy_hunting_step;
+        gain.rule = spec.fuzzy_rule;
+        crate::fuzzy::FuzzyGain {
+            table: spec.fuzzy_table(),
+            gain,
+        }
     }
 
     /// Joint `joint`'s built-in controller (a name or an index) as the Sim's mode sets it up,
