@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (17, "e4bbd776f1886225");
+const PINNED: (u32, &str) = (18, "12288dfb3a635908");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",
@@ -24,6 +24,10 @@ const SOURCES: &[&str] = &[
     "crates/armsim-control/src/pd.rs",
     "crates/armsim-control/src/compensation.rs",
     "crates/armsim-control/src/trajectory.rs",
+    "crates/armsim-compensator/src/law.rs",
+    "crates/armsim-compensator/src/network.rs",
+    "crates/armsim-compensator/src/real.rs",
+    "crates/armsim-compensator/src/scaling.rs",
 ];
 
 fn digest() -> String {

@@ -18,6 +18,7 @@
 mod coupling;
 mod drive;
 mod error;
+mod estimate;
 mod friction;
 mod plant;
 mod rotor;

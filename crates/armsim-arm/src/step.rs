@@ -23,7 +23,8 @@
 
 use armsim_actuator::Sense;
 use armsim_control::{
-    BlowUp, CompensationMode, FrictionEstimator, JointCommand, JointReading, ReferencePhase,
+    command, BlowUp, CompensationMode, FrictionEstimator, JointCommand, JointReading,
+    ReferencePhase,
 };
 use armsim_dynamics::{gravity, rnea};
 
@@ -229,7 +230,8 @@ fn control_and_compensate(
             control_torque: control,
             applied,
             next,
-        } = comp.command(
+        } = command(
+            comp,
             &jt.pd,
             &reading,
             net,

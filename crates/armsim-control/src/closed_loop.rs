@@ -6,8 +6,8 @@ use serde::Serialize;
 use thiserror::Error;
 
 use crate::compensation::{
-    Compensator, FrictionEstimator, JointCommand, JointReading, NetworkInput, ReferencePhase,
-    TorqueBounds,
+    command, Compensator, FrictionEstimator, JointCommand, JointReading, NetworkInput,
+    ReferencePhase, TorqueBounds,
 };
 use crate::network::FrictionNet;
 use crate::pd::PdGains;
@@ -120,7 +120,8 @@ pub fn run_move(
             control_torque: control,
             applied,
             next,
-        } = comp.command(
+        } = command(
+            &mut comp,
             &config.pd,
             &reading,
             net.map(|n| n as &dyn FrictionEstimator),

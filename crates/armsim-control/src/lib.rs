@@ -4,6 +4,8 @@
 //! the paper's 2-4-1 friction network (tanh hidden layer, linear output, backpropagation with
 //! momentum), the training-pattern generator, the fuzzy gain (Tables I-II) and the compensation law
 //! `T_m(k+1) = sat(T_c(k) + g·NN(T_in(k), θ̇_r(k)))` (Eq. 12), with the single-joint closed loop.
+//! The network's forward pass and Eq. 12 are armsim-compensator's (no_std, what a drive's firmware
+//! links), re-exported here; this crate trains the network and runs the loops around the law.
 //!
 //! It is **not** a multibody simulator and does no file output beyond (de)serialising weights.
 
@@ -22,8 +24,8 @@ mod weights;
 
 pub use closed_loop::{run_move, BlowUp, LoopConfig, LoopSample, MoveRun};
 pub use compensation::{
-    CompensationMode, Compensator, FrictionEstimator, JointCommand, JointReading, NetworkInput,
-    ReferencePhase, RestBound, TorqueBounds,
+    command, CompensationMode, Compensator, FrictionEstimator, JointCommand, JointReading,
+    NetworkInput, ReferencePhase, RestBound, TorqueBounds,
 };
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use fuzzy_guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};

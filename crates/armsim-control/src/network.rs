@@ -21,78 +21,24 @@ pub struct Pattern {
     pub friction: f64,
 }
 
-/// Scales that bring inputs and output to about unit range: `x = T/torque`, `y = T_at/friction`,
-/// and the velocity either linear, `v/velocity` (the paper's), or through the odd compressive map
-/// `asinh(v/knee)/asinh(velocity/knee)`: linear below the knee, logarithmic above it, so that every
-/// decade from creep to the rated speed gets room in the input (README, "Networks for the whole
-/// range").
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct NetScaling {
-    /// Torque scale \[N·m\].
-    pub torque: f64,
-    /// Rotor velocity scale \[rad/s\].
-    pub velocity: f64,
-    /// Friction output scale \[N·m\].
-    pub friction: f64,
-    /// Knee of the compressive velocity map \[rad/s\]; absent: linear.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub velocity_knee: Option<f64>,
-    /// Speed of the torque gate \[rad/s\] ([`torque_gate`]): the torque input is multiplied by
-    /// `torque_gate(|θ̇_r|/speed)`, whole up to the speed and gone from twice it, so that above the
-    /// stick-slip band the estimate depends on the velocity alone, as the friction does there.
-    /// Absent: the torque input is whole at every speed, as the paper's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub torque_gate: Option<f64>,
-}
+/// The network's input and output scaling and the torque gate: armsim-compensator's (the
+/// forward pass a drive runs), re-exported.
+pub use armsim_compensator::{torque_gate, NetScaling};
 
-/// The torque gate's weight at `x = |θ̇_r|/speed`: 1 up to 1, a smoothstep down to 0 at 2 (C¹), 0
-/// beyond.
-pub fn torque_gate(x: f64) -> f64 {
-    let u = (x.abs() - 1.0).clamp(0.0, 1.0);
-    1.0 - u * u * (3.0 - 2.0 * u)
-}
-
-impl NetScaling {
-    /// The velocity input as the network sees it.
-    pub fn velocity_input(&self, rotor_velocity: f64) -> f64 {
-        match self.velocity_knee {
-            None => rotor_velocity / self.velocity,
-            Some(k) => (rotor_velocity / k).asinh() / (self.velocity / k).asinh(),
-        }
-    }
-
-    /// The torque input as the network sees it: `T/torque`, gated by speed where the scaling has a
-    /// [`NetScaling::torque_gate`].
-    pub fn torque_input(&self, torque: f64, rotor_velocity: f64) -> f64 {
-        torque * self.torque_weight(rotor_velocity) / self.torque
-    }
-
-    /// `∂(torque input)/∂T · torque`: the gate's weight at this speed (1 without a gate).
-    fn torque_weight(&self, rotor_velocity: f64) -> f64 {
-        match self.torque_gate {
-            None => 1.0,
-            Some(speed) => torque_gate(rotor_velocity / speed),
-        }
-    }
-}
-
-impl NetScaling {
-    /// Scales from the largest magnitude of each column of `patterns` (at least 1e-12).
-    pub fn from_patterns(patterns: &[Pattern]) -> Self {
-        let max = |f: &dyn Fn(&Pattern) -> f64| {
-            patterns
-                .iter()
-                .map(|p| f(p).abs())
-                .fold(1e-12_f64, f64::max)
-        };
-        NetScaling {
-            torque: max(&|p| p.torque),
-            velocity: max(&|p| p.rotor_velocity),
-            friction: max(&|p| p.friction),
-            velocity_knee: None,
-            torque_gate: None,
-        }
+/// Scales from the largest magnitude of each column of `patterns` (at least 1e-12).
+fn scaling_from_patterns(patterns: &[Pattern]) -> NetScaling {
+    let max = |f: &dyn Fn(&Pattern) -> f64| {
+        patterns
+            .iter()
+            .map(|p| f(p).abs())
+            .fold(1e-12_f64, f64::max)
+    };
+    NetScaling {
+        torque: max(&|p| p.torque),
+        velocity: max(&|p| p.rotor_velocity),
+        friction: max(&|p| p.friction),
+        velocity_knee: None,
+        torque_gate: None,
     }
 }
 
@@ -113,8 +59,9 @@ pub struct FrictionNet {
     pub scaling: NetScaling,
 }
 
-/// The most hidden neurons a network may have (the hot path keeps them on the stack).
-pub const MAX_HIDDEN: usize = 16;
+/// The most hidden neurons a network may have (armsim-compensator's: a drive keeps them in fixed
+/// arrays).
+pub use armsim_compensator::MAX_HIDDEN;
 
 impl FrictionNet {
     /// Random initial weights in ±0.5 from `seed`, with the paper's [`HIDDEN`] neurons.
@@ -171,14 +118,17 @@ impl FrictionNet {
         ]
     }
 
-    /// The estimated friction torque `T̂_at` \[N·m\].
+    /// The estimated friction torque `T̂_at` \[N·m\]: armsim-compensator's forward pass.
     pub fn predict(&self, torque: f64, rotor_velocity: f64) -> f64 {
-        let h = self.hidden(self.scaled_inputs(torque, rotor_velocity));
-        let mut y = self.output_bias;
-        for j in 0..self.hidden_neurons() {
-            y += self.output_weights[j] * h[j];
-        }
-        y * self.scaling.friction
+        armsim_compensator::predict(
+            &self.hidden_weights,
+            &self.hidden_bias,
+            &self.output_weights,
+            self.output_bias,
+            &self.scaling,
+            torque,
+            rotor_velocity,
+        )
     }
 
     /// `∂T̂_at/∂T` at the given inputs (dimensionless). Near 1 at rest means the network has learned
@@ -409,7 +359,7 @@ pub fn train(
     let scaling = NetScaling {
         velocity_knee: shape.velocity_knee,
         torque_gate: shape.torque_gate,
-        ..NetScaling::from_patterns(patterns)
+        ..scaling_from_patterns(patterns)
     };
     let mut net = FrictionNet::initial_with(shape.hidden_neurons, scaling, config.seed);
     let scaled: Vec<([f64; 2], f64, (f64, f64))> = patterns

@@ -11,7 +11,9 @@ use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::compensation::{Compensator, JointReading, NetworkInput, ReferencePhase, TorqueBounds};
+use crate::compensation::{
+    command, Compensator, JointReading, NetworkInput, ReferencePhase, TorqueBounds,
+};
 use crate::network::Pattern;
 use crate::pd::PdGains;
 use crate::rng::SplitMix64;
@@ -563,7 +565,8 @@ fn simulate(
                     rotor_load: 0.0,
                     feedforward: None,
                 };
-                let command = comp.command(
+                let command = command(
+                    &mut comp,
                     &gains,
                     &reading,
                     None,

@@ -4,7 +4,7 @@ use armsim_control::{accuracy, train, FrictionNet, NetScaling, NetShape, Pattern
 
 fn net() -> FrictionNet {
     FrictionNet::initial(
-        NetScaling {
+        NetScaling::<f64> {
             torque: 0.44,
             velocity: 2.0,
             friction: 0.4,
@@ -93,7 +93,7 @@ fn weights_round_trip_through_json_bit_for_bit() {
 #[test]
 fn the_compressive_velocity_map_spreads_the_decades() {
     let (k, scale) = (1.75e-3, 300.0);
-    let s = NetScaling {
+    let s = NetScaling::<f64> {
         torque: 1.0,
         velocity: scale,
         friction: 1.0,
@@ -119,7 +119,7 @@ fn the_compressive_velocity_map_spreads_the_decades() {
         let room = s.velocity_input(w[1]) - s.velocity_input(w[0]);
         assert!(room > 0.1, "{} to {} rad/s: {room}", w[0], w[1]);
     }
-    let linear = NetScaling {
+    let linear = NetScaling::<f64> {
         velocity_knee: None,
         torque_gate: None,
         ..s

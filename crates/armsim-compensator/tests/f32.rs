@@ -1,0 +1,194 @@
+#![allow(clippy::indexing_slicing)] // a test indexes its own fixed arrays
+
+//! The compensator in f32 (a Cortex-M4's FPU) against f64, within a bound derived from f32's unit
+//! roundoff u = 2⁻²⁴.
+//!
+//! Forward pass, first order in u: the scaled inputs carry at most 3u relative error (a product and
+//! a quotient, and the weight's own rounding), each pre-activation `a_j = W_j0 x_0 + W_j1 x_1 + b_j`
+//! adds 4u of `A_j = |W_j0 x_0| + |W_j1 x_1| + |b_j|` (the rounded weights, two products, two sums),
+//! tanh is 1-Lipschitz and tanhf is within 2 ulp, and the output sum of H + 1 terms with rounded
+//! weights adds (H + 2)u of `|b| + Σ|o_j h_j|`, all times the friction scale (one more u):
+//!
+//! `|y₃₂ − y₆₄| ≤ s_f · (Σ_j |o_j| (7u A_j + 2u) + (H + 3) u (|b| + Σ_j |o_j h_j|))`.
+//!
+//! The test allows twice that for the second-order terms. Eq. 12 adds a product by the gain and a
+//! sum with T_c (2u of |T_c| + |g T̂|), and its clamps are exact.
+
+use armsim_compensator::network::Weights;
+use armsim_compensator::{
+    Compensator, NetScaling, NetworkInput, ReferencePhase, TorqueBounds, MAX_HIDDEN,
+};
+
+const U: f64 = 1.0 / 16_777_216.0; // 2⁻²⁴
+
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn network(rng: &mut Lcg, knee: bool) -> Weights<f64> {
+    let mut w = Weights {
+        hidden: 4,
+        hidden_weights: [[0.0; 2]; MAX_HIDDEN],
+        hidden_bias: [0.0; MAX_HIDDEN],
+        output_weights: [0.0; MAX_HIDDEN],
+        output_bias: rng.range(-1.0, 1.0),
+        scaling: NetScaling {
+            torque: rng.range(0.2, 2.0),
+            velocity: rng.range(0.5, 50.0),
+            friction: rng.range(0.1, 1.0),
+            velocity_knee: knee.then(|| rng.range(0.01, 1.0)),
+            torque_gate: knee.then(|| rng.range(0.05, 0.5)),
+        },
+    };
+    for j in 0..4 {
+        w.hidden_weights[j] = [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)];
+        w.hidden_bias[j] = rng.range(-1.0, 1.0);
+        w.output_weights[j] = rng.range(-2.0, 2.0);
+    }
+    w
+}
+
+fn to_f32(w: &Weights<f64>) -> Weights<f32> {
+    let s = w.scaling;
+    Weights {
+        hidden: w.hidden,
+        hidden_weights: w.hidden_weights.map(|p| p.map(|x| x as f32)),
+        hidden_bias: w.hidden_bias.map(|x| x as f32),
+        output_weights: w.output_weights.map(|x| x as f32),
+        output_bias: w.output_bias as f32,
+        scaling: NetScaling {
+            torque: s.torque as f32,
+            velocity: s.velocity as f32,
+            friction: s.friction as f32,
+            velocity_knee: s.velocity_knee.map(|x| x as f32),
+            torque_gate: s.torque_gate.map(|x| x as f32),
+        },
+    }
+}
+
+/// The bound of the module docs, at these inputs.
+fn bound(w: &Weights<f64>, torque: f64, velocity: f64) -> f64 {
+    let x = [
+        w.scaling.torque_input(torque, velocity),
+        w.scaling.velocity_input(velocity),
+    ];
+    let (mut inner, mut outer) = (0.0, w.output_bias.abs());
+    for j in 0..w.hidden {
+        let [a, b] = w.hidden_weights[j];
+        let big_a = (a * x[0]).abs() + (b * x[1]).abs() + w.hidden_bias[j].abs();
+        let h = (a * x[0] + b * x[1] + w.hidden_bias[j]).tanh();
+        inner += w.output_weights[j].abs() * (7.0 * U * big_a + 2.0 * U);
+        outer += (w.output_weights[j] * h).abs();
+    }
+    w.scaling.friction * (inner + (w.hidden as f64 + 3.0) * U * outer)
+}
+
+#[test]
+fn the_f32_forward_pass_is_within_the_derived_bound_of_f64() {
+    let mut rng = Lcg(7);
+    let mut worst: f64 = 0.0;
+    for n in 0..200 {
+        let w = network(&mut rng, n % 2 == 1);
+        let w32 = to_f32(&w);
+        for _ in 0..50 {
+            let (t, v) = (rng.range(-2.0, 2.0), rng.range(-30.0, 30.0));
+            let (t, v) = (t as f32 as f64, v as f32 as f64); // the same inputs on both sides
+            let y64 = w.predict(t, v);
+            let y32 = f64::from(w32.predict(t as f32, v as f32));
+            let b = bound(&w, t, v);
+            worst = worst.max((y32 - y64).abs() / b);
+            assert!(
+                (y32 - y64).abs() <= 2.0 * b,
+                "network {n} at ({t}, {v}): {y32} against {y64}, bound {b}"
+            );
+        }
+    }
+    // The bound is not vacuous: the observed error reaches a visible part of it.
+    assert!(worst > 0.01, "worst error / bound {worst}");
+}
+
+#[test]
+fn eq_12_in_f32_follows_f64_within_the_bound() {
+    let mut rng = Lcg(11);
+    for n in 0..200 {
+        let w = network(&mut rng, false);
+        let w32 = to_f32(&w);
+        let bounds = TorqueBounds {
+            torque_limit: 10.0,
+            friction_envelope: f64::INFINITY,
+            rest: None,
+        };
+        let bounds32 = TorqueBounds {
+            torque_limit: 10.0f32,
+            friction_envelope: f32::INFINITY,
+            rest: None,
+        };
+        let (tc, v, load, g) = (
+            rng.range(-1.0, 1.0),
+            rng.range(-5.0, 5.0),
+            rng.range(-0.5, 0.5),
+            rng.range(0.5, 2.0),
+        );
+        let (tc, v, load, g) = (
+            tc as f32 as f64,
+            v as f32 as f64,
+            load as f32 as f64,
+            g as f32 as f64,
+        );
+        let mut c64 = Compensator::<f64> {
+            motor_torque: rng.range(-1.0, 1.0) as f32 as f64,
+            ..Default::default()
+        };
+        let mut c32 = Compensator::<f32> {
+            motor_torque: c64.motor_torque as f32,
+            ..Default::default()
+        };
+        let next64 = c64.next_motor_torque(
+            Some(&w),
+            g,
+            tc,
+            v,
+            load,
+            NetworkInput::Resulting,
+            &bounds,
+            ReferencePhase::Moving,
+        );
+        let next32 = c32.next_motor_torque(
+            Some(&w32),
+            g as f32,
+            tc as f32,
+            v as f32,
+            load as f32,
+            NetworkInput::Resulting,
+            &bounds32,
+            ReferencePhase::Moving,
+        );
+        let input = c64.motor_torque - load;
+        // The network's input T_m − load carries u of |T_m| + |load| into the estimate through
+        // |∂NN/∂T| ≤ s_f Σ|o_j W_j0| / s_T.
+        let slope: f64 = (0..4)
+            .map(|j| (w.output_weights[j] * w.hidden_weights[j][0]).abs())
+            .sum::<f64>()
+            * w.scaling.friction
+            / w.scaling.torque;
+        let est = bound(&w, input, v) + slope * U * (c64.motor_torque.abs() + load.abs());
+        let b = g * est
+            + 2.0 * U * (tc.abs() + (g * c64.estimated_friction).abs())
+            + U * g * c64.estimated_friction.abs();
+        assert!(
+            (f64::from(next32) - next64).abs() <= 2.0 * b,
+            "case {n}: {next32} against {next64}, bound {b}"
+        );
+    }
+}
