@@ -12,11 +12,11 @@ What is timed, per call, from Python, in alternated rounds:
   disabled, which is the like-for-like case: armsim's arm has no contacts.
 - armsim `Sim.step_builtin()`: one 1 ms control period of the small-move experiment in nn_fuzzy on
   the Featherstone engine: six elastic drives with Gomes-Rosa friction, PD + G, six networks and
-  Eq. 12 (all in Rust); returning the state dict (9 arrays), and with `state=False` (None, as
+  Eq. 12 (all in Rust); returning the state dict (8 arrays and the time), and with `state=False` (None, as
   mj_step returns).
 - armsim `Sim.observe()` + `Sim.step(T, state=False)`: the same period with the torques chosen in
   Python (here the built-in controller's, kept from the last period), the call pattern of a Python
-  controller; observe builds a dict of 20 arrays; `observe_into(buf)` writes the same readings into
+  controller; observe builds a dict of 14 arrays, two lists and two times; `observe_into(buf)` writes the same readings into
   an array the caller keeps, as MuJoCo's `data` fields are read.
 Nothing of MuJoCo is committed. The ratio is what it costs to call each from Python, not a claim
 that the two simulate the same physics.

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::Instant;
 
-use armsim_arm::engine::EngineKind;
 use armsim_arm::experiment::{run_experiment_to, summarize};
 use armsim_arm::report::write_experiment;
 use armsim_arm::setup::{check_engine, default_cache_dir, engine_factory, prepare, train_networks};
@@ -108,15 +107,7 @@ impl Experiment {
     ) -> PyResult<Run> {
         let mut spec = self.spec.clone();
         if let Some(e) = engine {
-            spec.engine = match e {
-                "rapier" => EngineKind::Rapier,
-                "featherstone" => EngineKind::Featherstone,
-                other => {
-                    return Err(PyValueError::new_err(format!(
-                        "engine = {other:?}: expected \"rapier\" or \"featherstone\""
-                    )))
-                }
-            };
+            spec.engine = crate::engine_kind(e)?;
         }
         let mut pool = rayon::ThreadPoolBuilder::new();
         if let Some(n) = threads {
@@ -264,7 +255,11 @@ pub struct Run {
 
 impl Run {
     /// The recording of `mode`'s repetition (1-based, negative from the last), or why not.
-    pub(crate) fn recording_path(&self, mode: &str, repetition: isize) -> PyResult<PathBuf> {
+    pub(crate) fn recording_path(
+        &self,
+        mode: &str,
+        repetition: isize,
+    ) -> PyResult<(PathBuf, isize)> {
         let Some(root) = &self.csv_root else {
             return Err(armsim_error(
                 "this run kept no samples: its spec has `outputs.csv = false`",
@@ -287,7 +282,7 @@ impl Run {
                 "repetition {repetition}: {mode} ran {n} repetitions (1 to {n}, or -1 for the last)"
             )));
         }
-        Ok(root.join(mode).join(format!("rep{rep:02}.csv")))
+        Ok((root.join(mode).join(format!("rep{rep:02}.csv")), rep))
     }
 }
 
@@ -329,7 +324,7 @@ impl Run {
         mode: &str,
         repetition: isize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let path = self.recording_path(mode, repetition)?;
+        let (path, _) = self.recording_path(mode, repetition)?;
         let columns = read_recording(&path).map_err(armsim_error)?;
         let d = PyDict::new(py);
         for (name, values) in columns {

@@ -39,6 +39,19 @@ pub(crate) fn armsim_error(error: impl std::fmt::Display) -> PyErr {
     ArmsimError::new_err(error.to_string())
 }
 
+/// The engine named `name` (an `engine=` argument), or a ValueError naming the choices.
+pub(crate) fn engine_kind(name: &str) -> PyResult<armsim_arm::engine::EngineKind> {
+    use armsim_arm::engine::EngineKind;
+    [EngineKind::Rapier, EngineKind::Featherstone]
+        .into_iter()
+        .find(|k| k.name() == name)
+        .ok_or_else(|| {
+            pyo3::exceptions::PyValueError::new_err(format!(
+                "engine = {name:?}: expected \"rapier\" or \"featherstone\""
+            ))
+        })
+}
+
 /// Runs `work` on a thread of its own while this one waits with the GIL released, looking for
 /// Ctrl-C every 100 ms. A Ctrl-C sets the flag `work` is given (it stops at its next check and
 /// returns) and is raised as KeyboardInterrupt once `work` has returned; `work`'s own error is

@@ -173,7 +173,7 @@ impl Run {
                 )));
             }
         }
-        let path = self.recording_path(mode, repetition)?;
+        let (path, _) = self.recording_path(mode, repetition)?;
         let model = &self.model;
         let img = interruptible(py, |_| {
             let rec = Recording::read(&path).map_err(|e| e.to_string())?;
@@ -231,7 +231,7 @@ impl Run {
                 out.display()
             )));
         }
-        let path = self.recording_path(mode, repetition)?;
+        let (path, rep) = self.recording_path(mode, repetition)?;
         let job = MovieJob {
             options: look.options,
             camera: look.camera,
@@ -240,7 +240,7 @@ impl Run {
             encoder,
             mp4: Some(out.clone()),
             frames_dir: None,
-            caption: caption.then(|| format!("{mode}   {}", self.model.name)),
+            caption: caption.then(|| format!("{mode}   repetition {rep}   {}", self.model.name)),
             error_chart: chart.then_some(self.dead_band_deg),
             ghost,
             trail,

@@ -6,7 +6,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use armsim_arm::engine::{EngineKind, LinkEngine};
+use armsim_arm::engine::LinkEngine;
 use armsim_arm::model::ArmModel;
 use armsim_arm::setup::{check_engine, default_cache_dir, engine_factory, prepare, train_networks};
 use armsim_arm::spec::{ExperimentSpec, Motion, Segment};
@@ -145,15 +145,7 @@ impl Sim {
         let mode = mode_of(mode)?;
         let mut spec = experiment.spec.clone();
         if let Some(e) = engine {
-            spec.engine = match e {
-                "rapier" => EngineKind::Rapier,
-                "featherstone" => EngineKind::Featherstone,
-                other => {
-                    return Err(PyValueError::new_err(format!(
-                        "engine = {other:?}: expected \"rapier\" or \"featherstone\""
-                    )))
-                }
-            };
+            spec.engine = crate::engine_kind(e)?;
         }
         let mut arm = prepare(&spec, &experiment.source).map_err(armsim_error)?;
         check_engine(&arm).map_err(armsim_error)?;
