@@ -72,12 +72,18 @@ impl CameraArgs {
     }
 }
 
+/// The largest |joint value| `--q` takes: 1000 rad (159 turns) or, for a prismatic joint, 1000 m.
+const JOINT_VALUE_LIMIT: f64 = 1e3;
+
 /// Parses `NAME=RAD`.
 pub fn parse_joint_value(s: &str) -> Result<(String, f64), String> {
     match s.split_once('=') {
         Some((name, v)) if !name.is_empty() => match v.trim().parse::<f64>() {
-            Ok(x) if x.is_finite() => Ok((name.to_string(), x)),
-            _ => Err(format!("`{s}`: expected NAME=RADIANS with a finite angle")),
+            Ok(x) if x.is_finite() && x.abs() <= JOINT_VALUE_LIMIT => Ok((name.to_string(), x)),
+            _ => Err(format!(
+                "`{s}`: expected NAME=RADIANS with an angle within ±{JOINT_VALUE_LIMIT} (metres for a \
+                 prismatic joint)"
+            )),
         },
         _ => Err(format!("`{s}`: expected NAME=RADIANS")),
     }

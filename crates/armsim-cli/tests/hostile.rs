@@ -154,6 +154,36 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
         &["--fov", "1e300"],
     );
     assert!(!err.contains("0000000000"), "{err}");
+    // Huge but finite camera numbers and poses, each with its range.
+    for (flag, value, says) in [
+        ("--azimuth", "1e300", "3600"),
+        ("--distance", "1e300", "100000"),
+        ("--distance", "1e-300", "0.001"),
+        ("--fov", "1e-9", "0.1"),
+        ("--target", "1e300,0,0", "100000"),
+        ("--eye", "1e300,0,0", "100000"),
+        ("--q", "shoulder_pan_joint=1e300", "1000"),
+    ] {
+        refused(
+            d,
+            &["snapshot", urdf, flag, value, "--out", "s.png"],
+            &[flag, says],
+        );
+    }
+    refused(
+        d,
+        &[
+            "snapshot",
+            urdf,
+            "--eye",
+            "1,1,1",
+            "--target",
+            "1,1,1.0000001",
+            "--out",
+            "s.png",
+        ],
+        &["--eye", "from the target"],
+    );
 }
 
 #[test]

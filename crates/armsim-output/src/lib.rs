@@ -85,34 +85,84 @@ pub struct StagedDir {
     created_parents: Vec<PathBuf>,
 }
 
-/// Removes the staging folders of `target` (`.NAME.partial-PID`) left by processes that no longer
-/// run (a `kill -9`, a power loss). A folder whose process is alive, or where that cannot be told
-/// (no `/proc`), is kept.
+/// This machine's name as it goes into a staging folder's name (letters, digits, `.` and `_` only),
+/// so that on a file system shared by several machines (a cluster's home) a run only ever removes
+/// the staging folders of its own machine's dead processes.
+fn host_tag() -> &'static str {
+    static HOST: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+    HOST.get_or_init(|| {
+        let raw = fs::read_to_string("/proc/sys/kernel/hostname")
+            .or_else(|_| fs::read_to_string("/etc/hostname"))
+            .unwrap_or_default();
+        let tag: String = raw
+            .trim()
+            .chars()
+            .take(64)
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '.' {
+                    c
+                } else {
+                    '_'
+                }
+            })
+            .collect();
+        if tag.is_empty() {
+            "host".into()
+        } else {
+            tag
+        }
+    })
+}
+
+/// The staging folder of `target`: `.NAME.partial-HOST-PID` beside it.
+fn staging_sibling(target: &Path) -> PathBuf {
+    let name = target
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "out".into());
+    target.with_file_name(format!(
+        ".{name}.partial-{}-{}",
+        host_tag(),
+        std::process::id()
+    ))
+}
+
+/// The process that made a staging folder named `file`, where it is one (`.NAME.partial-HOST-PID`,
+/// or `.NAME.partial-PID` as earlier versions named them) and this machine's: its PID.
+fn staging_owner(file: &str) -> Option<u32> {
+    if !file.starts_with('.') {
+        return None;
+    }
+    let (_, tail) = file.rsplit_once(".partial-")?;
+    match tail.rsplit_once('-') {
+        Some((host, pid)) => (host == host_tag()).then(|| pid.parse().ok()).flatten(),
+        None => tail.parse().ok(),
+    }
+}
+
+/// Removes the staging folders beside `target` (`.NAME.partial-HOST-PID`, of any NAME) left by this
+/// machine's processes that no longer run (a `kill -9`, a power loss), so that a folder of runs
+/// where every run has its own name (`runs/run-…`) does not gather them. A folder whose process is
+/// alive, another machine's, or one where that cannot be told (no `/proc`) is kept; so is anything
+/// that is not a real folder (a symbolic link is never followed).
 fn remove_dead_stagings(target: &Path) {
-    let (Some(parent), Some(name)) = (target.parent(), target.file_name()) else {
-        return;
-    };
-    let parent = if parent.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        parent
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
     };
     if !Path::new("/proc/self").exists() {
         return;
     }
-    let prefix = format!(".{}.partial-", name.to_string_lossy());
     let Ok(entries) = fs::read_dir(parent) else {
         return;
     };
     for e in entries.filter_map(Result::ok) {
         let file = e.file_name().to_string_lossy().into_owned();
-        let Some(pid) = file
-            .strip_prefix(&prefix)
-            .and_then(|p| p.parse::<u32>().ok())
-        else {
+        let Some(pid) = staging_owner(&file) else {
             continue;
         };
-        if !Path::new(&format!("/proc/{pid}")).exists() {
+        let is_dir = fs::symlink_metadata(e.path()).is_ok_and(|m| m.file_type().is_dir());
+        if is_dir && !Path::new(&format!("/proc/{pid}")).exists() {
             let _ = fs::remove_dir_all(e.path());
         }
     }
@@ -138,7 +188,7 @@ impl StagedDir {
             created_parents = missing_ancestors(parent);
             fs::create_dir_all(parent).map_err(io_err(parent))?;
         }
-        let staging = sibling(target, "partial");
+        let staging = staging_sibling(target);
         if staging.exists() {
             fs::remove_dir_all(&staging).map_err(io_err(&staging))?;
         }
@@ -283,19 +333,34 @@ mod tests {
     fn a_dead_process_staging_folder_is_removed_and_a_live_one_kept() {
         let tmp = tempfile::tempdir().unwrap();
         let target = tmp.path().join("run");
+        let host = host_tag();
         // PIDs above the kernel's pid_max (4194304 at most) belong to no process.
-        let dead = tmp.path().join(".run.partial-999999999");
+        let dead = tmp.path().join(format!(".run.partial-{host}-999999999"));
+        let legacy = tmp.path().join(".run.partial-999999999");
         let live = tmp.path().join(format!(
-            ".run.partial-{}",
+            ".run.partial-{host}-{}",
             std::os::unix::process::parent_id()
         ));
-        let other = tmp.path().join(".other.partial-999999999");
-        for d in [&dead, &live, &other] {
+        // Another run's (each run of a folder of runs has its own name), dead: removed too.
+        let other = tmp.path().join(format!(".other.partial-{host}-999999999"));
+        // Another machine's on a shared file system: its PID says nothing here.
+        let elsewhere = tmp.path().join(".run.partial-node_7-999999999");
+        // Not a staging folder, and a file of that shape: kept.
+        let plain = tmp.path().join("run.partial-999999999");
+        for d in [&dead, &legacy, &live, &other, &elsewhere, &plain] {
             std::fs::create_dir_all(d.join("csv")).unwrap();
         }
+        let file = tmp.path().join(format!(".f.partial-{host}-999999999"));
+        std::fs::write(&file, b"x").unwrap();
         let staged = StagedDir::create(&target, false).unwrap();
-        assert!(!dead.exists());
-        assert!(live.is_dir() && other.is_dir());
+        assert!(!dead.exists() && !legacy.exists() && !other.exists());
+        assert!(live.is_dir() && elsewhere.is_dir() && plain.is_dir() && file.is_file());
+        assert!(staged
+            .path()
+            .file_name()
+            .unwrap()
+            .to_string_lossy()
+            .starts_with(&format!(".run.partial-{host}-")));
         drop(staged);
     }
 

@@ -44,26 +44,39 @@ pub struct Camera {
     pub fov_y: f64,
 }
 
-fn finite3(v: &[f64; 3]) -> bool {
-    v.iter().all(|x| x.is_finite())
+/// The largest |azimuth| accepted \[deg\]: ten turns either way (any angle is one of these).
+pub const AZIMUTH_LIMIT_DEG: f64 = 3600.0;
+/// The field of view accepted \[deg\]: a telephoto of 0.1° to a fisheye short of 170°.
+pub const FOV_RANGE_DEG: (f64, f64) = (0.1, 170.0);
+/// The eye-to-target distance accepted \[m\]: 1 mm to 100 km.
+pub const DISTANCE_RANGE: (f64, f64) = (1e-3, 1e5);
+/// The largest |coordinate| of an eye or a target \[m\]: 100 km from the robot's base.
+pub const COORDINATE_LIMIT: f64 = 1e5;
+
+fn within3(v: &[f64; 3]) -> bool {
+    v.iter()
+        .all(|x| x.is_finite() && x.abs() <= COORDINATE_LIMIT)
 }
 
 impl CameraSpec {
     /// Checks ranges before any work; errors name the option (`--fov`, ...).
     pub fn validate(&self) -> Result<(), RenderError> {
         if let Some(f) = self.fov_deg {
-            if !(f.is_finite() && f > 0.0 && f < 170.0) {
+            let (lo, hi) = FOV_RANGE_DEG;
+            if !(f.is_finite() && f >= lo && f < hi) {
                 return Err(RenderError::invalid(
                     "--fov",
-                    format!("{f}: expected a vertical field of view in degrees, 0 < fov < 170"),
+                    format!(
+                        "{f}: expected a vertical field of view in degrees, {lo} <= fov < {hi}"
+                    ),
                 ));
             }
         }
         if let Some(a) = self.azimuth_deg {
-            if !a.is_finite() {
+            if !(a.is_finite() && a.abs() <= AZIMUTH_LIMIT_DEG) {
                 return Err(RenderError::invalid(
                     "--azimuth",
-                    format!("{a}: expected degrees"),
+                    format!("{a}: expected degrees in [-{AZIMUTH_LIMIT_DEG}, {AZIMUTH_LIMIT_DEG}]"),
                 ));
             }
         }
@@ -76,26 +89,27 @@ impl CameraSpec {
             }
         }
         if let Some(d) = self.distance {
-            if !(d.is_finite() && d > 0.0) {
+            let (lo, hi) = DISTANCE_RANGE;
+            if !(d.is_finite() && (lo..=hi).contains(&d)) {
                 return Err(RenderError::invalid(
                     "--distance",
-                    format!("{d}: expected a positive distance in metres"),
+                    format!("{d}: expected a distance in metres in [{lo}, {hi}]"),
                 ));
             }
         }
         if let Some(t) = &self.target {
-            if !finite3(t) {
+            if !within3(t) {
                 return Err(RenderError::invalid(
                     "--target",
-                    "expected finite X,Y,Z in metres",
+                    format!("expected X,Y,Z in metres, each within ±{COORDINATE_LIMIT}"),
                 ));
             }
         }
         if let Some(e) = &self.eye {
-            if !finite3(e) {
+            if !within3(e) {
                 return Err(RenderError::invalid(
                     "--eye",
-                    "expected finite X,Y,Z in metres",
+                    format!("expected X,Y,Z in metres, each within ±{COORDINATE_LIMIT}"),
                 ));
             }
             if self.azimuth_deg.is_some() || self.elevation_deg.is_some() || self.distance.is_some()
@@ -107,10 +121,14 @@ impl CameraSpec {
             }
             if let Some(t) = &self.target {
                 let d = Vector3::from(*e) - Vector3::from(*t);
-                if d.norm() < 1e-9 {
+                if d.norm() < DISTANCE_RANGE.0 {
                     return Err(RenderError::invalid(
                         "--eye",
-                        "the eye and the target are the same point",
+                        format!(
+                            "the eye is {:.3e} m from the target; expected at least {} m",
+                            d.norm(),
+                            DISTANCE_RANGE.0
+                        ),
                     ));
                 }
             }
