@@ -9,17 +9,22 @@
 //! - [`network`]: the 2-4-1 network's forward pass (up to [`network::MAX_HIDDEN`] tanh neurons).
 //! - [`law`]: Eq. 12, `T_m(k+1) = sat(T_c(k) + g·T̂_at(k))`, with the torque limit, the friction
 //!   envelope, the rest bound and the hold's one-sided compensation, and the state a loop keeps.
+//! - [`fuzzy`]: the fuzzy gain of Tables I-II (memberships, height defuzzification, Eqs. 9-11).
+//! - [`guard`]: the gain per sense behind its guards ([`GuardedGain`]), updated at the end of a
+//!   repetition or a hold.
 //!
 //! It is `#![no_std]` without the `std` feature, allocates nothing, does no I/O, and cannot panic
 //! (`clippy::panic`, `unwrap_used`, `expect_used` and `indexing_slicing` are denied). With `std`
 //! (the default) the simulation links it and every result is what it was before the law moved
 //! here; without, tanh and asinh come from the C math library the firmware links.
 //!
-//! It is **not** the trainer (armsim-control), the fuzzy gain's adaptation (still in
-//! armsim-control), or a drive model.
+//! It is **not** the trainer (armsim-control), the judge of a window (whether a hold settled,
+//! hunted or saturated: the arm's metrics), or a drive model.
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod fuzzy;
+pub mod guard;
 pub mod law;
 #[cfg(any(not(feature = "std"), test))]
 mod math;
@@ -27,6 +32,8 @@ pub mod network;
 pub mod real;
 pub mod scaling;
 
+pub use fuzzy::{FuzzyGain, FuzzyTable};
+pub use guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use law::{
     Compensator, FrictionEstimate, NetworkInput, ReferencePhase, RestBound, TorqueBounds,
 };

@@ -192,3 +192,62 @@ fn eq_12_in_f32_follows_f64_within_the_bound() {
         );
     }
 }
+
+/// The fuzzy factor in f32 against f64, on the paper's table, for |e| up to 3° of both signs.
+///
+/// Rounding the breakpoints and `x` moves `x − a` by at most `u(|x| + |a|) ≤ 6u` (|x|, |a| ≤ 3°),
+/// and a membership `(x − a)/(b − a)` by at most that over the narrowest interval b − a = 0.2°
+/// plus 3u of its own arithmetic (two differences and a quotient, values ≤ 1): δμ ≤ 33u. The
+/// height defuzzification `ŵ = Σμ_k w_k / Σμ_k` moves by at most `Σ|δμ_k|·max|w_k − ŵ| / Σμ_k`
+/// with at most two non-zero memberships summing to 1 and `|w_k − ŵ| ≤ 0.25`, so ≤ 2·33u·0.25 =
+/// 16.5u, plus the rounded factors (u) and the sums and the quotient (4u): about 22u in all. The
+/// test allows 44u.
+#[test]
+fn the_fuzzy_factor_in_f32_is_within_its_bound() {
+    use armsim_compensator::{FuzzyTable, GuardedGain, WindowQuality};
+    let t64 = FuzzyTable::<f64>::default();
+    let t32 = FuzzyTable::<f32>::default();
+    for i in -3000..=3000 {
+        let e = f64::from(i) * 1e-3;
+        for sense in [1.0, -1.0] {
+            let f64_ = t64.factor(e, sense);
+            let f32_ = f64::from(t32.factor(e as f32, sense as f32));
+            assert!(
+                (f32_ - f64_).abs() <= 44.0 * U,
+                "e = {e}: {f32_} against {f64_}"
+            );
+        }
+    }
+    // A guarded gain over ten settled windows: the same statuses, and gains within the compounded
+    // bound (each update multiplies by a factor within 44u, and rounds the product: 45u a step).
+    let settled = WindowQuality {
+        saturated: false,
+        settled: true,
+        hunting: false,
+        swing_deg: 0.0,
+    };
+    let (mut g64, mut g32) = (GuardedGain::<f64>::new(1.0), GuardedGain::<f32>::new(1.0));
+    for (k, e) in [0.9, 0.6, 0.45, 0.35, 0.2, -0.4, 0.12, 0.08, 0.3, 0.02]
+        .into_iter()
+        .enumerate()
+    {
+        let a = g64.update(&t64, e, 1.0, settled);
+        let b = f64::from(g32.update(
+            &t32,
+            e as f32,
+            1.0,
+            WindowQuality {
+                saturated: false,
+                settled: true,
+                hunting: false,
+                swing_deg: 0.0,
+            },
+        ));
+        assert_eq!(g64.status, g32.status, "window {k}");
+        let steps = (k + 1) as f64;
+        assert!(
+            (a - b).abs() <= 45.0 * U * steps * a.abs(),
+            "window {k}: {b} against {a}"
+        );
+    }
+}

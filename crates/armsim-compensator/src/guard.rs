@@ -1,4 +1,4 @@
-//! A fuzzy gain that cannot run away (DESIGN §7): the paper's update (Eqs. 9-11, [`FuzzyGain`]) behind
+//! A fuzzy gain that cannot run away (DESIGN §7), generic over the number type: the paper's update (Eqs. 9-11, [`FuzzyGain`]) behind
 //! three guards, each reported.
 //!
 //! - A window in which the motor torque saturated (at the torque limit or the friction envelope)
@@ -20,17 +20,21 @@
 //! - a raise is judged by the no-improvement guard only once it adds up to the table's smallest
 //!   factor w1: a smaller one is inside the scatter of where a stick-slip hold lands.
 
-use serde::Serialize;
-
 use crate::fuzzy::{FuzzyGain, FuzzyTable};
+use crate::real::Real;
 
 /// The range a guarded gain stays in: [0.5, 2]. The paper's converged gain is 1.1991; a gain of 2
 /// would mean the network's estimate is half the real friction, a network to retrain.
 pub const GAIN_BOUNDS: [f64; 2] = [0.5, 2.0];
 
 /// What the last update of a gain did.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize),
+    serde(rename_all = "snake_case")
+)]
+#[repr(u8)]
 pub enum Adaptation {
     /// No update yet.
     Initial,
@@ -56,8 +60,13 @@ pub enum Adaptation {
 }
 
 /// Which windows a gain learns from, and how.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
-#[serde(rename_all = "snake_case")]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[cfg_attr(
+    feature = "serde",
+    derive(serde::Serialize, serde::Deserialize),
+    serde(rename_all = "snake_case")
+)]
+#[repr(u8)]
 pub enum FuzzyRule {
     /// The paper's rule (Eqs. 9-11) behind the guards, learning from settled windows only.
     #[default]
@@ -69,7 +78,7 @@ pub enum FuzzyRule {
 
 /// How trustworthy the window an update learns from is.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct WindowQuality {
+pub struct WindowQuality<R = f64> {
     /// The motor torque hit its torque limit or the friction envelope inside the window.
     pub saturated: bool,
     /// The joint was at rest over the whole window (see the arm's metrics).
@@ -78,31 +87,31 @@ pub struct WindowQuality {
     pub hunting: bool,
     /// Half the peak-to-peak of e through the hunting hold's second half \[deg\] (0 where it did
     /// not hunt).
-    pub swing_deg: f64,
+    pub swing_deg: R,
 }
 
 /// One joint's gain in one sense, with the guards' memory.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GuardedGain {
+pub struct GuardedGain<R = f64> {
     /// The gain applied now.
-    pub gain: f64,
+    pub gain: R,
     /// What the last update did.
     pub status: Adaptation,
-    previous: Option<(f64, f64)>,
+    previous: Option<(R, R)>,
     raises_stopped: bool,
     /// The last settled window's gain and error in the move's direction, `e·sign(move)` \[deg\].
-    last_settled: Option<(f64, f64)>,
+    last_settled: Option<(R, R)>,
     /// Which windows it learns from ([`FuzzyRule::Paper`] by default).
     pub rule: FuzzyRule,
     /// Where set (> 1), a hunting window divides the gain by it (at most down to the lower bound):
     /// the paper's rule learns nothing from an unsettled window, and a limit cycle of
     /// over-compensation does not end by itself. `None` (the default): the gain stays.
-    pub hunting_step: Option<f64>,
+    pub hunting_step: Option<R>,
 }
 
-impl GuardedGain {
+impl<R: Real> GuardedGain<R> {
     /// A gain starting at `initial` (the paper's N = g = 1).
-    pub fn new(initial: f64) -> Self {
+    pub fn new(initial: R) -> Self {
         GuardedGain {
             gain: initial,
             status: Adaptation::Initial,
@@ -118,25 +127,29 @@ impl GuardedGain {
     /// Returns the new gain.
     pub fn update(
         &mut self,
-        table: &FuzzyTable,
-        error_deg: f64,
-        move_sign: f64,
-        window: WindowQuality,
-    ) -> f64 {
+        table: &FuzzyTable<R>,
+        error_deg: R,
+        move_sign: R,
+        window: WindowQuality<R>,
+    ) -> R {
         let evidence = self.rule == FuzzyRule::Evidence;
+        let two = R::from_f64(2.0);
+        let (lower, upper) = (R::from_f64(GAIN_BOUNDS[0]), R::from_f64(GAIN_BOUNDS[1]));
+        let [w1, _, _, w4, _] = table.factors;
         // A limit cycle of over-compensation drives the command into its clamp itself, so a
         // hunting window is judged before the saturation guard.
         if window.hunting && !window.settled {
             let lowered = match (self.hunting_step, evidence) {
                 (Some(step), _) => Some(self.gain / step),
                 (None, true) => {
-                    let swing = window.swing_deg.max(table.error_deg[0]);
-                    Some(self.gain * (2.0 - table.factor(swing, 1.0)))
+                    let [e1, ..] = table.error_deg;
+                    let swing = window.swing_deg.max(e1);
+                    Some(self.gain * (two - table.factor(swing, R::ONE)))
                 }
                 (None, false) => None,
             };
             if let Some(lowered) = lowered {
-                self.gain = lowered.max(GAIN_BOUNDS[0]);
+                self.gain = lowered.max(lower);
                 self.previous = None;
                 self.last_settled = None;
                 self.status = Adaptation::Hunting;
@@ -155,7 +168,7 @@ impl GuardedGain {
         // The last change was a raise: did it reduce |e_ss|? (Under the evidence rule, only once the
         // raises since that point add up to the table's smallest factor.)
         if let Some((before_gain, before_abs)) = self.previous {
-            let judged = !evidence || self.gain >= before_gain * table.factors[0] - 1e-12;
+            let judged = !evidence || self.gain >= before_gain * w1 - R::from_f64(1e-12);
             if judged && self.gain > before_gain && abs >= before_abs {
                 self.gain = before_gain;
                 self.raises_stopped = true;
@@ -165,7 +178,8 @@ impl GuardedGain {
                 return self.gain;
             }
         }
-        if abs < table.error_deg[0] {
+        let [e1, ..] = table.error_deg;
+        if abs < e1 {
             self.status = if window.settled {
                 Adaptation::InDeadBand
             } else {
@@ -183,7 +197,7 @@ impl GuardedGain {
         let along = error_deg * move_sign;
         if evidence && window.settled {
             if let Some(secant) = self.secant_gain(along) {
-                let (w_up, w_down) = (table.factors[3], 2.0 - table.factors[3]);
+                let (w_up, w_down) = (w4, two - w4);
                 if next > self.gain {
                     next = next.max(secant.min(self.gain * w_up));
                 } else {
@@ -196,16 +210,13 @@ impl GuardedGain {
             next = self.gain;
             status = Adaptation::NotImproving;
         }
-        if !(GAIN_BOUNDS[0]..=GAIN_BOUNDS[1]).contains(&next) {
-            next = next.clamp(GAIN_BOUNDS[0], GAIN_BOUNDS[1]);
+        if !(lower..=upper).contains(&next) {
+            next = next.clamp_to(lower, upper);
             status = Adaptation::AtBound;
         }
         // A judged raise is measured from where the raises began.
-        let keep_reference = evidence
-            && next > self.gain
-            && self
-                .previous
-                .is_some_and(|(g, _)| self.gain < g * table.factors[0]);
+        let keep_reference =
+            evidence && next > self.gain && self.previous.is_some_and(|(g, _)| self.gain < g * w1);
         if !keep_reference {
             self.previous = Some((self.gain, abs));
         }
@@ -216,10 +227,10 @@ impl GuardedGain {
 
     /// The gain at which the line through the last settled window's `(g, e·sign)` and this one's
     /// reaches e = 0, where the two say that raising g lowers the error (`None` otherwise).
-    fn secant_gain(&self, along: f64) -> Option<f64> {
+    fn secant_gain(&self, along: R) -> Option<R> {
         let (g0, e0) = self.last_settled?;
         let (dg, de) = (self.gain - g0, along - e0);
-        if dg.abs() < 1e-9 || de * dg >= 0.0 {
+        if dg.abs() < R::from_f64(1e-9) || de * dg >= R::ZERO {
             return None;
         }
         Some(self.gain - along * dg / de)
