@@ -12,6 +12,10 @@
 //! - [`fuzzy`]: the fuzzy gain of Tables I-II (memberships, height defuzzification, Eqs. 9-11).
 //! - [`guard`]: the gain per sense behind its guards ([`GuardedGain`]), updated at the end of a
 //!   repetition or a hold.
+//! - [`params`]: everything one joint's compensator needs ([`CompensatorParams`]), with its ranges;
+//!   [`blob`]: the same as a versioned, checksummed blob for a drive's flash, and its loader;
+//!   [`drive_loop`]: the compensator a drive's loop steps ([`DriveCompensator`]), what the C ABI
+//!   (examples/c) wraps.
 //!
 //! It is `#![no_std]` without the `std` feature, allocates nothing, does no I/O, and cannot panic
 //! (`clippy::panic`, `unwrap_used`, `expect_used` and `indexing_slicing` are denied). With `std`
@@ -23,21 +27,27 @@
 
 #![cfg_attr(not(feature = "std"), no_std)]
 
+pub mod blob;
+pub mod drive_loop;
 pub mod fuzzy;
 pub mod guard;
 pub mod law;
 #[cfg(any(not(feature = "std"), test))]
 mod math;
 pub mod network;
+pub mod params;
 pub mod real;
 pub mod scaling;
 
+pub use blob::{decode, encode, BlobError, BLOB_LEN};
+pub use drive_loop::{DriveCompensator, Sense, StepFault};
 pub use fuzzy::{FuzzyGain, FuzzyTable};
 pub use guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use law::{
     Compensator, FrictionEstimate, NetworkInput, ReferencePhase, RestBound, TorqueBounds,
 };
-pub use network::{predict, MAX_HIDDEN};
+pub use network::{predict, Weights, MAX_HIDDEN};
+pub use params::{CompensatorParams, ParamFault};
 pub use real::Real;
 pub use scaling::{torque_gate, NetScaling};
 

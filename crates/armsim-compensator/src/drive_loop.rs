@@ -1,0 +1,144 @@
+//! One joint's compensator as a drive's loop runs it: the parameters, the law's state and the
+//! guarded gain per sense, stepped once a control period and updated at the end of each hold.
+//! What the C ABI (examples/c) wraps; the simulation's arm keeps the same pieces in its own
+//! state and calls the same two functions ([`Compensator::next_motor_torque`] and
+//! [`GuardedGain::update`]).
+
+use crate::guard::{GuardedGain, WindowQuality};
+use crate::law::{Compensator, ReferencePhase};
+use crate::params::{CompensatorParams, ParamFault};
+use crate::real::Real;
+
+/// A rotation sense: which of the two gains applies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Sense {
+    /// The joint's positive direction (gain 0).
+    #[default]
+    Positive,
+    /// The negative direction (gain 1).
+    Negative,
+}
+
+impl Sense {
+    /// 0 for [`Sense::Positive`], 1 for [`Sense::Negative`].
+    pub fn index(self) -> usize {
+        match self {
+            Sense::Positive => 0,
+            Sense::Negative => 1,
+        }
+    }
+}
+
+/// Why a step or an update was refused; the state is left as it was.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StepFault {
+    /// An input is NaN or infinite.
+    NonFiniteInput,
+    /// The law produced a NaN or infinite torque (never with checked parameters and finite
+    /// inputs; reported rather than applied).
+    NonFiniteOutput,
+}
+
+/// One joint's compensator with everything its loop keeps between calls.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveCompensator<R = f64> {
+    /// The parameters it was made from.
+    pub params: CompensatorParams<R>,
+    /// The law's state: the motor torque being applied, the last estimate and input.
+    pub law: Compensator<R>,
+    /// The gain per sense, `[+, −]`, with the guards' memory.
+    pub gains: [GuardedGain<R>; 2],
+}
+
+impl<R: Real> DriveCompensator<R> {
+    /// A compensator at rest (no torque applied yet), from checked parameters.
+    pub fn new(params: CompensatorParams<R>) -> Result<Self, ParamFault> {
+        params.check()?;
+        let gain = |g: R| {
+            let mut gg = GuardedGain::new(g);
+            gg.rule = params.rule;
+            gg.hunting_step = params.hunting_step;
+            gg
+        };
+        let [pos, neg] = params.initial_gain;
+        Ok(DriveCompensator {
+            params,
+            law: Compensator::default(),
+            gains: [gain(pos), gain(neg)],
+        })
+    }
+
+    /// The gain applied in `sense` now.
+    pub fn gain(&self, sense: Sense) -> R {
+        match sense {
+            Sense::Positive => self.gains[0].gain,
+            Sense::Negative => self.gains[1].gain,
+        }
+    }
+
+    /// One control instant (Eq. 12): from the control torque `T_c` (PD plus any feedforward)
+    /// \[N·m\], the rotor velocity θ̇_r \[rad/s\], the rotor-side gravity load `g_j/n` \[N·m\], the
+    /// reference's phase and the sense of the current move, returns `T_m(k+1)`, the motor torque to
+    /// apply over the next period.
+    pub fn step(
+        &mut self,
+        control_torque: R,
+        rotor_velocity: R,
+        rotor_load: R,
+        phase: ReferencePhase,
+        sense: Sense,
+    ) -> Result<R, StepFault> {
+        if !(control_torque.is_finite() && rotor_velocity.is_finite() && rotor_load.is_finite()) {
+            return Err(StepFault::NonFiniteInput);
+        }
+        let before = self.law;
+        let p = &self.params;
+        // The hold's one-sided law belongs to the settling law: without a rest bound the law is
+        // the paper's, moving or not (as the arm's step has it).
+        let phase = if p.bounds.rest.is_some() {
+            phase
+        } else {
+            ReferencePhase::Moving
+        };
+        let next = self.law.next_motor_torque(
+            Some(&p.weights),
+            self.gain(sense),
+            control_torque,
+            rotor_velocity,
+            rotor_load,
+            p.input,
+            &p.bounds,
+            phase,
+        );
+        if !next.is_finite() {
+            self.law = before;
+            return Err(StepFault::NonFiniteOutput);
+        }
+        // The torque returned is applied over the next period: it is `T_m(k)` at the next call.
+        self.law.motor_torque = next;
+        Ok(next)
+    }
+
+    /// The fuzzy update at the end of a hold (or a repetition): the error the gain learns from
+    /// \[deg\] (e_ss, or the evidence rule's reading of the move), the sign of the move that the
+    /// hold ended, its sense, and the window's quality. Returns the new gain of that sense.
+    pub fn end_of_hold(
+        &mut self,
+        error_deg: R,
+        move_sign: R,
+        sense: Sense,
+        window: WindowQuality<R>,
+    ) -> Result<R, StepFault> {
+        if !(move_sign.is_finite() && window.swing_deg.is_finite()) {
+            return Err(StepFault::NonFiniteInput);
+        }
+        let table = self.params.table;
+        let g = match sense {
+            Sense::Positive => &mut self.gains[0],
+            Sense::Negative => &mut self.gains[1],
+        };
+        // A NaN error is the guard's to judge (it keeps the gain, as a saturated window).
+        Ok(g.update(&table, error_deg, move_sign, window))
+    }
+}
