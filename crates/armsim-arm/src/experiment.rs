@@ -13,6 +13,7 @@ use crate::engine::LinkEngine;
 use crate::report::CsvSink;
 use crate::run::{run_repetition, run_repetition_into, Repetition};
 use crate::setup::ArmModel;
+use crate::trace::TraceSink;
 
 /// e_ss per repetition in each sense \[deg\] (`null` where the joint did not move that way).
 #[derive(Debug, Clone, PartialEq, Serialize, Default)]
@@ -252,6 +253,13 @@ pub fn run_experiment_to(
     let total = spec.modes.len() * spec.repetitions;
     let done = AtomicUsize::new(0);
     let table = spec.fuzzy_table();
+    // The joint whose compensator is traced (nn_fuzzy, with the CSVs).
+    let traced = spec
+        .outputs
+        .compensator_trace
+        .as_ref()
+        .and_then(|name| arm.joints.iter().position(|jt| jt.name == *name))
+        .filter(|_| csv_dir.is_some());
     spec.modes
         .par_iter()
         .map(|&mode| {
@@ -262,6 +270,7 @@ pub fn run_experiment_to(
             let mut gains = vec![vec![[1.0f64; 2]; n]];
             let mut adaptation = Vec::new();
             let mut reps: Vec<Repetition> = Vec::new();
+            let mut updates: Vec<String> = Vec::new();
             for _ in 0..spec.repetitions {
                 if cancel.load(Ordering::Relaxed) {
                     break;
@@ -277,20 +286,17 @@ pub fn run_experiment_to(
                 let rep = match csv_dir.filter(|_| every > 0) {
                     None => run_repetition(arm, engine.as_mut(), mode, &current, every)?,
                     Some(dir) => {
-                        let path = dir
-                            .join(mode.name())
-                            .join(format!("rep{:02}.csv", reps.len() + 1));
-                        let expected = arm.max_control_steps().div_ceil(every);
-                        let mut sink = CsvSink::create(arm, &path, expected, spec.outputs.plots)?;
-                        let mut rep = run_repetition_into(
+                        let traced = traced.filter(|_| mode == CompensationMode::NnFuzzy);
+                        let rep = run_streamed(
                             arm,
                             engine.as_mut(),
                             mode,
                             &current,
                             every,
-                            &mut sink,
+                            dir,
+                            reps.len() + 1,
+                            traced,
                         )?;
-                        rep.samples = sink.finish()?;
                         // Only the last repetition's samples are plotted.
                         if let Some(previous) = reps.last_mut() {
                             previous.samples = Vec::new();
@@ -305,35 +311,7 @@ pub fn run_experiment_to(
                     for j in (0..n).filter(|&j| arm.joints[j].is_drive()) {
                         for (si, sense) in [Sense::Pos, Sense::Neg].into_iter().enumerate() {
                             if let Some(e_ss) = rep.steady_state_error[j][si] {
-                                // Under a hold floor the hold closes whatever the move left, so
-                                // e_ss says little of the compensation in motion: where the moves
-                                // reach past the fit's junction (real speed) the gain learns from
-                                // the mean lag or lead over the move; anywhere from an overshoot
-                                // (where the reference stopped, or the rotor first stuck after).
-                                // Inside the fit the moves end in the stick-slip band, where the
-                                // rest bound, not the gain, sets the compensation.
-                                let floored =
-                                    arm.joints[j].bounds.rest.is_some_and(|r| r.floor > 0.0);
-                                let band = spec.fuzzy_dead_band_deg;
-                                let signed = |x: f64| x.to_degrees() * sense.signum();
-                                let lead = [rep.landing_error[j][si], rep.motion_end_error[j][si]]
-                                    .into_iter()
-                                    .flatten()
-                                    .min_by(|a, b| signed(*a).total_cmp(&signed(*b)));
-                                let motion = rep.motion_mean_error[j][si].filter(|_| {
-                                    arm.joints[j].operating_range.velocity_knee.is_some()
-                                });
-                                let e = match (motion, lead) {
-                                    (Some(x), _) if floored && signed(x).abs() > band => x,
-                                    (_, Some(x)) if floored && signed(x) < -band => x,
-                                    _ => e_ss,
-                                };
-                                let window = WindowQuality {
-                                    saturated: rep.window_saturated[j][si].unwrap_or(false),
-                                    settled: rep.settled[j][si].unwrap_or(true),
-                                    hunting: rep.window_hunting[j][si].unwrap_or(false),
-                                    swing_deg: rep.window_swing[j][si].unwrap_or(0.0).to_degrees(),
-                                };
+                                let (e, window) = evidence(arm, &rep, j, si, sense, e_ss);
                                 next[j][si] = guards[j][si].update(
                                     &table,
                                     e.to_degrees(),
@@ -341,6 +319,16 @@ pub fn run_experiment_to(
                                     window,
                                 );
                                 status[j][si] = guards[j][si].status;
+                                if traced == Some(j) && mode == CompensationMode::NnFuzzy {
+                                    updates.push(update_row(
+                                        reps.len() + 1,
+                                        sense.signum(),
+                                        e.to_degrees(),
+                                        &window,
+                                        next[j][si],
+                                        status[j][si],
+                                    ));
+                                }
                             }
                         }
                     }
@@ -349,6 +337,9 @@ pub fn run_experiment_to(
                 gains.push(next);
                 reps.push(rep);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+            }
+            if let (Some(dir), Some(_), CompensationMode::NnFuzzy) = (csv_dir, traced, mode) {
+                crate::trace::write_updates(dir, updates)?;
             }
             Ok(ModeRuns {
                 mode,
@@ -359,6 +350,97 @@ pub fn run_experiment_to(
             })
         })
         .collect()
+}
+
+/// What the fuzzy gain of joint `j` in sense `si` learns from after `rep`: the error \[rad\] and
+/// the window's quality.
+///
+/// Under a hold floor the hold closes whatever the move left, so e_ss says little of the
+/// compensation in motion: where the moves reach past the fit's junction (real speed) the gain
+/// learns from the mean lag or lead over the move; anywhere from an overshoot (where the
+/// reference stopped, or the rotor first stuck after). Inside the fit the moves end in the
+/// stick-slip band, where the rest bound, not the gain, sets the compensation.
+fn evidence(
+    arm: &ArmModel,
+    rep: &Repetition,
+    j: usize,
+    si: usize,
+    sense: Sense,
+    e_ss: f64,
+) -> (f64, WindowQuality) {
+    let floored = arm.joints[j].bounds.rest.is_some_and(|r| r.floor > 0.0);
+    let band = arm.spec.fuzzy_dead_band_deg;
+    let signed = |x: f64| x.to_degrees() * sense.signum();
+    let lead = [rep.landing_error[j][si], rep.motion_end_error[j][si]]
+        .into_iter()
+        .flatten()
+        .min_by(|a, b| signed(*a).total_cmp(&signed(*b)));
+    let motion = rep.motion_mean_error[j][si]
+        .filter(|_| arm.joints[j].operating_range.velocity_knee.is_some());
+    let e = match (motion, lead) {
+        (Some(x), _) if floored && signed(x).abs() > band => x,
+        (_, Some(x)) if floored && signed(x) < -band => x,
+        _ => e_ss,
+    };
+    let window = WindowQuality {
+        saturated: rep.window_saturated[j][si].unwrap_or(false),
+        settled: rep.settled[j][si].unwrap_or(true),
+        hunting: rep.window_hunting[j][si].unwrap_or(false),
+        swing_deg: rep.window_swing[j][si].unwrap_or(0.0).to_degrees(),
+    };
+    (e, window)
+}
+
+/// One repetition streamed to `dir/<mode>/repNN.csv` (and, for the `traced` joint, its
+/// compensator to `dir/trace/repNN.csv`); its samples are those kept for the plots.
+#[allow(clippy::too_many_arguments)] // the repetition's inputs, as run_repetition_into takes them
+fn run_streamed(
+    arm: &ArmModel,
+    engine: &mut dyn LinkEngine,
+    mode: CompensationMode,
+    gains: &crate::step::Gains,
+    every: usize,
+    dir: &std::path::Path,
+    number: usize,
+    traced: Option<usize>,
+) -> Result<Repetition, ExperimentError> {
+    let name = format!("rep{number:02}.csv");
+    let path = dir.join(mode.name()).join(&name);
+    let expected = arm.max_control_steps().div_ceil(every);
+    let mut sink = CsvSink::create(arm, &path, expected, arm.spec.outputs.plots)?;
+    let mut rep = match traced {
+        None => run_repetition_into(arm, engine, mode, gains, every, &mut sink)?,
+        Some(j) => {
+            let mut trace = TraceSink::create(&dir.join("trace").join(&name), j, &mut sink)?;
+            let rep = run_repetition_into(arm, engine, mode, gains, every, &mut trace)?;
+            trace.finish()?;
+            rep
+        }
+    };
+    rep.samples = sink.finish()?;
+    Ok(rep)
+}
+
+/// One row of `csv/trace/updates.csv` ([`crate::trace`]).
+fn update_row(
+    rep: usize,
+    sense: f64,
+    error_deg: f64,
+    window: &WindowQuality,
+    gain: f64,
+    status: Adaptation,
+) -> String {
+    let status = serde_json::to_value(status)
+        .ok()
+        .and_then(|v| v.as_str().map(str::to_string))
+        .unwrap_or_default();
+    format!(
+        "{rep},{sense},{error_deg:e},{sense:e},{},{},{},{:e},{gain:e},{status}",
+        u8::from(window.saturated),
+        u8::from(window.settled),
+        u8::from(window.hunting),
+        window.swing_deg,
+    )
 }
 
 /// The summary of finished runs; `loop_wall_time_s` is the wall time of the repetitions, which

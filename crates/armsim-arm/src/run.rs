@@ -427,6 +427,11 @@ struct SenseTables {
 pub trait SampleSink {
     /// One recorded control instant: its time \[s\] and every joint's values.
     fn record(&mut self, t: f64, row: &[JointSample]);
+
+    /// Every control period `k` (starting at time `t` \[s\]), once its step is done, with the
+    /// state after it, before [`SampleSink::record`] of that instant where it is recorded. A sink
+    /// that traces a drive's loop ([`crate::trace::TraceSink`]) reads it; by default nothing.
+    fn control_instant(&mut self, _k: usize, _t: f64, _model: &ArmModel, _state: &ArmState) {}
 }
 
 impl SampleSink for Vec<(f64, Vec<JointSample>)> {
@@ -478,6 +483,7 @@ pub fn run_repetition_into(
         let t = state.time(model);
         let tau = state.trajectory_time(model);
         step(model, &mut state, engine, mode, gains)?;
+        sink.control_instant(k, t, model, &state);
         let s = state.segment;
         metrics.observe(model, &state, tau, extension[s] > 0);
         if record_every > 0 && k.is_multiple_of(record_every) {

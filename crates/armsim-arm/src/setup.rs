@@ -57,6 +57,19 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
             ));
         }
     }
+    if let Some(name) = &spec.outputs.compensator_trace {
+        names.index(name, "outputs.compensator_trace")?;
+        if joints.iter().any(|jt| !jt.is_drive() && jt.name == *name) {
+            return Err(SetupError::field(
+                source,
+                "outputs.compensator_trace",
+                format!("\"{}\"", name.escape_debug()),
+                format!(
+                    "a harmonic drive's joint: `{name}` has no drive (no compensator to trace)"
+                ),
+            ));
+        }
+    }
     let (trajectory, needs) =
         resolve_trajectory(spec, &names, &multibody, &joints, &actuators, &home)?;
     spec.check_work(source, trajectory.max_total_time())?;

@@ -269,6 +269,11 @@ pub struct OutputSpec {
     pub video_fps: f64,
     /// The mode whose last repetition the video shows; one of `modes`. Default nn_fuzzy.
     pub video_mode: CompensationMode,
+    /// A joint whose compensator is traced in nn_fuzzy at every control period, with its inputs
+    /// and output at full precision, in `csv/trace/` (for replaying it on a drive's compensator:
+    /// docs/guide/firmware.md). Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub compensator_trace: Option<String>,
 }
 
 impl Default for OutputSpec {
@@ -281,6 +286,7 @@ impl Default for OutputSpec {
             video_size: [1280, 720],
             video_fps: 30.0,
             video_mode: CompensationMode::NnFuzzy,
+            compensator_trace: None,
         }
     }
 }
@@ -722,6 +728,23 @@ impl ExperimentSpec {
                     spec: source.into(),
                     message: "`outputs.video = true` needs `outputs.csv = true` (the video is rendered from the CSVs)".into(),
                 });
+            }
+        }
+        if let Some(joint) = &s.outputs.compensator_trace {
+            let shown = format!("\"{}\"", joint.escape_debug());
+            if !s.modes.contains(&CompensationMode::NnFuzzy) {
+                return Err(field(
+                    "outputs.compensator_trace",
+                    &shown,
+                    "a spec whose `modes` include \"nn_fuzzy\" (the compensator traced is nn_fuzzy's)",
+                ));
+            }
+            if !s.outputs.csv {
+                return Err(field(
+                    "outputs.compensator_trace",
+                    &shown,
+                    "`outputs.csv = true` (the trace is written beside the CSVs)",
+                ));
             }
         }
         Ok(())

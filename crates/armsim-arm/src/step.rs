@@ -24,7 +24,6 @@
 use armsim_actuator::Sense;
 use armsim_control::{
     command, BlowUp, CompensationMode, FrictionEstimator, JointCommand, JointReading,
-    ReferencePhase,
 };
 use armsim_dynamics::{gravity, rnea};
 
@@ -213,11 +212,7 @@ fn control_and_compensate(
         };
         let gain = if net.is_some() { gain } else { 1.0 };
         let rotor = state.rotors[j];
-        let phase = if state.holding[j] && jt.bounds.rest.is_some() {
-            ReferencePhase::Holding
-        } else {
-            ReferencePhase::Moving
-        };
+        let phase = crate::trace::phase(model, state, j);
         let comp = &mut state.compensators[j];
         let reading = JointReading {
             position_error: e,

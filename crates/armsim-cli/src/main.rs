@@ -11,6 +11,7 @@ mod bench;
 #[cfg(test)]
 mod doc_check;
 mod dynamics_cmd;
+mod export_cmd;
 mod identify_cmd;
 mod inspect;
 mod paper_cmd;
@@ -51,6 +52,9 @@ enum Command {
     /// (default) or any excitation (--method dynamic); or --synthesize a plateau log from an
     /// actuator file to rehearse the protocol.
     Identify(identify_cmd::IdentifyArgs),
+    /// One joint's trained compensator (network, bounds, fuzzy table, gains) for a drive's
+    /// firmware: a Rust const, a C header or a checksummed blob.
+    ExportCompensator(export_cmd::ExportArgs),
     /// Benchmarks.
     Bench(bench::BenchArgs),
     /// Bring your own robot: size its drives from its URDF, check them.
@@ -181,6 +185,7 @@ fn run(cli: Cli) -> Result<()> {
         ),
         Command::Sweep(a) => sweep_cmd::sweep_cmd(a, &cancel),
         Command::Identify(a) => identify_cmd::identify_cmd(a),
+        Command::ExportCompensator(a) => export_cmd::export_cmd(a),
         Command::Bench(a) => bench::bench_cmd(a.what),
         Command::Robot(a) => robot_cmd::robot_cmd(a.what),
         Command::Train(a) => train_cmd::train(a, &cancel),

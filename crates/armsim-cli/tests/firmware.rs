@@ -1,0 +1,302 @@
+//! From simulation to firmware (issue 28; docs/guide/firmware.md): a run traces one joint's
+//! compensator, `export-compensator` writes it as a blob and a C header, examples/c builds the
+//! C ABI as a `no_std`, `panic = "abort"` static library, and a C program replays the run's
+//! inputs on it: every motor torque and every fuzzy gain equal to the simulation's bit for bit.
+//! Also: the library holds no std or panic symbol, and the header declares what the library
+//! exports.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn repo(p: &str) -> PathBuf {
+    std::fs::canonicalize(Path::new(env!("CARGO_MANIFEST_DIR")).join("../..").join(p)).unwrap()
+}
+
+fn armsim(dir: &Path) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_armsim"));
+    c.current_dir(dir).env(
+        "ARMSIM_CACHE",
+        PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("armsim-net-cache"),
+    );
+    c
+}
+
+fn ok(c: &mut Command) -> String {
+    let out = c.output().unwrap();
+    assert!(
+        out.status.success(),
+        "{c:?} failed:\n{}\n{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// The small-move experiment, nn_fuzzy only, two repetitions, the trace on `joint`. A dead band
+/// of 0.01° lets the shoulder pan's gains move (0.997 after the first repetition), so the replay
+/// crosses fuzzy updates that change the gain.
+fn trace_spec(joint: &str) -> String {
+    let base = std::fs::read_to_string(repo("assets/experiments/small_moves.toml")).unwrap();
+    let mut spec = base.clone();
+    for (from, to) in [
+        (
+            "robot = \"robots/ur5\"".to_string(),
+            format!("robot = {:?}", repo("robots/ur5").display().to_string()),
+        ),
+        (
+            "modes = [\"none\", \"nn\", \"nn_fuzzy\"]".into(),
+            "modes = [\"nn_fuzzy\"]\nfuzzy_dead_band_deg = 0.01".into(),
+        ),
+        ("repetitions = 10".into(), "repetitions = 2".into()),
+        ("studies = true".into(), "studies = false".into()),
+        (
+            "video = true".into(),
+            format!("compensator_trace = {joint:?}\nvideo = false"),
+        ),
+    ] {
+        assert!(spec.contains(&from), "small_moves.toml has no `{from}`");
+        spec = spec.replacen(&from, &to, 1);
+    }
+    spec
+}
+
+/// Builds examples/c's static library (release: LTO, `panic = "abort"`); its path.
+fn static_library() -> PathBuf {
+    let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-target");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    ok(Command::new(cargo)
+        .args(["build", "--release", "--quiet", "--manifest-path"])
+        .arg(repo("examples/c/Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target)
+        .env_remove("RUSTFLAGS"));
+    target.join("release/libarmsim_comp_c.a")
+}
+
+fn cc(out: &Path, lib: &Path, defines: &[String]) {
+    let c = repo("examples/c");
+    ok(Command::new("cc")
+        .args(["-O2", "-std=c11", "-Wall", "-Wextra", "-Werror"])
+        .args(defines)
+        .arg("-I")
+        .arg(&c)
+        .arg(c.join("replay.c"))
+        .arg(lib)
+        .args(["-lm", "-o"])
+        .arg(out));
+}
+
+#[test]
+fn the_c_abi_replays_a_run_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let joint = "shoulder_pan_joint";
+    std::fs::write(d.join("trace.toml"), trace_spec(joint)).unwrap();
+    ok(armsim(d).args(["run", "trace.toml", "--out", "run"]));
+    ok(armsim(d).args([
+        "export-compensator",
+        "trace.toml",
+        "--joint",
+        joint,
+        "--format",
+        "bin",
+        "--out",
+        "comp.bin",
+    ]));
+    ok(armsim(d).args([
+        "export-compensator",
+        "trace.toml",
+        "--joint",
+        joint,
+        "--format",
+        "c",
+        "--out",
+        "comp.h",
+    ]));
+    let lib = static_library();
+    // The blob read from a file, and the header's static initialiser.
+    cc(&d.join("replay"), &lib, &[]);
+    cc(
+        &d.join("replay_h"),
+        &lib,
+        &[
+            format!("-DARMSIM_COMP_HEADER=\"{}\"", d.join("comp.h").display()),
+            format!("-DARMSIM_COMP_ARRAY=armsim_comp_{joint}"),
+        ],
+    );
+    let trace = d.join("run/csv/trace");
+    let from_file = ok(Command::new(d.join("replay"))
+        .arg("comp.bin")
+        .arg(&trace)
+        .current_dir(d));
+    let from_header = ok(Command::new(d.join("replay_h")).arg("-").arg(&trace));
+    assert_eq!(from_file, from_header);
+    let last = from_file.lines().last().unwrap();
+    assert!(
+        last.starts_with("replayed 2 repetitions:")
+            && last.ends_with("0 mismatches (bit-identical)"),
+        "{from_file}"
+    );
+    // Both repetitions ran every period of their trace, and the gains moved in between.
+    let periods = |rep: &str| {
+        std::fs::read_to_string(trace.join(rep))
+            .unwrap()
+            .lines()
+            .count()
+            - 1
+    };
+    assert!(last.contains(&format!(
+        "{} periods, 4 fuzzy updates",
+        periods("rep01.csv") + periods("rep02.csv")
+    )));
+    assert!(from_file.contains("(adapting)"), "{from_file}");
+    // A run folder exports its last gains: what the C replay reached after the updates.
+    let header = ok(armsim(d).args([
+        "export-compensator",
+        "run",
+        "--joint",
+        joint,
+        "--format",
+        "rust",
+    ]));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("run/summary.json")).unwrap())
+            .unwrap();
+    let j = summary["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == joint)
+        .unwrap();
+    let gain = |s: &str| {
+        j["gain"][s]
+            .as_array()
+            .unwrap()
+            .last()
+            .unwrap()
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        header.contains(&format!(
+            "initial_gain: [{:?}, {:?}]",
+            gain("pos"),
+            gain("neg")
+        )),
+        "{header}"
+    );
+    assert!(gain("pos") != 1.0);
+}
+
+#[test]
+fn the_static_library_holds_no_std_and_no_panic_path() {
+    let lib = static_library();
+    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&lib));
+    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&lib));
+    for name in [
+        "armsim_comp_init",
+        "armsim_comp_step",
+        "armsim_comp_end_of_hold",
+        "armsim_comp_gain",
+    ] {
+        assert!(
+            defined.contains(&format!(" T {name}")),
+            "{name} not exported"
+        );
+    }
+    for line in defined.lines().chain(undefined.lines()) {
+        let symbol = line.split_whitespace().last().unwrap_or("");
+        // A Rust symbol other than the compensator's own (legacy mangling `_ZN<len><crate>…`, or
+        // v0 `_R…`): std's, core's or alloc's; and any panic or unwinding path.
+        let rust = symbol.starts_with("_ZN") || symbol.starts_with("_R");
+        let ours = symbol.starts_with("_ZN18armsim_compensator")
+            || symbol.starts_with("_ZN13armsim_comp_c");
+        let bad = (rust && !ours)
+            || symbol.contains("std")
+            || symbol.contains("panic")
+            || symbol.contains("rust_begin_unwind")
+            || symbol.contains("rust_eh");
+        assert!(!bad, "the static library holds `{symbol}`");
+    }
+    // What it needs from outside is the C library's: the math of tanh and asinh, and memcpy.
+    for needed in ["tanh", "hypot", "log1p"] {
+        assert!(undefined.contains(&format!(" U {needed}\n")), "{undefined}");
+    }
+}
+
+/// The C type of one Rust FFI type as src/lib.rs writes it.
+fn c_type(rust: &str) -> String {
+    match rust.trim() {
+        "*mut ArmsimComp" => "armsim_comp_t *".into(),
+        "*const u8" => "const uint8_t *".into(),
+        "usize" => "size_t".into(),
+        "f64" => "double".into(),
+        "i32" => "int32_t".into(),
+        "*mut f64" => "double *".into(),
+        "*const ArmsimCompWindow" => "const armsim_comp_window_t *".into(),
+        other => panic!("no C type for `{other}`"),
+    }
+}
+
+#[test]
+fn the_header_declares_what_the_library_exports() {
+    let lib = std::fs::read_to_string(repo("examples/c/src/lib.rs")).unwrap();
+    let header = std::fs::read_to_string(repo("examples/c/armsim_comp.h")).unwrap();
+    let flat = lib.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut seen = 0;
+    for item in flat.split("pub unsafe extern \"C\" fn ").skip(1) {
+        let (name, rest) = item.split_once('(').unwrap();
+        let (args, rest) = rest.split_once(')').unwrap();
+        let ret = rest
+            .trim_start()
+            .strip_prefix("->")
+            .unwrap()
+            .split('{')
+            .next()
+            .unwrap();
+        let params: Vec<String> = args
+            .split(',')
+            .filter(|a| !a.trim().is_empty())
+            .map(|a| {
+                let (n, t) = a.split_once(':').unwrap();
+                let t = c_type(t);
+                let sep = if t.ends_with('*') { "" } else { " " };
+                format!("{t}{sep}{}", n.trim())
+            })
+            .collect();
+        let decl = format!("{} {name}({});", c_type(ret), params.join(", "));
+        assert!(header.contains(&decl), "armsim_comp.h lacks `{decl}`");
+        seen += 1;
+    }
+    assert_eq!(seen, 4);
+    // Every return code and size with the library's value.
+    for line in lib.lines() {
+        let Some(rest) = line.trim().strip_prefix("pub const ") else {
+            continue;
+        };
+        let (name, value) = rest.split_once(':').unwrap();
+        let value = value
+            .split('=')
+            .nth(1)
+            .unwrap()
+            .trim()
+            .trim_end_matches(';');
+        let name = match name {
+            "STATE_WORDS" => "ARMSIM_COMP_STATE_WORDS",
+            n => n,
+        };
+        let shown = if value.starts_with('-') {
+            format!("({value})")
+        } else {
+            value.to_string()
+        };
+        assert!(
+            header.contains(&format!("#define {name} {shown}")),
+            "armsim_comp.h lacks `#define {name} {shown}`"
+        );
+    }
+    assert!(header.contains(&format!(
+        "#define ARMSIM_COMP_BLOB_LEN {}",
+        armsim_compensator::BLOB_LEN
+    )));
+}
