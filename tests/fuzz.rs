@@ -10,7 +10,11 @@
 //! - the recorded-CSV reader: a recorded run's CSV header and rows, and broken ones;
 //! - the sweep readers: sweep specs (assets/sweeps/*.toml), a planned manifest, a point file;
 //! - the identify log reader: the head of a synthesized bench log of the paper's drive;
-//! - a recorded path (`file` segment): the default cycle's spec with a file segment on a mutated CSV.
+//! - a recorded path (`file` segment): the default cycle's spec with a file segment on a mutated CSV;
+//! - the compensator's blob loader (armsim-compensator's `decode`): exported blobs with and without
+//!   the speed map and the rest bound, each mutation tried as it is and with its CRC-32 made right
+//!   again (so that the header and range checks are reached, not only the checksum); what loads is
+//!   stepped, and every step returns a finite torque or a refusal.
 //!
 //! Each input is a seed with up to 8 mutations: a byte range deleted, duplicated or overwritten by a
 //! token that readers treat specially (quotes, brackets, `nan`, `inf`, `${`, huge numbers, NUL,
@@ -366,5 +370,85 @@ fn fuzz_recorded_path_reader() {
     fuzz("recorded path", seeds, |input| {
         std::fs::write(&path, input).unwrap();
         let _ = prepare(&spec, "fuzz.toml");
+    });
+}
+
+/// A blob of a 2-4-1 network as `armsim export-compensator` writes one.
+fn blob(knee: bool, rest: bool) -> Vec<u8> {
+    use armsim_compensator::*;
+    let mut w = Weights {
+        hidden: 4,
+        hidden_weights: [[0.0; 2]; MAX_HIDDEN],
+        hidden_bias: [0.0; MAX_HIDDEN],
+        output_weights: [0.0; MAX_HIDDEN],
+        output_bias: -0.008,
+        scaling: NetScaling {
+            torque: 0.44,
+            velocity: 1.74,
+            friction: 0.44,
+            velocity_knee: knee.then_some(0.07),
+            torque_gate: knee.then_some(0.14),
+        },
+    };
+    for j in 0..4 {
+        w.hidden_weights[j] = [0.3 * j as f64 - 1.0, -1.0];
+        w.hidden_bias[j] = 0.1 * j as f64;
+        w.output_weights[j] = -0.4 + 0.1 * j as f64;
+    }
+    let p = CompensatorParams {
+        weights: w,
+        bounds: TorqueBounds {
+            torque_limit: 1.2,
+            friction_envelope: if knee { 0.44 } else { f64::INFINITY },
+            rest: rest.then_some(RestBound {
+                loop_gain: 0.95,
+                speed: 0.14,
+                floor: 0.5,
+            }),
+        },
+        input: NetworkInput::Resulting,
+        table: FuzzyTable::default(),
+        rule: FuzzyRule::Evidence,
+        hunting_step: (!rest).then_some(1.05),
+        initial_gain: [1.0, 1.1],
+    };
+    encode(&p).to_vec()
+}
+
+#[test]
+fn fuzz_compensator_blob_loader() {
+    use armsim_compensator::blob::crc32;
+    use armsim_compensator::{decode, DriveCompensator, ReferencePhase, Sense, BLOB_LEN};
+    let seeds = vec![blob(false, true), blob(true, true), blob(true, false)];
+    for s in &seeds {
+        assert!(decode::<f64>(s).is_ok());
+    }
+    fuzz("compensator blob", seeds, |input| {
+        let mut resealed = input.to_vec();
+        if resealed.len() == BLOB_LEN {
+            let crc = crc32(&resealed[..BLOB_LEN - 4]);
+            resealed[BLOB_LEN - 4..].copy_from_slice(&crc.to_le_bytes());
+        }
+        for bytes in [input, &resealed[..]] {
+            let (Ok(a), Ok(b)) = (decode::<f64>(bytes), decode::<f32>(bytes)) else {
+                continue;
+            };
+            let mut c64 = DriveCompensator::new(a).unwrap();
+            let mut c32 = DriveCompensator::new(b).unwrap();
+            for k in 0..8 {
+                let v = (k as f64 - 4.0) * 0.3;
+                let phase = if k % 2 == 0 {
+                    ReferencePhase::Holding
+                } else {
+                    ReferencePhase::Moving
+                };
+                if let Ok(t) = c64.step(0.5, v, 0.1, phase, Sense::Negative) {
+                    assert!(t.is_finite());
+                }
+                if let Ok(t) = c32.step(0.5, v as f32, 0.1, phase, Sense::Positive) {
+                    assert!(t.is_finite());
+                }
+            }
+        }
     });
 }
