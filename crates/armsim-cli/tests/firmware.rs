@@ -300,3 +300,50 @@ fn the_header_declares_what_the_library_exports() {
         armsim_compensator::BLOB_LEN
     )));
 }
+
+/// The Rust export is a `const` that compiles in a crate of its own (armsim-compensator without
+/// std, as firmware has it) and equals, bit for bit, what the loader reads from the blob.
+#[test]
+fn the_rust_export_compiles_and_equals_its_blob() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let joint = "elbow_joint";
+    std::fs::write(d.join("spec.toml"), trace_spec(joint)).unwrap();
+    for (format, out) in [("rust", "check/src/comp.rs"), ("bin", "comp.bin")] {
+        std::fs::create_dir_all(d.join("check/src")).unwrap();
+        ok(armsim(d).args([
+            "export-compensator",
+            "spec.toml",
+            "--joint",
+            joint,
+            "--format",
+            format,
+            "--out",
+            out,
+        ]));
+    }
+    std::fs::write(
+        d.join("check/Cargo.toml"),
+        format!(
+            "[package]\nname = \"check\"\nversion = \"0.1.0\"\nedition = \"2021\"\n\n[dependencies]\narmsim-compensator = {{ path = {:?}, default-features = false }}\n\n[workspace]\n",
+            repo("crates/armsim-compensator").display().to_string()
+        ),
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("check/src/main.rs"),
+        "mod comp;\nfn main() {\n    let blob = std::fs::read(std::env::args().nth(1).unwrap()).unwrap();\n    let read = armsim_compensator::decode::<f64>(&blob).unwrap();\n    assert!(read == comp::ELBOW_JOINT, \"the const and the blob differ\");\n    armsim_compensator::DriveCompensator::new(comp::ELBOW_JOINT).unwrap();\n    println!(\"equal\");\n}\n",
+    )
+    .unwrap();
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-check-target");
+    let out = ok(Command::new(cargo)
+        .args(["run", "--quiet", "--manifest-path"])
+        .arg(d.join("check/Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&target)
+        .arg("--")
+        .arg(d.join("comp.bin"))
+        .env_remove("RUSTFLAGS"));
+    assert_eq!(out.trim(), "equal");
+}
