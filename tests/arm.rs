@@ -722,7 +722,7 @@ fn streamed_csvs_equal_the_csvs_written_from_memory() {
     let (runs, summary) = run(&arm);
     let out = tempfile::tempdir().unwrap();
     let staged = armsim_output::StagedDir::create(&out.path().join("mem"), false).unwrap();
-    armsim_arm::report::write_experiment(&arm, &runs, &summary, None, &staged).unwrap();
+    armsim_arm::report::write_experiment(&arm, &runs, &summary, None, None, &staged).unwrap();
     let mem = staged.commit().unwrap();
     for rep in ["rep01.csv", "rep02.csv"] {
         let a = std::fs::read(csv_dir.join("nn_fuzzy").join(rep)).unwrap();

@@ -20,6 +20,7 @@ pub mod hold;
 pub mod loads;
 pub mod model;
 pub mod networks;
+pub mod rehearsal;
 pub mod report;
 pub mod run;
 pub mod setup;

@@ -209,6 +209,8 @@ pub struct StepSettings {
     pub network_input: armsim_control::NetworkInput,
     /// Window at the end of each hold over which e_ss is averaged \[s\].
     pub steady_state_window: f64,
+    /// One joint's compensator on a measured rotor velocity (the rehearsal); `None` in a run.
+    pub measurement: Option<crate::rehearsal::Measurement>,
 }
 
 impl StepSettings {
@@ -222,6 +224,7 @@ impl StepSettings {
             inverse_dynamics: spec.feedforward == crate::spec::Feedforward::InverseDynamics,
             network_input: spec.network_input,
             steady_state_window: spec.steady_state_window,
+            measurement: None,
         }
     }
 }

@@ -124,6 +124,7 @@ pub fn write_experiment(
     runs: &[ModeRuns],
     summary: &Summary,
     studies: Option<&crate::studies::Studies>,
+    rehearsal: Option<&crate::rehearsal::Rehearsal>,
     dir: &StagedDir,
 ) -> Result<(), ReportError> {
     dir.write(
@@ -134,6 +135,12 @@ pub fn write_experiment(
         dir.write(
             "studies.json",
             (serde_json::to_string_pretty(st).expect("studies serialise") + "\n").as_bytes(),
+        )?;
+    }
+    if let Some(r) = rehearsal {
+        dir.write(
+            "rehearsal.json",
+            (serde_json::to_string_pretty(r).expect("rehearsal serialises") + "\n").as_bytes(),
         )?;
     }
     dir.write(
@@ -158,6 +165,9 @@ pub fn write_experiment(
         let mut md = report_markdown(arm, summary);
         if let Some(st) = studies {
             md.push_str(&studies_markdown(arm, st));
+        }
+        if let Some(r) = rehearsal {
+            md.push_str(&crate::rehearsal::markdown(r));
         }
         dir.write("report.md", md.as_bytes())?;
     }

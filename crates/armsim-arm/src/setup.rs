@@ -57,6 +57,17 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
             ));
         }
     }
+    if let Some(name) = spec.rehearsal.as_ref().map(|r| &r.joint) {
+        names.index(name, "rehearsal.joint")?;
+        if joints.iter().any(|jt| !jt.is_drive() && jt.name == *name) {
+            return Err(SetupError::field(
+                source,
+                "rehearsal.joint",
+                format!("\"{}\"", name.escape_debug()),
+                format!("a harmonic drive's joint: `{name}` has no drive (no compensator)"),
+            ));
+        }
+    }
     if let Some(name) = &spec.outputs.compensator_trace {
         names.index(name, "outputs.compensator_trace")?;
         if joints.iter().any(|jt| !jt.is_drive() && jt.name == *name) {

@@ -390,6 +390,11 @@ pub struct ExperimentSpec {
     /// the resulting torque, the undamped drive (ζ = 0) at a 0.1 ms step, and PD without gravity
     /// feed-forward. Written to `studies.json` and report.md. Default false.
     pub studies: bool,
+    /// The hardware-in-the-loop rehearsal: one joint's compensator on a measured rotor velocity
+    /// (an encoder, a delay), compared with the exact one in report.md and `rehearsal.json`
+    /// ([`crate::rehearsal`]). Default: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rehearsal: Option<crate::rehearsal::RehearsalSpec>,
     /// Run drives that break the sizing rule (torque limit below
     /// `max(1.5·|g_j/n|, |g_j/n| + 0.44 N·m × friction_scale)` along the trajectory) with a warning
     /// instead of refusing them. Default false.
@@ -455,6 +460,7 @@ impl Default for ExperimentSpec {
             rest_floor: None,
             self_collision: false,
             studies: false,
+            rehearsal: None,
             allow_undersized: false,
             end_effector: None,
             trajectory: TrajectorySpec::default(),
@@ -728,6 +734,32 @@ impl ExperimentSpec {
                     spec: source.into(),
                     message: "`outputs.video = true` needs `outputs.csv = true` (the video is rendered from the CSVs)".into(),
                 });
+            }
+        }
+        if let Some(r) = &s.rehearsal {
+            if !(16..=1 << 24).contains(&r.encoder_counts) {
+                return Err(field(
+                    "rehearsal.encoder_counts",
+                    &r.encoder_counts,
+                    "counts per rotor turn, 16 to 16777216",
+                ));
+            }
+            if r.delays.is_empty()
+                || r.delays.len() > 8
+                || r.delays.iter().any(|d| *d > crate::rehearsal::MAX_DELAY)
+            {
+                return Err(field(
+                    "rehearsal.delays",
+                    &format!("{:?}", r.delays),
+                    "1 to 8 delays, each 0 to 16 control periods",
+                ));
+            }
+            if !s.modes.contains(&CompensationMode::NnFuzzy) {
+                return Err(field(
+                    "rehearsal.joint",
+                    &format!("\"{}\"", r.joint.escape_debug()),
+                    "a spec whose `modes` include \"nn_fuzzy\" (the rehearsal runs its last gains)",
+                ));
             }
         }
         if let Some(joint) = &s.outputs.compensator_trace {

@@ -11,6 +11,10 @@ use crate::model::ArmModel;
 /// Per joint values of one control instant, as recorded (the recording's row, armsim-output).
 pub use armsim_output::recording::JointSample;
 
+fn rotors_at(rotors: &[RotorState], j: usize) -> RotorState {
+    rotors.get(j).copied().unwrap_or_default()
+}
+
 /// The state of the arm between control periods.
 pub struct ArmState {
     /// Control periods done.
@@ -45,6 +49,8 @@ pub struct ArmState {
     pub(crate) qd: Vec<f64>,
     /// g(q) at the start of the period \[N·m\], link side.
     pub(crate) gravity_torque: Vec<f64>,
+    /// The measured rotor velocity of the rehearsal's joint ([`crate::rehearsal`]).
+    pub(crate) measured: Option<crate::rehearsal::MeasuredVelocity>,
     /// Each joint's reference at the start of the period.
     pub(crate) reference: Vec<armsim_control::Reference>,
     /// The reference as RNEA takes it, and τ(q_ref, q̇_ref, q̈_ref) \[N·m\], link side (inverse
@@ -71,7 +77,7 @@ impl ArmState {
         let mut workspace = model.multibody.workspace();
         let mut g = vec![0.0; n];
         gravity(&model.multibody, &mut workspace, &model.home, &mut g);
-        let rotors = (0..n)
+        let rotors: Vec<RotorState> = (0..n)
             .map(|j| RotorState {
                 angle: model.joints[j].gear_ratio()
                     * (model.home[j] + g[j] / model.springs.stiffness[j]),
@@ -85,6 +91,10 @@ impl ArmState {
             })
             .collect();
         engine.set_state(&model.home, &vec![0.0; n]);
+        let measured = model
+            .settings
+            .measurement
+            .map(|m| crate::rehearsal::MeasuredVelocity::at_rest(&m, rotors_at(&rotors, m.joint)));
         ArmState {
             period: 0,
             rotors,
@@ -105,6 +115,7 @@ impl ArmState {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             gravity_torque: g,
+            measured,
             reference: vec![armsim_control::Reference::default(); n],
             q_ref: vec![0.0; n],
             qd_ref: vec![0.0; n],

@@ -213,11 +213,16 @@ fn control_and_compensate(
         let gain = if net.is_some() { gain } else { 1.0 };
         let rotor = state.rotors[j];
         let phase = crate::trace::phase(model, state, j);
+        // The rehearsal's joint: its compensator reads the measured velocity.
+        let rotor_velocity = match (&model.settings.measurement, state.measured.as_mut()) {
+            (Some(m), Some(mv)) if m.joint == j => mv.next(m, rotor, settings.control_period),
+            _ => rotor.velocity,
+        };
         let comp = &mut state.compensators[j];
         let reading = JointReading {
             position_error: e,
             velocity_error: r.velocity - qd,
-            rotor_velocity: rotor.velocity,
+            rotor_velocity,
             rotor_load: load,
             feedforward,
         };

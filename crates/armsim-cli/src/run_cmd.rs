@@ -125,9 +125,18 @@ pub fn run(
     } else {
         None
     };
+    let rehearsal =
+        armsim_arm::rehearsal::after_run(&arm, &source, factory.as_ref(), &runs, cancel)?;
     let mut summary = summarize(&arm, &runs, loop_time);
     summary.wall_time_s = start.elapsed().as_secs_f64();
-    write_experiment(&arm, &runs, &summary, studies.as_ref(), &staged)?;
+    write_experiment(
+        &arm,
+        &runs,
+        &summary,
+        studies.as_ref(),
+        rehearsal.as_ref(),
+        &staged,
+    )?;
     // The video is rendered into the staging folder, so it lands with the rest; a failed or
     // interrupted video does not cost the results.
     let video = match gpu {

@@ -347,3 +347,65 @@ fn the_rust_export_compiles_and_equals_its_blob() {
         .env_remove("RUSTFLAGS"));
     assert_eq!(out.trim(), "equal");
 }
+
+/// The hardware-in-the-loop rehearsal: the elbow's compensator on a 4096-count encoder and on
+/// delays of 0-2 periods. Its exact case is the run itself (one repetition whose gains stay at 1 in
+/// the dead band, so the rehearsal's gains are the run's): the same RMS error to the bit. Every
+/// other case is a different run, and report.md tabulates them all.
+#[test]
+fn the_rehearsal_puts_one_compensator_on_measurements() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let spec = trace_spec("elbow_joint")
+        .replace("fuzzy_dead_band_deg = 0.01\n", "")
+        .replace("repetitions = 2", "repetitions = 1")
+        .replace("compensator_trace = \"elbow_joint\"\n", "")
+        + "\n[rehearsal]\njoint = \"elbow_joint\"\n";
+    std::fs::write(d.join("r.toml"), spec).unwrap();
+    ok(armsim(d).args(["run", "r.toml", "--out", "run"]));
+    let read = |f: &str| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(d.join("run").join(f)).unwrap()).unwrap()
+    };
+    let (summary, rehearsal) = (read("summary.json"), read("rehearsal.json"));
+    let elbow = summary["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == "elbow_joint")
+        .unwrap();
+    for j in summary["joints"].as_array().unwrap() {
+        for s in ["pos", "neg"] {
+            assert_eq!(
+                j["gain"][s].as_array().unwrap().last().unwrap(),
+                1.0,
+                "{}",
+                j["name"]
+            );
+        }
+    }
+    let cases = rehearsal["cases"].as_array().unwrap();
+    let labels: Vec<&str> = cases.iter().map(|c| c["label"].as_str().unwrap()).collect();
+    assert_eq!(
+        labels,
+        [
+            "exact",
+            "encoder 4096 counts",
+            "exact, 1 period(s) late",
+            "encoder 4096 counts, 1 period(s) late",
+            "exact, 2 period(s) late",
+            "encoder 4096 counts, 2 period(s) late",
+        ]
+    );
+    let rms = |c: &serde_json::Value| c["rms_error_deg"].as_f64().unwrap();
+    assert_eq!(
+        rms(&cases[0]),
+        elbow["rms_error_deg"]["nn_fuzzy"].as_f64().unwrap()
+    );
+    for c in &cases[1..] {
+        assert_ne!(rms(c), rms(&cases[0]), "{}", c["label"]);
+        assert!(c["blow_up"].is_null());
+    }
+    let report = std::fs::read_to_string(d.join("run/report.md")).unwrap();
+    assert!(report.contains("## Hardware-in-the-loop rehearsal: `elbow_joint`"));
+    assert_eq!(report.matches("| encoder 4096 counts").count(), 3);
+}

@@ -211,11 +211,21 @@ fn execute(
     } else {
         None
     };
+    let rehearsal = armsim_arm::rehearsal::after_run(&arm, source, factory.as_ref(), &runs, cancel)
+        .map_err(|e| text(&e))?;
     let mut summary = summarize(&arm, &runs, loop_time);
     summary.wall_time_s = start.elapsed().as_secs_f64();
     let out_dir = match staged {
         Some(s) => {
-            write_experiment(&arm, &runs, &summary, studies.as_ref(), &s).map_err(|e| text(&e))?;
+            write_experiment(
+                &arm,
+                &runs,
+                &summary,
+                studies.as_ref(),
+                rehearsal.as_ref(),
+                &s,
+            )
+            .map_err(|e| text(&e))?;
             Some(s.commit().map_err(|e| text(&e))?)
         }
         None => None,
