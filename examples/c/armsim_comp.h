@@ -39,6 +39,11 @@ typedef struct armsim_comp {
     uint64_t opaque[ARMSIM_COMP_STATE_WORDS];
 } armsim_comp_t;
 
+/* The same in f32 (the armsim_comp32_* functions). */
+typedef struct armsim_comp32 {
+    uint64_t opaque[ARMSIM_COMP_STATE_WORDS];
+} armsim_comp32_t;
+
 /* The quality of the window a fuzzy update learns from. */
 typedef struct armsim_comp_window {
     uint8_t saturated; /* the motor torque saturated in the window: 1, else 0 */
@@ -47,10 +52,26 @@ typedef struct armsim_comp_window {
     double swing_deg;  /* half the hunting swing [deg], 0 where it did not hunt */
 } armsim_comp_window_t;
 
+/* Loads an exported blob into state (marked uninitialised on any error). */
 int32_t armsim_comp_init(armsim_comp_t *state, const uint8_t *blob, size_t len);
+/* One control period: T_c (PD plus feed-forward) [N·m], the rotor velocity [rad/s], the rotor-side
+ * gravity load [N·m], holding 1 while the reference holds still (else 0), the move's sense (1 or
+ * -1); writes T_m(k+1), to apply over the next period. */
 int32_t armsim_comp_step(armsim_comp_t *state, double control_torque, double rotor_velocity, double rotor_load, int32_t holding, int32_t sense_, double *motor_torque);
-int32_t armsim_comp_end_of_hold(armsim_comp_t *state, double error_deg, int32_t sense_, const armsim_comp_window_t *window, double *gain);
-int32_t armsim_comp_gain(armsim_comp_t *state, int32_t sense_, double *gain);
+/* The fuzzy update at the end of a hold; writes the sense's new gain (gain_out may be NULL). */
+int32_t armsim_comp_end_of_hold(armsim_comp_t *state, double error_deg, int32_t sense_, const armsim_comp_window_t *window, double *gain_out);
+/* The gain that applies in a sense now. */
+int32_t armsim_comp_gain(armsim_comp_t *state, int32_t sense_, double *gain_out);
+/* The motor torque the drive applies now, where it is not the last one returned (the drive's own
+ * current limit clamped it, or another controller hands over). */
+int32_t armsim_comp_set_applied(armsim_comp_t *state, double motor_torque);
+
+/* The same in f32: the blob's values rounded to float. */
+int32_t armsim_comp32_init(armsim_comp32_t *state, const uint8_t *blob, size_t len);
+int32_t armsim_comp32_step(armsim_comp32_t *state, float control_torque, float rotor_velocity, float rotor_load, int32_t holding, int32_t sense_, float *motor_torque);
+int32_t armsim_comp32_end_of_hold(armsim_comp32_t *state, float error_deg, int32_t sense_, const armsim_comp_window_t *window, float *gain_out);
+int32_t armsim_comp32_gain(armsim_comp32_t *state, int32_t sense_, float *gain_out);
+int32_t armsim_comp32_set_applied(armsim_comp32_t *state, float motor_torque);
 
 #ifdef __cplusplus
 }

@@ -57,27 +57,23 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
             ));
         }
     }
-    if let Some(name) = spec.rehearsal.as_ref().map(|r| &r.joint) {
-        names.index(name, "rehearsal.joint")?;
+    // The joints whose compensator is rehearsed or traced must have one.
+    let compensated = [
+        ("rehearsal.joint", spec.rehearsal.as_ref().map(|r| &r.joint)),
+        (
+            "outputs.compensator_trace",
+            spec.outputs.compensator_trace.as_ref(),
+        ),
+    ];
+    for (field, name) in compensated {
+        let Some(name) = name else { continue };
+        names.index(name, field)?;
         if joints.iter().any(|jt| !jt.is_drive() && jt.name == *name) {
             return Err(SetupError::field(
                 source,
-                "rehearsal.joint",
+                field,
                 format!("\"{}\"", name.escape_debug()),
                 format!("a harmonic drive's joint: `{name}` has no drive (no compensator)"),
-            ));
-        }
-    }
-    if let Some(name) = &spec.outputs.compensator_trace {
-        names.index(name, "outputs.compensator_trace")?;
-        if joints.iter().any(|jt| !jt.is_drive() && jt.name == *name) {
-            return Err(SetupError::field(
-                source,
-                "outputs.compensator_trace",
-                format!("\"{}\"", name.escape_debug()),
-                format!(
-                    "a harmonic drive's joint: `{name}` has no drive (no compensator to trace)"
-                ),
             ));
         }
     }

@@ -15,6 +15,7 @@
 //! | `rotor_velocity_rad_s` | θ̇_r(k) \[rad/s\] |
 //! | `rotor_load_Nm` | g_j(q)/n \[N·m, rotor side\] |
 //! | `gain` | the fuzzy gain applied |
+//! | `applied_torque_Nm` | T_m(k), the motor torque applied over this period (the last output; at k = 0 the drive's torque at rest, g_j/n) \[N·m\] |
 //! | `motor_torque_Nm` | T_m(k+1), the compensator's output \[N·m\] |
 //!
 //! `csv/trace/updates.csv`, one row a fuzzy update at the end of a repetition, per sense: `rep`,
@@ -36,7 +37,7 @@ use crate::run::{JointSample, SampleSink};
 use crate::state::ArmState;
 
 /// The header of `csv/trace/repNN.csv`.
-pub const TRACE_HEADER: &str = "period,t_s,holding,sense,control_torque_Nm,rotor_velocity_rad_s,rotor_load_Nm,gain,motor_torque_Nm";
+pub const TRACE_HEADER: &str = "period,t_s,holding,sense,control_torque_Nm,rotor_velocity_rad_s,rotor_load_Nm,gain,applied_torque_Nm,motor_torque_Nm";
 /// The header of `csv/trace/updates.csv`.
 pub const UPDATES_HEADER: &str =
     "rep,sense,error_deg,move_sign,saturated,settled,hunting,swing_deg,gain,status";
@@ -114,11 +115,12 @@ impl SampleSink for TraceSink<'_> {
         let holding = u8::from(phase(model, state, j) == ReferencePhase::Holding);
         let result = writeln!(
             self.writer,
-            "{k},{t:e},{holding},{},{:e},{:e},{load:e},{:e},{:e}",
+            "{k},{t:e},{holding},{},{:e},{:e},{load:e},{:e},{:e},{:e}",
             state.sense[j].signum(),
             s.control_torque,
             s.rotor_velocity,
             s.gain,
+            s.motor_torque,
             state.compensators[j].motor_torque,
         );
         if let Err(e) = result {

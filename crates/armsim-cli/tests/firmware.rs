@@ -86,35 +86,24 @@ fn cc(out: &Path, lib: &Path, defines: &[String]) {
         .arg(out));
 }
 
-#[test]
-fn the_c_abi_replays_a_run_bit_for_bit() {
-    let tmp = tempfile::tempdir().unwrap();
-    let d = tmp.path();
-    let joint = "shoulder_pan_joint";
+/// A traced run of `joint` in `d`, its blob, C header and the two replay programs (the blob from a
+/// file, and from the header's initialiser); the replay's output from each.
+fn replayed(d: &Path, joint: &str) -> (String, String) {
     std::fs::write(d.join("trace.toml"), trace_spec(joint)).unwrap();
     ok(armsim(d).args(["run", "trace.toml", "--out", "run"]));
-    ok(armsim(d).args([
-        "export-compensator",
-        "trace.toml",
-        "--joint",
-        joint,
-        "--format",
-        "bin",
-        "--out",
-        "comp.bin",
-    ]));
-    ok(armsim(d).args([
-        "export-compensator",
-        "trace.toml",
-        "--joint",
-        joint,
-        "--format",
-        "c",
-        "--out",
-        "comp.h",
-    ]));
+    for (format, out) in [("bin", "comp.bin"), ("c", "comp.h")] {
+        ok(armsim(d).args([
+            "export-compensator",
+            "trace.toml",
+            "--joint",
+            joint,
+            "--format",
+            format,
+            "--out",
+            out,
+        ]));
+    }
     let lib = static_library();
-    // The blob read from a file, and the header's static initialiser.
     cc(&d.join("replay"), &lib, &[]);
     cc(
         &d.join("replay_h"),
@@ -130,6 +119,10 @@ fn the_c_abi_replays_a_run_bit_for_bit() {
         .arg(&trace)
         .current_dir(d));
     let from_header = ok(Command::new(d.join("replay_h")).arg("-").arg(&trace));
+    (from_file, from_header)
+}
+
+fn check_bit_for_bit(d: &Path, from_file: &str, from_header: &str) {
     assert_eq!(from_file, from_header);
     let last = from_file.lines().last().unwrap();
     assert!(
@@ -137,7 +130,8 @@ fn the_c_abi_replays_a_run_bit_for_bit() {
             && last.ends_with("0 mismatches (bit-identical)"),
         "{from_file}"
     );
-    // Both repetitions ran every period of their trace, and the gains moved in between.
+    // Both repetitions ran every period of their trace.
+    let trace = d.join("run/csv/trace");
     let periods = |rep: &str| {
         std::fs::read_to_string(trace.join(rep))
             .unwrap()
@@ -149,6 +143,16 @@ fn the_c_abi_replays_a_run_bit_for_bit() {
         "{} periods, 4 fuzzy updates",
         periods("rep01.csv") + periods("rep02.csv")
     )));
+}
+
+/// The shoulder pan: its gains move between the repetitions (the fuzzy updates replayed).
+#[test]
+fn the_c_abi_replays_a_run_bit_for_bit() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let joint = "shoulder_pan_joint";
+    let (from_file, from_header) = replayed(d, joint);
+    check_bit_for_bit(d, &from_file, &from_header);
     assert!(from_file.contains("(adapting)"), "{from_file}");
     // A run folder exports its last gains: what the C replay reached after the updates.
     let header = ok(armsim(d).args([
@@ -186,6 +190,54 @@ fn the_c_abi_replays_a_run_bit_for_bit() {
         "{header}"
     );
     assert!(gain("pos") != 1.0);
+}
+
+/// The shoulder lift carries the arm's weight: its rotor load is far from 0, so the replay must
+/// start each repetition from the drive's torque at rest (`armsim_comp_set_applied`), as a drive
+/// must at start-up. Also the f32 functions on the same trace: each period from the simulation's
+/// applied torque, within the bound derived in [`f32_bound`] of the f64 simulation, and equal bit
+/// for bit to `DriveCompensator<f32>` in Rust.
+#[test]
+fn the_c_abi_replays_a_loaded_joint_and_f32_stays_within_its_bound() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let (from_file, from_header) = replayed(d, "shoulder_lift_joint");
+    check_bit_for_bit(d, &from_file, &from_header);
+    let c32 = ok(Command::new(d.join("replay"))
+        .args(["--f32", "comp.bin"])
+        .arg(d.join("run/csv/trace"))
+        .current_dir(d));
+    let last = c32.lines().last().unwrap();
+    let rust = f32_replay(d);
+    eprintln!(
+        "f32: {} periods, largest |dT_m| {:.3e} N·m, at most {:.3} of the bound, {} at a branch switch",
+        rust.periods, rust.worst, rust.worst_ratio, rust.switched
+    );
+    assert!(
+        last.ends_with(&format!("hash {:016x}", rust.hash)),
+        "the C library's f32 outputs differ from DriveCompensator<f32>'s: {last}"
+    );
+    let worst: f64 = last
+        .split("largest |dT_m| ")
+        .nth(1)
+        .and_then(|r| r.split(' ').next())
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(
+        (worst - rust.worst).abs() <= 1e-8 * rust.worst,
+        "{worst} against {}",
+        rust.worst
+    );
+    assert!(
+        rust.beyond == 0 && rust.switched * 1000 <= rust.periods,
+        "{} of {} periods beyond the bound, {} at a branch switch",
+        rust.beyond,
+        rust.periods,
+        rust.switched
+    );
+    // The bound is not vacuous: the largest error reaches a visible part of it.
+    assert!(rust.worst_ratio > 0.01, "{}", rust.worst_ratio);
 }
 
 #[test]
@@ -234,6 +286,9 @@ fn c_type(rust: &str) -> String {
         "i32" => "int32_t".into(),
         "*mut f64" => "double *".into(),
         "*const ArmsimCompWindow" => "const armsim_comp_window_t *".into(),
+        "*mut ArmsimComp32" => "armsim_comp32_t *".into(),
+        "f32" => "float".into(),
+        "*mut f32" => "float *".into(),
         other => panic!("no C type for `{other}`"),
     }
 }
@@ -268,7 +323,7 @@ fn the_header_declares_what_the_library_exports() {
         assert!(header.contains(&decl), "armsim_comp.h lacks `{decl}`");
         seen += 1;
     }
-    assert_eq!(seen, 4);
+    assert_eq!(seen, 10);
     // Every return code and size with the library's value.
     for line in lib.lines() {
         let Some(rest) = line.trim().strip_prefix("pub const ") else {
@@ -408,4 +463,171 @@ fn the_rehearsal_puts_one_compensator_on_measurements() {
     let report = std::fs::read_to_string(d.join("run/report.md")).unwrap();
     assert!(report.contains("## Hardware-in-the-loop rehearsal: `elbow_joint`"));
     assert_eq!(report.matches("| encoder 4096 counts").count(), 3);
+}
+
+/// f32's unit roundoff.
+const U: f64 = 1.0 / 16_777_216.0;
+
+/// The largest |T_m(f32) − T_m(f64)| one period can have when both start from the same applied
+/// torque, first order in u = 2⁻²⁴, at the period's f64 inputs (`tc`, `v`, `load`, `applied`)
+/// and gains (`g64`, the simulation's; `g32`, the f32 compensator's after its own updates):
+///
+/// - the forward pass at the same inputs: crates/armsim-compensator/tests/f32.rs's bound,
+///   `s_f (Σ_j |o_j| (7u A_j + 2u) + (H + 3) u (|b| + Σ_j |o_j h_j|))`;
+/// - the inputs' own rounding: `T_in = T_m − load` carries `u(|T_m| + |load| + |T_in|)` and moves
+///   the estimate by at most `L_T` times that, `L_T = s_f Σ|o_j W_j0| / s_T` (tanh is
+///   1-Lipschitz, the gate at most 1); θ̇_r carries `u|θ̇_r|`, times `L_v = s_f (Σ|o_j W_j1| x₁' +
+///   Σ|o_j W_j0| |T_in| 1.5/(s_T v_g))`, with `x₁' = 1/s_v` (linear) or `1/(k asinh(s_v/k))` (the
+///   speed map's steepest, at 0) and the gate's steepest slope 1.5/v_g;
+/// - the gain: `g·δN̂ + N̂|g₃₂ − g₆₄| + u g N̂`;
+/// - the rest bound's cap and floor, `a|T_in|`: `a δT_in + 2u a |T_in|`;
+/// - `T_c` rounded, the sum and the clamps (1-Lipschitz): `u|T_c| + u(|T_c| + g N̂)`.
+///
+/// The test allows twice this for the second-order terms. It does not hold across a branch of the
+/// hold's law (the one-sided compensation where `T_c − load` changes sign between the two
+/// precisions, the rest bound where |θ̇_r| is at its speed): those periods are counted apart.
+#[allow(clippy::too_many_arguments)]
+fn f32_bound(
+    p: &armsim_compensator::CompensatorParams<f64>,
+    tc: f64,
+    v: f64,
+    load: f64,
+    applied: f64,
+    g64: f64,
+    g32: f64,
+) -> f64 {
+    let w = &p.weights;
+    let s = &w.scaling;
+    let input = match p.input {
+        armsim_compensator::NetworkInput::Resulting => applied - load,
+        armsim_compensator::NetworkInput::Motor => applied,
+    };
+    let x = [s.torque_input(input, v), s.velocity_input(v)];
+    let (mut inner, mut outer) = (0.0, w.output_bias.abs());
+    let (mut sum0, mut sum1) = (0.0, 0.0);
+    for j in 0..w.hidden {
+        let [a, b] = w.hidden_weights[j];
+        let big_a = (a * x[0]).abs() + (b * x[1]).abs() + w.hidden_bias[j].abs();
+        let h = (a * x[0] + b * x[1] + w.hidden_bias[j]).tanh();
+        inner += w.output_weights[j].abs() * (7.0 * U * big_a + 2.0 * U);
+        outer += (w.output_weights[j] * h).abs();
+        sum0 += (w.output_weights[j] * a).abs();
+        sum1 += (w.output_weights[j] * b).abs();
+    }
+    let forward = s.friction * (inner + (w.hidden as f64 + 3.0) * U * outer);
+    let lip_t = s.friction * sum0 / s.torque;
+    let dx1 = match s.velocity_knee {
+        None => 1.0 / s.velocity,
+        Some(k) => 1.0 / (k * (s.velocity / k).asinh()),
+    };
+    let dx0 = s
+        .torque_gate
+        .map_or(0.0, |vg| input.abs() / s.torque * 1.5 / vg);
+    let lip_v = s.friction * (sum1 * dx1 + sum0 * dx0);
+    let d_input = U * (applied.abs() + load.abs() + input.abs());
+    let d_net = forward + lip_t * d_input + lip_v * U * v.abs();
+    let net = w.predict(input, v).abs();
+    let mut d_comp = g64 * d_net + net * (g32 - g64).abs() + U * g64 * net;
+    if let Some(r) = p.bounds.rest {
+        d_comp += r.loop_gain * d_input + 2.0 * U * r.loop_gain * input.abs();
+    }
+    U * tc.abs() + d_comp + U * (tc.abs() + g64 * net)
+}
+
+struct F32Replay {
+    periods: usize,
+    hash: u64,
+    worst: f64,
+    worst_ratio: f64,
+    beyond: usize,
+    switched: usize,
+}
+
+/// What replay.c's `--f32` does, in Rust with `DriveCompensator<f32>`, with the bound checked at
+/// every period.
+fn f32_replay(d: &Path) -> F32Replay {
+    use armsim_compensator::{decode, DriveCompensator, ReferencePhase, Sense, WindowQuality};
+    let blob = std::fs::read(d.join("comp.bin")).unwrap();
+    let p64 = decode::<f64>(&blob).unwrap();
+    let mut c32 = DriveCompensator::new(decode::<f32>(&blob).unwrap()).unwrap();
+    let trace = d.join("run/csv/trace");
+    let updates = std::fs::read_to_string(trace.join("updates.csv")).unwrap();
+    let mut out = F32Replay {
+        periods: 0,
+        hash: 14_695_981_039_346_656_037,
+        worst: 0.0,
+        worst_ratio: 0.0,
+        beyond: 0,
+        switched: 0,
+    };
+    let sense_of = |s: &str| {
+        if s == "1" {
+            Sense::Positive
+        } else {
+            Sense::Negative
+        }
+    };
+    for rep in 1.. {
+        let Ok(text) = std::fs::read_to_string(trace.join(format!("rep{rep:02}.csv"))) else {
+            break;
+        };
+        for line in text.lines().skip(1) {
+            let f: Vec<&str> = line.split(',').collect();
+            let num = |i: usize| f[i].parse::<f64>().unwrap();
+            let (tc, v, load, gain, applied, expected) =
+                (num(4), num(5), num(6), num(7), num(8), num(9));
+            let holding = f[2] == "1";
+            let sense = sense_of(f[3]);
+            let phase = if holding {
+                ReferencePhase::Holding
+            } else {
+                ReferencePhase::Moving
+            };
+            c32.set_applied(applied as f32).unwrap();
+            let g32 = c32.gain(sense);
+            let t32 = c32
+                .step(tc as f32, v as f32, load as f32, phase, sense)
+                .unwrap();
+            for b in t32.to_bits().to_le_bytes() {
+                out.hash ^= u64::from(b);
+                out.hash = out.hash.wrapping_mul(1_099_511_628_211);
+            }
+            out.periods += 1;
+            let diff = (f64::from(t32) - expected).abs();
+            out.worst = out.worst.max(diff);
+            // A branch of the hold's law taken differently in the two precisions.
+            let rest = p64.bounds.rest;
+            let servo32 = tc as f32 - load as f32;
+            let servo_flip = holding && ((tc - load) > 0.0) != (servo32 > 0.0);
+            let speed_flip =
+                rest.is_some_and(|r| (v.abs() < r.speed) != ((v as f32).abs() < r.speed as f32));
+            if servo_flip || speed_flip {
+                out.switched += 1;
+                continue;
+            }
+            let b = f32_bound(&p64, tc, v, load, applied, gain, f64::from(g32));
+            out.worst_ratio = out.worst_ratio.max(diff / b);
+            if diff > 2.0 * b {
+                out.beyond += 1;
+            }
+        }
+        for line in updates
+            .lines()
+            .skip(1)
+            .filter(|l| l.starts_with(&format!("{rep},")))
+        {
+            let f: Vec<&str> = line.split(',').collect();
+            let window = WindowQuality {
+                saturated: f[4] == "1",
+                settled: f[5] == "1",
+                hunting: f[6] == "1",
+                swing_deg: f[7].parse::<f64>().unwrap() as f32,
+            };
+            let sense = sense_of(f[1]);
+            let sign = if sense == Sense::Positive { 1.0 } else { -1.0 };
+            c32.end_of_hold(f[2].parse::<f64>().unwrap() as f32, sign, sense, window)
+                .unwrap();
+        }
+    }
+    out
 }

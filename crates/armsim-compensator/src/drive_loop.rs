@@ -120,6 +120,18 @@ impl<R: Real> DriveCompensator<R> {
         Ok(next)
     }
 
+    /// Tells the compensator the motor torque the drive applies now \[N·m\], where it is not the
+    /// last one [`DriveCompensator::step`] returned: the drive's own current limit clamped it, or
+    /// another controller hands over (bumpless transfer). Eq. 12's network input is
+    /// `T_m(k) − load` of the torque really applied. A non-finite torque is refused.
+    pub fn set_applied(&mut self, motor_torque: R) -> Result<(), StepFault> {
+        if !motor_torque.is_finite() {
+            return Err(StepFault::NonFiniteInput);
+        }
+        self.law.motor_torque = motor_torque;
+        Ok(())
+    }
+
     /// The fuzzy update at the end of a hold (or a repetition): the error the gain learns from
     /// \[deg\] (e_ss, or the evidence rule's reading of the move), the sign of the move that the
     /// hold ended, its sense, and the window's quality. Returns the new gain of that sense.

@@ -5,31 +5,42 @@
 //!
 //! The state is opaque to C: `armsim_comp_t` is [`STATE_WORDS`] 64-bit words that hold a tag and
 //! armsim-compensator's `DriveCompensator<f64>`. A state that `armsim_comp_init` has not filled
-//! (zeroed, or failed) is refused with `ARMSIM_COMP_E_STATE`.
+//! (zeroed, or failed) is refused with `ARMSIM_COMP_E_STATE`. The `armsim_comp32_*` functions are
+//! the same in f32 (`DriveCompensator<f32>`, for a Cortex-M4F's FPU) on an `armsim_comp32_t`,
+//! whose tag differs: a state of one precision passed to the other's functions is refused.
 
 #![no_std]
 
-use armsim_compensator::WindowQuality;
-use armsim_compensator::{decode, BlobError, DriveCompensator, ReferencePhase, Sense, StepFault};
+use armsim_compensator::{
+    decode, BlobError, DriveCompensator, Real, ReferencePhase, Sense, StepFault, WindowQuality,
+};
 
-/// Words of `armsim_comp_t`.
+/// Words of `armsim_comp_t` and `armsim_comp32_t`.
 pub const STATE_WORDS: usize = 160;
-const TAG: u64 = 0x4152_4D43_5354_4154; // "ARMCSTAT"
+const TAG_F64: u64 = 0x4152_4D43_5354_4154; // "ARMCSTAT"
+const TAG_F32: u64 = 0x4152_4D43_5354_3332; // "ARMCST32"
 
-/// The state a drive keeps, as C sees it: aligned words.
+/// The state a drive keeps, as C sees it: aligned words (`armsim_comp_t`).
 #[repr(C, align(8))]
 pub struct ArmsimComp {
     opaque: [u64; STATE_WORDS],
 }
 
-#[repr(C)]
-struct Slot {
-    tag: u64,
-    comp: DriveCompensator<f64>,
+/// The same in f32 (`armsim_comp32_t`).
+#[repr(C, align(8))]
+pub struct ArmsimComp32 {
+    opaque: [u64; STATE_WORDS],
 }
 
-const _: () = assert!(core::mem::size_of::<Slot>() <= core::mem::size_of::<ArmsimComp>());
-const _: () = assert!(core::mem::align_of::<Slot>() <= core::mem::align_of::<ArmsimComp>());
+#[repr(C)]
+struct Slot<R> {
+    tag: u64,
+    comp: DriveCompensator<R>,
+}
+
+const _: () = assert!(core::mem::size_of::<Slot<f64>>() <= core::mem::size_of::<ArmsimComp>());
+const _: () = assert!(core::mem::size_of::<Slot<f32>>() <= core::mem::size_of::<ArmsimComp32>());
+const _: () = assert!(core::mem::align_of::<Slot<f64>>() <= core::mem::align_of::<ArmsimComp>());
 
 /// The quality of the window a fuzzy update learns from (`armsim_comp_window_t`).
 #[repr(C)]
@@ -60,7 +71,7 @@ pub const ARMSIM_COMP_E_HEADER: i32 = -5;
 pub const ARMSIM_COMP_E_CHECKSUM: i32 = -6;
 /// A parameter in the blob is out of its range.
 pub const ARMSIM_COMP_E_PARAM: i32 = -7;
-/// The state was not initialised by `armsim_comp_init`.
+/// The state was not initialised by the init function of its precision.
 pub const ARMSIM_COMP_E_STATE: i32 = -8;
 /// An input is NaN or infinite, or a sense or flag is not one of its values.
 pub const ARMSIM_COMP_E_INPUT: i32 = -9;
@@ -93,20 +104,155 @@ fn sense(s: i32) -> Option<Sense> {
     }
 }
 
-/// The initialised compensator in `state`, if it is one.
+fn fault(e: StepFault) -> i32 {
+    match e {
+        StepFault::NonFiniteInput => ARMSIM_COMP_E_INPUT,
+        _ => ARMSIM_COMP_E_OUTPUT,
+    }
+}
+
+/// The initialised compensator at `state` (words tagged `tag`), and the sense `sense_` names.
 ///
 /// # Safety
-/// `state` is null or points to an `armsim_comp_t`.
-unsafe fn slot<'a>(state: *mut ArmsimComp) -> Result<&'a mut DriveCompensator<f64>, i32> {
+/// `state` is null or points to `STATE_WORDS` aligned words holding a `Slot<R>` where its tag
+/// is `tag`.
+unsafe fn with_sense<'a, R>(
+    state: *mut u64,
+    tag: u64,
+    sense_: i32,
+) -> Result<(&'a mut DriveCompensator<R>, Sense), i32> {
     if state.is_null() {
         return Err(ARMSIM_COMP_E_NULL);
     }
-    let slot = state.cast::<Slot>();
     // The tag is read as a word first: a state never initialised holds no valid Slot.
-    if unsafe { state.cast::<u64>().read() } != TAG {
+    if unsafe { state.read() } != tag {
         return Err(ARMSIM_COMP_E_STATE);
     }
-    Ok(unsafe { &mut (*slot).comp })
+    let s = sense(sense_).ok_or(ARMSIM_COMP_E_INPUT)?;
+    Ok((unsafe { &mut (*state.cast::<Slot<R>>()).comp }, s))
+}
+
+/// # Safety
+/// `state` points to `STATE_WORDS` aligned words; `blob` to `len` readable bytes.
+unsafe fn init<R: Real>(state: *mut u64, tag: u64, blob: *const u8, len: usize) -> i32 {
+    if state.is_null() || blob.is_null() {
+        return ARMSIM_COMP_E_NULL;
+    }
+    unsafe { state.write(0) };
+    let bytes = unsafe { core::slice::from_raw_parts(blob, len) };
+    let comp = match decode::<R>(bytes) {
+        Ok(params) => match DriveCompensator::new(params) {
+            Ok(c) => c,
+            Err(_) => return ARMSIM_COMP_E_PARAM,
+        },
+        Err(e) => return blob_code(e),
+    };
+    unsafe { state.cast::<Slot<R>>().write(Slot { tag, comp }) };
+    ARMSIM_COMP_OK
+}
+
+/// # Safety
+/// As [`with_sense`]; `out` points to a writable `R`.
+#[allow(clippy::too_many_arguments)] // the C function's own arguments
+unsafe fn step<R: Real>(
+    state: *mut u64,
+    tag: u64,
+    control_torque: R,
+    rotor_velocity: R,
+    rotor_load: R,
+    holding: i32,
+    sense_: i32,
+    out: *mut R,
+) -> i32 {
+    if out.is_null() {
+        return ARMSIM_COMP_E_NULL;
+    }
+    let (comp, s) = match unsafe { with_sense::<R>(state, tag, sense_) } {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let phase = match holding {
+        0 => ReferencePhase::Moving,
+        1 => ReferencePhase::Holding,
+        _ => return ARMSIM_COMP_E_INPUT,
+    };
+    match comp.step(control_torque, rotor_velocity, rotor_load, phase, s) {
+        Ok(t) => {
+            unsafe { out.write(t) };
+            ARMSIM_COMP_OK
+        }
+        Err(e) => fault(e),
+    }
+}
+
+/// # Safety
+/// As [`with_sense`]; `window` points to an `ArmsimCompWindow`, `gain` to a writable `R` or null.
+unsafe fn end_of_hold<R: Real>(
+    state: *mut u64,
+    tag: u64,
+    error_deg: R,
+    sense_: i32,
+    window: *const ArmsimCompWindow,
+    gain: *mut R,
+) -> i32 {
+    if window.is_null() {
+        return ARMSIM_COMP_E_NULL;
+    }
+    let (comp, s) = match unsafe { with_sense::<R>(state, tag, sense_) } {
+        Ok(c) => c,
+        Err(code) => return code,
+    };
+    let w = unsafe { &*window };
+    if w.saturated > 1 || w.settled > 1 || w.hunting > 1 {
+        return ARMSIM_COMP_E_INPUT;
+    }
+    let quality = WindowQuality {
+        saturated: w.saturated == 1,
+        settled: w.settled == 1,
+        hunting: w.hunting == 1,
+        swing_deg: R::from_f64(w.swing_deg),
+    };
+    let move_sign = if s == Sense::Positive {
+        R::ONE
+    } else {
+        -R::ONE
+    };
+    match comp.end_of_hold(error_deg, move_sign, s, quality) {
+        Ok(g) => {
+            if !gain.is_null() {
+                unsafe { gain.write(g) };
+            }
+            ARMSIM_COMP_OK
+        }
+        Err(e) => fault(e),
+    }
+}
+
+/// # Safety
+/// As [`with_sense`]; `gain` points to a writable `R`.
+unsafe fn gain<R: Real>(state: *mut u64, tag: u64, sense_: i32, gain: *mut R) -> i32 {
+    if gain.is_null() {
+        return ARMSIM_COMP_E_NULL;
+    }
+    match unsafe { with_sense::<R>(state, tag, sense_) } {
+        Ok((comp, s)) => {
+            unsafe { gain.write(comp.gain(s)) };
+            ARMSIM_COMP_OK
+        }
+        Err(code) => code,
+    }
+}
+
+/// # Safety
+/// As [`with_sense`].
+unsafe fn set_applied<R: Real>(state: *mut u64, tag: u64, motor_torque: R) -> i32 {
+    match unsafe { with_sense::<R>(state, tag, 1) } {
+        Ok((comp, _)) => match comp.set_applied(motor_torque) {
+            Ok(()) => ARMSIM_COMP_OK,
+            Err(e) => fault(e),
+        },
+        Err(code) => code,
+    }
 }
 
 /// Loads the exported blob (`len` bytes at `blob`) into `state`. On any error the state is
@@ -120,20 +266,7 @@ pub unsafe extern "C" fn armsim_comp_init(
     blob: *const u8,
     len: usize,
 ) -> i32 {
-    if state.is_null() || blob.is_null() {
-        return ARMSIM_COMP_E_NULL;
-    }
-    unsafe { state.cast::<u64>().write(0) };
-    let bytes = unsafe { core::slice::from_raw_parts(blob, len) };
-    let comp = match decode::<f64>(bytes) {
-        Ok(params) => match DriveCompensator::new(params) {
-            Ok(c) => c,
-            Err(_) => return ARMSIM_COMP_E_PARAM,
-        },
-        Err(e) => return blob_code(e),
-    };
-    unsafe { state.cast::<Slot>().write(Slot { tag: TAG, comp }) };
-    ARMSIM_COMP_OK
+    unsafe { init::<f64>(state.cast(), TAG_F64, blob, len) }
 }
 
 /// One control period: from the control torque `T_c` (PD plus any feed-forward) \[N·m\], the
@@ -153,28 +286,17 @@ pub unsafe extern "C" fn armsim_comp_step(
     sense_: i32,
     motor_torque: *mut f64,
 ) -> i32 {
-    if motor_torque.is_null() {
-        return ARMSIM_COMP_E_NULL;
-    }
-    let comp = match unsafe { slot(state) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    let phase = match holding {
-        0 => ReferencePhase::Moving,
-        1 => ReferencePhase::Holding,
-        _ => return ARMSIM_COMP_E_INPUT,
-    };
-    let Some(s) = sense(sense_) else {
-        return ARMSIM_COMP_E_INPUT;
-    };
-    match comp.step(control_torque, rotor_velocity, rotor_load, phase, s) {
-        Ok(t) => {
-            unsafe { motor_torque.write(t) };
-            ARMSIM_COMP_OK
-        }
-        Err(StepFault::NonFiniteInput) => ARMSIM_COMP_E_INPUT,
-        Err(_) => ARMSIM_COMP_E_OUTPUT,
+    unsafe {
+        step::<f64>(
+            state.cast(),
+            TAG_F64,
+            control_torque,
+            rotor_velocity,
+            rotor_load,
+            holding,
+            sense_,
+            motor_torque,
+        )
     }
 }
 
@@ -191,38 +313,9 @@ pub unsafe extern "C" fn armsim_comp_end_of_hold(
     error_deg: f64,
     sense_: i32,
     window: *const ArmsimCompWindow,
-    gain: *mut f64,
+    gain_out: *mut f64,
 ) -> i32 {
-    if window.is_null() {
-        return ARMSIM_COMP_E_NULL;
-    }
-    let comp = match unsafe { slot(state) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    let Some(s) = sense(sense_) else {
-        return ARMSIM_COMP_E_INPUT;
-    };
-    let w = unsafe { &*window };
-    if w.saturated > 1 || w.settled > 1 || w.hunting > 1 {
-        return ARMSIM_COMP_E_INPUT;
-    }
-    let quality = WindowQuality {
-        saturated: w.saturated == 1,
-        settled: w.settled == 1,
-        hunting: w.hunting == 1,
-        swing_deg: w.swing_deg,
-    };
-    let move_sign = if s == Sense::Positive { 1.0 } else { -1.0 };
-    match comp.end_of_hold(error_deg, move_sign, s, quality) {
-        Ok(g) => {
-            if !gain.is_null() {
-                unsafe { gain.write(g) };
-            }
-            ARMSIM_COMP_OK
-        }
-        Err(_) => ARMSIM_COMP_E_INPUT,
-    }
+    unsafe { end_of_hold::<f64>(state.cast(), TAG_F64, error_deg, sense_, window, gain_out) }
 }
 
 /// The gain that applies in `sense` (1 or −1) now.
@@ -233,18 +326,99 @@ pub unsafe extern "C" fn armsim_comp_end_of_hold(
 pub unsafe extern "C" fn armsim_comp_gain(
     state: *mut ArmsimComp,
     sense_: i32,
-    gain: *mut f64,
+    gain_out: *mut f64,
 ) -> i32 {
-    if gain.is_null() {
-        return ARMSIM_COMP_E_NULL;
+    unsafe { gain::<f64>(state.cast(), TAG_F64, sense_, gain_out) }
+}
+
+/// Tells the compensator the motor torque the drive applies now \[N·m\] (its own current limit
+/// clamped the last one, or another controller hands over).
+///
+/// # Safety
+/// `state` points to an `armsim_comp_t`.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp_set_applied(state: *mut ArmsimComp, motor_torque: f64) -> i32 {
+    unsafe { set_applied::<f64>(state.cast(), TAG_F64, motor_torque) }
+}
+
+/// [`armsim_comp_init`] in f32: the blob's values rounded to f32.
+///
+/// # Safety
+/// `state` points to an `armsim_comp32_t`; `blob` to `len` readable bytes.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp32_init(
+    state: *mut ArmsimComp32,
+    blob: *const u8,
+    len: usize,
+) -> i32 {
+    unsafe { init::<f32>(state.cast(), TAG_F32, blob, len) }
+}
+
+/// [`armsim_comp_step`] in f32.
+///
+/// # Safety
+/// `state` points to an `armsim_comp32_t`; `motor_torque` to a writable float.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp32_step(
+    state: *mut ArmsimComp32,
+    control_torque: f32,
+    rotor_velocity: f32,
+    rotor_load: f32,
+    holding: i32,
+    sense_: i32,
+    motor_torque: *mut f32,
+) -> i32 {
+    unsafe {
+        step::<f32>(
+            state.cast(),
+            TAG_F32,
+            control_torque,
+            rotor_velocity,
+            rotor_load,
+            holding,
+            sense_,
+            motor_torque,
+        )
     }
-    let comp = match unsafe { slot(state) } {
-        Ok(c) => c,
-        Err(code) => return code,
-    };
-    let Some(s) = sense(sense_) else {
-        return ARMSIM_COMP_E_INPUT;
-    };
-    unsafe { gain.write(comp.gain(s)) };
-    ARMSIM_COMP_OK
+}
+
+/// [`armsim_comp_end_of_hold`] in f32 (the window's swing rounded to f32).
+///
+/// # Safety
+/// `state` points to an `armsim_comp32_t`, `window` to an `armsim_comp_window_t`, `gain` to a
+/// writable float or is null.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp32_end_of_hold(
+    state: *mut ArmsimComp32,
+    error_deg: f32,
+    sense_: i32,
+    window: *const ArmsimCompWindow,
+    gain_out: *mut f32,
+) -> i32 {
+    unsafe { end_of_hold::<f32>(state.cast(), TAG_F32, error_deg, sense_, window, gain_out) }
+}
+
+/// [`armsim_comp_gain`] in f32.
+///
+/// # Safety
+/// `state` points to an `armsim_comp32_t`; `gain` to a writable float.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp32_gain(
+    state: *mut ArmsimComp32,
+    sense_: i32,
+    gain_out: *mut f32,
+) -> i32 {
+    unsafe { gain::<f32>(state.cast(), TAG_F32, sense_, gain_out) }
+}
+
+/// [`armsim_comp_set_applied`] in f32.
+///
+/// # Safety
+/// `state` points to an `armsim_comp32_t`.
+#[no_mangle]
+pub unsafe extern "C" fn armsim_comp32_set_applied(
+    state: *mut ArmsimComp32,
+    motor_torque: f32,
+) -> i32 {
+    unsafe { set_applied::<f32>(state.cast(), TAG_F32, motor_torque) }
 }
