@@ -35,6 +35,28 @@ pub enum ExportError {
     },
 }
 
+/// Whether `joint` names a joint of `arm` with a drive (and so a compensator): checked before
+/// any network is trained.
+pub fn check_joint(arm: &ArmModel, joint: &str) -> Result<(), ExportError> {
+    if arm
+        .joints
+        .iter()
+        .any(|jt| jt.name == joint && jt.is_drive())
+    {
+        return Ok(());
+    }
+    Err(ExportError::UnknownJoint {
+        joint: joint.into(),
+        drives: arm
+            .joints
+            .iter()
+            .filter(|jt| jt.is_drive())
+            .map(|jt| jt.name.as_str())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
+}
+
 /// The compensator of the joint named `joint`, starting from `gains` (`[+, −]`; 1 before any
 /// adaptation), with its networks trained ([`crate::setup::train_networks`]).
 pub fn compensator_params(
@@ -42,20 +64,14 @@ pub fn compensator_params(
     joint: &str,
     gains: [f64; 2],
 ) -> Result<CompensatorParams, ExportError> {
+    check_joint(arm, joint)?;
     let Some(jt) = arm
         .joints
         .iter()
         .find(|jt| jt.name == joint && jt.is_drive())
     else {
-        return Err(ExportError::UnknownJoint {
+        return Err(ExportError::NoNetwork {
             joint: joint.into(),
-            drives: arm
-                .joints
-                .iter()
-                .filter(|jt| jt.is_drive())
-                .map(|jt| jt.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", "),
         });
     };
     let Some(net) = jt

@@ -522,4 +522,44 @@ fn every_other_subcommand_refuses_a_device_a_missing_folder_or_a_bad_number() {
         &["nowhere/manifest.json"],
     );
     refused(d, &["bench", "sim", "--seconds", "1e12"], &["--seconds"]);
+    // export-compensator: a device, a missing source, a blob to a terminal, a run folder without
+    // its summary, a joint the robot does not have, a file it would overwrite.
+    let export = |source: &str, joint: &str, more: &[&str]| {
+        let mut v = vec!["export-compensator", "--joint", joint];
+        v.insert(1, source);
+        v.extend_from_slice(more);
+        v.iter().map(|s| s.to_string()).collect::<Vec<String>>()
+    };
+    let run = |v: Vec<String>, expect: &[&str]| {
+        let list: Vec<&str> = v.iter().map(String::as_str).collect();
+        refused(d, &list, expect);
+    };
+    let joint = "elbow_joint";
+    run(
+        export("/dev/zero", joint, &["--format", "c"]),
+        &["/dev/zero", "regular file"],
+    );
+    run(
+        export("nowhere.toml", joint, &["--format", "c"]),
+        &["nowhere.toml"],
+    );
+    run(
+        export("nowhere.toml", joint, &["--format", "bin"]),
+        &["--format bin", "--out"],
+    );
+    std::fs::create_dir_all(d.join("emptyrun")).unwrap();
+    run(
+        export("emptyrun", joint, &["--format", "c"]),
+        &["emptyrun/summary.json"],
+    );
+    std::fs::write(d.join("s.toml"), small_spec(&repo("robots/ur5"), "")).unwrap();
+    run(
+        export("s.toml", "nope", &["--format", "c"]),
+        &["--joint nope", "no joint `nope`", "elbow_joint"],
+    );
+    std::fs::write(d.join("taken.h"), b"x").unwrap();
+    run(
+        export("s.toml", joint, &["--format", "c", "--out", "taken.h"]),
+        &["taken.h", "--force"],
+    );
 }
