@@ -472,7 +472,7 @@ const U: f64 = 1.0 / 16_777_216.0;
 /// torque, first order in u = 2⁻²⁴, at the period's f64 inputs (`tc`, `v`, `load`, `applied`)
 /// and gains (`g64`, the simulation's; `g32`, the f32 compensator's after its own updates):
 ///
-/// - the forward pass at the same inputs: crates/armsim-compensator/tests/f32.rs's bound,
+/// - the forward pass at the same inputs: armsim-compensator's `rounding::forward_pass_bound`,
 ///   `s_f (Σ_j |o_j| (7u A_j + 2u) + (H + 3) u (|b| + Σ_j |o_j h_j|))`;
 /// - the inputs' own rounding: `T_in = T_m − load` carries `u(|T_m| + |load| + |T_in|)` and moves
 ///   the estimate by at most `L_T` times that, `L_T = s_f Σ|o_j W_j0| / s_T` (tanh is
@@ -502,19 +502,12 @@ fn f32_bound(
         armsim_compensator::NetworkInput::Resulting => applied - load,
         armsim_compensator::NetworkInput::Motor => applied,
     };
-    let x = [s.torque_input(input, v), s.velocity_input(v)];
-    let (mut inner, mut outer) = (0.0, w.output_bias.abs());
-    let (mut sum0, mut sum1) = (0.0, 0.0);
-    for j in 0..w.hidden {
+    let forward = armsim_compensator::rounding::forward_pass_bound(w, input, v);
+    let (sum0, sum1) = (0..w.hidden).fold((0.0, 0.0), |(s0, s1), j| {
         let [a, b] = w.hidden_weights[j];
-        let big_a = (a * x[0]).abs() + (b * x[1]).abs() + w.hidden_bias[j].abs();
-        let h = (a * x[0] + b * x[1] + w.hidden_bias[j]).tanh();
-        inner += w.output_weights[j].abs() * (7.0 * U * big_a + 2.0 * U);
-        outer += (w.output_weights[j] * h).abs();
-        sum0 += (w.output_weights[j] * a).abs();
-        sum1 += (w.output_weights[j] * b).abs();
-    }
-    let forward = s.friction * (inner + (w.hidden as f64 + 3.0) * U * outer);
+        let o = w.output_weights[j];
+        (s0 + (o * a).abs(), s1 + (o * b).abs())
+    });
     let lip_t = s.friction * sum0 / s.torque;
     let dx1 = match s.velocity_knee {
         None => 1.0 / s.velocity,

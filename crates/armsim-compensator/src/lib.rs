@@ -16,6 +16,7 @@
 //!   [`blob`]: the same as a versioned, checksummed blob for a drive's flash, and its loader;
 //!   [`drive_loop`]: the compensator a drive's loop steps ([`DriveCompensator`]), what the C ABI
 //!   (examples/c) wraps.
+//! - [`rounding`]: how far the f32 build can be from f64, the bound the tests hold it to.
 //!
 //! It is `#![no_std]` without the `std` feature, allocates nothing, does no I/O, and cannot panic
 //! (`clippy::panic`, `unwrap_used`, `expect_used` and `indexing_slicing` are denied). With `std`
@@ -37,6 +38,7 @@ mod math;
 pub mod network;
 pub mod params;
 pub mod real;
+pub mod rounding;
 pub mod scaling;
 
 pub use blob::{decode, encode, BlobError, BLOB_LEN};

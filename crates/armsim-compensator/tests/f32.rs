@@ -3,13 +3,8 @@
 //! The compensator in f32 (a Cortex-M4's FPU) against f64, within a bound derived from f32's unit
 //! roundoff u = 2⁻²⁴.
 //!
-//! Forward pass, first order in u: the scaled inputs carry at most 3u relative error (a product and
-//! a quotient, and the weight's own rounding), each pre-activation `a_j = W_j0 x_0 + W_j1 x_1 + b_j`
-//! adds 4u of `A_j = |W_j0 x_0| + |W_j1 x_1| + |b_j|` (the rounded weights, two products, two sums),
-//! tanh is 1-Lipschitz and tanhf is within 2 ulp, and the output sum of H + 1 terms with rounded
-//! weights adds (H + 2)u of `|b| + Σ|o_j h_j|`, all times the friction scale (one more u):
-//!
-//! `|y₃₂ − y₆₄| ≤ s_f · (Σ_j |o_j| (7u A_j + 2u) + (H + 3) u (|b| + Σ_j |o_j h_j|))`.
+//! Forward pass: the first-order bound of armsim-compensator's `rounding` module,
+//! `|y₃₂ − y₆₄| ≤ s_f · (Σ_j |o_j| (7u A_j + 2u) + (H + 3) u (|b| + Σ_j |o_j h_j|))`, derived there.
 //!
 //! The test allows twice that for the second-order terms. Eq. 12 adds a product by the gain and a
 //! sum with T_c (2u of |T_c| + |g T̂|), and its clamps are exact.
@@ -77,21 +72,9 @@ fn to_f32(w: &Weights<f64>) -> Weights<f32> {
     }
 }
 
-/// The bound of the module docs, at these inputs.
+/// The bound of the module docs (armsim-compensator's `rounding`), at these inputs.
 fn bound(w: &Weights<f64>, torque: f64, velocity: f64) -> f64 {
-    let x = [
-        w.scaling.torque_input(torque, velocity),
-        w.scaling.velocity_input(velocity),
-    ];
-    let (mut inner, mut outer) = (0.0, w.output_bias.abs());
-    for j in 0..w.hidden {
-        let [a, b] = w.hidden_weights[j];
-        let big_a = (a * x[0]).abs() + (b * x[1]).abs() + w.hidden_bias[j].abs();
-        let h = (a * x[0] + b * x[1] + w.hidden_bias[j]).tanh();
-        inner += w.output_weights[j].abs() * (7.0 * U * big_a + 2.0 * U);
-        outer += (w.output_weights[j] * h).abs();
-    }
-    w.scaling.friction * (inner + (w.hidden as f64 + 3.0) * U * outer)
+    armsim_compensator::rounding::forward_pass_bound(w, torque, velocity)
 }
 
 #[test]
