@@ -624,3 +624,70 @@ fn f32_replay(d: &Path) -> F32Replay {
     }
     out
 }
+
+/// The static library built for a Cortex-M4F (`thumbv7em-none-eabihf`, hard float): the
+/// compensator compiles for a microcontroller without std, and what it needs from outside is the C
+/// math library, the ARM EABI's run-time helpers (software doubles, memory) and compiler-rt's, with
+/// no Rust std or panic symbol. Skipped, saying so, where the target is not installed (`.ci/run`
+/// installs it with rustup).
+#[test]
+fn the_static_library_builds_for_a_cortex_m4f() {
+    let target = "thumbv7em-none-eabihf";
+    let sysroot = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .unwrap();
+    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
+    if !Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(target)
+        .is_dir()
+    {
+        eprintln!("skipped: the {target} target is not installed (rustup target add {target})");
+        return;
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-thumb");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    ok(Command::new(cargo)
+        .args([
+            "build",
+            "--release",
+            "--quiet",
+            "--target",
+            target,
+            "--manifest-path",
+        ])
+        .arg(repo("examples/c/Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&dir)
+        .env_remove("RUSTFLAGS"));
+    let lib = dir.join(target).join("release/libarmsim_comp_c.a");
+    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&lib));
+    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&lib));
+    assert!(defined.contains(" T armsim_comp32_step"), "{defined}");
+    for symbol in undefined.lines().filter_map(|l| symbol_of(l, "U")) {
+        let allowed = symbol.starts_with("__aeabi_")
+            || symbol.starts_with("__compilerrt")
+            || ["tanh", "tanhf", "hypot", "hypotf", "log1p", "log1pf"].contains(&symbol)
+            || ["fmax", "fmaxf", "fmin", "fminf", "memcpy", "memset"].contains(&symbol);
+        assert!(allowed, "the Cortex-M4F library needs `{symbol}`");
+    }
+    for symbol in defined.lines().filter_map(|l| symbol_of(l, "")) {
+        assert!(
+            !(symbol.contains("panic") || symbol.contains("std") || symbol.contains("rust_eh")),
+            "the Cortex-M4F library holds `{symbol}`"
+        );
+    }
+}
+
+/// The symbol of one line of `nm` output (`[ADDRESS] TYPE NAME`) whose type is `kind` (any, where
+/// empty); `None` for a member's `name.o:` header or nm's notes.
+fn symbol_of<'a>(line: &'a str, kind: &str) -> Option<&'a str> {
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let (ty, name) = match words.as_slice() {
+        [ty, name] | [_, ty, name] => (*ty, *name),
+        _ => return None,
+    };
+    let is_type = ty.len() == 1 && ty.chars().all(|c| c.is_ascii_alphabetic());
+    (is_type && (kind.is_empty() || ty == kind)).then_some(name)
+}
