@@ -19,6 +19,8 @@ use crate::setup::{prepare, ArmModel, SetupError};
 
 /// The longest delay a rehearsal takes \[control periods\].
 pub const MAX_DELAY: usize = 16;
+/// The longest window the encoder's counts are differenced over \[control periods\].
+pub const MAX_WINDOW: usize = 64;
 
 /// What a spec asks for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -32,6 +34,12 @@ pub struct RehearsalSpec {
     /// Delays to try \[control periods\], each 0 to [`MAX_DELAY`], at most 8. Default [0, 1, 2].
     #[serde(default = "default_delays")]
     pub delays: Vec<usize>,
+    /// Velocity windows to try besides one period \[control periods\], each 2 to [`MAX_WINDOW`],
+    /// at most 8: the encoder's count difference over that many periods, divided by their time
+    /// (a drive's simplest velocity estimator), each a case of its own without a delay. Default:
+    /// none.
+    #[serde(default)]
+    pub velocity_windows: Vec<usize>,
 }
 
 fn default_counts() -> u32 {
@@ -51,12 +59,15 @@ pub struct Measurement {
     pub encoder_counts: Option<u32>,
     /// The measurement's age when the compensator reads it \[control periods\].
     pub delay: usize,
+    /// Control periods the encoder's counts are differenced over (1: the last period).
+    pub window: usize,
 }
 
 /// What the measurement keeps between control periods.
 #[derive(Debug, Clone, PartialEq)]
 pub struct MeasuredVelocity {
-    last_count: f64,
+    counts: [f64; MAX_WINDOW + 1],
+    count_head: usize,
     history: [f64; MAX_DELAY + 1],
     head: usize,
 }
@@ -64,27 +75,33 @@ pub struct MeasuredVelocity {
 impl MeasuredVelocity {
     /// At rest at `rotor`'s angle.
     pub fn at_rest(m: &Measurement, rotor: RotorState) -> Self {
+        let rest = m
+            .encoder_counts
+            .map_or(0.0, |c| (rotor.angle / (TAU / f64::from(c))).round());
         MeasuredVelocity {
-            last_count: m
-                .encoder_counts
-                .map_or(0.0, |c| (rotor.angle / (TAU / f64::from(c))).round()),
+            counts: [rest; MAX_WINDOW + 1],
+            count_head: 0,
             history: [0.0; MAX_DELAY + 1],
             head: 0,
         }
     }
 
     /// This period's rotor velocity as the compensator reads it \[rad/s\]: the encoder's count
-    /// difference over the period (or the exact velocity), `delay` periods ago (0 before the
-    /// first measurement reaches it: the drive starts at rest).
+    /// difference over the last `window` periods divided by their time (or the exact velocity),
+    /// `delay` periods ago (0 before the first measurement reaches it: the drive starts at rest,
+    /// its counts before the start those of rest).
     pub fn next(&mut self, m: &Measurement, rotor: RotorState, period: f64) -> f64 {
         let now = match m.encoder_counts {
             None => rotor.velocity,
             Some(c) => {
                 let step = TAU / f64::from(c);
                 let count = (rotor.angle / step).round();
-                let v = (count - self.last_count) * step / period;
-                self.last_count = count;
-                v
+                let len = self.counts.len();
+                let w = m.window.clamp(1, MAX_WINDOW);
+                let then = self.counts[(self.count_head + len - w) % len];
+                self.counts[self.count_head] = count;
+                self.count_head = (self.count_head + 1) % len;
+                (count - then) * step / (w as f64 * period)
             }
         };
         let len = self.history.len();
@@ -104,6 +121,8 @@ pub struct RehearsalCase {
     pub encoder_counts: Option<u32>,
     /// Delay \[control periods\].
     pub delay: usize,
+    /// The velocity window \[control periods\].
+    pub window: usize,
     /// RMS tracking error over the repetition \[deg\].
     pub rms_error_deg: Option<f64>,
     /// Largest |e| \[deg\].
@@ -150,22 +169,30 @@ pub fn run_rehearsal(
     let Some(j) = arm.joints.iter().position(|jt| jt.name == r.joint) else {
         return Ok(None);
     };
-    let mut cases = vec![("exact".to_string(), None, 0usize)];
-    cases.push((
-        format!("encoder {} counts", r.encoder_counts),
-        Some(r.encoder_counts),
-        0,
-    ));
+    let c = r.encoder_counts;
+    let mut cases = vec![
+        ("exact".to_string(), None, 0usize, 1usize),
+        (format!("encoder {c} counts"), Some(c), 0, 1),
+    ];
     for &d in r.delays.iter().filter(|d| **d > 0) {
-        cases.push((format!("exact, {d} period(s) late"), None, d));
+        cases.push((format!("exact, {d} period(s) late"), None, d, 1));
         cases.push((
-            format!("encoder {} counts, {d} period(s) late", r.encoder_counts),
-            Some(r.encoder_counts),
+            format!("encoder {c} counts, {d} period(s) late"),
+            Some(c),
             d,
+            1,
+        ));
+    }
+    for &w in &r.velocity_windows {
+        cases.push((
+            format!("encoder {c} counts over {w} periods"),
+            Some(c),
+            0,
+            w,
         ));
     }
     let mut models = Vec::with_capacity(cases.len());
-    for (_, counts, delay) in &cases {
+    for (_, counts, delay, window) in &cases {
         let mut spec = arm.spec.clone();
         spec.outputs.video = false;
         let mut a = prepare(&spec, source)?;
@@ -177,6 +204,7 @@ pub fn run_rehearsal(
             joint: j,
             encoder_counts: *counts,
             delay: *delay,
+            window: *window,
         });
         models.push(a);
     }
@@ -184,13 +212,14 @@ pub fn run_rehearsal(
     let results: Vec<RehearsalCase> = cases
         .par_iter()
         .zip(models.par_iter())
-        .map(|((label, counts, delay), a)| {
+        .map(|((label, counts, delay, window), a)| {
             let mut engine = make_engine(a);
             let run = run_repetition(a, engine.as_mut(), CompensationMode::NnFuzzy, gains, 0);
             let mut case = RehearsalCase {
                 label: label.clone(),
                 encoder_counts: *counts,
                 delay: *delay,
+                window: *window,
                 rms_error_deg: None,
                 max_abs_error_deg: None,
                 e_ss_deg: [None; 2],
@@ -315,6 +344,7 @@ mod tests {
             joint: 0,
             encoder_counts: counts,
             delay,
+            window: 1,
         }
     }
 
@@ -371,6 +401,22 @@ mod tests {
             (mean - omega).abs() <= step / (f64::from(n) * t) + 1e-12,
             "{mean}"
         );
+        // Over a window of w periods every estimate (once the window is full) is within one count
+        // over w periods of the speed: Δ/(w·T).
+        for w in [4usize, 16] {
+            let mw = Measurement { window: w, ..me };
+            let mut mv = MeasuredVelocity::at_rest(&mw, rotor(start, 0.0));
+            for k in 1..=200 {
+                let angle = start + omega * t * f64::from(k);
+                let v = mv.next(&mw, rotor(angle, omega), t);
+                if k as usize >= w {
+                    assert!(
+                        (v - omega).abs() <= step / (w as f64 * t) + 1e-12,
+                        "w {w}: {v}"
+                    );
+                }
+            }
+        }
         // One count a period: 1.534 rad/s at 4096 counts and 1 ms, far above a stick-slip speed.
         assert!((step / t - 1.5339807878856412).abs() < 1e-12);
     }

@@ -754,6 +754,17 @@ impl ExperimentSpec {
                     "1 to 8 delays, each 0 to 16 control periods",
                 ));
             }
+            if r.velocity_windows.len() > 8
+                || r.velocity_windows
+                    .iter()
+                    .any(|w| !(2..=crate::rehearsal::MAX_WINDOW).contains(w))
+            {
+                return Err(field(
+                    "rehearsal.velocity_windows",
+                    &format!("{:?}", r.velocity_windows),
+                    "at most 8 windows, each 2 to 64 control periods",
+                ));
+            }
             if !s.modes.contains(&CompensationMode::NnFuzzy) {
                 return Err(field(
                     "rehearsal.joint",

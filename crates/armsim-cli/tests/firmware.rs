@@ -415,7 +415,7 @@ fn the_rehearsal_puts_one_compensator_on_measurements() {
         .replace("fuzzy_dead_band_deg = 0.01\n", "")
         .replace("repetitions = 2", "repetitions = 1")
         .replace("compensator_trace = \"elbow_joint\"\n", "")
-        + "\n[rehearsal]\njoint = \"elbow_joint\"\n";
+        + "\n[rehearsal]\njoint = \"elbow_joint\"\nvelocity_windows = [4]\n";
     std::fs::write(d.join("r.toml"), spec).unwrap();
     ok(armsim(d).args(["run", "r.toml", "--out", "run"]));
     let read = |f: &str| -> serde_json::Value {
@@ -449,6 +449,7 @@ fn the_rehearsal_puts_one_compensator_on_measurements() {
             "encoder 4096 counts, 1 period(s) late",
             "exact, 2 period(s) late",
             "encoder 4096 counts, 2 period(s) late",
+            "encoder 4096 counts over 4 periods",
         ]
     );
     let rms = |c: &serde_json::Value| c["rms_error_deg"].as_f64().unwrap();
@@ -462,7 +463,7 @@ fn the_rehearsal_puts_one_compensator_on_measurements() {
     }
     let report = std::fs::read_to_string(d.join("run/report.md")).unwrap();
     assert!(report.contains("## Hardware-in-the-loop rehearsal: `elbow_joint`"));
-    assert_eq!(report.matches("| encoder 4096 counts").count(), 3);
+    assert_eq!(report.matches("| encoder 4096 counts").count(), 4);
 }
 
 /// f32's unit roundoff.
