@@ -263,14 +263,13 @@ pub fn run_experiment_to(
     spec.modes
         .par_iter()
         .map(|&mode| {
-            let mut guard = GuardedGain::new(1.0);
-            guard.hunting_step = spec.fuzzy_hunting_step;
-            guard.rule = spec.fuzzy_rule;
+            let guard = GuardedGain::with_rule(1.0, spec.fuzzy_rule, spec.fuzzy_hunting_step);
             let mut guards = vec![[guard; 2]; n];
             let mut gains = vec![vec![[1.0f64; 2]; n]];
             let mut adaptation = Vec::new();
             let mut reps: Vec<Repetition> = Vec::new();
             let mut updates: Vec<String> = Vec::new();
+            let traced = traced.filter(|_| mode == CompensationMode::NnFuzzy);
             for _ in 0..spec.repetitions {
                 if cancel.load(Ordering::Relaxed) {
                     break;
@@ -286,7 +285,6 @@ pub fn run_experiment_to(
                 let rep = match csv_dir.filter(|_| every > 0) {
                     None => run_repetition(arm, engine.as_mut(), mode, &current, every)?,
                     Some(dir) => {
-                        let traced = traced.filter(|_| mode == CompensationMode::NnFuzzy);
                         let rep = run_streamed(
                             arm,
                             engine.as_mut(),
@@ -319,7 +317,7 @@ pub fn run_experiment_to(
                                     window,
                                 );
                                 status[j][si] = guards[j][si].status;
-                                if traced == Some(j) && mode == CompensationMode::NnFuzzy {
+                                if traced == Some(j) {
                                     updates.push(update_row(
                                         reps.len() + 1,
                                         sense.signum(),
@@ -338,7 +336,7 @@ pub fn run_experiment_to(
                 reps.push(rep);
                 progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
             }
-            if let (Some(dir), Some(_), CompensationMode::NnFuzzy) = (csv_dir, traced, mode) {
+            if let (Some(dir), Some(_)) = (csv_dir, traced) {
                 crate::trace::write_updates(dir, updates)?;
             }
             Ok(ModeRuns {

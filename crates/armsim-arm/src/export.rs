@@ -5,7 +5,7 @@
 
 use armsim_compensator::{CompensatorParams, Weights, MAX_HIDDEN};
 
-use crate::model::ArmModel;
+use crate::model::{ArmJoint, ArmModel};
 
 /// Why a joint's compensator cannot be exported.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
@@ -35,26 +35,22 @@ pub enum ExportError {
     },
 }
 
-/// Whether `joint` names a joint of `arm` with a drive (and so a compensator): checked before
-/// any network is trained.
-pub fn check_joint(arm: &ArmModel, joint: &str) -> Result<(), ExportError> {
-    if arm
-        .joints
+/// The joint named `joint` if it has a drive (and so a compensator): checked before any network
+/// is trained.
+pub fn drive_joint<'a>(arm: &'a ArmModel, joint: &str) -> Result<&'a ArmJoint, ExportError> {
+    arm.joints
         .iter()
-        .any(|jt| jt.name == joint && jt.is_drive())
-    {
-        return Ok(());
-    }
-    Err(ExportError::UnknownJoint {
-        joint: joint.into(),
-        drives: arm
-            .joints
-            .iter()
-            .filter(|jt| jt.is_drive())
-            .map(|jt| jt.name.as_str())
-            .collect::<Vec<_>>()
-            .join(", "),
-    })
+        .find(|jt| jt.name == joint && jt.is_drive())
+        .ok_or_else(|| ExportError::UnknownJoint {
+            joint: joint.into(),
+            drives: arm
+                .joints
+                .iter()
+                .filter(|jt| jt.is_drive())
+                .map(|jt| jt.name.as_str())
+                .collect::<Vec<_>>()
+                .join(", "),
+        })
 }
 
 /// The compensator of the joint named `joint`, starting from `gains` (`[+, −]`; 1 before any
@@ -64,16 +60,7 @@ pub fn compensator_params(
     joint: &str,
     gains: [f64; 2],
 ) -> Result<CompensatorParams, ExportError> {
-    check_joint(arm, joint)?;
-    let Some(jt) = arm
-        .joints
-        .iter()
-        .find(|jt| jt.name == joint && jt.is_drive())
-    else {
-        return Err(ExportError::NoNetwork {
-            joint: joint.into(),
-        });
-    };
+    let jt = drive_joint(arm, joint)?;
     let Some(net) = jt
         .net
         .as_ref()

@@ -230,6 +230,7 @@ impl StepSettings {
 }
 
 /// A prepared arm: immutable during a run.
+#[derive(Clone)]
 pub struct ArmModel {
     /// The resolved spec.
     pub spec: ExperimentSpec,

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::experiment::EngineFactory;
 use crate::run::run_repetition;
-use crate::setup::{prepare, ArmModel, SetupError};
+use crate::setup::ArmModel;
 
 /// The longest delay a rehearsal takes \[control periods\].
 pub const MAX_DELAY: usize = 16;
@@ -155,20 +155,15 @@ pub struct Rehearsal {
 /// or after Ctrl-C.
 pub fn run_rehearsal(
     arm: &ArmModel,
-    source: &str,
     make_engine: &EngineFactory,
     gains: &[[f64; 2]],
     cancel: &std::sync::atomic::AtomicBool,
-) -> Result<Option<Rehearsal>, SetupError> {
-    let Some(r) = arm.spec.rehearsal.as_ref() else {
-        return Ok(None);
-    };
+) -> Option<Rehearsal> {
+    let r = arm.spec.rehearsal.as_ref()?;
     if cancel.load(std::sync::atomic::Ordering::SeqCst) {
-        return Ok(None);
+        return None;
     }
-    let Some(j) = arm.joints.iter().position(|jt| jt.name == r.joint) else {
-        return Ok(None);
-    };
+    let j = arm.joints.iter().position(|jt| jt.name == r.joint)?;
     let c = r.encoder_counts;
     let mut cases = vec![
         ("exact".to_string(), None, 0usize, 1usize),
@@ -191,23 +186,21 @@ pub fn run_rehearsal(
             w,
         ));
     }
-    let mut models = Vec::with_capacity(cases.len());
-    for (_, counts, delay, window) in &cases {
-        let mut spec = arm.spec.clone();
-        spec.outputs.video = false;
-        let mut a = prepare(&spec, source)?;
-        for (k, joint) in a.joints.iter_mut().enumerate() {
-            joint.net = arm.joints[k].net.clone();
-        }
-        // The exact case runs without a measurement at all: the run's own law.
-        a.settings.measurement = (counts.is_some() || *delay > 0).then_some(Measurement {
-            joint: j,
-            encoder_counts: *counts,
-            delay: *delay,
-            window: *window,
-        });
-        models.push(a);
-    }
+    // The run's arm with one setting changed: the measurement (none in the exact case, the run's
+    // own law).
+    let models: Vec<ArmModel> = cases
+        .iter()
+        .map(|(_, counts, delay, window)| {
+            let mut a = arm.clone();
+            a.settings.measurement = (counts.is_some() || *delay > 0).then_some(Measurement {
+                joint: j,
+                encoder_counts: *counts,
+                delay: *delay,
+                window: *window,
+            });
+            a
+        })
+        .collect();
     use rayon::prelude::*;
     let results: Vec<RehearsalCase> = cases
         .par_iter()
@@ -238,32 +231,29 @@ pub fn run_rehearsal(
             case
         })
         .collect();
-    Ok(Some(Rehearsal {
+    Some(Rehearsal {
         joint: r.joint.clone(),
         gains: gains.get(j).copied().unwrap_or([1.0; 2]),
         encoder_counts: r.encoder_counts,
         velocity_resolution: TAU / f64::from(r.encoder_counts) / arm.settings.control_period,
         cases: results,
-    }))
+    })
 }
 
 /// The rehearsal after a run: with the last gains of its nn_fuzzy runs (`None` where it has none,
 /// or the spec no rehearsal).
 pub fn after_run(
     arm: &ArmModel,
-    source: &str,
     make_engine: &EngineFactory,
     runs: &[crate::experiment::ModeRuns],
     cancel: &std::sync::atomic::AtomicBool,
-) -> Result<Option<Rehearsal>, SetupError> {
-    match runs
+) -> Option<Rehearsal> {
+    let gains = runs
         .iter()
-        .find(|r| r.mode == CompensationMode::NnFuzzy)
-        .and_then(|r| r.gains.last())
-    {
-        Some(gains) => run_rehearsal(arm, source, make_engine, gains, cancel),
-        None => Ok(None),
-    }
+        .find(|r| r.mode == CompensationMode::NnFuzzy)?
+        .gains
+        .last()?;
+    run_rehearsal(arm, make_engine, gains, cancel)
 }
 
 fn cell(x: Option<f64>) -> String {
@@ -276,8 +266,9 @@ pub fn markdown(r: &Rehearsal) -> String {
         "\n## Hardware-in-the-loop rehearsal: `{}`'s compensator on measurements\n\n\
          One nn_fuzzy repetition each, with the run's last gains (+ {:.4}, − {:.4}); only this joint's \
          compensator sees the measured rotor velocity: a rotor encoder of {} counts a turn \
-         differentiated over one control period (one count a period is {:.3} rad/s), and/or read \
-         late by whole periods. PD, the gravity load and every other joint are as in the run.\n\n\
+         differentiated over one control period (one count a period is {:.3} rad/s) or over the \
+         window a row names, and/or read late by whole periods. PD, the gravity load and every \
+         other joint are as in the run.\n\n\
          | compensator's velocity | RMS e [deg] | max abs e [deg] | e_ss + [deg] | e_ss − [deg] | settled + / − | vs exact (RMS) |\n\
          |---|---|---|---|---|---|---|\n",
         r.joint, r.gains[0], r.gains[1], r.encoder_counts, r.velocity_resolution

@@ -11,10 +11,6 @@ use crate::model::ArmModel;
 /// Per joint values of one control instant, as recorded (the recording's row, armsim-output).
 pub use armsim_output::recording::JointSample;
 
-fn rotors_at(rotors: &[RotorState], j: usize) -> RotorState {
-    rotors.get(j).copied().unwrap_or_default()
-}
-
 /// The state of the arm between control periods.
 pub struct ArmState {
     /// Control periods done.
@@ -94,7 +90,7 @@ impl ArmState {
         let measured = model
             .settings
             .measurement
-            .map(|m| crate::rehearsal::MeasuredVelocity::at_rest(&m, rotors_at(&rotors, m.joint)));
+            .map(|m| crate::rehearsal::MeasuredVelocity::at_rest(&m, rotors[m.joint]));
         ArmState {
             period: 0,
             rotors,

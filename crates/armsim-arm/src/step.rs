@@ -24,6 +24,7 @@
 use armsim_actuator::Sense;
 use armsim_control::{
     command, BlowUp, CompensationMode, FrictionEstimator, JointCommand, JointReading,
+    ReferencePhase,
 };
 use armsim_dynamics::{gravity, rnea};
 
@@ -172,6 +173,16 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
     }
 }
 
+/// Whether the compensator of `joint` runs the hold's one-sided law this period: the reference
+/// holds still and the settling law (a rest bound) is on.
+pub fn reference_phase(model: &ArmModel, state: &ArmState, joint: usize) -> ReferencePhase {
+    if state.holding[joint] && model.joints[joint].bounds.rest.is_some() {
+        ReferencePhase::Holding
+    } else {
+        ReferencePhase::Moving
+    }
+}
+
 /// Stages 2 and 3: PD (+ G) and the compensation law, per joint.
 fn control_and_compensate(
     model: &ArmModel,
@@ -212,7 +223,7 @@ fn control_and_compensate(
         };
         let gain = if net.is_some() { gain } else { 1.0 };
         let rotor = state.rotors[j];
-        let phase = crate::trace::phase(model, state, j);
+        let phase = reference_phase(model, state, j);
         // The rehearsal's joint: its compensator reads the measured velocity.
         let rotor_velocity = match (&model.settings.measurement, state.measured.as_mut()) {
             (Some(m), Some(mv)) if m.joint == j => mv.next(m, rotor, settings.control_period),

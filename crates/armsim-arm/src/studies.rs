@@ -125,3 +125,22 @@ pub fn run_studies(
             .collect(),
     }))
 }
+
+/// What a run does after its repetitions: the side studies where the spec asks for them
+/// ([`run_studies`]) and the rehearsal where it has one ([`crate::rehearsal::after_run`]). After
+/// Ctrl-C nothing more is simulated, so that what is finished is written.
+pub fn side_runs(
+    arm: &ArmModel,
+    source: &str,
+    make_engine: &crate::experiment::EngineFactory,
+    runs: &[crate::experiment::ModeRuns],
+    cancel: &std::sync::atomic::AtomicBool,
+) -> Result<(Option<Studies>, Option<crate::rehearsal::Rehearsal>), SetupError> {
+    let studies = if arm.spec.studies {
+        run_studies(arm, source, cancel)?
+    } else {
+        None
+    };
+    let rehearsal = crate::rehearsal::after_run(arm, make_engine, runs, cancel);
+    Ok((studies, rehearsal))
+}

@@ -42,16 +42,6 @@ pub const TRACE_HEADER: &str = "period,t_s,holding,sense,control_torque_Nm,rotor
 pub const UPDATES_HEADER: &str =
     "rep,sense,error_deg,move_sign,saturated,settled,hunting,swing_deg,gain,status";
 
-/// Whether the compensator of `joint` runs the hold's one-sided law this period, as the step
-/// decides it.
-pub fn phase(model: &ArmModel, state: &ArmState, joint: usize) -> ReferencePhase {
-    if state.holding[joint] && model.joints[joint].bounds.rest.is_some() {
-        ReferencePhase::Holding
-    } else {
-        ReferencePhase::Moving
-    }
-}
-
 /// A sink that writes one joint's trace and hands every recorded sample on to `inner`.
 pub struct TraceSink<'a> {
     inner: &'a mut dyn SampleSink,
@@ -112,7 +102,8 @@ impl SampleSink for TraceSink<'_> {
         let j = self.joint;
         let s = &state.sample[j];
         let load = state.gravity_torque[j] / model.joints[j].gear_ratio();
-        let holding = u8::from(phase(model, state, j) == ReferencePhase::Holding);
+        let holding =
+            u8::from(crate::step::reference_phase(model, state, j) == ReferencePhase::Holding);
         let result = writeln!(
             self.writer,
             "{k},{t:e},{holding},{},{:e},{:e},{load:e},{:e},{:e},{:e}",

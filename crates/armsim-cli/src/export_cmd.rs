@@ -87,7 +87,7 @@ pub fn export_cmd(a: ExportArgs) -> Result<()> {
     };
     let (spec, source) = crate::run_cmd::load_spec(Some(&spec_path), None)?;
     let mut arm = prepare(&spec, &source)?;
-    armsim_arm::export::check_joint(&arm, &a.joint)
+    armsim_arm::export::drive_joint(&arm, &a.joint)
         .with_context(|| format!("{source}: --joint {}", a.joint))?;
     train_networks(&mut arm, default_cache_dir().as_deref())?;
     let params = compensator_params(&arm, &a.joint, gains.unwrap_or([1.0; 2]))

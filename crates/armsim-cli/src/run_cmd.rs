@@ -119,7 +119,8 @@ pub fn run(
         )
     })?;
     let loop_time = loop_start.elapsed().as_secs_f64();
-    let (studies, rehearsal) = side_runs(&arm, &source, factory.as_ref(), &runs, cancel)?;
+    let (studies, rehearsal) =
+        armsim_arm::studies::side_runs(&arm, &source, factory.as_ref(), &runs, cancel)?;
     let mut summary = summarize(&arm, &runs, loop_time);
     summary.wall_time_s = start.elapsed().as_secs_f64();
     write_experiment(
@@ -163,27 +164,6 @@ pub fn run(
             dir.display()
         ))),
     }
-}
-
-/// The side studies and the rehearsal, where the spec asks for them; after Ctrl-C nothing more is
-/// simulated, so that what is finished is written.
-fn side_runs(
-    arm: &armsim_arm::setup::ArmModel,
-    source: &str,
-    factory: &EngineFactory,
-    runs: &[armsim_arm::experiment::ModeRuns],
-    cancel: &AtomicBool,
-) -> Result<(
-    Option<armsim_arm::studies::Studies>,
-    Option<armsim_arm::rehearsal::Rehearsal>,
-)> {
-    let studies = if arm.spec.studies {
-        armsim_arm::studies::run_studies(arm, source, cancel)?
-    } else {
-        None
-    };
-    let rehearsal = armsim_arm::rehearsal::after_run(arm, source, factory, runs, cancel)?;
-    Ok((studies, rehearsal))
 }
 
 /// The e_ss table of the last repetition and the timing, on stdout.

@@ -60,6 +60,20 @@ fn trace_spec(joint: &str) -> String {
     spec
 }
 
+/// `armsim export-compensator SPEC --joint JOINT --format FORMAT --out OUT` in `d`.
+fn export(d: &Path, spec: &str, joint: &str, format: &str, out: &str) {
+    ok(armsim(d).args([
+        "export-compensator",
+        spec,
+        "--joint",
+        joint,
+        "--format",
+        format,
+        "--out",
+        out,
+    ]));
+}
+
 /// Builds examples/c's static library (release: LTO, `panic = "abort"`); its path.
 fn static_library() -> PathBuf {
     let target = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-target");
@@ -92,16 +106,7 @@ fn replayed(d: &Path, joint: &str) -> (String, String) {
     std::fs::write(d.join("trace.toml"), trace_spec(joint)).unwrap();
     ok(armsim(d).args(["run", "trace.toml", "--out", "run"]));
     for (format, out) in [("bin", "comp.bin"), ("c", "comp.h")] {
-        ok(armsim(d).args([
-            "export-compensator",
-            "trace.toml",
-            "--joint",
-            joint,
-            "--format",
-            format,
-            "--out",
-            out,
-        ]));
+        export(d, "trace.toml", joint, format, out);
     }
     let lib = static_library();
     cc(&d.join("replay"), &lib, &[]);
@@ -364,18 +369,9 @@ fn the_rust_export_compiles_and_equals_its_blob() {
     let d = tmp.path();
     let joint = "elbow_joint";
     std::fs::write(d.join("spec.toml"), trace_spec(joint)).unwrap();
+    std::fs::create_dir_all(d.join("check/src")).unwrap();
     for (format, out) in [("rust", "check/src/comp.rs"), ("bin", "comp.bin")] {
-        std::fs::create_dir_all(d.join("check/src")).unwrap();
-        ok(armsim(d).args([
-            "export-compensator",
-            "spec.toml",
-            "--joint",
-            joint,
-            "--format",
-            format,
-            "--out",
-            out,
-        ]));
+        export(d, "spec.toml", joint, format, out);
     }
     std::fs::write(
         d.join("check/Cargo.toml"),
@@ -618,8 +614,7 @@ fn f32_replay(d: &Path) -> F32Replay {
                 swing_deg: f[7].parse::<f64>().unwrap() as f32,
             };
             let sense = sense_of(f[1]);
-            let sign = if sense == Sense::Positive { 1.0 } else { -1.0 };
-            c32.end_of_hold(f[2].parse::<f64>().unwrap() as f32, sign, sense, window)
+            c32.end_of_hold(f[2].parse::<f64>().unwrap() as f32, sense, window)
                 .unwrap();
         }
     }

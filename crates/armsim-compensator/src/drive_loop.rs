@@ -20,11 +20,12 @@ pub enum Sense {
 }
 
 impl Sense {
-    /// 0 for [`Sense::Positive`], 1 for [`Sense::Negative`].
-    pub fn index(self) -> usize {
+    /// +1 for [`Sense::Positive`], −1 for [`Sense::Negative`]: the sign of the move,
+    /// `sign(θ_fin − θ_ini)` of Eq. 9.
+    pub fn signum<R: Real>(self) -> R {
         match self {
-            Sense::Positive => 0,
-            Sense::Negative => 1,
+            Sense::Positive => R::ONE,
+            Sense::Negative => -R::ONE,
         }
     }
 }
@@ -55,12 +56,7 @@ impl<R: Real> DriveCompensator<R> {
     /// A compensator at rest (no torque applied yet), from checked parameters.
     pub fn new(params: CompensatorParams<R>) -> Result<Self, ParamFault> {
         params.check()?;
-        let gain = |g: R| {
-            let mut gg = GuardedGain::new(g);
-            gg.rule = params.rule;
-            gg.hunting_step = params.hunting_step;
-            gg
-        };
+        let gain = |g: R| GuardedGain::with_rule(g, params.rule, params.hunting_step);
         let [pos, neg] = params.initial_gain;
         Ok(DriveCompensator {
             params,
@@ -133,16 +129,16 @@ impl<R: Real> DriveCompensator<R> {
     }
 
     /// The fuzzy update at the end of a hold (or a repetition): the error the gain learns from
-    /// \[deg\] (e_ss, or the evidence rule's reading of the move), the sign of the move that the
-    /// hold ended, its sense, and the window's quality. Returns the new gain of that sense.
+    /// \[deg\] (e_ss, or the evidence rule's reading of the move), the sense of the move that the
+    /// hold ended (its sign is Eq. 9's `sign(θ_fin − θ_ini)`), and the window's quality. Returns
+    /// the new gain of that sense.
     pub fn end_of_hold(
         &mut self,
         error_deg: R,
-        move_sign: R,
         sense: Sense,
         window: WindowQuality<R>,
     ) -> Result<R, StepFault> {
-        if !(move_sign.is_finite() && window.swing_deg.is_finite()) {
+        if !window.swing_deg.is_finite() {
             return Err(StepFault::NonFiniteInput);
         }
         let table = self.params.table;
@@ -151,6 +147,6 @@ impl<R: Real> DriveCompensator<R> {
             Sense::Negative => &mut self.gains[1],
         };
         // A NaN error is the guard's to judge (it keeps the gain, as a saturated window).
-        Ok(g.update(&table, error_deg, move_sign, window))
+        Ok(g.update(&table, error_deg, sense.signum(), window))
     }
 }

@@ -123,6 +123,16 @@ impl<R: Real> GuardedGain<R> {
         }
     }
 
+    /// A gain starting at `initial` that learns under `rule`, with the paper rule's `hunting_step`
+    /// (a spec's `fuzzy_rule` and `fuzzy_hunting_step`).
+    pub fn with_rule(initial: R, rule: FuzzyRule, hunting_step: Option<R>) -> Self {
+        GuardedGain {
+            rule,
+            hunting_step,
+            ..GuardedGain::new(initial)
+        }
+    }
+
     /// One update after a repetition from its e_ss \[deg\], the move's sign and the window's quality.
     /// Returns the new gain.
     pub fn update(

@@ -199,6 +199,6 @@ fn a_non_finite_input_is_refused_and_leaves_the_state_as_it_was() {
         hunting: false,
         swing_deg: 0.0,
     };
-    let g = c.end_of_hold(0.6, 1.0, Sense::Positive, w).unwrap();
+    let g = c.end_of_hold(0.6, Sense::Positive, w).unwrap();
     assert!(g > 1.0 && c.gain(Sense::Negative) == 1.1991);
 }

@@ -206,13 +206,9 @@ fn execute(
     )
     .map_err(|e| format!("the run stopped: {e}"))?;
     let loop_time = loop_start.elapsed().as_secs_f64();
-    let studies = if spec.studies {
-        armsim_arm::studies::run_studies(&arm, source, cancel).map_err(|e| text(&e))?
-    } else {
-        None
-    };
-    let rehearsal = armsim_arm::rehearsal::after_run(&arm, source, factory.as_ref(), &runs, cancel)
-        .map_err(|e| text(&e))?;
+    let (studies, rehearsal) =
+        armsim_arm::studies::side_runs(&arm, source, factory.as_ref(), &runs, cancel)
+            .map_err(|e| text(&e))?;
     let mut summary = summarize(&arm, &runs, loop_time);
     summary.wall_time_s = start.elapsed().as_secs_f64();
     let out_dir = match staged {

@@ -403,9 +403,8 @@ impl Sim {
     /// docs/guide/experiments.md.)
     fn fuzzy_gain(&self) -> crate::fuzzy::FuzzyGain {
         let spec = &self.arm.spec;
-        let mut gain = armsim_control::GuardedGain::new(1.0);
-        gain.hunting_step = spec.fuzzy_hunting_step;
-        gain.rule = spec.fuzzy_rule;
+        let gain =
+            armsim_control::GuardedGain::with_rule(1.0, spec.fuzzy_rule, spec.fuzzy_hunting_step);
         crate::fuzzy::FuzzyGain {
             table: spec.fuzzy_table(),
             gain,

@@ -212,12 +212,7 @@ unsafe fn end_of_hold<R: Real>(
         hunting: w.hunting == 1,
         swing_deg: R::from_f64(w.swing_deg),
     };
-    let move_sign = if s == Sense::Positive {
-        R::ONE
-    } else {
-        -R::ONE
-    };
-    match comp.end_of_hold(error_deg, move_sign, s, quality) {
+    match comp.end_of_hold(error_deg, s, quality) {
         Ok(g) => {
             if !gain.is_null() {
                 unsafe { gain.write(g) };
