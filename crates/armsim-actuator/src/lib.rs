@@ -15,14 +15,19 @@
 //! assert_eq!(eval.branch, FrictionBranch::FinalStick);
 //! ```
 
+mod compliance;
 mod coupling;
 mod drive;
 mod error;
 mod estimate;
 mod friction;
+mod lugre;
 mod plant;
+mod plant_friction;
 mod rotor;
+mod stribeck;
 
+pub use compliance::{Compliance, ComplianceParams, LinearSpring, StiffnessSegments};
 pub use coupling::ElasticDrive;
 pub use drive::{
     check_physical, default_rotor_speed_limit, required_torque, DriveParams,
@@ -33,5 +38,8 @@ pub use friction::{
     Continuation, FrictionBranch, FrictionEval, FrictionModel, FrictionParams, Sense,
     CATALOGUE_REFERENCE_SPEED,
 };
+pub use lugre::{Lugre, LugreParams, DEFAULT_PRESLIDING_DISPLACEMENT};
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};
+pub use plant_friction::{check_load_friction, FrictionLawKind, PlantFriction, LOAD_FRICTION_MAX};
 pub use rotor::{rotor_velocity_step, FrictionIntegrator, RotorState};
+pub use stribeck::StribeckParams;

@@ -82,6 +82,12 @@ pub struct ArmJoint {
     /// The plant's friction: the actuator's (its `friction_scale`) times the experiment's
     /// `friction_variation`.
     pub friction: FrictionModel,
+    /// The law the plant's rotor feels: [`ArmJoint::friction`] (the paper's plant) unless the joint
+    /// or the spec names another law or a load-dependent term.
+    pub plant: armsim_actuator::PlantFriction,
+    /// The drive's catalogue compliance where actuators.toml gives any (and the spec keeps it):
+    /// the link torque is then [`armsim_actuator::Compliance::link_torque`], not `elastic`'s.
+    pub compliance: Option<armsim_actuator::Compliance>,
     /// The actuator's own friction, without the experiment's variation (what the network is trained on).
     pub nominal_friction: FrictionModel,
     /// The experiment's friction variation on this joint (1 = nominal, 1.2 = +20%).

@@ -443,6 +443,16 @@ fn build_joints(
         };
         training_drive.validate("").map_err(actuator_error)?;
         let elastic = training_drive.elastic();
+        let plant = armsim_actuator::PlantFriction::new(
+            spec.plant_friction.unwrap_or(a.friction_law),
+            friction,
+            a.stribeck.scaled(a.friction_scale * variation),
+            a.lugre,
+            spec.load_friction.unwrap_or(a.load_friction),
+            a.rotor_inertia,
+            "",
+        )
+        .map_err(actuator_error)?;
         let pd = PdGains::for_drive(a.kp, a.kd, &training_drive);
         springs.stiffness[j] = elastic.stiffness;
         springs.damping[j] = elastic.damping;
@@ -451,6 +461,14 @@ fn build_joints(
             ideal: None,
             elastic,
             friction,
+            plant,
+            compliance: (spec.compliance && a.compliance.is_on()).then(|| {
+                let mut params = a.compliance;
+                if let Some(k) = &mut params.stiffness {
+                    k.iter_mut().for_each(|k| *k *= spec.stiffness_scale);
+                }
+                params.compliance(a.gear_ratio, elastic.stiffness, elastic.damping)
+            }),
             nominal_friction,
             friction_variation: variation,
             friction_scale: a.friction_scale,
@@ -532,6 +550,8 @@ fn ideal_joint(name: String, link_inertia: f64, velocity_limit: f64, dt: f64) ->
             damping: servo.damping,
         },
         friction: FrictionModel::paper(),
+        plant: armsim_actuator::PlantFriction::gomes_rosa(FrictionModel::paper()),
+        compliance: None,
         nominal_friction: FrictionModel::paper(),
         friction_variation: 1.0,
         friction_scale: 0.0,

@@ -3,6 +3,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+pub use armsim_actuator::FrictionLawKind;
 use armsim_control::{CompensationMode, PatternProtocol, TrainConfig};
 use serde::{Deserialize, Serialize};
 
@@ -348,6 +349,23 @@ pub struct ExperimentSpec {
     /// Scales every drive's stiffness K (the damping follows from ζ); the networks are trained for
     /// the scaled drive. Default 1.
     pub stiffness_scale: f64,
+    /// The friction law every drive's plant runs on (`gomes_rosa`, `stribeck` or `lugre`), over each
+    /// joint's `friction_law` in actuators.toml: with `trained_on = "gomes_rosa"`, the model-mismatch
+    /// study (docs/guide/drive.md). Default: each joint's own (Gomes-Rosa where its table names none).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub plant_friction: Option<FrictionLawKind>,
+    /// The friction law the networks are trained on. Only `gomes_rosa` is built: every network is
+    /// trained on its joint's Gomes-Rosa law, whatever the plant runs. Default `gomes_rosa`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trained_on: Option<FrictionLawKind>,
+    /// The load-dependent friction coefficient μ of every drive (a Coulomb friction of μ·|τ_s|/n on
+    /// the rotor), in [0, 1], over each joint's `load_friction`. Default: each joint's own (0).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub load_friction: Option<f64>,
+    /// Whether the drives' catalogue compliance in actuators.toml (`[joints.NAME.compliance]`) is
+    /// simulated; `false`: every drive is the linear spring `K`. Default true.
+    #[serde(skip_serializing_if = "is_true")]
+    pub compliance: bool,
     /// A point mass on a link (`payload = { link, mass, com }`), added to the link's inertia in both
     /// engines, the sizing checks and the networks' training drives. Default: none.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -422,6 +440,10 @@ pub struct ExperimentSpec {
     pub sweep: Option<toml::Table>,
 }
 
+fn is_true(x: &bool) -> bool {
+    *x
+}
+
 impl Default for ExperimentSpec {
     /// Every default the field docs state, with an empty trajectory: the one place they are
     /// written (`tests/docs.rs` checks the spec reference against it). A spec without
@@ -451,6 +473,10 @@ impl Default for ExperimentSpec {
             friction_variation: BTreeMap::new(),
             damping_ratio: None,
             stiffness_scale: 1.0,
+            plant_friction: None,
+            trained_on: None,
+            load_friction: None,
+            compliance: true,
             payload: None,
             fuzzy_dead_band_deg: armsim_control::FuzzyTable::default().error_deg[0],
             fuzzy_hunting_step: None,
@@ -672,6 +698,7 @@ impl ExperimentSpec {
             ));
         }
         s.validate_fuzzy_and_settling(&field)?;
+        s.validate_drive_models(&field)?;
         if let Some(p) = &s.payload {
             if !(p.mass.is_finite() && (0.0..=1e4).contains(&p.mass)) {
                 return Err(field("payload.mass", &p.mass, "a mass from 0 to 1e4 kg"));
@@ -691,6 +718,31 @@ impl ExperimentSpec {
             Some(time) => self.check_work(source, time),
             None => Ok(()),
         }
+    }
+
+    /// The drive models' keys (issue 29): the load-dependent friction and the law trained on.
+    fn validate_drive_models(
+        &self,
+        field: &dyn Fn(&str, &dyn std::fmt::Display, &str) -> SetupError,
+    ) -> Result<(), SetupError> {
+        if let Some(mu) = self.load_friction {
+            if armsim_actuator::check_load_friction("load_friction", mu).is_err() {
+                return Err(field(
+                    "load_friction",
+                    &mu,
+                    "a load-dependent friction coefficient from 0 to 1",
+                ));
+            }
+        }
+        if let Some(law) = self.trained_on.filter(|&l| l != FrictionLawKind::GomesRosa) {
+            return Err(field(
+                "trained_on",
+                &law.name(),
+                "\"gomes_rosa\": the networks are trained on their joint's Gomes-Rosa law (training on \
+                 the Stribeck and LuGre laws is not built)",
+            ));
+        }
+        Ok(())
     }
 
     /// The outputs' fields (the video's size, rate and mode).

@@ -60,12 +60,33 @@ pub struct ArmState {
     /// Per joint, the sum over the period's physics steps of the friction (a drive) or of the
     /// servo's torque (an ideal joint) \[N·m\].
     pub(crate) friction_sum: Vec<f64>,
+    /// Each drive's LuGre bristle deflection \[rad\], rotor side (0 on the other laws).
+    pub bristles: Vec<f64>,
+    /// Each compliant drive's hysteresis torque `h` \[N·m\], link side (0 elsewhere).
+    pub hysteresis: Vec<f64>,
+    /// Each compliant drive's effective twist `b(δ)` after the last physics step \[rad\].
+    pub effective_twist: Vec<f64>,
+    /// The springs the engine takes this step: the model's, with each compliant drive's
+    /// linearised about its current twist.
+    pub(crate) springs: armsim_dynamics::DriveSprings,
     pub(crate) target_q: Vec<f64>,
     pub(crate) target_qd: Vec<f64>,
     pub(crate) workspace: Workspace,
 }
 
 impl ArmState {
+    /// Drive `j`'s link torque `τ_s` \[N·m\] with the link at `q`, `qd`: its compliance's where it
+    /// has one (with this state's hysteresis), else the linear spring's.
+    pub fn link_torque(&self, model: &ArmModel, j: usize, q: f64, qd: f64) -> f64 {
+        let rotor = &self.rotors[j];
+        match &model.joints[j].compliance {
+            Some(c) => c.link_torque(self.hysteresis[j], rotor.angle, rotor.velocity, q, qd),
+            None => model.joints[j]
+                .elastic
+                .link_torque(rotor.angle, rotor.velocity, q, qd),
+        }
+    }
+
     /// The arm at rest at home, in static equilibrium: each drive twisted to carry its gravity load
     /// (`θ_r = n (q + g_j/K)`) and the motor holding it (`T_m = g_j/n`). Puts `engine` at home.
     pub fn at_home(model: &ArmModel, engine: &mut dyn LinkEngine) -> Self {
@@ -75,9 +96,20 @@ impl ArmState {
         gravity(&model.multibody, &mut workspace, &model.home, &mut g);
         let rotors: Vec<RotorState> = (0..n)
             .map(|j| RotorState {
-                angle: model.joints[j].gear_ratio()
-                    * (model.home[j] + g[j] / model.springs.stiffness[j]),
+                angle: match &model.joints[j].compliance {
+                    Some(c) => c.rotor_angle_carrying(model.home[j], g[j]),
+                    None => {
+                        model.joints[j].gear_ratio()
+                            * (model.home[j] + g[j] / model.springs.stiffness[j])
+                    }
+                },
                 velocity: 0.0,
+            })
+            .collect();
+        let effective_twist = (0..n)
+            .map(|j| match &model.joints[j].compliance {
+                Some(c) => c.effective_twist(rotors[j].angle, model.home[j]),
+                None => 0.0,
             })
             .collect();
         let compensators = (0..n)
@@ -119,6 +151,10 @@ impl ArmState {
             feedforward_torque: vec![0.0; n],
             gravity_at_reference: vec![0.0; n],
             friction_sum: vec![0.0; n],
+            bristles: vec![0.0; n],
+            hysteresis: vec![0.0; n],
+            effective_twist,
+            springs: model.springs.clone(),
             target_q: vec![0.0; n],
             target_qd: vec![0.0; n],
             workspace,

@@ -308,6 +308,7 @@ fn drive(
     let dt = model.settings.physics_dt;
     let n = model.joints.len();
     state.friction_sum.fill(0.0);
+    let compliant = model.joints.iter().any(|jt| jt.compliance.is_some());
     for s in 0..substeps {
         for j in 0..n {
             if model.joints[j].is_ideal() {
@@ -315,28 +316,53 @@ fn drive(
                     servo_target(model, state, j, t_trajectory + s as f64 * dt, dt);
                 state.rotors[j] = armsim_actuator::RotorState { angle, velocity };
             }
+            let rotor = state.rotors[j];
+            if let Some(c) = &model.joints[j].compliance {
+                // About the link angle the step will reach, predicted `q + dt·q̇`: the twist the
+                // step's spring acts at is θ_r/n − q⁺, which differs from θ_r/n − q by the link's
+                // travel over the step (1.2e-3 rad at the UR5 base's 1.2 rad/s and 1 ms, three times
+                // a catalogue drive's first segment), where the curve's kinks, loop and gap lie.
+                let predicted = engine.q()[j] + dt * engine.qd()[j];
+                let spring =
+                    c.linearized(state.hysteresis[j], rotor.angle, rotor.velocity, predicted);
+                state.springs.stiffness[j] = spring.stiffness;
+                state.target_q[j] = spring.target;
+                state.target_qd[j] = spring.target_rate;
+                continue;
+            }
             let ng = model.joints[j].gear_ratio();
-            state.target_q[j] = state.rotors[j].angle / ng;
-            state.target_qd[j] = state.rotors[j].velocity / ng;
+            state.target_q[j] = rotor.angle / ng;
+            state.target_qd[j] = rotor.velocity / ng;
         }
-        engine.step(&model.springs, &state.target_q, &state.target_qd, dt);
+        let springs = if compliant {
+            &state.springs
+        } else {
+            &model.springs
+        };
+        engine.step(springs, &state.target_q, &state.target_qd, dt);
         let (q, qd) = (engine.q(), engine.qd());
         for j in 0..n {
             let jt = &model.joints[j];
-            let rotor = &mut state.rotors[j];
             if jt.is_ideal() {
                 // The servo's torque as the implicit step applied it (at the step's end state).
-                state.friction_sum[j] +=
-                    jt.elastic
-                        .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
+                state.friction_sum[j] += state.link_torque(model, j, q[j], qd[j]);
                 continue;
             }
-            let link_torque = jt
-                .elastic
-                .link_torque(rotor.angle, rotor.velocity, q[j], qd[j]);
-            let (eval, _) = jt.elastic.rotor_step(
-                &jt.friction,
+            let link_torque = state.link_torque(model, j, q[j], qd[j]);
+            if let Some(c) = &jt.compliance {
+                // The hysteresis follows the twist the torque was taken at (θ_r before its step,
+                // q after the link's), the one the spring acts at.
+                let last = state.effective_twist[j];
+                let twist = c.static_twist(state.rotors[j].angle, q[j]);
+                let (h, b) = c.advance_hysteresis(state.hysteresis[j], last, twist);
+                state.hysteresis[j] = h;
+                state.effective_twist[j] = b;
+            }
+            let rotor = &mut state.rotors[j];
+            let (eval, _) = jt.plant.rotor_step(
+                &jt.elastic,
                 rotor,
+                &mut state.bristles[j],
                 state.compensators[j].motor_torque,
                 link_torque,
                 dt,

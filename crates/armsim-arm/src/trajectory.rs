@@ -622,7 +622,7 @@ impl Check<'_> {
                 let v = ng * qd[j];
                 let relevant = (rotor_inertia + dynamic + jt.nominal_friction.sliding(v)).abs();
                 needs.friction_relevant_torque[j] = needs.friction_relevant_torque[j].max(relevant);
-                let motor = (rotor_inertia + tau[j] / ng + jt.friction.sliding(v)).abs();
+                let motor = (rotor_inertia + tau[j] / ng + jt.plant.sliding(v)).abs();
                 if motor > needs.motor_torque[j].0 {
                     needs.motor_torque[j] = (motor, k, when);
                 }

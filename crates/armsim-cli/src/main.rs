@@ -10,6 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 mod bench;
 #[cfg(test)]
 mod doc_check;
+mod drive_cmd;
 mod dynamics_cmd;
 mod export_cmd;
 mod identify_cmd;
@@ -55,6 +56,9 @@ enum Command {
     /// One joint's trained compensator (network, bounds, fuzzy table, gains) for a drive's
     /// firmware: a Rust const, a C header or a checksummed blob.
     ExportCompensator(export_cmd::ExportArgs),
+    /// Draw one drive's models from its actuators file: torque against twist (segments,
+    /// hysteresis, lost motion), the kinematic error, friction against speed per law.
+    Drive(drive_cmd::DriveArgs),
     /// Benchmarks.
     Bench(bench::BenchArgs),
     /// Bring your own robot: size its drives from its URDF, check them.
@@ -186,6 +190,7 @@ fn run(cli: Cli) -> Result<()> {
         Command::Sweep(a) => sweep_cmd::sweep_cmd(a, &cancel),
         Command::Identify(a) => identify_cmd::identify_cmd(a),
         Command::ExportCompensator(a) => export_cmd::export_cmd(a),
+        Command::Drive(a) => drive_cmd::drive_cmd(a),
         Command::Bench(a) => bench::bench_cmd(a.what),
         Command::Robot(a) => robot_cmd::robot_cmd(a.what),
         Command::Train(a) => train_cmd::train(a, &cancel),

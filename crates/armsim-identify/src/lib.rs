@@ -9,10 +9,12 @@
 //! - [`dynamic`]: Eq. 2 on any excitation, `T_at = T_m − I_eq θ̈_r`.
 //! - [`synthesize`]: a plateau log from the simulator, with an encoder and torque noise.
 //! - [`output`]: the identified actuator file and the report.
+//! - [`curves`]: a drive's model curves (torque against twist, kinematic error, friction per law).
 //! - [`job`]: one identification as the CLI and Python run it (options, method, load-back check).
 //!
 //! It is **not** a general system-identification toolbox: it fits the one law armsim simulates.
 
+pub mod curves;
 pub mod dynamic;
 pub mod fit;
 pub mod job;

@@ -11,6 +11,10 @@
 //! kp = 40.0               # rotor N m per link rad
 //! # kd: default 2 sqrt(kp (I_r + M_jj/n^2) n), M_jj at q = 0
 //! # [joints.shoulder.friction] overrides single coefficients of the paper's friction
+//! # friction_law = "lugre"   # the plant's law: gomes_rosa (default), stribeck or lugre
+//! # load_friction = 0.1      # μ: a Coulomb friction of μ |τ_s|/n on the rotor (default 0)
+//! # [joints.shoulder.stribeck] and [joints.shoulder.lugre]: those laws' coefficients
+//! # [joints.shoulder.compliance]: K1/K2/K3, hysteresis, lost motion, kinematic error (all off)
 //!
 //! [locked]                # joints held at a position and merged like fixed joints
 //! finger_joint = 0.02     # [rad or m], within the joint's limits; no [joints.*] table
@@ -29,7 +33,10 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use armsim_actuator::{FrictionParams, PAPER_FRICTION_ENVELOPE};
+use armsim_actuator::{
+    ComplianceParams, FrictionLawKind, FrictionParams, LugreParams, StribeckParams,
+    PAPER_FRICTION_ENVELOPE,
+};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Location, ModelError};
@@ -73,6 +80,31 @@ pub struct JointActuator {
     /// [`armsim_actuator::RATED_INPUT_SPEED`]).
     #[serde(default = "armsim_actuator::default_rotor_speed_limit")]
     pub rotor_speed_limit: f64,
+    /// The friction law the plant's rotor feels: `gomes_rosa` (the paper's, `[friction]`),
+    /// `stribeck` (`[stribeck]`) or `lugre` (`[lugre]` on the `[stribeck]` curve). The network is
+    /// trained on the Gomes-Rosa law whichever it is. Default `gomes_rosa`.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub friction_law: FrictionLawKind,
+    /// The Stribeck curve (each field defaults to the paper's fit's means, [`StribeckParams`]),
+    /// before `friction_scale`. Default: those.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub stribeck: StribeckParams,
+    /// LuGre's bristles ([`LugreParams`]). Default: σ₀ = F_s/1 mrad, σ₁ = 2√(σ₀ I_r).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub lugre: LugreParams,
+    /// The load-dependent friction coefficient μ in [0, 1]: a Coulomb friction of μ·|τ_s|/n on the
+    /// rotor, on any law. Default 0.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub load_friction: f64,
+    /// The drive's catalogue compliance (`[joints.NAME.compliance]`): the three-segment stiffness,
+    /// hysteresis, lost motion and kinematic error ([`ComplianceParams`]). Default: every part off
+    /// (the linear `stiffness`).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub compliance: ComplianceParams,
+}
+
+fn is_default<T: Default + PartialEq>(x: &T) -> bool {
+    *x == T::default()
 }
 
 impl JointActuator {
@@ -108,6 +140,8 @@ struct RawLocked {
 
 /// What moves a joint: a harmonic drive, or an ideal position servo.
 #[derive(Debug, Clone, PartialEq)]
+// One per joint, read once: the unboxed table is simpler to match than a Box, at no cost that shows.
+#[allow(clippy::large_enum_variant)]
 pub enum JointDrive {
     /// The paper's harmonic drive, with its table.
     Harmonic(JointActuator),
@@ -436,5 +470,12 @@ fn validate(a: &JointActuator) -> Result<(), (String, f64, String)> {
     }
     a.friction
         .validate("friction.")
+        .map_err(|e| (e.field, e.value, e.expected))?;
+    a.stribeck
+        .validate("stribeck.")
+        .and_then(|()| a.lugre.validate("lugre."))
+        .and_then(|()| armsim_actuator::check_load_friction("load_friction", a.load_friction))
+        .and_then(|()| a.compliance.validate("compliance."))
+        .and_then(|()| a.compliance.validate_with_gear("compliance.", a.gear_ratio))
         .map_err(|e| (e.field, e.value, e.expected))
 }

@@ -259,6 +259,52 @@ fn actuators_file_errors_name_the_joint_and_the_field() {
         .unwrap_err()
         .to_string();
     assert!(e.contains("wrist_3_joint") && e.contains("missing"), "{e}");
+    // The drive models of issue 29: each bad key named with its joint.
+    let cases = [
+        (
+            "[joints.elbow_joint.compliance]\nstiffness = [6.7e4, 1.1e5, 1.2e5]\nlimit_torques = [108.0, 29.0]\n",
+            "compliance.limit_torques[1]",
+        ),
+        (
+            "[joints.elbow_joint.compliance]\nlost_motion = -1e-4\n",
+            "compliance.lost_motion",
+        ),
+        ("[joints.elbow_joint.lugre]\nsigma0 = 0.0\n", "lugre.sigma0"),
+        (
+            "[joints.elbow_joint.stribeck]\nstatic_friction = 0.1\n",
+            "stribeck.static_friction",
+        ),
+    ];
+    for (table, field) in cases {
+        let bad = format!("{good}\n{table}");
+        let e = ActuatorsFile::parse(&bad, path, &model)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("elbow_joint") && e.contains(field),
+            "{field}: {e}"
+        );
+    }
+    // An unknown key is named with its line.
+    let bad =
+        format!("{good}\n[joints.elbow_joint.compliance]\nhysteresis = 1e-4\nbacklash = 1e-4\n");
+    let e = ActuatorsFile::parse(&bad, path, &model)
+        .unwrap_err()
+        .to_string();
+    let line = bad.lines().count();
+    assert!(
+        e.contains(&format!("act.toml:{line}")) && e.contains("backlash"),
+        "{e}"
+    );
+    let bad = good.replacen(
+        "\nrotor_inertia = 0.0005\n",
+        "\nrotor_inertia = 0.0005\nfriction_law = \"coulomb\"\n",
+        1,
+    );
+    let e = ActuatorsFile::parse(&bad, path, &model)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("coulomb") && e.contains("gomes_rosa"), "{e}");
 }
 
 /// Regression (issue 10, hole 4): a filename-less `<texture>` nested inside another sliced

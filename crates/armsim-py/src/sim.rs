@@ -95,9 +95,7 @@ impl Sim {
             14 => s.friction[j].torque,
             _ => {
                 let (q, qd) = (self.engine.q(), self.engine.qd());
-                self.arm.joints[j]
-                    .elastic
-                    .link_torque(rotor.angle, rotor.velocity, q[j], qd[j])
+                s.link_torque(&self.arm, j, q[j], qd[j])
             }
         }
     }
