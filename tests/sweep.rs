@@ -231,6 +231,49 @@ fn sampling_rules_draw_reproducible_points() {
 
 #[test]
 fn bad_sweep_specs_name_the_field() {
+    let extra_axis = |axis: &str| {
+        (
+            "values = [1, 2]\n",
+            format!("values = [1, 2]\n[[sweep.axes]]\n{axis}\n"),
+        )
+    };
+    let drive_axes = [
+        (
+            extra_axis("parameter = \"plant_friction\"\nvalues = [0, 1]"),
+            "give its `laws`",
+        ),
+        (
+            extra_axis("parameter = \"plant_friction\"\nlaws = [\"coulomb\"]"),
+            "coulomb",
+        ),
+        (
+            extra_axis("parameter = \"compliance\"\nvalues = [0, 2]"),
+            "sweep.axes[2].values[1]",
+        ),
+        (
+            extra_axis("parameter = \"compliance\"\nrange = [0, 1]\nsteps = 2"),
+            "takes `values` only",
+        ),
+        (
+            extra_axis("parameter = \"load_friction\"\nvalues = [0.0, 1.5]"),
+            "sweep.axes[2].values[1]",
+        ),
+        (
+            extra_axis("parameter = \"damping_ratio\"\nlaws = [\"lugre\"]\nvalues = [0.1]"),
+            "is for `parameter = \"plant_friction\"`",
+        ),
+    ];
+    for ((from, to), expected) in drive_axes {
+        let text = SWEEP.replace(from, &to);
+        let err = match parse_sweep_spec(&text, "bad.toml") {
+            Err(e) => e.to_string(),
+            Ok(s) => plan(&s, "bad.toml", 1).unwrap_err().to_string(),
+        };
+        assert!(
+            err.contains(expected) && err.contains("bad.toml"),
+            "{to}: {err}"
+        );
+    }
     let cases: [(&str, &str, &str); 10] = [
         ("[sweep]\n", "[sweep]\nsampels = 3\n", "sampels"),
         (
@@ -635,4 +678,46 @@ fn points_are_never_written_through_a_symbolic_link_out_of_the_folder() {
         .to_string();
     assert!(err.contains("symbolic link"), "{err}");
     assert_eq!(std::fs::read_dir(elsewhere.path()).unwrap().count(), 0);
+}
+
+/// The model-mismatch axes (issue 29): a point's law, load term and compliance reach its spec, and
+/// the report compares each mismatched point with its matched one. Two points of PD alone and
+/// nn_fuzzy on the small moves: Gomes-Rosa and LuGre.
+#[test]
+fn the_mismatch_axes_set_the_plant_and_the_report_compares_with_the_matched_point() {
+    let text = SWEEP.split("[sweep]").next().unwrap().to_string()
+        + "[sweep]\n[[sweep.axes]]\nparameter = \"plant_friction\"\nlaws = [\"gomes_rosa\", \"lugre\"]\n[[sweep.axes]]\nparameter = \"load_friction\"\nvalues = [0.0]\n";
+    let s = spec(&text);
+    let manifest = plan(&s, "mismatch.toml", 1).unwrap();
+    let specs: Vec<_> = manifest
+        .points
+        .iter()
+        .map(|p| armsim_sweep::plan::point_spec(&s.base, &manifest.axes, p))
+        .collect();
+    assert_eq!(
+        specs[0].plant_friction,
+        Some(armsim_actuator::FrictionLawKind::GomesRosa)
+    );
+    assert_eq!(
+        specs[1].plant_friction,
+        Some(armsim_actuator::FrictionLawKind::Lugre)
+    );
+    assert_eq!(specs[1].load_friction, Some(0.0));
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = SweepDir::create(&tmp.path().join("mm"), manifest, false).unwrap();
+    assert_eq!(run_all(&dir, 0, 2), 2);
+    assert!(merge(&dir, false).unwrap().written);
+    let report = std::fs::read_to_string(tmp.path().join("mm/report.md")).unwrap();
+    let section = report
+        .split("## Model mismatch")
+        .nth(1)
+        .expect("a model-mismatch section");
+    assert!(
+        section.contains("| plant_friction lugre, load_friction 0 | "),
+        "{section}"
+    );
+    assert!(
+        !section.contains("plant_friction gomes_rosa"),
+        "the matched point is not a row"
+    );
 }

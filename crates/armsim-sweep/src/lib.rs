@@ -1,5 +1,5 @@
 //! Robustness sweeps: one experiment run over many points (friction drift, damping, stiffness,
-//! payload, network seed, fuzzy dead band), on one machine or sharded across a cluster, merged into
+//! payload, network seed, fuzzy dead band, the plant's friction law and compliance), on one machine or sharded across a cluster, merged into
 //! one per-joint robustness report.
 //!
 //! A sweep spec is an experiment spec with a `[sweep]` table ([`spec::SweepSpec`]). Planning it
@@ -12,6 +12,7 @@
 //! (`deploy/`); this module only gives each shard its points and keeps the results.
 
 pub mod merge;
+pub mod mismatch;
 pub mod plan;
 pub mod point;
 pub mod report;

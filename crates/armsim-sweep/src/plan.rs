@@ -177,6 +177,13 @@ pub fn point_spec(
             Parameter::Seed => spec.seed = v as u64,
             Parameter::DeadBand => spec.fuzzy_dead_band_deg = v,
             Parameter::HuntingStep => spec.fuzzy_hunting_step = (v > 1.0).then_some(v),
+            Parameter::PlantFriction => {
+                spec.plant_friction = armsim_arm::spec::FrictionLawKind::ALL
+                    .get(v as usize)
+                    .copied()
+            }
+            Parameter::LoadFriction => spec.load_friction = Some(v),
+            Parameter::Compliance => spec.compliance = v != 0.0,
         }
     }
     spec

@@ -19,7 +19,7 @@ use crate::spec::Parameter;
 use armsim_output::write_atomic;
 
 /// One joint's worst |e_ss| over its senses in one mode \[deg\], and whether every window settled.
-fn worst_e_ss(p: &PointResult, joint: &str, mode: &str) -> Option<(f64, bool)> {
+pub(crate) fn worst_e_ss(p: &PointResult, joint: &str, mode: &str) -> Option<(f64, bool)> {
     let get = |k: &str| p.metrics.get(&format!("{joint}.{mode}.{k}"));
     let mut worst: Option<f64> = None;
     let mut settled = true;
@@ -114,6 +114,13 @@ fn axes_table(
             Parameter::Seed => "network seed".into(),
             Parameter::DeadBand => "fuzzy dead band [deg]".into(),
             Parameter::HuntingStep => "fuzzy hunting step (1: none)".into(),
+            Parameter::PlantFriction => {
+                "the plant's friction law (0 gomes_rosa, 1 stribeck, 2 lugre; networks trained on gomes_rosa)".into()
+            }
+            Parameter::LoadFriction => "load-dependent friction μ of every drive".into(),
+            Parameter::Compliance => {
+                "the drives' catalogue compliance (0 the linear K, 1 actuators.toml's)".into()
+            }
         };
         let mut d = v.clone();
         d.dedup();
@@ -256,6 +263,9 @@ pub fn write_report(
         verdict_section(&mut md, points, &joints, axes, band);
     }
     error_section(&mut md, &ok, &joints, &modes);
+    if has_fuzzy && modes.contains(&CompensationMode::None) {
+        crate::mismatch::mismatch_section(&mut md, &ok, &joints, axes);
+    }
     seed_section(dir, &mut md, &ok, &joints, &modes, axes)?;
     let plots = dir.root.join("plots");
     std::fs::create_dir_all(&plots).map_err(|source| armsim_output::OutputError::Io {

@@ -4,6 +4,7 @@ use serde::{Deserialize, Serialize};
 
 use armsim_arm::error::SetupError;
 use armsim_arm::spec::ExperimentSpec;
+use armsim_arm::spec::FrictionLawKind;
 
 /// The most points one sweep may have: 10⁶.
 pub const MAX_POINTS: usize = 1_000_000;
@@ -26,6 +27,13 @@ pub enum Parameter {
     DeadBand,
     /// `fuzzy_hunting_step`, in [1, 2]; 1 means none (the paper's rule).
     HuntingStep,
+    /// `plant_friction` of every drive, from the axis' `laws` (each a code: 0 Gomes-Rosa,
+    /// 1 Stribeck, 2 LuGre, in `results.csv`); the networks stay trained on Gomes-Rosa.
+    PlantFriction,
+    /// `load_friction` μ of every drive, in [0, 1].
+    LoadFriction,
+    /// `compliance`: 0 every drive the linear `K`, 1 the actuators file's catalogue compliance.
+    Compliance,
 }
 
 impl Parameter {
@@ -39,6 +47,9 @@ impl Parameter {
             Parameter::Seed => "seed",
             Parameter::DeadBand => "dead_band",
             Parameter::HuntingStep => "hunting_step",
+            Parameter::PlantFriction => "plant_friction",
+            Parameter::LoadFriction => "load_friction",
+            Parameter::Compliance => "compliance",
         }
     }
 
@@ -53,6 +64,11 @@ impl Parameter {
                 Parameter::Seed => v >= 0.0 && v.fract() == 0.0 && v <= 9.007_199_254_740_992e15,
                 Parameter::DeadBand => v > 0.0 && v < 0.3,
                 Parameter::HuntingStep => (1.0..=2.0).contains(&v),
+                Parameter::PlantFriction => {
+                    v.fract() == 0.0 && (0.0..FrictionLawKind::ALL.len() as f64).contains(&v)
+                }
+                Parameter::LoadFriction => (0.0..=1.0).contains(&v),
+                Parameter::Compliance => v == 0.0 || v == 1.0,
             };
         if ok {
             return Ok(());
@@ -65,7 +81,17 @@ impl Parameter {
             Parameter::Seed => "a whole number from 0 to 2^53",
             Parameter::DeadBand => "a dead band in (0, 0.3) degrees",
             Parameter::HuntingStep => "a hunting step in [1, 2] (1: none)",
+            Parameter::PlantFriction => {
+                "a law's code: 0 gomes_rosa, 1 stribeck, 2 lugre (give `laws`)"
+            }
+            Parameter::LoadFriction => "a load-dependent friction coefficient from 0 to 1",
+            Parameter::Compliance => "0 (the linear K) or 1 (the catalogue compliance)",
         })
+    }
+
+    /// Whether the parameter takes discrete values only (no `range` or `uniform`).
+    pub fn is_categorical(self) -> bool {
+        matches!(self, Parameter::PlantFriction | Parameter::Compliance)
     }
 }
 
@@ -93,6 +119,10 @@ pub struct Axis {
     /// variation). Default: every drive.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<String>,
+    /// For `plant_friction`: the laws it runs (`["gomes_rosa", "stribeck", "lugre"]`), stored as
+    /// their codes. Required there, refused elsewhere.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub laws: Vec<FrictionLawKind>,
     /// The values (a grid, or the list random and Latin-hypercube draws pick from).
     #[serde(
         default,
@@ -133,6 +163,19 @@ impl Axis {
 
     /// Its values, after the checks of [`SweepSpec::validate`].
     pub fn values(&self) -> AxisValues {
+        if self.parameter == Parameter::PlantFriction {
+            return AxisValues::List(
+                self.laws
+                    .iter()
+                    .map(|l| {
+                        FrictionLawKind::ALL
+                            .iter()
+                            .position(|k| k == l)
+                            .unwrap_or(0) as f64
+                    })
+                    .collect(),
+            );
+        }
         if let Some([lo, hi]) = self.uniform {
             return AxisValues::Uniform(lo, hi);
         }
@@ -349,6 +392,37 @@ impl Axis {
         let field =
             |f: String, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, &f, v, e);
         let at = |f: &str| format!("sweep.axes[{k}].{f}");
+        if (self.parameter == Parameter::PlantFriction) == self.laws.is_empty() {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: if self.laws.is_empty() {
+                    format!("`sweep.axes[{k}]` varies `plant_friction`: give its `laws`, e.g. `laws = [\"gomes_rosa\", \"lugre\"]`")
+                } else {
+                    format!("`{}` is for `parameter = \"plant_friction\"`", at("laws"))
+                },
+            });
+        }
+        if self.parameter == Parameter::PlantFriction {
+            return if self.values.is_empty() && self.range.is_none() && self.uniform.is_none() {
+                Ok(())
+            } else {
+                Err(SetupError::Conflict {
+                    spec: source.into(),
+                    message: format!(
+                        "`sweep.axes[{k}]` varies `plant_friction` by its `laws` alone (no `values`, `range` or `uniform`)"
+                    ),
+                })
+            };
+        }
+        if self.parameter.is_categorical() && (self.range.is_some() || self.uniform.is_some()) {
+            return Err(SetupError::Conflict {
+                spec: source.into(),
+                message: format!(
+                    "`sweep.axes[{k}]` varies `{}`, which takes `values` only (0 or 1)",
+                    self.parameter.key()
+                ),
+            });
+        }
         let given = [
             !self.values.is_empty(),
             self.range.is_some(),
