@@ -40,7 +40,7 @@ fn bundled_robots_are_sized_to_pass_their_checks() {
                 "robot.toml"
             ]
         );
-        let checks = check_robot(&out, None, &[], 1e-3).unwrap();
+        let checks = check_robot(&out, None, &[], plan.physics_dt).unwrap();
         assert_eq!(checks.len(), plan.drives.len());
         for c in &checks {
             assert!(c.holds_load, "{robot} {}: {c:?}", c.name);
@@ -215,7 +215,7 @@ fn a_mimic_of_a_drive_is_coupled_by_robot_init() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("mimic");
     write_robot_folder(&mut plan, &out, &[], false).unwrap();
-    for c in check_robot(&out, None, &[], 1e-3).unwrap() {
+    for c in check_robot(&out, None, &[], plan.physics_dt).unwrap() {
         assert!(c.holds_load, "{}: {c:?}", c.name);
     }
     for engine in [EngineKind::Featherstone, EngineKind::Rapier] {

@@ -94,13 +94,15 @@ pub fn check(
     package_path: &[(String, PathBuf)],
     json: bool,
 ) -> Result<()> {
-    let checks = check_robot(robot, actuators, package_path, 1e-3)?;
+    let dt = armsim_robot::init::folder_physics_dt(robot);
+    let checks = check_robot(robot, actuators, package_path, dt)?;
     if json {
         println!("{}", serde_json::to_string_pretty(&checks)?);
     } else {
         println!(
-            "armsim robot check: {} (physics step 1 ms)\n  {:<24} {:>10} {:>10} {:>9}  {:>9} {:>9}  {:>8}  {:>9} {:>9}",
+            "armsim robot check: {} (physics step {} ms, its experiment.toml's)\n  {:<24} {:>10} {:>10} {:>9}  {:>9} {:>9}  {:>8}  {:>9} {:>9}",
             robot.display(),
+            dt * 1e3,
             "joint",
             "load",
             "needs",

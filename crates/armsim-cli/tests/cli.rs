@@ -591,6 +591,12 @@ fn robot_init_and_check_exit_codes() {
     };
     let c = check();
     assert!(c.status.success(), "{}", String::from_utf8_lossy(&c.stderr));
+    // The catalogue stiffness is kept (issue 29): the shoulder's mode, 1412 rad/s, takes the
+    // experiment to 3 steps a control period, and `robot check` checks at that step.
+    let experiment = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
+    assert!(experiment.contains("physics_dt = 3.333"), "{experiment}");
+    let checked = String::from_utf8_lossy(&c.stdout);
+    assert!(checked.contains("physics step 0.333"), "{checked}");
     let before = std::fs::read(out.join("actuators.toml")).unwrap();
     let again = init();
     assert!(!again.status.success());

@@ -30,6 +30,9 @@ pub const MAX_MOVE: f64 = 0.35;
 /// The experiment's peak link speed as a share of the joint's speed limit.
 pub const SPEED_FRACTION: f64 = 0.25;
 
+/// The written experiment's control period \[s\].
+pub const CONTROL_PERIOD: f64 = 1e-3;
+
 /// Options of `armsim robot init`.
 #[derive(Debug, Clone)]
 pub struct InitOptions {
@@ -41,7 +44,8 @@ pub struct InitOptions {
     pub effort: BTreeMap<String, f64>,
     /// `--velocity NAME=rad/s` where the URDF has none.
     pub velocity: BTreeMap<String, f64>,
-    /// Physics step the drives are sized for \[s\].
+    /// The largest physics step of the written experiment \[s\]; smaller where a drive's
+    /// torsion mode needs it ([`crate::sizing::physics_step`]).
     pub physics_dt: f64,
 }
 
@@ -109,6 +113,10 @@ pub struct RobotPlan {
     pub varied: Vec<String>,
     /// Warnings for README.md and the terminal.
     pub warnings: Vec<String>,
+    /// The written experiment's physics step \[s\], a whole fraction of its 1 ms control period.
+    pub physics_dt: f64,
+    /// The drive whose torsion mode chose it, and that mode \[rad/s\] (none where 1 ms does).
+    pub fastest_mode: Option<(String, f64)>,
 }
 
 /// Where the experiment starts a joint: its zero, kept [`HOME_MARGIN`] of the range inside the
@@ -241,8 +249,15 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
     let mb = Multibody::new(&model, Vector3::from(armsim_dynamics::DEFAULT_GRAVITY));
     let loads: Vec<JointLoad> = joint_loads(&mb, &model, &home, LOAD_SAMPLES);
     let drives: Vec<SizedDrive> = (0..model.dof())
-        .map(|j| size_drive(&model, j, loads[j], options.gear_ratio, options.physics_dt))
+        .map(|j| size_drive(&model, j, loads[j], options.gear_ratio))
         .collect();
+    let fastest = drives
+        .iter()
+        .map(|d| (d.name.clone(), d.torsion_frequency[1]))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    let top = fastest.as_ref().map_or(0.0, |f| f.1);
+    let (physics_dt, substeps) =
+        crate::sizing::physics_step(CONTROL_PERIOD, options.physics_dt, top);
     let mut warnings = Vec::new();
     for d in &drives {
         for n in &d.notes {
@@ -293,6 +308,8 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
         move_duration: (duration * 10.0).ceil() / 10.0,
         varied,
         warnings,
+        physics_dt,
+        fastest_mode: fastest.filter(|_| substeps > 1),
     })
 }
 
@@ -370,9 +387,8 @@ impl RobotPlan {
             );
             let _ = writeln!(
                 s,
-                "stiffness = {:e}  # catalogue K1 of the size, at most M_jj,min × ({:.0} rad/s)² (link side); torsion mode {:.0} … {:.0} rad/s",
+                "stiffness = {:e}  # catalogue K1 of the size (link side); torsion mode {:.0} … {:.0} rad/s",
                 d.stiffness,
-                crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS,
                 d.torsion_frequency[0],
                 d.torsion_frequency[1]
             );
@@ -417,6 +433,22 @@ impl RobotPlan {
         s
     }
 
+    /// Why the experiment's physics step is what it is, for its comment.
+    pub fn step_reason(&self) -> String {
+        match &self.fastest_mode {
+            Some((name, omega)) => format!(
+                "{} steps a control period: the torsion mode of `{}` reaches {omega:.0} rad/s at its catalogue stiffness, kept at ω·dt ≤ {}",
+                (CONTROL_PERIOD / self.physics_dt).round(),
+                name,
+                crate::sizing::MAX_TORSION_STEP
+            ),
+            None => format!(
+                "every torsion mode at ω·dt ≤ {} at the control period",
+                crate::sizing::MAX_TORSION_STEP
+            ),
+        }
+    }
+
     /// `experiment.toml`: every drive out and back, holds until settled.
     pub fn experiment_toml(&self) -> String {
         let mut s = String::new();
@@ -428,7 +460,9 @@ impl RobotPlan {
         );
         let _ = writeln!(
             s,
-            "robot = \".\"\nengine = \"rapier\"\nphysics_dt = 1e-3\ncontrol_period = 1e-3\nfeedforward = \"gravity\"\nmodes = [\"none\", \"nn\", \"nn_fuzzy\"]\nrepetitions = 10\nseed = 1\n"
+            "robot = \".\"\nengine = \"rapier\"\nphysics_dt = {:e}  # {}\ncontrol_period = 1e-3\nfeedforward = \"gravity\"\nmodes = [\"none\", \"nn\", \"nn_fuzzy\"]\nrepetitions = 10\nseed = 1\n",
+            self.physics_dt,
+            self.step_reason()
         );
         let _ = writeln!(s, "[friction_variation]");
         for v in &self.varied {
@@ -490,8 +524,10 @@ impl RobotPlan {
         }
         let _ = writeln!(
             s,
-            "\nHow each value was chosen (armsim's README, \"Adding your robot in two commands\"): the worst gravity load and the range of M_jj from RNEA and CRBA over home and {LOAD_SAMPLES} configurations drawn within the limits; the size, the smallest of the Harmonic Drive SHG/CSG series (sizes 14-40) rated for max(effort / 2, 1.5 × the worst load); friction_scale = its rated torque / 87 N·m (size 25, ratio 100, whose no-load running torque is the paper's friction); the rotor inertia, the paper's 1e-3 kg·m² × friction_scale (at least the wave generator's); the stiffness, the size's catalogue K1, lowered where the torsion mode √(K/M_jj) would pass {:.0} rad/s at a 1 ms step; the torque limit, the URDF's effort / n, raised where it breaks the sizing rule; the rotor speed limit, the URDF's velocity × n, capped at the size's maximum input speed; kp = 5 × friction_scale (the paper's).",
-            crate::sizing::MAX_TORSION_FREQUENCY_AT_1MS
+            "\nHow each value was chosen (armsim's README, \"Adding your robot in two commands\"): the worst gravity load and the range of M_jj from RNEA and CRBA over home and {LOAD_SAMPLES} configurations drawn within the limits; the size, the smallest of the Harmonic Drive SHG/CSG series (sizes 14-40) rated for max(effort / 2, 1.5 × the worst load); friction_scale = its rated torque / 87 N·m (size 25, ratio 100, whose no-load running torque is the paper's friction); the rotor inertia, the paper's 1e-3 kg·m² × friction_scale (at least the wave generator's); the stiffness, the size's catalogue K1, kept whatever its torsion mode: the experiment's physics step is chosen so that the fastest mode √(K/M_jj,min) stays at ω·dt ≤ {} (here {:e} s: {}); the torque limit, the URDF's effort / n, raised where it breaks the sizing rule; the rotor speed limit, the URDF's velocity × n, capped at the size's maximum input speed; kp = 5 × friction_scale (the paper's).",
+            crate::sizing::MAX_TORSION_STEP,
+            self.physics_dt,
+            self.step_reason()
         );
         if self.warnings.is_empty() {
             let _ = writeln!(
@@ -622,6 +658,17 @@ pub struct JointCheck {
     pub rotor_speed_limit: f64,
     /// The fit's junction speed \[rad/s\].
     pub fit_junction_speed: f64,
+}
+
+/// The physics step a robot folder's `experiment.toml` runs at \[s\] (what `robot init` chose for
+/// its drives' torsion modes), or 1 ms where `robot` has none or it does not say.
+pub fn folder_physics_dt(robot: &Path) -> f64 {
+    std::fs::read_to_string(robot.join("experiment.toml"))
+        .ok()
+        .and_then(|text| text.parse::<toml::Table>().ok())
+        .and_then(|t| t.get("physics_dt").and_then(toml::Value::as_float))
+        .filter(|dt| dt.is_finite() && *dt > 0.0 && *dt <= CONTROL_PERIOD)
+        .unwrap_or(CONTROL_PERIOD)
 }
 
 /// `armsim robot check` of the robot folder (or URDF + actuators) at `robot`.

@@ -73,6 +73,18 @@ pub const KP_PER_FRICTION_SCALE: f64 = 5.0;
 /// The highest torsion frequency √(K/M_jj) kept at a 1 ms step \[rad/s\]: the UR5's wrists ran
 /// resolved on both engines at about 600 rad/s (robots/ur5/actuators.toml), ω·dt = 0.6.
 pub const MAX_TORSION_FREQUENCY_AT_1MS: f64 = 600.0;
+
+/// The largest `ω·dt` a torsion mode is kept at: [`MAX_TORSION_FREQUENCY_AT_1MS`] × 1 ms.
+pub const MAX_TORSION_STEP: f64 = MAX_TORSION_FREQUENCY_AT_1MS * 1e-3;
+
+/// The physics step for a control period `control_period` \[s\], at most `max_step`, that keeps a
+/// torsion mode of `fastest` \[rad/s\] resolved (`ω·dt ≤ 0.6`): `control_period / m` with `m` the
+/// least whole number of steps a period that does both. Returns `(dt, m)`.
+pub fn physics_step(control_period: f64, max_step: f64, fastest: f64) -> (f64, usize) {
+    let need = |x: f64| (x - 1e-9).ceil().max(1.0) as usize;
+    let m = need(control_period / max_step).max(need(fastest * control_period / MAX_TORSION_STEP));
+    (control_period / m as f64, m)
+}
 /// Structural damping ratio written: DESIGN §2 (ζ = 0.05 suffices at K = 1e5, K = 1e4 needs 0.2;
 /// the catalogue stiffnesses are 3.4e3 … 1e5).
 pub const DAMPING_RATIO: f64 = 0.2;
@@ -154,14 +166,9 @@ pub struct SizedDrive {
     pub notes: Vec<String>,
 }
 
-/// Sizes joint `j` of `model` with `load`, at `gear_ratio`, for a physics step `dt` \[s\].
-pub fn size_drive(
-    model: &RobotModel,
-    j: usize,
-    load: JointLoad,
-    gear_ratio: f64,
-    dt: f64,
-) -> SizedDrive {
+/// Sizes joint `j` of `model` with `load`, at `gear_ratio`. The stiffness is the size's catalogue
+/// K1 whatever the torsion mode: the experiment's physics step is chosen for it ([`physics_step`]).
+pub fn size_drive(model: &RobotModel, j: usize, load: JointLoad, gear_ratio: f64) -> SizedDrive {
     let joint = &model.joints[j];
     let mut notes = Vec::new();
     let needed = (EFFORT_TO_RATED * joint.effort).max(GRAVITY_MARGIN * load.worst_gravity_load);
@@ -180,16 +187,7 @@ pub fn size_drive(
             notes.push("rotor inertia raised to the wave generator's (the least it can be)".into());
         }
     }
-    let max_frequency = MAX_TORSION_FREQUENCY_AT_1MS * 1e-3 / dt;
-    let mut stiffness = size.stiffness;
-    let soft = load.inertia[0] * max_frequency * max_frequency;
-    if soft < stiffness {
-        notes.push(format!(
-            "stiffness lowered from the catalogue's {:.3e} to {:.3e} N·m/rad so that the torsion mode √(K/M_jj) stays at most {max_frequency:.0} rad/s at the lightest pose (M_jj = {:.3e} kg·m²)",
-            stiffness, soft, load.inertia[0]
-        ));
-        stiffness = soft;
-    }
+    let stiffness = size.stiffness;
     let load_rotor = load.worst_gravity_load / gear_ratio;
     let rule = required_torque(load_rotor, friction_scale * FRICTION_HEADROOM);
     let mut torque_limit = joint.effort / gear_ratio;
