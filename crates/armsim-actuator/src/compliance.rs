@@ -13,9 +13,9 @@
 //!   continuous in torque (the catalogue's `φ = T1/K1 + (T − T1)/K2` and so on), or the linear `K`;
 //! - `h`, the hysteresis: a rate-independent (Dahl) state,
 //!   `dh = k_h (1 − sign(db)·h/H) db` with `H = K1·loss/2`, so that a loop driven past saturation
-//!   is `loss` wide in twist at zero torque, the catalogue's hysteresis loss. It acts where the
-//!   teeth are engaged (`b' = 1`); in the lost motion's gap the drive is unloaded and `h` returns
-//!   to 0.
+//!   is `loss` wide in twist at zero torque, the catalogue's hysteresis loss. It follows the
+//!   effective twist, which the lost motion's gap holds still, and acts where the teeth are engaged
+//!   (`b' = 1`).
 //!
 //! [`Compliance::linearized`] gives an engine the spring it can take implicitly: the tangent
 //! stiffness at the current twist and the target at which that tangent carries the current torque.
@@ -389,12 +389,10 @@ impl Compliance {
     }
 
     /// The hysteresis after the twist moved to `twist` from an effective twist `last` \[rad\]:
-    /// `(h⁺, b(twist))`. In the gap (`b' = 0`) the drive is unloaded and the state returns to 0.
+    /// `(h⁺, b(twist))`. It follows the effective twist `b`, which the gap holds still: the state
+    /// keeps its side across the gap, where `b' = 0` keeps it out of the torque.
     pub fn advance_hysteresis(&self, hysteresis: f64, last: f64, twist: f64) -> (f64, f64) {
-        let (b, db) = self.backlash(twist);
-        if db == 0.0 {
-            return (0.0, b);
-        }
+        let (b, _) = self.backlash(twist);
         (self.hysteresis_after(hysteresis, b - last), b)
     }
 

@@ -24,6 +24,7 @@ pub struct IdentifyJob<'a> {
     pub window: f64,
     pub synthesize: Option<&'a Path>,
     pub bench: Bench,
+    pub twist_counts: u64,
     pub force: bool,
 }
 
@@ -65,6 +66,9 @@ fn synthesize_log(a: &IdentifyJob<'_>, actuator: &Path) -> Result<()> {
 }
 
 pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
+    if a.method == "locked" {
+        return crate::identify_locked::locked(&a);
+    }
     if let Some(actuator) = a.synthesize {
         return synthesize_log(&a, actuator);
     }
@@ -108,7 +112,7 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
             }
             Method::Dynamic { window_s: a.window }
         }
-        other => bail!("--method {other}: expected plateaus or dynamic"),
+        other => bail!("--method {other}: expected plateaus, dynamic or locked"),
     };
     let id = identify_log(path, &log, &base, method, &out)?;
     write_atomic(&out, id.actuator_toml.as_bytes(), a.force)?;
@@ -175,8 +179,9 @@ pub fn default_window() -> f64 {
 pub struct IdentifyArgs {
     /// The log: CSV with t_s, motor_torque_Nm, rotor_velocity_rad_s (rotor_angle_rad optional).
     pub log: Option<PathBuf>,
-    /// plateaus or dynamic.
-    #[arg(long, default_value = "plateaus", value_parser = ["plateaus", "dynamic"])]
+    /// plateaus or dynamic (friction), or locked (the compliance from a locked-output test: a CSV
+    /// with twist_rad, torque_Nm).
+    #[arg(long, default_value = "plateaus", value_parser = ["plateaus", "dynamic", "locked"])]
     pub method: String,
     /// The drive (an actuator file): its drive, PD and training go into the output; the
     /// dynamic method takes I_eq and θ̇_lim from it [default: the paper's drive].
@@ -194,7 +199,9 @@ pub struct IdentifyArgs {
     /// The dynamic method's differentiator window [s].
     #[arg(long, default_value_t = crate::identify_cmd::default_window())]
     pub window: f64,
-    /// Write a plateau log from this actuator file instead (the simulator, rigid load).
+    /// Write a plateau log from this actuator file instead (the simulator, rigid load); with
+    /// --method locked, a locked test from this compliance table (the keys of
+    /// [joints.NAME.compliance], the three segments given).
     #[arg(long)]
     pub synthesize: Option<PathBuf>,
     /// --synthesize: encoder counts per rotor revolution.
@@ -210,6 +217,9 @@ pub struct IdentifyArgs {
     /// high-speed slope; each is held 20 of its slow time constants).
     #[arg(long, default_value_t = 0)]
     pub high_speed_levels: usize,
+    /// --synthesize --method locked: counts per revolution of the twist's encoder.
+    #[arg(long, default_value_t = 1 << 22)]
+    pub twist_counts: u64,
     /// Replace existing outputs.
     #[arg(long)]
     pub force: bool,
@@ -230,8 +240,12 @@ pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
         torque_noise,
         seed,
         high_speed_levels,
+        twist_counts,
         force,
     } = a;
+    if !(16..=1 << 32).contains(&twist_counts) {
+        bail!("--twist-counts {twist_counts}: expected 16 to 2^32 counts a revolution");
+    }
     let bench = armsim_identify::synthesize::Bench {
         encoder_counts,
         torque_noise,
@@ -257,6 +271,7 @@ pub fn identify_cmd(a: IdentifyArgs) -> Result<()> {
         window,
         synthesize: synthesize.as_deref(),
         bench,
+        twist_counts,
         force,
     })
 }

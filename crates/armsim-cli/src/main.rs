@@ -14,6 +14,7 @@ mod drive_cmd;
 mod dynamics_cmd;
 mod export_cmd;
 mod identify_cmd;
+mod identify_locked;
 mod inspect;
 mod paper_cmd;
 mod render_cmd;

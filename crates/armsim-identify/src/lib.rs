@@ -10,6 +10,7 @@
 //! - [`synthesize`]: a plateau log from the simulator, with an encoder and torque noise.
 //! - [`output`]: the identified actuator file and the report.
 //! - [`curves`]: a drive's model curves (torque against twist, kinematic error, friction per law).
+//! - [`locked`]: the compliance (K1/K2/K3, T1/T2, hysteresis, lost motion) from a locked-output test.
 //! - [`job`]: one identification as the CLI and Python run it (options, method, load-back check).
 //!
 //! It is **not** a general system-identification toolbox: it fits the one law armsim simulates.
@@ -18,6 +19,7 @@ pub mod curves;
 pub mod dynamic;
 pub mod fit;
 pub mod job;
+pub mod locked;
 pub mod log;
 pub mod output;
 pub mod plateaus;

@@ -76,7 +76,8 @@ pub fn levels(friction: &FrictionModel, sense: Sense) -> Vec<f64> {
     l
 }
 
-fn gaussian(rng: &mut SplitMix64) -> f64 {
+/// A standard normal draw (Box-Muller).
+pub(crate) fn gaussian(rng: &mut SplitMix64) -> f64 {
     let u1 = rng.uniform().max(1e-300);
     let u2 = rng.uniform();
     (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
