@@ -122,6 +122,22 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
                 write_report(r, path, plateaus, law, a.force)?;
             }
             print_plateaus(&a, path, &out, plateaus.len(), law)?;
+            let laws = armsim_identify::selection::compare(
+                plateaus,
+                [law.pos.velocity_limit, law.neg.velocity_limit],
+            );
+            if let Some(best) = laws.first() {
+                println!(
+                    "  best law by AIC: {} (holdout RMSE {:.4} N·m); {}",
+                    best.name,
+                    best.holdout_rmse,
+                    laws.iter()
+                        .skip(1)
+                        .map(|c| format!("{} ΔAIC {:+.1}", c.name, c.aic - best.aic))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                );
+            }
         }
         Found::Dynamic(fit) => println!(
             "armsim identify --method dynamic: {} -> {}; residual RMS {:.2e} (+) and {:.2e} (−) N·m over {} and {} samples",

@@ -522,6 +522,62 @@ fn every_other_subcommand_refuses_a_device_a_missing_folder_or_a_bad_number() {
         &["nowhere/manifest.json"],
     );
     refused(d, &["bench", "sim", "--seconds", "1e12"], &["--seconds"]);
+    // drive (issue 29): a device as the actuators, an unknown joint, a speed out of range.
+    let ur5 = repo("robots/ur5");
+    let ur5 = ur5.to_str().unwrap();
+    refused(
+        d,
+        &[
+            "drive",
+            ur5,
+            "--actuators",
+            "/dev/zero",
+            "--joint",
+            "elbow_joint",
+            "--out",
+            "dr",
+        ],
+        &["/dev/zero", "regular file"],
+    );
+    refused(
+        d,
+        &["drive", ur5, "--joint", "nope", "--out", "dr"],
+        &["--joint nope", "elbow_joint"],
+    );
+    refused(
+        d,
+        &[
+            "drive",
+            ur5,
+            "--joint",
+            "elbow_joint",
+            "--out",
+            "dr",
+            "--max-speed",
+            "1e9",
+        ],
+        &["--max-speed"],
+    );
+    // identify --method locked: a device as the log, a table without the segments.
+    refused(
+        d,
+        &["identify", "/dev/zero", "--method", "locked"],
+        &["/dev/zero"],
+    );
+    std::fs::write(d.join("c.toml"), "hysteresis = 1e-4\n").unwrap();
+    refused(
+        d,
+        &[
+            "identify",
+            "--synthesize",
+            "c.toml",
+            "--method",
+            "locked",
+            "--out",
+            "l.csv",
+        ],
+        &["c.toml", "limit_torques"],
+    );
     // export-compensator: a device, a missing source, a blob to a terminal, a run folder without
     // its summary, a joint the robot does not have, a file it would overwrite.
     let export = |source: &str, joint: &str, more: &[&str]| {

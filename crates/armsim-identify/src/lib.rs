@@ -7,6 +7,7 @@
 //! - [`plateaus`]: segments of constant commanded torque and their stationary parts.
 //! - [`fit`]: least squares with standard errors; Eq. 3 per sense; θ̇_lim and the breakaway.
 //! - [`dynamic`]: Eq. 2 on any excitation, `T_at = T_m − I_eq θ̈_r`.
+//! - [`selection`]: which friction law (Gomes-Rosa, Coulomb + viscous, Stribeck) fits the plateaus best.
 //! - [`synthesize`]: a plateau log from the simulator, with an encoder and torque noise.
 //! - [`output`]: the identified actuator file and the report.
 //! - [`curves`]: a drive's model curves (torque against twist, kinematic error, friction per law).
@@ -23,6 +24,7 @@ pub mod locked;
 pub mod log;
 pub mod output;
 pub mod plateaus;
+pub mod selection;
 pub mod synthesize;
 
 use std::path::PathBuf;

@@ -163,6 +163,11 @@ fn report_markdown(
         }
     }
     let _ = writeln!(md, "Plots: `fig2.png` (the stationary points, the fitted law per sense, the band), `residuals.png`.");
+    md.push('\n');
+    md.push_str(&crate::selection::markdown(&crate::selection::compare(
+        plateaus,
+        [id.pos.velocity_limit, id.neg.velocity_limit],
+    )));
     md
 }
 

@@ -94,6 +94,58 @@ fn the_locked_log_reads_back_and_bad_logs_are_refused_naming_the_line() {
         let err = armsim_identify::locked::LockedLog::read(&path)
             .unwrap_err()
             .to_string();
-        assert!(err.contains("locked.csv") && err.contains(expected), "{err}");
+        assert!(
+            err.contains("locked.csv") && err.contains(expected),
+            "{err}"
+        );
+    }
+}
+
+/// Model selection (issue 29) on plateaus drawn from a known curve with noise: the law they came
+/// from wins by AIC and by the holdout RMSE. 40 plateaus from 0.02 to 2 rad/s (log-spaced) in each
+/// sense, where the Stribeck curve's fall from its static level shows, noise 2 mN·m (the
+/// synthesized logs' 1% of the level is 2-4 mN·m).
+#[test]
+fn the_law_the_plateaus_came_from_fits_them_best() {
+    use armsim_actuator::{FrictionModel, StribeckParams};
+    use armsim_identify::plateaus::{Plateau, PlateauKind};
+    let gr = FrictionModel::paper();
+    let st = StribeckParams {
+        viscous: 0.12,
+        ..StribeckParams::default()
+    };
+    let mut rng = armsim_control::SplitMix64::new(7);
+    let mut draw = |curve: &dyn Fn(f64) -> f64| -> Vec<Plateau> {
+        (0..40)
+            .map(|i| {
+                let u = 0.02 * 100f64.powf((i / 2) as f64 / 19.0);
+                let v = if i % 2 == 0 { u } else { -u };
+                let noise = 2e-3 * (2.0 * rng.uniform() - 1.0) * 3f64.sqrt();
+                Plateau {
+                    start_s: 0.0,
+                    end_s: 1.0,
+                    torque: curve(v) + noise,
+                    torque_se: 2e-3,
+                    velocity: v,
+                    velocity_spread: 0.0,
+                    drift: 0.0,
+                    samples: 100,
+                    kind: PlateauKind::Moving,
+                }
+            })
+            .collect()
+    };
+    let from_gr = armsim_identify::selection::compare(&draw(&|v| gr.sliding(v)), [0.0, 0.0]);
+    let from_st = armsim_identify::selection::compare(&draw(&|v| st.sliding(v)), [0.0, 0.0]);
+    println!("{}", armsim_identify::selection::markdown(&from_gr));
+    println!("{}", armsim_identify::selection::markdown(&from_st));
+    assert!(from_gr[0].name.starts_with("gomes_rosa"), "{from_gr:?}");
+    assert!(from_st[0].name.starts_with("stribeck"), "{from_st:?}");
+    for (set, winner) in [(&from_gr, "gomes_rosa"), (&from_st, "stribeck")] {
+        let best = set
+            .iter()
+            .min_by(|a, b| a.holdout_rmse.total_cmp(&b.holdout_rmse))
+            .unwrap();
+        assert!(best.name.starts_with(winner), "{set:?}");
     }
 }
