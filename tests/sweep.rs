@@ -263,17 +263,10 @@ fn bad_sweep_specs_name_the_field() {
             "is for `parameter = \"plant_friction\"`",
         ),
     ];
-    for ((from, to), expected) in drive_axes {
-        let text = SWEEP.replace(from, &to);
-        let err = match parse_sweep_spec(&text, "bad.toml") {
-            Err(e) => e.to_string(),
-            Ok(s) => plan(&s, "bad.toml", 1).unwrap_err().to_string(),
-        };
-        assert!(
-            err.contains(expected) && err.contains("bad.toml"),
-            "{to}: {err}"
-        );
-    }
+    let drive_cases: Vec<(&str, &str, &str)> = drive_axes
+        .iter()
+        .map(|((from, to), expected)| (*from, to.as_str(), *expected))
+        .collect();
     let cases: [(&str, &str, &str); 10] = [
         ("[sweep]\n", "[sweep]\nsampels = 3\n", "sampels"),
         (
@@ -314,7 +307,7 @@ fn bad_sweep_specs_name_the_field() {
             "sweep.axes[2].values[0]",
         ),
     ];
-    for (from, to, expected) in cases {
+    for (from, to, expected) in cases.into_iter().chain(drive_cases) {
         let text = SWEEP.replace(from, to);
         assert_ne!(text, SWEEP, "{from}");
         let err = match parse_sweep_spec(&text, "bad.toml") {

@@ -65,6 +65,18 @@ fn synthesize_log(a: &IdentifyJob<'_>, actuator: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The file to write, `--out` or `default`, refused where it exists without `--force`.
+pub(crate) fn fresh_out(a: &IdentifyJob<'_>, default: PathBuf) -> Result<PathBuf> {
+    let out = a.out.clone().unwrap_or(default);
+    if out.exists() && !a.force {
+        bail!(
+            "{} already exists: pass --force to replace it",
+            out.display()
+        );
+    }
+    Ok(out)
+}
+
 pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     if a.method == "locked" {
         return crate::identify_locked::locked(&a);
@@ -75,16 +87,7 @@ pub fn identify(a: IdentifyJob<'_>) -> Result<()> {
     let Some(path) = a.log else {
         bail!("give a bench log (`armsim identify LOG.csv`) or `--synthesize ACTUATOR.toml --out LOG.csv`");
     };
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| path.with_extension("actuator.toml"));
-    if out.exists() && !a.force {
-        bail!(
-            "{} already exists: pass --force to replace it",
-            out.display()
-        );
-    }
+    let out = fresh_out(&a, path.with_extension("actuator.toml"))?;
     if let Some(r) = &a.report {
         // Checked before anything is written: a refusal leaves nothing behind.
         if r.exists() && !r.is_dir() {

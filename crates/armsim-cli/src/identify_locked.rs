@@ -81,16 +81,7 @@ pub fn locked(a: &IdentifyJob<'_>) -> Result<()> {
     let Some(path) = a.log else {
         bail!("give a locked test's log (`armsim identify LOG.csv --method locked`) or `--synthesize COMPLIANCE.toml --method locked --out LOG.csv`");
     };
-    let out = a
-        .out
-        .clone()
-        .unwrap_or_else(|| path.with_extension("compliance.toml"));
-    if out.exists() && !a.force {
-        bail!(
-            "{} already exists: pass --force to replace it",
-            out.display()
-        );
-    }
+    let out = crate::identify_cmd::fresh_out(a, path.with_extension("compliance.toml"))?;
     let log = LockedLog::read(path)?;
     let Some(fit) = fit_locked(&log) else {
         bail!(
