@@ -687,3 +687,93 @@ fn runtime_folders_do_not_pile_up() {
     want.sort();
     assert_eq!(folders(), want);
 }
+
+/// `armsim drive` (issue 29) draws the catalogue elbow: the PNG and the CSV with every curve, the
+/// CSV's twist-torque loop carrying the catalogue's T1 at its first segment's end; a second run is
+/// refused without `--force` and leaves the folder as it was.
+#[test]
+fn drive_draws_a_drive_and_keeps_it_without_force() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("drive");
+    let run = || {
+        armsim()
+            .args(["drive"])
+            .arg(repo("robots/ur5"))
+            .arg("--actuators")
+            .arg(repo("assets/drives/ur5_catalogue.toml"))
+            .args(["--joint", "elbow_joint", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap()
+    };
+    let a = run();
+    assert!(a.status.success(), "{}", String::from_utf8_lossy(&a.stderr));
+    let png = std::fs::read(out.join("elbow_joint.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+    let csv = std::fs::read_to_string(out.join("elbow_joint.csv")).unwrap();
+    for curve in [
+        "twist_torque",
+        "kinematic_error",
+        "friction_gomes_rosa",
+        "friction_stribeck",
+        "lugre_lag",
+    ] {
+        assert!(csv.lines().any(|l| l.starts_with(curve)), "{curve}");
+    }
+    let peak = csv
+        .lines()
+        .filter(|l| l.starts_with("twist_torque,"))
+        .filter_map(|l| l.split(',').nth(2)?.parse::<f64>().ok())
+        .fold(0.0f64, |m, t| m.max(t.abs()));
+    assert!(peak > 108.0, "the loop reaches past T2: {peak} N·m");
+    let before = std::fs::read(out.join("elbow_joint.csv")).unwrap();
+    let again = run();
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
+    assert_eq!(std::fs::read(out.join("elbow_joint.csv")).unwrap(), before);
+}
+
+/// `armsim identify --method locked` (issue 29) on a rehearsed test gives the table back: the
+/// written compliance parses, with K1 within 10% of the synthesized drive's.
+#[test]
+fn identify_locked_round_trips_through_the_cli() {
+    let dir = tempfile::tempdir().unwrap();
+    let table = dir.path().join("drive.toml");
+    std::fs::write(
+        &table,
+        "stiffness = [6.7e4, 1.1e5, 1.2e5]\nlimit_torques = [29.0, 108.0]\nhysteresis = 2.9e-4\nlost_motion = 1.45e-4\n",
+    )
+    .unwrap();
+    let log = dir.path().join("locked.csv");
+    let synth = armsim()
+        .args(["identify", "--synthesize"])
+        .arg(&table)
+        .args(["--method", "locked", "--torque-noise", "0.003", "--out"])
+        .arg(&log)
+        .output()
+        .unwrap();
+    assert!(
+        synth.status.success(),
+        "{}",
+        String::from_utf8_lossy(&synth.stderr)
+    );
+    let out = dir.path().join("fit.toml");
+    let fit = armsim()
+        .args(["identify"])
+        .arg(&log)
+        .args(["--method", "locked", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(
+        fit.status.success(),
+        "{}",
+        String::from_utf8_lossy(&fit.stderr)
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    let found: toml::Table = text.parse().unwrap();
+    let k1 = found["stiffness"].as_array().unwrap()[0]
+        .as_float()
+        .unwrap();
+    assert!((k1 - 6.7e4).abs() < 0.1 * 6.7e4, "{text}");
+}
