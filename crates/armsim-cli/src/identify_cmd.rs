@@ -37,16 +37,7 @@ fn base_file(drive: Option<&Path>) -> Result<ActuatorFile> {
 
 /// `--synthesize ACTUATOR --out LOG.csv`: a plateau log of the actuator's drive.
 fn synthesize_log(a: &IdentifyJob<'_>, actuator: &Path) -> Result<()> {
-    let out = a
-        .out
-        .clone()
-        .context("--synthesize needs --out LOG.csv, the log to write")?;
-    if out.exists() && !a.force {
-        bail!(
-            "{} already exists: pass --force to replace it",
-            out.display()
-        );
-    }
+    let out = synthesis_out(a)?;
     let file = ActuatorFile::load(actuator)?;
     let log = synthesize(&file.drive, &a.bench).with_context(|| actuator.display().to_string())?;
     write_atomic(&out, log.to_csv().as_bytes(), a.force)?;
@@ -63,6 +54,15 @@ fn synthesize_log(a: &IdentifyJob<'_>, actuator: &Path) -> Result<()> {
         a.bench.seed
     );
     Ok(())
+}
+
+/// `--synthesize`'s log: `--out`, required, refused where it exists without `--force`.
+pub(crate) fn synthesis_out(a: &IdentifyJob<'_>) -> Result<PathBuf> {
+    let out = a
+        .out
+        .clone()
+        .context("--synthesize needs --out LOG.csv, the log to write")?;
+    fresh_out(a, out)
 }
 
 /// The file to write, `--out` or `default`, refused where it exists without `--force`.

@@ -42,16 +42,7 @@ fn read_compliance(path: &Path) -> Result<ComplianceParams> {
 /// `--method locked`, fitting a log or (`--synthesize`) writing one.
 pub fn locked(a: &IdentifyJob<'_>) -> Result<()> {
     if let Some(table) = a.synthesize {
-        let out = a
-            .out
-            .clone()
-            .context("--synthesize needs --out LOG.csv, the log to write")?;
-        if out.exists() && !a.force {
-            bail!(
-                "{} already exists: pass --force to replace it",
-                out.display()
-            );
-        }
+        let out = crate::identify_cmd::synthesis_out(a)?;
         let params = read_compliance(table)?;
         let c = params.compliance(1.0, params.stiffness.map_or(1.0, |k| k[0]), 0.0);
         let [_, p2] = c.segments.map(|s| s.limit_twists()).unwrap_or([0.0, 0.0]);
