@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use armsim_actuator::ComplianceParams;
 use armsim_identify::locked::{
     compliance_toml, fit_locked, synthesize_locked, LockedBench, LockedLog,
