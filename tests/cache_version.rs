@@ -1,6 +1,6 @@
 //! The network cache is keyed on `armsim_control::NETWORK_CODE_VERSION` besides the drive, the gains,
 //! the settings and the seed. This test makes the version honest: it hashes every source file that
-//! can move a trained weight (the friction law, the rotor step and plants, the pattern generator,
+//! can move a trained weight (the friction laws, the rotor step and plants, the pattern generator,
 //! the trainer, the random numbers) and fails when they changed while the version did not.
 //!
 //! After changing one of those files: bump `NETWORK_CODE_VERSION` in
@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (18, "12288dfb3a635908");
+const PINNED: (u32, &str) = (19, "5a67a401ae194276");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",
@@ -17,6 +17,9 @@ const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/plant.rs",
     "crates/armsim-actuator/src/coupling.rs",
     "crates/armsim-actuator/src/drive.rs",
+    "crates/armsim-actuator/src/plant_friction.rs",
+    "crates/armsim-actuator/src/stribeck.rs",
+    "crates/armsim-actuator/src/lugre.rs",
     "crates/armsim-control/src/network.rs",
     "crates/armsim-control/src/patterns.rs",
     "crates/armsim-control/src/training.rs",

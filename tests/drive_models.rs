@@ -124,6 +124,52 @@ fn the_other_friction_laws_run_alike_on_both_engines() {
     }
 }
 
+/// The networks are trained on the plant's own law unless the spec's `trained_on` names another.
+/// At a rotor speed of 1 rad/s, inside the protocol's moves, the Stribeck curve and the Gomes-Rosa
+/// fit part by 0.197 N·m times the joint's `friction_scale` (0.098 N·m at the least, 0.5); the
+/// networks fit their patterns there to 0.003-0.008 N·m RMS (the summary's "fit" band, 2026-12-24),
+/// so each must lie within a quarter of that gap of its own law's curve, on its side of the gap.
+#[test]
+fn the_networks_are_trained_on_the_plants_law_unless_trained_on_names_another() {
+    use armsim_actuator::{FrictionLaw, FrictionLawKind};
+    let own = small_moves(|s| s.plant_friction = Some(FrictionLawKind::Stribeck));
+    let paper = small_moves(|s| {
+        s.plant_friction = Some(FrictionLawKind::Stribeck);
+        s.trained_on = Some(FrictionLawKind::GomesRosa);
+    });
+    let v = 1.0;
+    for (a, b) in own.joints.iter().zip(&paper.joints) {
+        if a.is_ideal() {
+            continue;
+        }
+        assert_eq!(a.training_law.kind, FrictionLawKind::Stribeck, "{}", a.name);
+        // The nominal curve: the plant's carries the experiment's friction variation on top.
+        let ratio = a.plant.stribeck.coulomb / a.training_law.stribeck.coulomb;
+        assert!((ratio - a.friction_variation).abs() < 1e-12, "{}", a.name);
+        assert_eq!(b.training_law, FrictionLaw::default(), "{}", b.name);
+        let curve = a.training_law.stribeck.sliding(v);
+        let fit = a.nominal_friction.sliding(v);
+        let gap = fit - curve;
+        assert!(
+            gap > 0.19 * a.friction_scale,
+            "{}: the laws part by {gap} N·m",
+            a.name
+        );
+        let on_curve = a.net.as_ref().unwrap().predict(curve, v);
+        let on_fit = b.net.as_ref().unwrap().predict(fit, v);
+        println!(
+            "{}: Stribeck {curve:.4}, its network {on_curve:.4}; fit {fit:.4}, its network {on_fit:.4}",
+            a.name
+        );
+        assert!(
+            (on_curve - curve).abs() < 0.25 * gap,
+            "{}: {on_curve}",
+            a.name
+        );
+        assert!((on_fit - fit).abs() < 0.25 * gap, "{}: {on_fit}", b.name);
+    }
+}
+
 /// The catalogue file is robots/ur5/actuators.toml with compliance tables added, nothing else.
 #[test]
 fn the_catalogue_file_is_the_ur5s_drives_plus_compliance() {

@@ -262,6 +262,14 @@ fn bad_sweep_specs_name_the_field() {
             extra_axis("parameter = \"damping_ratio\"\nlaws = [\"lugre\"]\nvalues = [0.1]"),
             "is for `parameter = \"plant_friction\"`",
         ),
+        (
+            extra_axis("parameter = \"trained_on\"\nvalues = [0, 1]"),
+            "varies `trained_on`: give its `laws`",
+        ),
+        (
+            extra_axis("parameter = \"trained_on\"\nlaws = [\"lugre\"]\nvalues = [0]"),
+            "by its `laws` alone",
+        ),
     ];
     let drive_cases: Vec<(&str, &str, &str)> = drive_axes
         .iter()
@@ -696,6 +704,30 @@ fn the_mismatch_axes_set_the_plant_and_the_report_compares_with_the_matched_poin
         Some(armsim_actuator::FrictionLawKind::Lugre)
     );
     assert_eq!(specs[1].load_friction, Some(0.0));
+    assert_eq!(specs[1].trained_on, None, "no axis: the plant's own law");
+    // A `trained_on` axis sets the networks' law of each point: the plant-by-training matrix.
+    let matrix = SWEEP.split("[sweep]").next().unwrap().to_string()
+        + "[sweep]\n[[sweep.axes]]\nparameter = \"plant_friction\"\nlaws = [\"gomes_rosa\", \"stribeck\"]\n[[sweep.axes]]\nparameter = \"trained_on\"\nlaws = [\"gomes_rosa\", \"stribeck\"]\n";
+    let m = spec(&matrix);
+    let planned = plan(&m, "matrix.toml", 1).unwrap();
+    let laws: Vec<_> = planned
+        .points
+        .iter()
+        .map(|p| {
+            let s = armsim_sweep::plan::point_spec(&m.base, &planned.axes, p);
+            (s.plant_friction.unwrap(), s.trained_on.unwrap())
+        })
+        .collect();
+    use armsim_actuator::FrictionLawKind::{GomesRosa, Stribeck};
+    assert_eq!(
+        laws,
+        [
+            (GomesRosa, GomesRosa),
+            (GomesRosa, Stribeck),
+            (Stribeck, GomesRosa),
+            (Stribeck, Stribeck)
+        ]
+    );
     let tmp = tempfile::tempdir().unwrap();
     let dir = SweepDir::create(&tmp.path().join("mm"), manifest, false).unwrap();
     assert_eq!(run_all(&dir, 0, 2), 2);
@@ -712,5 +744,9 @@ fn the_mismatch_axes_set_the_plant_and_the_report_compares_with_the_matched_poin
     assert!(
         !section.contains("plant_friction gomes_rosa"),
         "the matched point is not a row"
+    );
+    assert!(
+        section.contains("trained on each point's own plant law"),
+        "no `trained_on`: {section}"
     );
 }

@@ -40,6 +40,8 @@ pub use friction::{
 };
 pub use lugre::{Lugre, LugreParams, DEFAULT_PRESLIDING_DISPLACEMENT};
 pub use plant::{ElasticJoint, JointPlant, JointState, RigidJoint};
-pub use plant_friction::{check_load_friction, FrictionLawKind, PlantFriction, LOAD_FRICTION_MAX};
+pub use plant_friction::{
+    check_load_friction, FrictionLaw, FrictionLawKind, PlantFriction, LOAD_FRICTION_MAX,
+};
 pub use rotor::{rotor_velocity_step, FrictionIntegrator, RotorState};
 pub use stribeck::StribeckParams;

@@ -9,6 +9,7 @@ use crate::coupling::ElasticDrive;
 use crate::drive::DriveParams;
 use crate::error::ParamError;
 use crate::friction::{FrictionEval, FrictionModel};
+use crate::plant_friction::{FrictionLaw, PlantFriction};
 use crate::rotor::{FrictionIntegrator, RotorState};
 
 /// The state of one joint, both sides of the gear.
@@ -26,6 +27,13 @@ pub struct JointState {
     pub friction: FrictionEval,
     /// `T_res = T_m − T_l` in the last step \[N·m\], rotor side.
     pub resulting_torque: f64,
+    /// The LuGre law's bristle deflection \[rad\] (0 on every other law, and then left out).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub bristle: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 impl JointState {
@@ -38,6 +46,7 @@ impl JointState {
             link_velocity: 0.0,
             friction: friction.evaluate(0.0, 0.0),
             resulting_torque: 0.0,
+            bristle: 0.0,
         }
     }
 }
@@ -62,6 +71,8 @@ pub trait JointPlant: Send + Sync {
 pub struct RigidJoint {
     drive: DriveParams,
     friction: FrictionModel,
+    /// The law the rotor feels where it is not the drive's Gomes-Rosa law ([`RigidJoint::with_law`]).
+    law: Option<PlantFriction>,
     /// The friction integrator (semi-implicit unless a test asks for explicit Euler).
     pub integrator: FrictionIntegrator,
 }
@@ -73,8 +84,25 @@ impl RigidJoint {
         Ok(RigidJoint {
             friction: drive.friction_model()?,
             drive,
+            law: None,
             integrator: FrictionIntegrator::SemiImplicit,
         })
+    }
+
+    /// The plant on the friction law `law` (the drive's own Gomes-Rosa law where `law` is it: then
+    /// exactly [`RigidJoint::new`]'s). A Stribeck or LuGre rotor is stepped by
+    /// [`PlantFriction::velocity_step`] on the equivalent inertia, always semi-implicitly.
+    pub fn with_law(drive: DriveParams, law: &FrictionLaw) -> Result<Self, ParamError> {
+        let mut plant = RigidJoint::new(drive)?;
+        if !law.is_gomes_rosa() {
+            plant.law = Some(law.plant(plant.friction, drive.rotor_inertia)?);
+        }
+        Ok(plant)
+    }
+
+    /// The law the rotor feels, where it is not the drive's Gomes-Rosa law.
+    pub fn law(&self) -> Option<&PlantFriction> {
+        self.law.as_ref()
     }
 }
 
@@ -95,6 +123,23 @@ impl JointPlant for RigidJoint {
             angle: state.rotor_angle,
             velocity: state.rotor_velocity,
         };
+        if let Some(law) = &self.law {
+            let (next, eval) = law.velocity_step(
+                &mut state.bristle,
+                self.drive.equivalent_inertia(),
+                rotor.velocity,
+                resulting,
+                law.load_friction * link_load_torque.abs() / n,
+                dt,
+            );
+            state.rotor_velocity = next;
+            state.rotor_angle += dt * next;
+            state.link_velocity = next / n;
+            state.link_angle = state.rotor_angle / n;
+            state.friction = eval;
+            state.resulting_torque = resulting;
+            return;
+        }
         let eval = rotor.advance(
             &self.friction,
             self.integrator,

@@ -138,12 +138,38 @@ impl PlantFriction {
             return drive.rotor_step(&self.gomes_rosa, rotor, motor_torque, link_torque, dt);
         }
         let resulting = motor_torque - link_torque / drive.gear_ratio;
-        let inertia = drive.rotor_inertia;
-        let v = rotor.velocity;
+        let load = self.load_friction * link_torque.abs() / drive.gear_ratio;
+        let (next, eval) = self.velocity_step(
+            bristle,
+            drive.rotor_inertia,
+            rotor.velocity,
+            resulting,
+            load,
+            dt,
+        );
+        rotor.velocity = next;
+        rotor.angle += dt * next;
+        (eval, resulting)
+    }
+
+    /// One velocity step of a rotor of `inertia` \[kg·m²\] at `velocity` under the `resulting`
+    /// torque (everything but friction, N·m) on this law, with a load-dependent friction of
+    /// magnitude `load` \[N·m\] (`μ|τ_s|/n`); `bristle` is LuGre's state (untouched by the others).
+    /// Returns `(v⁺, the friction evaluation)`: its `torque` is what acted over the step. Not the
+    /// paper's path: [`PlantFriction::rotor_step`] takes that one for a law that [`Self::is_paper`].
+    pub fn velocity_step(
+        &self,
+        bristle: &mut f64,
+        inertia: f64,
+        velocity: f64,
+        resulting: f64,
+        load: f64,
+        dt: f64,
+    ) -> (f64, FrictionEval) {
+        let v = velocity;
         // The load-dependent part is a Coulomb friction of magnitude μ|τ_s|/n against the motion
         // (at rest: against the torque, which it takes up to its magnitude); the law then sees the
         // torque that is left, and a crossing of zero the load part caused ends at rest.
-        let load = self.load_friction * link_torque.abs() / drive.gear_ratio;
         let sense = if v != 0.0 {
             v.signum()
         } else {
@@ -185,9 +211,63 @@ impl PlantFriction {
         if self.kind == FrictionLawKind::Lugre {
             *bristle = self.lugre.bristle_after(*bristle, v, next, dt);
         }
-        rotor.velocity = next;
-        rotor.angle += dt * next;
-        (eval, resulting)
+        (next, eval)
+    }
+}
+
+/// The friction law a joint's network is trained on, as its weights record it: the law and the
+/// constants of the Stribeck and LuGre laws (the Gomes-Rosa law's are the drive's own
+/// [`crate::FrictionParams`]). The default, the paper's: Gomes-Rosa.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrictionLaw {
+    /// The law. Default `gomes_rosa`.
+    pub kind: FrictionLawKind,
+    /// The Stribeck curve (of the Stribeck law, and LuGre's steady state), rotor side. Default: the
+    /// paper-sized curve ([`StribeckParams::default`]).
+    pub stribeck: StribeckParams,
+    /// LuGre's bristle constants. Default: [`LugreParams::default`].
+    pub lugre: LugreParams,
+}
+
+impl FrictionLaw {
+    /// The law `kind` with these constants; for Gomes-Rosa the constants are dropped (they play no
+    /// part), so that every Gomes-Rosa law compares equal to [`FrictionLaw::default`].
+    pub fn new(kind: FrictionLawKind, stribeck: StribeckParams, lugre: LugreParams) -> Self {
+        if kind == FrictionLawKind::GomesRosa {
+            return FrictionLaw::default();
+        }
+        FrictionLaw {
+            kind,
+            stribeck,
+            lugre,
+        }
+    }
+
+    /// Whether it is the paper's law (then the weights files leave it out).
+    pub fn is_gomes_rosa(&self) -> bool {
+        self.kind == FrictionLawKind::GomesRosa
+    }
+
+    /// The plant law of a drive whose Gomes-Rosa law is `gomes_rosa` and whose rotor has
+    /// `rotor_inertia` \[kg·m²\] (LuGre's default bristle damping), with no load-dependent term.
+    pub fn plant(
+        &self,
+        gomes_rosa: FrictionModel,
+        rotor_inertia: f64,
+    ) -> Result<PlantFriction, ParamError> {
+        if self.is_gomes_rosa() {
+            return Ok(PlantFriction::gomes_rosa(gomes_rosa));
+        }
+        PlantFriction::new(
+            self.kind,
+            gomes_rosa,
+            self.stribeck,
+            self.lugre,
+            0.0,
+            rotor_inertia,
+            "",
+        )
     }
 }
 

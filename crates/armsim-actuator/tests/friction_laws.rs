@@ -286,3 +286,101 @@ fn the_stribeck_defaults_come_from_the_papers_drive() {
                 .high_speed_slope);
     assert!(((d.viscous - slope) / slope).abs() < 5e-5, "{slope}");
 }
+
+/// The rigid plant (Eq. 2) of the paper's drive on the law `kind` with [`curve`]: the plant the
+/// networks' patterns are simulated on.
+fn rigid(kind: FrictionLawKind) -> armsim_actuator::RigidJoint {
+    let law = armsim_actuator::FrictionLaw::new(kind, curve(), LugreParams::default());
+    armsim_actuator::RigidJoint::with_law(armsim_actuator::DriveParams::paper(), &law).unwrap()
+}
+
+/// The rigid plant under a constant motor torque for `seconds` at 1 ms, the patterns' period.
+fn run_rigid(
+    plant: &armsim_actuator::RigidJoint,
+    torque: f64,
+    seconds: f64,
+) -> armsim_actuator::JointState {
+    use armsim_actuator::JointPlant;
+    let mut state = plant.rest(0.0);
+    for _ in 0..(seconds * 1e3).round() as usize {
+        plant.step(&mut state, torque, 0.0, 1e-3);
+    }
+    state
+}
+
+/// The rigid plant on the Stribeck law: under a torque above `F_s` the rotor of the equivalent
+/// inertia `I_r + I_s/n²` (6e-3 kg·m²) settles where the curve carries the torque, with the time
+/// constant `I/σ₂` = 24 ms, so after 2 s (83 of them) only rounding is left; below `F_s` it does
+/// not move, and the friction is the torque. The link follows at `1/n`.
+#[test]
+fn the_rigid_plant_on_the_stribeck_law_settles_on_its_curve_and_sticks_below_it() {
+    let plant = rigid(FrictionLawKind::Stribeck);
+    let curve = plant.law().unwrap().stribeck;
+    for torque in [0.25, 0.6, -0.4] {
+        let state = run_rigid(&plant, torque, 2.0);
+        let expected = torque.signum() * stribeck_speed(&curve, torque.abs());
+        assert!(
+            ((state.rotor_velocity - expected) / expected).abs() < 1e-9,
+            "T = {torque}: v = {} against {expected}",
+            state.rotor_velocity
+        );
+        assert!(((state.friction.torque - torque) / torque).abs() < 1e-9);
+        assert_eq!(state.link_velocity, state.rotor_velocity / 100.0);
+        assert_eq!(state.bristle, 0.0);
+    }
+    let state = run_rigid(&plant, 0.99 * curve.static_friction, 0.5);
+    assert_eq!((state.rotor_velocity, state.rotor_angle), (0.0, 0.0));
+    assert_eq!(state.friction.torque, 0.99 * curve.static_friction);
+    assert_eq!(
+        state.friction.branch,
+        armsim_actuator::FrictionBranch::Stick
+    );
+}
+
+/// The rigid plant on the LuGre law carries its bristle in the joint state: under a small torque
+/// it comes to rest on the presliding spring, `σ₀ z = T`, with the rotor displaced by about `z`
+/// (within `T/F_c` = 1%, as for the rotor alone above).
+#[test]
+fn the_rigid_plant_on_the_lugre_law_keeps_its_bristle_in_the_state() {
+    let plant = rigid(FrictionLawKind::Lugre);
+    let lugre = plant.law().unwrap().lugre;
+    let torque = 0.01 * lugre.curve.coulomb;
+    let state = run_rigid(&plant, torque, 2.0);
+    assert!(
+        state.rotor_velocity.abs() < 1e-9,
+        "{}",
+        state.rotor_velocity
+    );
+    assert!(((lugre.sigma0 * state.bristle - torque) / torque).abs() < 1e-6);
+    let stiffness = torque / state.rotor_angle;
+    assert!(((stiffness - lugre.sigma0) / lugre.sigma0).abs() <= 0.01);
+    // σ₁'s default is the one of the rotor's own inertia, as on the arm's plant.
+    assert_eq!(
+        lugre.sigma1,
+        2.0 * (lugre.sigma0 * armsim_actuator::DriveParams::paper().rotor_inertia).sqrt()
+    );
+}
+
+/// On the Gomes-Rosa law `with_law` is the paper's rigid plant bit for bit, and a Gomes-Rosa law
+/// drops the other laws' constants (so that every one compares equal to the default, which the
+/// weights files leave out).
+#[test]
+fn the_rigid_plant_on_gomes_rosa_is_the_papers_bit_for_bit() {
+    use armsim_actuator::{FrictionLaw, JointPlant, RigidJoint};
+    let law = FrictionLaw::new(FrictionLawKind::GomesRosa, curve(), LugreParams::default());
+    assert_eq!(law, FrictionLaw::default());
+    assert!(law.is_gomes_rosa());
+    let drive = armsim_actuator::DriveParams::paper();
+    let (a, b) = (
+        RigidJoint::with_law(drive, &law).unwrap(),
+        RigidJoint::new(drive).unwrap(),
+    );
+    assert!(a.law().is_none());
+    let (mut sa, mut sb) = (a.rest(0.0), b.rest(0.0));
+    for k in 0..3000 {
+        let torque = 0.5 * (k as f64 * 7e-3).sin();
+        a.step(&mut sa, torque, 0.0, 1e-3);
+        b.step(&mut sb, torque, 0.0, 1e-3);
+        assert_eq!(sa, sb, "step {k}");
+    }
+}

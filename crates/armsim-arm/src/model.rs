@@ -110,6 +110,10 @@ pub struct ArmJoint {
     /// The drive the network is trained for: the actuator with I_s = M_jj at home, the nominal
     /// friction, and the friction envelope as its torque range.
     pub training_drive: DriveParams,
+    /// The friction law the network is trained on (the spec's `trained_on`, else the plant's own
+    /// law), with the joint's nominal Stribeck and LuGre constants (without the experiment's
+    /// friction variation).
+    pub training_law: armsim_actuator::FrictionLaw,
 }
 
 impl ArmJoint {

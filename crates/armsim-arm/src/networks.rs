@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use armsim_control::{train_network, TrainedWeights};
+use armsim_control::{train_network_on, TrainedWeights};
 use rayon::prelude::*;
 
 use crate::error::SetupError;
@@ -28,10 +28,13 @@ fn cache_name(key: &serde_json::Value) -> String {
 }
 
 /// `max NN(0, v)/T_at(v)` over 64 speeds from θ̇_lim to the fit's junction (or 10 θ̇_lim where the
-/// fit never peaks), in both senses ([`NetworkQuality::breakaway_ratio`]).
+/// fit never peaks), in both senses ([`NetworkQuality::breakaway_ratio`]), with `T_at` the sliding
+/// friction of the law the network was trained on (`law`; the Gomes-Rosa fit `friction` itself
+/// where it is `None`).
 pub fn breakaway_ratio(
     net: &armsim_control::FrictionNet,
     friction: &armsim_actuator::FrictionModel,
+    law: Option<&armsim_actuator::PlantFriction>,
 ) -> f64 {
     let lo = friction.velocity_limit();
     let hi = if friction.junction_speed().is_finite() {
@@ -44,7 +47,10 @@ pub fn breakaway_ratio(
             let v = lo + (hi - lo) * i as f64 / 63.0;
             [v, -v]
         })
-        .map(|v| net.predict(0.0, v) / friction.sliding(v))
+        .map(|v| {
+            let sliding = law.map_or_else(|| friction.sliding(v), |l| l.sliding(v));
+            net.predict(0.0, v) / sliding
+        })
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
@@ -73,6 +79,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                 "format": armsim_control::WEIGHTS_FORMAT,
                 "code_version": armsim_control::NETWORK_CODE_VERSION,
                 "drive": joint.training_drive,
+                "friction_law": joint.training_law,
                 "pd": joint.pd,
                 "training": spec.training,
                 "patterns": spec.patterns,
@@ -83,6 +90,7 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                 if let Ok(text) = std::fs::read_to_string(f) {
                     if let Ok(w) = TrainedWeights::from_json(&text, f) {
                         let same = w.drive == joint.training_drive
+                            && w.friction_law == joint.training_law
                             && w.pd == joint.pd
                             && w.patterns == spec.patterns
                             && w.range == range
@@ -93,8 +101,9 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                     }
                 }
             }
-            let (w, _) = train_network(
+            let (w, _) = train_network_on(
                 &joint.training_drive,
+                &joint.training_law,
                 &joint.pd,
                 &spec.training,
                 &spec.patterns,
@@ -122,7 +131,16 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
         joint.network_quality = Some(NetworkQuality {
             accuracy: w.accuracy,
             dnn_dtorque_at_rest: w.dnn_dtorque_at_rest,
-            breakaway_ratio: breakaway_ratio(&w.network, &joint.nominal_friction),
+            breakaway_ratio: breakaway_ratio(
+                &w.network,
+                &joint.nominal_friction,
+                joint
+                    .training_law
+                    .plant(joint.nominal_friction, joint.elastic.rotor_inertia)
+                    .ok()
+                    .as_ref()
+                    .filter(|l| !l.is_paper()),
+            ),
             range: w.range,
             bands: w.bands.clone(),
             from_cache: hit,

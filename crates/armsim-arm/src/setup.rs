@@ -443,16 +443,8 @@ fn build_joints(
         };
         training_drive.validate("").map_err(actuator_error)?;
         let elastic = training_drive.elastic();
-        let plant = armsim_actuator::PlantFriction::new(
-            spec.plant_friction.unwrap_or(a.friction_law),
-            friction,
-            a.stribeck.scaled(a.friction_scale * variation),
-            a.lugre,
-            spec.load_friction.unwrap_or(a.load_friction),
-            a.rotor_inertia,
-            "",
-        )
-        .map_err(actuator_error)?;
+        let (plant, training_law) = friction_laws(spec, a, friction, nominal_friction, variation)
+            .map_err(actuator_error)?;
         let pd = PdGains::for_drive(a.kp, a.kd, &training_drive);
         springs.stiffness[j] = elastic.stiffness;
         springs.damping[j] = elastic.damping;
@@ -498,6 +490,7 @@ fn build_joints(
             network_quality: None,
             operating_range: armsim_control::OperatingRange::paper(),
             training_drive,
+            training_law,
         });
     }
     Ok((joints, springs))
@@ -518,6 +511,38 @@ pub fn rest_loop_gain(dead_band_deg: f64, kp: f64, friction: &FrictionModel) -> 
 /// loop gain, `e1/2`).
 pub fn rest_floor(dead_band_deg: f64, kp: f64, friction: &FrictionModel) -> f64 {
     (1.0 - dead_band_deg.to_radians() * kp / friction.stiction_torque()).max(0.0)
+}
+
+/// A drive's plant law (the spec's `plant_friction` over the joint's `friction_law`, with the
+/// experiment's friction variation) and the law its network is trained on (the spec's `trained_on`,
+/// else the plant's, with the nominal constants), both checked.
+fn friction_laws(
+    spec: &ExperimentSpec,
+    a: &armsim_model::JointActuator,
+    friction: FrictionModel,
+    nominal_friction: FrictionModel,
+    variation: f64,
+) -> Result<
+    (armsim_actuator::PlantFriction, armsim_actuator::FrictionLaw),
+    armsim_actuator::ParamError,
+> {
+    let plant_law = spec.plant_friction.unwrap_or(a.friction_law);
+    let plant = armsim_actuator::PlantFriction::new(
+        plant_law,
+        friction,
+        a.stribeck.scaled(a.friction_scale * variation),
+        a.lugre,
+        spec.load_friction.unwrap_or(a.load_friction),
+        a.rotor_inertia,
+        "",
+    )?;
+    let training_law = armsim_actuator::FrictionLaw::new(
+        spec.trained_on.unwrap_or(plant_law),
+        a.stribeck.scaled(a.friction_scale),
+        a.lugre,
+    );
+    training_law.plant(nominal_friction, a.rotor_inertia)?;
+    Ok((plant, training_law))
 }
 
 /// An ideal joint (no drive model) of link inertia `link_inertia` (M_jj at home): its servo
@@ -566,6 +591,7 @@ fn ideal_joint(name: String, link_inertia: f64, velocity_limit: f64, dt: f64) ->
         network_quality: None,
         operating_range: armsim_control::OperatingRange::paper(),
         training_drive,
+        training_law: armsim_actuator::FrictionLaw::default(),
     }
 }
 

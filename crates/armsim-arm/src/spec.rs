@@ -354,8 +354,10 @@ pub struct ExperimentSpec {
     /// study (docs/guide/drive.md). Default: each joint's own (Gomes-Rosa where its table names none).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub plant_friction: Option<FrictionLawKind>,
-    /// The friction law the networks are trained on. Only `gomes_rosa` is built: every network is
-    /// trained on its joint's Gomes-Rosa law, whatever the plant runs. Default `gomes_rosa`.
+    /// The friction law every network is trained on (`gomes_rosa`, `stribeck` or `lugre`): its
+    /// patterns are simulated with that law on the rotor, with the joint's nominal constants.
+    /// Default: the law the joint's plant runs (`plant_friction`, else the joint's own), so that a
+    /// plant on another law is a mismatch study only where this names it.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub trained_on: Option<FrictionLawKind>,
     /// The load-dependent friction coefficient μ of every drive (a Coulomb friction of μ·|τ_s|/n on
@@ -733,14 +735,6 @@ impl ExperimentSpec {
                     "a load-dependent friction coefficient from 0 to 1",
                 ));
             }
-        }
-        if let Some(law) = self.trained_on.filter(|&l| l != FrictionLawKind::GomesRosa) {
-            return Err(field(
-                "trained_on",
-                &law.name(),
-                "\"gomes_rosa\": the networks are trained on their joint's Gomes-Rosa law (training on \
-                 the Stribeck and LuGre laws is not built)",
-            ));
         }
         Ok(())
     }

@@ -40,11 +40,11 @@ pub use network::{
 };
 pub use path::{CubicSpline, JointPath, SampledPath};
 pub use patterns::{
-    all_patterns, generate_patterns, OperatingRange, PatternProtocol, PatternSet,
-    FAST_MOVE_DURATION, MAX_PATTERN_SAMPLES, SETTLING_OVER_WEIGHT, WIDE_RANGE_HIDDEN,
+    all_patterns, generate_patterns, generate_patterns_on, OperatingRange, PatternProtocol,
+    PatternSet, FAST_MOVE_DURATION, MAX_PATTERN_SAMPLES, SETTLING_OVER_WEIGHT, WIDE_RANGE_HIDDEN,
 };
 pub use pd::PdGains;
 pub use rng::SplitMix64;
-pub use training::train_network;
+pub use training::{train_network, train_network_on};
 pub use trajectory::{MinimumJerkMove, Reference};
 pub use weights::{TrainedWeights, WeightsError, NETWORK_CODE_VERSION, WEIGHTS_FORMAT};

@@ -7,7 +7,7 @@
 //! senses. The experiments run in parallel with rayon and are collected in a fixed order, so the
 //! patterns are the same whatever the thread count.
 
-use armsim_actuator::{DriveParams, JointPlant, ParamError, RigidJoint};
+use armsim_actuator::{DriveParams, FrictionLaw, JointPlant, ParamError, RigidJoint};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -315,7 +315,8 @@ pub struct PatternSet {
 
 /// Simulates every experiment of `protocol` for the joint `drive` with PD gains `pd` (for the
 /// closed-loop moves), seeded by `seed`, plus the fast moves of `range`. The torque envelope is the
-/// drive's torque limit.
+/// drive's torque limit. The rotor feels the drive's Gomes-Rosa law: [`generate_patterns_on`] with
+/// [`FrictionLaw::default`].
 pub fn generate_patterns(
     drive: &DriveParams,
     pd: &PdGains,
@@ -323,7 +324,23 @@ pub fn generate_patterns(
     range: &OperatingRange,
     seed: u64,
 ) -> Result<Vec<PatternSet>, ParamError> {
-    let plant = RigidJoint::new(*drive)?;
+    generate_patterns_on(drive, &FrictionLaw::default(), pd, protocol, range, seed)
+}
+
+/// [`generate_patterns`] with the rotor on the friction law `law` ([`RigidJoint::with_law`]). The
+/// experiments' speeds and the torque envelope stay the drive's (its Gomes-Rosa fit's peak speeds,
+/// its torque limit), so that networks trained on two laws cover the same operating range. On the
+/// Stribeck law a stopped rotor is on the stick branch and thinned as on Gomes-Rosa's; LuGre's
+/// rotor creeps on its bristles and never stops exactly, so its presliding samples are all kept.
+pub fn generate_patterns_on(
+    drive: &DriveParams,
+    law: &FrictionLaw,
+    pd: &PdGains,
+    protocol: &PatternProtocol,
+    range: &OperatingRange,
+    seed: u64,
+) -> Result<Vec<PatternSet>, ParamError> {
+    let plant = RigidJoint::with_law(*drive, law)?;
     // A gated network is used behind the rest bound ([`crate::RestBound`]), which keeps Eq. 12 at
     // rest a contraction whatever its slope there: it should learn the stick reaction as it is, so
     // it keeps one in two stick samples instead of the protocol's one in ten (the thinning protects

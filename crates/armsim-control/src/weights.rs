@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use armsim_actuator::DriveParams;
+use armsim_actuator::{DriveParams, FrictionLaw};
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
@@ -18,7 +18,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 18;
+pub const NETWORK_CODE_VERSION: u32 = 19;
 
 /// A trained network with everything needed to know what it was trained for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -30,6 +30,9 @@ pub struct TrainedWeights {
     pub network: FrictionNet,
     /// The drive whose simulated patterns trained it.
     pub drive: DriveParams,
+    /// The friction law its patterns' rotor felt; left out for the drive's own Gomes-Rosa law.
+    #[serde(default, skip_serializing_if = "FrictionLaw::is_gomes_rosa")]
+    pub friction_law: FrictionLaw,
     /// The PD gains of the closed-loop patterns.
     pub pd: PdGains,
     /// The backpropagation settings.

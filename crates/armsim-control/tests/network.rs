@@ -126,3 +126,52 @@ fn the_compressive_velocity_map_spreads_the_decades() {
     };
     assert!(linear.velocity_input(1e-3) < 4e-6);
 }
+
+/// A network trained on another friction law records it, and its weights round-trip with it; the
+/// Gomes-Rosa weights leave the law out, so that every weights file written before reads the same.
+/// The patterns' stick samples on the Stribeck law are the torque itself, below its static level.
+#[test]
+fn weights_record_the_law_their_patterns_were_simulated_on() {
+    use armsim_actuator::{DriveParams, FrictionLaw, FrictionLawKind, LugreParams, StribeckParams};
+    use armsim_control::{
+        all_patterns, generate_patterns_on, train_network_on, OperatingRange, PatternProtocol,
+        PdGains, TrainedWeights,
+    };
+    let drive = DriveParams::paper();
+    let pd = PdGains::for_drive(5.0, None, &drive);
+    let protocol = PatternProtocol {
+        random_sequences: 1,
+        random_steps: 20,
+        ..PatternProtocol::default()
+    };
+    let training = TrainConfig {
+        epochs: 2,
+        ..TrainConfig::default()
+    };
+    let range = OperatingRange::paper();
+    let stribeck = StribeckParams::default();
+    let law = FrictionLaw::new(FrictionLawKind::Stribeck, stribeck, LugreParams::default());
+    let (w, _) =
+        train_network_on(&drive, &law, &pd, &training, &protocol, &range, 7, |_| true).unwrap();
+    assert_eq!(w.friction_law, law);
+    let text = w.to_json();
+    assert!(text.contains("\"friction_law\""));
+    let back = TrainedWeights::from_json(&text, std::path::Path::new("w.json")).unwrap();
+    assert_eq!(back, w);
+    let paper = FrictionLaw::default();
+    let (g, _) = train_network_on(&drive, &paper, &pd, &training, &protocol, &range, 7, |_| {
+        true
+    })
+    .unwrap();
+    assert!(!g.to_json().contains("friction_law"));
+    assert_ne!(g.network, w.network, "the two laws' patterns differ");
+    let sets = generate_patterns_on(&drive, &law, &pd, &protocol, &range, 7).unwrap();
+    let stuck: Vec<_> = all_patterns(&sets)
+        .into_iter()
+        .filter(|p| p.rotor_velocity == 0.0 && p.torque.abs() < stribeck.static_friction)
+        .collect();
+    assert!(!stuck.is_empty());
+    for p in stuck {
+        assert_eq!(p.friction, p.torque, "{p:?}");
+    }
+}

@@ -1,7 +1,8 @@
 //! The model-mismatch section of a sweep's report (issue 29): where the plant's friction law, its
 //! load-dependent term or the drives' compliance varies, how much of the compensation survives on
 //! each joint, against the matched point (the same point with the paper's plant: Gomes-Rosa, no load
-//! term, the linear `K`, which is what the networks are trained on).
+//! term, the linear `K`). The networks are trained on the base experiment's `trained_on`, else on
+//! each point's own plant law; the section says which.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -16,7 +17,10 @@ use crate::spec::Parameter;
 fn is_mismatch(p: Parameter) -> bool {
     matches!(
         p,
-        Parameter::PlantFriction | Parameter::LoadFriction | Parameter::Compliance
+        Parameter::PlantFriction
+            | Parameter::LoadFriction
+            | Parameter::Compliance
+            | Parameter::TrainedOn
     )
 }
 
@@ -32,7 +36,7 @@ fn matched_params(p: &PointResult, axes: &[AxisColumn]) -> BTreeMap<String, f64>
 /// A mismatch axis' value as the report writes it.
 fn shown(a: &AxisColumn, v: f64) -> String {
     match a.parameter {
-        Parameter::PlantFriction => armsim_arm::spec::FrictionLawKind::ALL
+        Parameter::PlantFriction | Parameter::TrainedOn => armsim_arm::spec::FrictionLawKind::ALL
             .get(v as usize)
             .map_or("?".into(), |l| l.name().to_string()),
         Parameter::Compliance => (if v != 0.0 { "on" } else { "off" }).to_string(),
@@ -67,12 +71,37 @@ fn figures(p: &PointResult, joint: &str) -> Figures {
     }
 }
 
+/// What the points' networks are trained on, as the report says it: the `trained_on` axis' law,
+/// else the base experiment's `trained_on`, else each point's own plant law.
+pub fn trained_on(spec: &armsim_arm::spec::ExperimentSpec, axes: &[AxisColumn]) -> String {
+    if axes.iter().any(|a| a.parameter == Parameter::TrainedOn) {
+        return "the law of each point's `trained_on`".into();
+    }
+    spec.trained_on.map_or_else(
+        || "each point's own plant law (the experiment names no `trained_on`)".into(),
+        |l| l.name().to_string(),
+    )
+}
+
+/// The law the matched point's networks are trained on: Gomes-Rosa on a `trained_on` axis (its
+/// first code) or by default (the matched plant's law), else the base experiment's `trained_on`.
+fn matched_training(
+    spec: &armsim_arm::spec::ExperimentSpec,
+    axes: &[AxisColumn],
+) -> armsim_arm::spec::FrictionLawKind {
+    if axes.iter().any(|a| a.parameter == Parameter::TrainedOn) {
+        return armsim_arm::spec::FrictionLawKind::GomesRosa;
+    }
+    spec.trained_on.unwrap_or_default()
+}
+
 /// The section, where the sweep has a mismatch axis and the runs have the modes it compares.
 pub fn mismatch_section(
     md: &mut String,
     points: &[&PointResult],
     joints: &[String],
     axes: &[AxisColumn],
+    spec: &armsim_arm::spec::ExperimentSpec,
 ) {
     let varied: Vec<&AxisColumn> = axes.iter().filter(|a| is_mismatch(a.parameter)).collect();
     if varied.is_empty() {
@@ -82,7 +111,9 @@ pub fn mismatch_section(
         points.iter().map(|p| (key(&p.params), *p)).collect();
     let _ = writeln!(
         md,
-        "## Model mismatch\n\nThe networks are trained on Gomes-Rosa and the linear K; each point below runs another plant. Per joint, nn_fuzzy's RMS error during the motions and its worst |e_ss| at the last repetition, against the matched point (the same point on the paper's plant), and the share of PD alone's figure the compensation removes there and at the matched point. `*`: a window that did not settle.\n"
+        "## Model mismatch\n\nThe networks are trained on {} and the linear K. Each row is a point that differs from its matched point (the same point on the paper's plant, Gomes-Rosa with no load term and the linear K, its networks trained on {}) in the plant or in the networks' law. Per joint, nn_fuzzy's RMS error during the motions and its worst |e_ss| at the last repetition, against the matched point, and the share of PD alone's figure the compensation removes there and at the matched point. `*`: a window that did not settle.\n",
+        trained_on(spec, axes),
+        matched_training(spec, axes).name()
     );
     for joint in joints {
         let mut rows = Vec::new();

@@ -184,6 +184,11 @@ pub fn point_spec(
             }
             Parameter::LoadFriction => spec.load_friction = Some(v),
             Parameter::Compliance => spec.compliance = v != 0.0,
+            Parameter::TrainedOn => {
+                spec.trained_on = armsim_arm::spec::FrictionLawKind::ALL
+                    .get(v as usize)
+                    .copied()
+            }
         }
     }
     spec

@@ -114,12 +114,16 @@ fn axes_table(
             Parameter::Seed => "network seed".into(),
             Parameter::DeadBand => "fuzzy dead band [deg]".into(),
             Parameter::HuntingStep => "fuzzy hunting step (1: none)".into(),
-            Parameter::PlantFriction => {
-                "the plant's friction law (0 gomes_rosa, 1 stribeck, 2 lugre; networks trained on gomes_rosa)".into()
-            }
+            Parameter::PlantFriction => format!(
+                "the plant's friction law (0 gomes_rosa, 1 stribeck, 2 lugre; networks trained on {})",
+                crate::mismatch::trained_on(spec, axes)
+            ),
             Parameter::LoadFriction => "load-dependent friction μ of every drive".into(),
             Parameter::Compliance => {
                 "the drives' catalogue compliance (0 the linear K, 1 actuators.toml's)".into()
+            }
+            Parameter::TrainedOn => {
+                "the law the networks are trained on (0 gomes_rosa, 1 stribeck, 2 lugre)".into()
             }
         };
         let mut d = v.clone();
@@ -264,7 +268,7 @@ pub fn write_report(
     }
     error_section(&mut md, &ok, &joints, &modes);
     if has_fuzzy && modes.contains(&CompensationMode::None) {
-        crate::mismatch::mismatch_section(&mut md, &ok, &joints, axes);
+        crate::mismatch::mismatch_section(&mut md, &ok, &joints, axes, spec);
     }
     seed_section(dir, &mut md, &ok, &joints, &modes, axes)?;
     let plots = dir.root.join("plots");

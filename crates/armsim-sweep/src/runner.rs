@@ -465,8 +465,8 @@ fn needs_networks(spec: &ExperimentSpec) -> bool {
             .any(|m| *m != armsim_control::CompensationMode::None)
 }
 
-/// Everything a point's networks are trained for: each joint's training drive, PD and operating
-/// range, the trainer, the patterns and the seed.
+/// Everything a point's networks are trained for: each joint's training drive, friction law, PD and
+/// operating range, the trainer, the patterns and the seed.
 fn training_key(arm: &ArmModel) -> String {
     let joints: Vec<serde_json::Value> = arm
         .joints
@@ -474,6 +474,7 @@ fn training_key(arm: &ArmModel) -> String {
         .map(|j| {
             serde_json::json!({
                 "drive": j.training_drive,
+                "friction_law": j.training_law,
                 "pd": j.pd,
                 "range": j.operating_range,
             })

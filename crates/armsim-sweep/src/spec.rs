@@ -28,12 +28,16 @@ pub enum Parameter {
     /// `fuzzy_hunting_step`, in [1, 2]; 1 means none (the paper's rule).
     HuntingStep,
     /// `plant_friction` of every drive, from the axis' `laws` (each a code: 0 Gomes-Rosa,
-    /// 1 Stribeck, 2 LuGre, in `results.csv`); the networks stay trained on Gomes-Rosa.
+    /// 1 Stribeck, 2 LuGre, in `results.csv`); the networks are trained on the experiment's
+    /// `trained_on`, else on each point's law.
     PlantFriction,
     /// `load_friction` μ of every drive, in [0, 1].
     LoadFriction,
     /// `compliance`: 0 every drive the linear `K`, 1 the actuators file's catalogue compliance.
     Compliance,
+    /// `trained_on`: the law every network is trained on, from the axis' `laws` (codes as
+    /// `plant_friction`'s); with a `plant_friction` axis, the matrix of plant against training law.
+    TrainedOn,
 }
 
 impl Parameter {
@@ -50,6 +54,7 @@ impl Parameter {
             Parameter::PlantFriction => "plant_friction",
             Parameter::LoadFriction => "load_friction",
             Parameter::Compliance => "compliance",
+            Parameter::TrainedOn => "trained_on",
         }
     }
 
@@ -64,7 +69,7 @@ impl Parameter {
                 Parameter::Seed => v >= 0.0 && v.fract() == 0.0 && v <= 9.007_199_254_740_992e15,
                 Parameter::DeadBand => v > 0.0 && v < 0.3,
                 Parameter::HuntingStep => (1.0..=2.0).contains(&v),
-                Parameter::PlantFriction => {
+                Parameter::PlantFriction | Parameter::TrainedOn => {
                     v.fract() == 0.0 && (0.0..FrictionLawKind::ALL.len() as f64).contains(&v)
                 }
                 Parameter::LoadFriction => (0.0..=1.0).contains(&v),
@@ -81,7 +86,7 @@ impl Parameter {
             Parameter::Seed => "a whole number from 0 to 2^53",
             Parameter::DeadBand => "a dead band in (0, 0.3) degrees",
             Parameter::HuntingStep => "a hunting step in [1, 2] (1: none)",
-            Parameter::PlantFriction => {
+            Parameter::PlantFriction | Parameter::TrainedOn => {
                 "a law's code: 0 gomes_rosa, 1 stribeck, 2 lugre (give `laws`)"
             }
             Parameter::LoadFriction => "a load-dependent friction coefficient from 0 to 1",
@@ -91,7 +96,15 @@ impl Parameter {
 
     /// Whether the parameter takes discrete values only (no `range` or `uniform`).
     pub fn is_categorical(self) -> bool {
-        matches!(self, Parameter::PlantFriction | Parameter::Compliance)
+        matches!(
+            self,
+            Parameter::PlantFriction | Parameter::Compliance | Parameter::TrainedOn
+        )
+    }
+
+    /// Whether the axis gives its values as friction laws (`laws`).
+    pub fn takes_laws(self) -> bool {
+        matches!(self, Parameter::PlantFriction | Parameter::TrainedOn)
     }
 }
 
@@ -119,8 +132,8 @@ pub struct Axis {
     /// variation). Default: every drive.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub joints: Vec<String>,
-    /// For `plant_friction`: the laws it runs (`["gomes_rosa", "stribeck", "lugre"]`), stored as
-    /// their codes. Required there, refused elsewhere.
+    /// For `plant_friction` and `trained_on`: the laws it runs (`["gomes_rosa", "stribeck",
+    /// "lugre"]`), stored as their codes. Required there, refused elsewhere.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub laws: Vec<FrictionLawKind>,
     /// The values (a grid, or the list random and Latin-hypercube draws pick from).
@@ -163,7 +176,7 @@ impl Axis {
 
     /// Its values, after the checks of [`SweepSpec::validate`].
     pub fn values(&self) -> AxisValues {
-        if self.parameter == Parameter::PlantFriction {
+        if self.parameter.takes_laws() {
             return AxisValues::List(
                 self.laws
                     .iter()
@@ -392,24 +405,28 @@ impl Axis {
         let field =
             |f: String, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, &f, v, e);
         let at = |f: &str| format!("sweep.axes[{k}].{f}");
-        if (self.parameter == Parameter::PlantFriction) == self.laws.is_empty() {
+        let key = self.parameter.key();
+        if self.parameter.takes_laws() == self.laws.is_empty() {
             return Err(SetupError::Conflict {
                 spec: source.into(),
                 message: if self.laws.is_empty() {
-                    format!("`sweep.axes[{k}]` varies `plant_friction`: give its `laws`, e.g. `laws = [\"gomes_rosa\", \"lugre\"]`")
+                    format!("`sweep.axes[{k}]` varies `{key}`: give its `laws`, e.g. `laws = [\"gomes_rosa\", \"lugre\"]`")
                 } else {
-                    format!("`{}` is for `parameter = \"plant_friction\"`", at("laws"))
+                    format!(
+                        "`{}` is for `parameter = \"plant_friction\"` or `\"trained_on\"`",
+                        at("laws")
+                    )
                 },
             });
         }
-        if self.parameter == Parameter::PlantFriction {
+        if self.parameter.takes_laws() {
             return if self.values.is_empty() && self.range.is_none() && self.uniform.is_none() {
                 Ok(())
             } else {
                 Err(SetupError::Conflict {
                     spec: source.into(),
                     message: format!(
-                        "`sweep.axes[{k}]` varies `plant_friction` by its `laws` alone (no `values`, `range` or `uniform`)"
+                        "`sweep.axes[{k}]` varies `{key}` by its `laws` alone (no `values`, `range` or `uniform`)"
                     ),
                 })
             };
