@@ -138,9 +138,24 @@ fn main() {
         let _ = std::fs::remove_dir_all(dir);
     }
     if let Err(e) = result {
-        eprintln!("error: {}", short_numbers(&format!("{e:#}")));
+        eprintln!("error: {}", short_numbers(&chain_text(&e)));
         std::process::exit(1);
     }
+}
+
+/// The error and its causes, joined by `: ` as anyhow's `{:#}` does, but without a cause whose text
+/// the message before it already holds: the library errors write their cause into their own message
+/// (`{path}: {source}`), which `{:#}` would print twice.
+fn chain_text(e: &anyhow::Error) -> String {
+    let mut text = e.to_string();
+    for cause in e.chain().skip(1) {
+        let cause = cause.to_string();
+        if !text.contains(&cause) {
+            text.push_str(": ");
+            text.push_str(&cause);
+        }
+    }
+    text
 }
 
 /// `text` with every number written with more than 20 digits (a finite but absurd input echoed
@@ -226,5 +241,35 @@ mod tests {
         assert_eq!(super::short_numbers(&tiny), "x = 1e-30");
         let kept = "line 12, column 8: 0.05 and 366.51914291880917 and v1.2.3";
         assert_eq!(super::short_numbers(kept), kept);
+    }
+
+    /// A cause that the message already holds is not printed again; one it does not hold is, and
+    /// context added at the CLI edge keeps its cause.
+    #[test]
+    fn an_error_is_printed_with_each_cause_once() {
+        /// As thiserror's `#[error("spec.toml: {source}")]` with a `source` field makes it.
+        #[derive(Debug)]
+        struct Wrapped {
+            source: std::io::Error,
+        }
+        impl std::fmt::Display for Wrapped {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                write!(f, "spec.toml: {}", self.source)
+            }
+        }
+        impl std::error::Error for Wrapped {
+            fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+                Some(&self.source)
+            }
+        }
+        let io = || std::io::Error::other("robots/x: no such folder");
+        let e = anyhow::Error::new(Wrapped { source: io() });
+        assert_eq!(super::chain_text(&e), "spec.toml: robots/x: no such folder");
+        assert_eq!(format!("{e:#}").matches("no such folder").count(), 2);
+        let e = anyhow::Error::new(io()).context("reading the robot");
+        assert_eq!(
+            super::chain_text(&e),
+            "reading the robot: robots/x: no such folder"
+        );
     }
 }
