@@ -156,6 +156,43 @@ fn rnea_bodies(
         ws.v[i] = v;
         ws.a[i] = a;
     }
+    backward_pass(mb, ws, tau);
+}
+
+/// Gravity torques `g(q)`: RNEA at `q̇ = q̈ = 0` without its velocity terms (each of which is zero
+/// there), so every torque equals [`rnea`]`(q, 0, 0)`'s (tests/dynamics.rs holds them equal with
+/// `==`; only the sign of an exact zero may differ). Leaves the body velocities zero and the
+/// accelerations and forces as `rnea` would.
+pub fn gravity(mb: &Multibody, ws: &mut Workspace, q: &[f64], tau: &mut [f64]) {
+    let Some(c) = &mb.coupling else {
+        return gravity_bodies(mb, ws, q, tau);
+    };
+    let mut tb = std::mem::take(&mut ws.tau_body);
+    with_body_values(mb, ws, q, None, None, |ws, qb, _, _| {
+        gravity_bodies(mb, ws, qb, &mut tb)
+    });
+    c.project(&tb, tau);
+    ws.tau_body = tb;
+}
+
+fn gravity_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64], tau: &mut [f64]) {
+    set_positions(mb, ws, q);
+    let a0 = base_acceleration(mb);
+    for i in 0..mb.nb {
+        let ap = match mb.parent[i] {
+            Some(p) => ws.a[p],
+            None => a0,
+        };
+        let a = ws.x[i].motion_to_child(&ap);
+        ws.f[i] = mb.inertia[i].mul_motion(&a);
+        ws.v[i] = Motion::zero();
+        ws.a[i] = a;
+    }
+    backward_pass(mb, ws, tau);
+}
+
+/// RNEA's backward pass: each joint's torque `S·f`, each body's force added to its parent's.
+fn backward_pass(mb: &Multibody, ws: &mut Workspace, tau: &mut [f64]) {
     for i in (0..mb.nb).rev() {
         tau[i] = mb.subspace(i).dot(&ws.f[i]);
         if let Some(p) = mb.parent[i] {
@@ -163,12 +200,6 @@ fn rnea_bodies(
             ws.f[p] += fp;
         }
     }
-}
-
-/// Gravity torques `g(q)`.
-pub fn gravity(mb: &Multibody, ws: &mut Workspace, q: &[f64], tau: &mut [f64]) {
-    let n = mb.n;
-    with_zeros(n, |zeros| rnea(mb, ws, q, zeros, zeros, tau));
 }
 
 /// Nonlinear effects `C(q, q̇) q̇ + g(q)`.

@@ -277,3 +277,34 @@ fn gravity_is_the_gradient_of_potential_energy() {
         }
     }
 }
+
+/// The gravity pass drops RNEA's velocity terms, each of which is exactly zero at `q̇ = q̈ = 0`
+/// (products with zero, sums with zero), so it gives RNEA's torques exactly (`==`, which holds an
+/// exact zero equal whatever its sign), on the bundled arms and on the mimic fixture (its coupling).
+#[test]
+fn the_gravity_pass_is_rnea_at_rest_exactly() {
+    let mimic = format!(
+        "{}/../../tests/fixtures/mimic_arm/robot.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let models = [
+        robot("ur5"),
+        robot("puma560"),
+        load_urdf(mimic.as_ref(), &LoadOptions::default()).unwrap(),
+    ];
+    for model in &models {
+        let mb = Multibody::new(model, g0());
+        let mut ws = mb.workspace();
+        let n = mb.n;
+        let zeros = vec![0.0; n];
+        let mut rng = Rng(21);
+        for _ in 0..50 {
+            let q = rng.vec(n, 3.0);
+            let (mut g, mut r) = (vec![0.0; n], vec![0.0; n]);
+            rnea(&mb, &mut ws, &q, &zeros, &zeros, &mut r);
+            gravity(&mb, &mut ws, &q, &mut g);
+            assert_eq!(g, r, "{} at {q:?}", model.name);
+            assert!(ws.v.iter().all(|v| *v == spatial::Motion::zero()));
+        }
+    }
+}
