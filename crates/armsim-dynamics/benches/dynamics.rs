@@ -1,4 +1,5 @@
-//! Criterion benches of FK, RNEA, gravity, CRBA and ABA on the default robot (UR5).
+//! Criterion benches of FK, RNEA, gravity, CRBA and ABA on the default robot (UR5), and of the
+//! joint transforms' sines and cosines that each of them starts with.
 
 use armsim_dynamics::*;
 use armsim_model::{load_urdf, LoadOptions};
@@ -26,6 +27,18 @@ fn bench(c: &mut Criterion) {
     });
     c.bench_function("crba", |b| {
         b.iter(|| crba(&mb, &mut ws, black_box(&q), &mut m))
+    });
+    // What every algorithm above pays before its first product: one sine and cosine per joint
+    // (FK, RNEA, gravity and CRBA all start from the joint transforms).
+    c.bench_function("sincos_per_joint", |b| {
+        b.iter(|| {
+            let mut acc = 0.0;
+            for &x in black_box(&q) {
+                let (s, c) = libm::sincos(x);
+                acc += s + c;
+            }
+            acc
+        })
     });
     c.bench_function("aba", |b| {
         b.iter(|| aba(&mb, &mut ws, black_box(&q), &qd, &qdd, &mut out))
