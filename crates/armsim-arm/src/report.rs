@@ -33,6 +33,8 @@ pub struct CsvSink {
     error: Option<std::io::Error>,
     keep_every: usize,
     seen: usize,
+    /// The row's fields, written again for every row (no allocation per row).
+    fields: Vec<String>,
     /// The samples kept for the plots.
     pub kept: Vec<(f64, Vec<crate::run::JointSample>)>,
 }
@@ -68,6 +70,7 @@ impl CsvSink {
                 0
             },
             seen: 0,
+            fields: Vec::new(),
             kept: Vec::new(),
         })
     }
@@ -104,7 +107,8 @@ impl crate::run::SampleSink for CsvSink {
         }
         self.seen += 1;
         if let (Some(w), None) = (self.writer.as_mut(), self.error.as_ref()) {
-            if let Err(e) = w.write_record(csv_row(t, row)) {
+            armsim_output::recording::row_into(t, row, &mut self.fields);
+            if let Err(e) = w.write_record(&self.fields) {
                 self.error = Some(e.into());
             }
         }

@@ -133,26 +133,43 @@ pub fn header<S: AsRef<str>>(joints: &[S]) -> Vec<String> {
 /// One row at time `t` \[s\]: `t` to 0.1 ms, every value to eight significant digits (`{:.7e}`), g
 /// to seven decimals, the branch as its code.
 pub fn row(t: f64, joints: &[JointSample]) -> Vec<String> {
-    let e7 = |v: f64| format!("{v:.7e}");
-    let mut r = Vec::with_capacity(1 + Column::ALL.len() * joints.len());
-    r.push(format!("{t:.4}"));
-    for x in joints {
-        r.extend([
-            e7(x.q_ref),
-            e7(x.q),
-            e7(x.e),
-            e7(x.rotor_angle),
-            e7(x.rotor_velocity),
-            e7(x.motor_torque),
-            e7(x.control_torque),
-            e7(x.network_input),
-            e7(x.estimated_friction),
-            e7(x.friction),
-            format!("{:.7}", x.gain),
-            x.branch.to_string(),
-        ]);
-    }
+    let mut r = Vec::new();
+    row_into(t, joints, &mut r);
     r
+}
+
+/// [`row`] into `out`, whose strings are cleared and written again: a recording that keeps one
+/// buffer allocates nothing per row after the first.
+pub fn row_into(t: f64, joints: &[JointSample], out: &mut Vec<String>) {
+    use std::fmt::Write as _;
+    out.resize_with(1 + Column::ALL.len() * joints.len(), String::new);
+    let mut fields = out.iter_mut();
+    let mut put = |args: std::fmt::Arguments| {
+        if let Some(s) = fields.next() {
+            s.clear();
+            // Writing into a String cannot fail.
+            let _ = s.write_fmt(args);
+        }
+    };
+    put(format_args!("{t:.4}"));
+    for x in joints {
+        for v in [
+            x.q_ref,
+            x.q,
+            x.e,
+            x.rotor_angle,
+            x.rotor_velocity,
+            x.motor_torque,
+            x.control_torque,
+            x.network_input,
+            x.estimated_friction,
+            x.friction,
+        ] {
+            put(format_args!("{v:.7e}"));
+        }
+        put(format_args!("{:.7}", x.gain));
+        put(format_args!("{}", x.branch));
+    }
 }
 
 #[cfg(test)]
@@ -190,5 +207,40 @@ mod tests {
         assert_eq!(r[2], "-5.0000000e-1");
         assert_eq!(r[11], "1.2500000");
         assert_eq!(r[12], "3");
+    }
+
+    /// A reused buffer gives every row as a fresh one does, whatever it held before (a longer row,
+    /// other numbers); the text is the documented format.
+    #[test]
+    fn a_row_written_into_a_reused_buffer_is_the_fresh_row() {
+        let sample = |k: f64| JointSample {
+            q_ref: 1.0 / 3.0 * k,
+            q: -2.5e-7 * k,
+            e: 0.0,
+            rotor_angle: 123.456 * k,
+            rotor_velocity: -1e300,
+            motor_torque: f64::MIN_POSITIVE,
+            control_torque: -0.0,
+            network_input: 7.0,
+            estimated_friction: 0.18,
+            friction: -0.2,
+            gain: 1.0 + 1e-8 * k,
+            branch: 3,
+        };
+        let mut buffer = Vec::new();
+        row_into(9.0, &[sample(2.0), sample(3.0), sample(4.0)], &mut buffer);
+        for (t, joints) in [
+            (0.0005, vec![sample(1.0)]),
+            (12.25, vec![sample(5.0), sample(6.0)]),
+        ] {
+            row_into(t, &joints, &mut buffer);
+            assert_eq!(buffer, row(t, &joints));
+        }
+        let fresh = row(0.0005, &[sample(1.0)]);
+        assert_eq!(fresh[0], "0.0005");
+        assert_eq!(fresh[1], "3.3333333e-1");
+        assert_eq!(fresh[5], "-1.0000000e300");
+        assert_eq!(fresh[11], "1.0000000");
+        assert_eq!(fresh[12], "3");
     }
 }
