@@ -45,6 +45,10 @@ pub struct ArmState {
     pub(crate) qd: Vec<f64>,
     /// g(q) at the start of the period \[N·m\], link side.
     pub(crate) gravity_torque: Vec<f64>,
+    /// Per joint, its network's velocity divisor (`scaling.velocity_divisor()`), computed once from
+    /// the model's networks when the state is made (0 for a joint without one): a state is stepped
+    /// with the model it was made from.
+    pub(crate) velocity_divisors: Vec<f64>,
     /// The measured rotor velocity of the rehearsal's joint ([`crate::rehearsal`]).
     pub(crate) measured: Option<crate::rehearsal::MeasuredVelocity>,
     /// Each joint's reference at the start of the period.
@@ -143,6 +147,15 @@ impl ArmState {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             gravity_torque: g,
+            velocity_divisors: model
+                .joints
+                .iter()
+                .map(|jt| {
+                    jt.net
+                        .as_ref()
+                        .map_or(0.0, |n| n.scaling.velocity_divisor())
+                })
+                .collect(),
             measured,
             reference: vec![armsim_control::Reference::default(); n],
             q_ref: vec![0.0; n],

@@ -215,10 +215,15 @@ fn control_and_compensate(
         let load = state.gravity_torque[j] / ng;
         let feedforward = feedforward(model, state, j);
         let fuzzy_gain = gains[j][sense_index(state.sense[j])];
+        // The network with its velocity divisor computed when the state was made.
+        let prepared = jt
+            .net
+            .as_ref()
+            .map(|n| n.prepared(state.velocity_divisors[j]));
         let (net, gain): (Option<&dyn FrictionEstimator>, f64) = match mode {
             CompensationMode::None => (None, 1.0),
-            CompensationMode::Nn => (jt.net.as_ref().map(|n| n as _), 1.0),
-            CompensationMode::NnFuzzy => (jt.net.as_ref().map(|n| n as _), fuzzy_gain),
+            CompensationMode::Nn => (prepared.as_ref().map(|n| n as _), 1.0),
+            CompensationMode::NnFuzzy => (prepared.as_ref().map(|n| n as _), fuzzy_gain),
             CompensationMode::ModelFuzzy => (Some(&jt.nominal_friction), fuzzy_gain),
         };
         let gain = if net.is_some() { gain } else { 1.0 };

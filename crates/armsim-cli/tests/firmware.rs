@@ -266,8 +266,22 @@ fn the_static_library_holds_no_std_and_no_panic_path() {
         // A Rust symbol other than the compensator's own (legacy mangling `_ZN<len><crate>…`, or
         // v0 `_R…`): std's, core's or alloc's; and any panic or unwinding path.
         let rust = symbol.starts_with("_ZN") || symbol.starts_with("_R");
+        // An impl of one of the compensator's traits for one of its types or for f32/f64 is its
+        // own code too: `_ZN<len>_$LT$armsim_compensator..T$u20$as$u20$armsim_compensator..Trait…`
+        // (`<Weights as FrictionEstimate>::estimate`, `<f32 as Real>::asinh`).
+        let own_impl = symbol
+            .strip_prefix("_ZN")
+            .map(|r| r.trim_start_matches(|c: char| c.is_ascii_digit()))
+            .and_then(|r| r.strip_prefix("_$LT$"))
+            .is_some_and(|r| {
+                ["armsim_compensator..", "f32$u20$", "f64$u20$"]
+                    .iter()
+                    .any(|t| r.starts_with(t))
+                    && r.contains("$u20$as$u20$armsim_compensator..")
+            });
         let ours = symbol.starts_with("_ZN18armsim_compensator")
-            || symbol.starts_with("_ZN13armsim_comp_c");
+            || symbol.starts_with("_ZN13armsim_comp_c")
+            || own_impl;
         let bad = (rust && !ours)
             || symbol.contains("std")
             || symbol.contains("panic")

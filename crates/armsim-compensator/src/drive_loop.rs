@@ -44,12 +44,16 @@ pub enum StepFault {
 /// One joint's compensator with everything its loop keeps between calls.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DriveCompensator<R = f64> {
-    /// The parameters it was made from.
+    /// The parameters it was made from (read them; new parameters need a new compensator).
     pub params: CompensatorParams<R>,
     /// The law's state: the motor torque being applied, the last estimate and input.
     pub law: Compensator<R>,
     /// The gain per sense, `[+, −]`, with the guards' memory.
     pub gains: [GuardedGain<R>; 2],
+    /// The network's velocity divisor, computed once from `params`
+    /// ([`crate::NetScaling::velocity_divisor`]): a compensator is made for its parameters, so
+    /// new parameters need a new one ([`DriveCompensator::new`]).
+    velocity_divisor: R,
 }
 
 impl<R: Real> DriveCompensator<R> {
@@ -62,6 +66,7 @@ impl<R: Real> DriveCompensator<R> {
             params,
             law: Compensator::default(),
             gains: [gain(pos), gain(neg)],
+            velocity_divisor: params.weights.scaling.velocity_divisor(),
         })
     }
 
@@ -97,8 +102,17 @@ impl<R: Real> DriveCompensator<R> {
         } else {
             ReferencePhase::Moving
         };
+        // The speed map's divisor is an asinh, computed once; the linear input's is the scale
+        // itself, which the weights' own forward pass divides by at no extra cost.
+        let prepared = p.weights.prepared(self.velocity_divisor);
+        let net: &dyn crate::law::FrictionEstimate<R> = if p.weights.scaling.velocity_knee.is_some()
+        {
+            &prepared
+        } else {
+            &p.weights
+        };
         let next = self.law.next_motor_torque(
-            Some(&p.weights),
+            Some(net),
             self.gain(sense),
             control_torque,
             rotor_velocity,

@@ -21,16 +21,95 @@ pub fn predict<R: Real>(
     torque: R,
     rotor_velocity: R,
 ) -> R {
-    let x = [
-        scaling.torque_input(torque, rotor_velocity),
-        scaling.velocity_input(rotor_velocity),
-    ];
-    let mut y = output_bias;
-    for ((w, b), o) in hidden_weights.iter().zip(hidden_bias).zip(output_weights) {
-        let h = (w[0] * x[0] + w[1] * x[1] + *b).tanh();
-        y += *o * h;
+    PreparedNet::new(
+        hidden_weights,
+        hidden_bias,
+        output_weights,
+        output_bias,
+        scaling,
+    )
+    .predict(torque, rotor_velocity)
+}
+
+/// A network's layers with its velocity divisor computed once ([`NetScaling::velocity_divisor`]):
+/// [`predict`] bit for bit, without recomputing the constant asinh of the speed map at every call.
+/// A loop makes the divisor once and a `PreparedNet` per call ([`PreparedNet::with_divisor`]).
+#[derive(Debug, Clone, Copy)]
+pub struct PreparedNet<'a, R = f64> {
+    hidden_weights: &'a [[R; 2]],
+    hidden_bias: &'a [R],
+    output_weights: &'a [R],
+    output_bias: R,
+    scaling: &'a NetScaling<R>,
+    divisor: R,
+}
+
+impl<'a, R: Real> PreparedNet<'a, R> {
+    /// The network of these layers and scaling, its divisor computed now.
+    pub fn new(
+        hidden_weights: &'a [[R; 2]],
+        hidden_bias: &'a [R],
+        output_weights: &'a [R],
+        output_bias: R,
+        scaling: &'a NetScaling<R>,
+    ) -> Self {
+        let divisor = scaling.velocity_divisor();
+        Self::with_divisor(
+            hidden_weights,
+            hidden_bias,
+            output_weights,
+            output_bias,
+            scaling,
+            divisor,
+        )
     }
-    y * scaling.friction
+
+    /// The network with a divisor computed before: `scaling.velocity_divisor()` of this same
+    /// scaling (another number gives another network).
+    pub fn with_divisor(
+        hidden_weights: &'a [[R; 2]],
+        hidden_bias: &'a [R],
+        output_weights: &'a [R],
+        output_bias: R,
+        scaling: &'a NetScaling<R>,
+        divisor: R,
+    ) -> Self {
+        PreparedNet {
+            hidden_weights,
+            hidden_bias,
+            output_weights,
+            output_bias,
+            scaling,
+            divisor,
+        }
+    }
+
+    /// `T̂_at` \[N·m\], as [`predict`].
+    #[inline]
+    pub fn predict(&self, torque: R, rotor_velocity: R) -> R {
+        let scaling = self.scaling;
+        let x = [
+            scaling.torque_input(torque, rotor_velocity),
+            scaling.velocity_input_over(rotor_velocity, self.divisor),
+        ];
+        let mut y = self.output_bias;
+        for ((w, b), o) in self
+            .hidden_weights
+            .iter()
+            .zip(self.hidden_bias)
+            .zip(self.output_weights)
+        {
+            let h = (w[0] * x[0] + w[1] * x[1] + *b).tanh();
+            y += *o * h;
+        }
+        y * scaling.friction
+    }
+}
+
+impl<R: Real> crate::law::FrictionEstimate<R> for PreparedNet<'_, R> {
+    fn estimate(&self, torque: R, rotor_velocity: R) -> R {
+        self.predict(torque, rotor_velocity)
+    }
 }
 
 /// A network in fixed arrays: the first `hidden` entries of each layer are used.
@@ -53,15 +132,22 @@ pub struct Weights<R = f64> {
 impl<R: Real> Weights<R> {
     /// [`predict`] with these weights.
     pub fn predict(&self, torque: R, rotor_velocity: R) -> R {
+        self.prepared(self.scaling.velocity_divisor())
+            .predict(torque, rotor_velocity)
+    }
+
+    /// These weights as a [`PreparedNet`] with the divisor `divisor`
+    /// (`self.scaling.velocity_divisor()`, computed once by the caller).
+    #[inline]
+    pub fn prepared(&self, divisor: R) -> PreparedNet<'_, R> {
         let h = self.hidden.min(MAX_HIDDEN);
-        predict(
+        PreparedNet::with_divisor(
             self.hidden_weights.get(..h).unwrap_or(&[]),
             self.hidden_bias.get(..h).unwrap_or(&[]),
             self.output_weights.get(..h).unwrap_or(&[]),
             self.output_bias,
             &self.scaling,
-            torque,
-            rotor_velocity,
+            divisor,
         )
     }
 }

@@ -47,9 +47,27 @@ pub fn torque_gate<R: Real>(x: R) -> R {
 impl<R: Real> NetScaling<R> {
     /// The velocity input as the network sees it.
     pub fn velocity_input(&self, rotor_velocity: R) -> R {
+        self.velocity_input_over(rotor_velocity, self.velocity_divisor())
+    }
+
+    /// What the velocity input divides by: `velocity` (the linear input) or
+    /// `asinh(velocity/knee)` (the speed map). A constant of the network, which a loop computes
+    /// once and hands to [`NetScaling::velocity_input_over`].
+    pub fn velocity_divisor(&self) -> R {
         match self.velocity_knee {
-            None => rotor_velocity / self.velocity,
-            Some(k) => (rotor_velocity / k).asinh() / (self.velocity / k).asinh(),
+            None => self.velocity,
+            Some(k) => (self.velocity / k).asinh(),
+        }
+    }
+
+    /// [`NetScaling::velocity_input`] with its divisor computed before
+    /// ([`NetScaling::velocity_divisor`]): the same number, bit for bit, without the speed map's
+    /// second asinh.
+    #[inline]
+    pub fn velocity_input_over(&self, rotor_velocity: R, divisor: R) -> R {
+        match self.velocity_knee {
+            None => rotor_velocity / divisor,
+            Some(k) => (rotor_velocity / k).asinh() / divisor,
         }
     }
 

@@ -234,3 +234,46 @@ fn the_fuzzy_factor_in_f32_is_within_its_bound() {
         );
     }
 }
+
+/// The prepared network (its velocity divisor computed once) is the forward pass computed whole,
+/// to the bit, in both precisions, with and without the speed map: the divisor is the same number
+/// either way, and nothing else changes.
+#[test]
+fn the_prepared_network_is_the_forward_pass_to_the_bit() {
+    let mut rng = Lcg(17);
+    for knee in [false, true] {
+        for _ in 0..50 {
+            let w = network(&mut rng, knee);
+            let w32 = to_f32(&w);
+            let (p, p32) = (
+                w.prepared(w.scaling.velocity_divisor()),
+                w32.prepared(w32.scaling.velocity_divisor()),
+            );
+            for _ in 0..20 {
+                let (t, v) = (rng.range(-3.0, 3.0), rng.range(-200.0, 200.0));
+                let whole = armsim_compensator::predict(
+                    &w.hidden_weights[..4],
+                    &w.hidden_bias[..4],
+                    &w.output_weights[..4],
+                    w.output_bias,
+                    &w.scaling,
+                    t,
+                    v,
+                );
+                assert_eq!(p.predict(t, v).to_bits(), whole.to_bits());
+                assert_eq!(p.predict(t, v).to_bits(), w.predict(t, v).to_bits());
+                let (t32, v32) = (t as f32, v as f32);
+                assert_eq!(
+                    p32.predict(t32, v32).to_bits(),
+                    w32.predict(t32, v32).to_bits()
+                );
+                assert_eq!(
+                    w.scaling.velocity_input(v).to_bits(),
+                    w.scaling
+                        .velocity_input_over(v, w.scaling.velocity_divisor())
+                        .to_bits()
+                );
+            }
+        }
+    }
+}

@@ -131,6 +131,19 @@ impl FrictionNet {
         )
     }
 
+    /// This network with its velocity divisor computed before (`self.scaling.velocity_divisor()`):
+    /// [`FrictionNet::predict`] bit for bit, for a loop that computes the divisor once.
+    pub fn prepared(&self, divisor: f64) -> armsim_compensator::PreparedNet<'_, f64> {
+        armsim_compensator::PreparedNet::with_divisor(
+            &self.hidden_weights,
+            &self.hidden_bias,
+            &self.output_weights,
+            self.output_bias,
+            &self.scaling,
+            divisor,
+        )
+    }
+
     /// `∂T̂_at/∂T` at the given inputs (dimensionless). Near 1 at rest means the network has learned
     /// the identity and Eq. 12 turns into an integrator.
     pub fn torque_derivative(&self, torque: f64, rotor_velocity: f64) -> f64 {
