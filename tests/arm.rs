@@ -583,22 +583,10 @@ fn pinned_default_repetitions_rapier() {
         let rep =
             armsim_arm::run::run_repetition(&arm, &mut engine, mode, &vec![gains; n], 10).unwrap();
         let samples = digest(rep.samples.iter().flat_map(|(t, row)| {
-            std::iter::once(*t).chain(row.iter().flat_map(|x| {
-                [
-                    x.q_ref,
-                    x.q,
-                    x.e,
-                    x.rotor_angle,
-                    x.rotor_velocity,
-                    x.motor_torque,
-                    x.control_torque,
-                    x.network_input,
-                    x.estimated_friction,
-                    x.friction,
-                    x.gain,
-                    f64::from(x.branch),
-                ]
-            }))
+            std::iter::once(*t).chain(
+                row.iter()
+                    .flat_map(|x| x.values().into_iter().chain([x.gain, f64::from(x.branch)])),
+            )
         }));
         out.insert(
             mode.name().into(),

@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (20, "5c179aeb6e6c8d6c");
+const PINNED: (u32, &str) = (21, "218e47e8ce5b2057");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

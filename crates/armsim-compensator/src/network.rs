@@ -21,12 +21,13 @@ pub fn predict<R: Real>(
     torque: R,
     rotor_velocity: R,
 ) -> R {
-    PreparedNet::new(
+    PreparedNet::with_divisor(
         hidden_weights,
         hidden_bias,
         output_weights,
         output_bias,
         scaling,
+        scaling.velocity_divisor(),
     )
     .predict(torque, rotor_velocity)
 }
@@ -45,25 +46,6 @@ pub struct PreparedNet<'a, R = f64> {
 }
 
 impl<'a, R: Real> PreparedNet<'a, R> {
-    /// The network of these layers and scaling, its divisor computed now.
-    pub fn new(
-        hidden_weights: &'a [[R; 2]],
-        hidden_bias: &'a [R],
-        output_weights: &'a [R],
-        output_bias: R,
-        scaling: &'a NetScaling<R>,
-    ) -> Self {
-        let divisor = scaling.velocity_divisor();
-        Self::with_divisor(
-            hidden_weights,
-            hidden_bias,
-            output_weights,
-            output_bias,
-            scaling,
-            divisor,
-        )
-    }
-
     /// The network with a divisor computed before: `scaling.velocity_divisor()` of this same
     /// scaling (another number gives another network).
     pub fn with_divisor(

@@ -38,6 +38,25 @@ pub struct JointSample {
     pub branch: u8,
 }
 
+impl JointSample {
+    /// The ten values recorded as numbers, in [`Column::ALL`]'s order (the gain and the branch
+    /// after them are written apart).
+    pub fn values(&self) -> [f64; 10] {
+        [
+            self.q_ref,
+            self.q,
+            self.e,
+            self.rotor_angle,
+            self.rotor_velocity,
+            self.motor_torque,
+            self.control_torque,
+            self.network_input,
+            self.estimated_friction,
+            self.friction,
+        ]
+    }
+}
+
 /// One per-joint column of a recording, in the order written.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 #[non_exhaustive]
@@ -153,18 +172,7 @@ pub fn row_into(t: f64, joints: &[JointSample], out: &mut Vec<String>) {
     };
     put(format_args!("{t:.4}"));
     for x in joints {
-        for v in [
-            x.q_ref,
-            x.q,
-            x.e,
-            x.rotor_angle,
-            x.rotor_velocity,
-            x.motor_torque,
-            x.control_torque,
-            x.network_input,
-            x.estimated_friction,
-            x.friction,
-        ] {
+        for v in x.values() {
             put(format_args!("{v:.7e}"));
         }
         put(format_args!("{:.7}", x.gain));
