@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (21, "218e47e8ce5b2057");
+const PINNED: (u32, &str) = (22, "9fac5ac7499cd38b");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -123,30 +123,28 @@ impl JointPlant for RigidJoint {
             angle: state.rotor_angle,
             velocity: state.rotor_velocity,
         };
-        if let Some(law) = &self.law {
-            let (next, eval) = law.velocity_step(
-                &mut state.bristle,
+        let eval = match &self.law {
+            Some(law) => {
+                let (next, eval) = law.velocity_step(
+                    &mut state.bristle,
+                    self.drive.equivalent_inertia(),
+                    rotor.velocity,
+                    resulting,
+                    law.load_friction * link_load_torque.abs() / n,
+                    dt,
+                );
+                rotor.velocity = next;
+                rotor.angle += dt * next;
+                eval
+            }
+            None => rotor.advance(
+                &self.friction,
+                self.integrator,
                 self.drive.equivalent_inertia(),
-                rotor.velocity,
                 resulting,
-                law.load_friction * link_load_torque.abs() / n,
                 dt,
-            );
-            state.rotor_velocity = next;
-            state.rotor_angle += dt * next;
-            state.link_velocity = next / n;
-            state.link_angle = state.rotor_angle / n;
-            state.friction = eval;
-            state.resulting_torque = resulting;
-            return;
-        }
-        let eval = rotor.advance(
-            &self.friction,
-            self.integrator,
-            self.drive.equivalent_inertia(),
-            resulting,
-            dt,
-        );
+            ),
+        };
         state.rotor_velocity = rotor.velocity;
         state.rotor_angle = rotor.angle;
         state.link_velocity = rotor.velocity / n;

@@ -27,15 +27,15 @@ fn cache_name(key: &serde_json::Value) -> String {
     format!("net-{}.json", &hash.to_hex()[..32])
 }
 
-/// `max NN(0, v)/T_at(v)` over 64 speeds from θ̇_lim to the fit's junction (or 10 θ̇_lim where the
-/// fit never peaks), in both senses ([`NetworkQuality::breakaway_ratio`]), with `T_at` the sliding
-/// friction of the law the network was trained on (`law`; the Gomes-Rosa fit `friction` itself
-/// where it is `None`).
+/// `max NN(0, v)/T_at(v)` over 64 speeds from θ̇_lim to the Gomes-Rosa fit's junction (or 10 θ̇_lim
+/// where the fit never peaks), in both senses ([`NetworkQuality::breakaway_ratio`]), with `T_at`
+/// the sliding friction of `law`, the law the network was trained on (the fit itself for
+/// Gomes-Rosa).
 pub fn breakaway_ratio(
     net: &armsim_control::FrictionNet,
-    friction: &armsim_actuator::FrictionModel,
-    law: Option<&armsim_actuator::PlantFriction>,
+    law: &armsim_actuator::PlantFriction,
 ) -> f64 {
+    let friction = &law.gomes_rosa;
     let lo = friction.velocity_limit();
     let hi = if friction.junction_speed().is_finite() {
         friction.junction_speed()
@@ -47,10 +47,7 @@ pub fn breakaway_ratio(
             let v = lo + (hi - lo) * i as f64 / 63.0;
             [v, -v]
         })
-        .map(|v| {
-            let sliding = law.map_or_else(|| friction.sliding(v), |l| l.sliding(v));
-            net.predict(0.0, v) / sliding
-        })
+        .map(|v| net.predict(0.0, v) / law.sliding(v))
         .fold(f64::NEG_INFINITY, f64::max)
 }
 
@@ -128,19 +125,17 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
             cached.push(false);
             continue;
         };
+        let trained_on = joint
+            .training_law
+            .plant(joint.nominal_friction, joint.elastic.rotor_inertia)
+            .map_err(|error| SetupError::Training {
+                joint: joint.name.clone(),
+                error,
+            })?;
         joint.network_quality = Some(NetworkQuality {
             accuracy: w.accuracy,
             dnn_dtorque_at_rest: w.dnn_dtorque_at_rest,
-            breakaway_ratio: breakaway_ratio(
-                &w.network,
-                &joint.nominal_friction,
-                joint
-                    .training_law
-                    .plant(joint.nominal_friction, joint.elastic.rotor_inertia)
-                    .ok()
-                    .as_ref()
-                    .filter(|l| !l.is_paper()),
-            ),
+            breakaway_ratio: breakaway_ratio(&w.network, &trained_on),
             range: w.range,
             bands: w.bands.clone(),
             from_cache: hit,
