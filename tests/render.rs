@@ -1336,3 +1336,82 @@ fn a_partial_redraw_gives_the_frame_drawn_whole() {
         }
     }
 }
+
+/// MuJoCo's headlight (`RenderOptions::headlight`): the light at the eye, pointing where the
+/// camera looks. A face seen head-on is then lit the same whichever face it is: the top of a box
+/// seen from above and its side seen from the side give the same centre pixel (within 2 levels per
+/// channel: the faces' interpolated positions differ in their last bits), where the default light
+/// (from behind the camera's shoulder, about 55° up) lights them differently (more than 10 levels
+/// apart). A headlight draws no shadows: `shadows` on gives the frame byte for byte.
+#[test]
+fn a_headlight_lights_what_the_camera_faces() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("box.urdf");
+    std::fs::write(
+        &path,
+        r#"<?xml version="1.0"?>
+<robot name="box">
+  <link name="base">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.2 0.2"/></geometry>
+      <material name="m"><color rgba="0.6 0.6 0.62 1"/></material></visual>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
+    <origin xyz="0.6 0.6 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="tip">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>
+"#,
+    )
+    .unwrap();
+    let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+    let gpu = gpu();
+    let top = CameraSpec {
+        eye: Some([0.0, 0.0, 1.5]),
+        target: Some([0.0, 0.0, 0.2]),
+        ..Default::default()
+    };
+    let side = CameraSpec {
+        eye: Some([1.5, 0.0, 0.1]),
+        target: Some([0.1, 0.0, 0.1]),
+        ..Default::default()
+    };
+    let look = |headlight: bool, shadows: bool| RenderOptions {
+        width: 64,
+        height: 64,
+        shadows,
+        grid: false,
+        headlight,
+        antialias: armsim_render::Antialias::Off,
+        ..Default::default()
+    };
+    let centre = |camera: &CameraSpec, options: RenderOptions| {
+        snapshot(gpu.clone(), &model, &[0.0], camera, options)
+            .unwrap()
+            .pixel(32, 32)
+    };
+    let apart = |a: [u8; 4], b: [u8; 4]| (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap();
+    let (head_top, head_side) = (
+        centre(&top, look(true, false)),
+        centre(&side, look(true, false)),
+    );
+    let (sun_top, sun_side) = (
+        centre(&top, look(false, false)),
+        centre(&side, look(false, false)),
+    );
+    eprintln!("headlight {head_top:?} {head_side:?}, default light {sun_top:?} {sun_side:?}");
+    assert!(
+        apart(head_top, head_side) <= 2,
+        "{head_top:?} against {head_side:?}"
+    );
+    assert!(
+        apart(sun_top, sun_side) > 10,
+        "{sun_top:?} against {sun_side:?}"
+    );
+    for camera in [&top, &side] {
+        let with = snapshot(gpu.clone(), &model, &[0.0], camera, look(true, true)).unwrap();
+        let without = snapshot(gpu.clone(), &model, &[0.0], camera, look(true, false)).unwrap();
+        assert!(with.rgba == without.rgba, "a headlight drew shadows");
+    }
+}

@@ -73,101 +73,6 @@ pub fn bench_dynamics(model: &RobotModel) -> serde_json::Value {
     json!({"fk_ns": fk, "rnea_ns": rnea_ns, "gravity_ns": gravity_ns, "crba_ns": crba_ns, "aba_ns": aba_ns})
 }
 
-/// `armsim bench render`: frames per second of the default robot, render only (posed, drawn and
-/// read back) and render + encode (openh264 + muxide through the threaded pipeline), per size and
-/// look.
-pub fn bench_render(
-    model: &RobotModel,
-    sizes: &[(u32, u32)],
-    frames: usize,
-    looks: &[(&str, bool, bool, armsim_render::Antialias)],
-) -> anyhow::Result<serde_json::Value> {
-    use armsim_render::video::{EncoderKind, VideoConfig, VideoWriter};
-    use armsim_render::{CameraSpec, RenderOptions, Renderer, RobotScene};
-    let gpu = std::sync::Arc::new(armsim_render::open()?);
-    let scene = RobotScene::new(model)?;
-    let mut ws = scene.workspace();
-    let n = model.dof();
-    let home: Vec<f64> = (0..n)
-        .map(|i| [0.0, -0.8, 1.2, -1.0, -std::f64::consts::FRAC_PI_2, 0.0][i % 6])
-        .collect();
-    let mut poses = Vec::new();
-    scene.pose(&mut ws, &home, &mut poses);
-    let stage = Renderer::stage_for(&scene, &poses);
-    let mut cases = Vec::new();
-    for &(w, h) in sizes {
-        for &(look, shadows, grid, antialias) in looks {
-            let options = RenderOptions {
-                width: w,
-                height: h,
-                shadows,
-                grid,
-                antialias,
-                ..Default::default()
-            };
-            let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, w as f64 / h as f64);
-            let mut r = Renderer::new(gpu.clone(), &scene, options, stage)?;
-            // Every frame drawn whole: the rasteriser's rate, as a renderer without partial
-            // redraws (MuJoCo's, say) has it.
-            r.set_partial_redraw(false);
-            let mut q = home.clone();
-            let mut frame =
-                |r: &mut Renderer, k: usize| -> anyhow::Result<Option<armsim_render::Image>> {
-                    q[0] = home[0] + 0.5 * (k as f64 * 0.05).sin();
-                    scene.pose(&mut ws, &q, &mut poses);
-                    Ok(r.submit(&camera, &poses)?)
-                };
-            // Warm-up (pipelines compile on first use).
-            for k in 0..5 {
-                frame(&mut r, k)?;
-            }
-            r.flush()?;
-            let t = Instant::now();
-            for k in 0..frames {
-                frame(&mut r, k)?;
-            }
-            r.flush()?;
-            let render_fps = frames as f64 / t.elapsed().as_secs_f64();
-            let dir = tempfile::tempdir()?;
-            let mp4 = dir.path().join("bench.mp4");
-            let cfg = VideoConfig {
-                width: w,
-                height: h,
-                fps: 30.0,
-                encoder: EncoderKind::OpenH264,
-                bitrate: None,
-            };
-            let mut writer = VideoWriter::create(Some(&mp4), None, cfg)?;
-            let t = Instant::now();
-            for k in 0..frames {
-                if let Some(img) = frame(&mut r, k)? {
-                    writer.push(img)?;
-                }
-            }
-            for img in r.flush()? {
-                writer.push(img)?;
-            }
-            let stats = writer.finish()?;
-            let wall = t.elapsed().as_secs_f64();
-            cases.push(json!({
-                "size": format!("{w}x{h}"),
-                "look": look,
-                "samples": r.samples(),
-                "edge_smoothing": r.edge_smoothing().describe(),
-                "render_fps": render_fps,
-                "render_encode_fps": frames as f64 / wall,
-                "convert_fps": frames as f64 / stats.convert_s.max(1e-9),
-                "encode_fps": frames as f64 / stats.encode_s.max(1e-9),
-            }));
-        }
-    }
-    Ok(json!({
-        "adapter": armsim_render::describe(&gpu.info),
-        "frames": frames,
-        "cases": cases,
-    }))
-}
-
 /// `armsim bench sim [SPEC] [--json]`: prints [`crate::run_cmd::bench_sim`].
 pub fn sim_cmd(spec: Option<&std::path::Path>, json: bool) -> anyhow::Result<()> {
     let value = crate::run_cmd::bench_sim(spec)?;
@@ -188,64 +93,6 @@ pub fn sim_cmd(spec: Option<&std::path::Path>, json: bool) -> anyhow::Result<()>
                     v["real_time_factor"].as_f64().unwrap_or(f64::NAN)
                 );
             }
-        }
-    }
-    Ok(())
-}
-
-/// `armsim bench render [URDF] [--frames N] [--json]`.
-pub fn render_cmd(
-    urdf: Option<std::path::PathBuf>,
-    frames: usize,
-    json: bool,
-) -> anyhow::Result<()> {
-    let urdf = urdf.unwrap_or_else(crate::robot_args::default_urdf);
-    let model = crate::robot_args::load(&urdf, &[], !json)?;
-    use armsim_render::Antialias;
-    let value = bench_render(
-        &model,
-        &[(640, 480), (1280, 720)],
-        frames.max(1),
-        &[
-            (
-                "default (shadows, grid, --aa auto)",
-                true,
-                true,
-                Antialias::Auto,
-            ),
-            ("shadows, grid, --aa msaa", true, true, Antialias::Msaa4),
-            ("shadows, grid, --aa smooth", true, true, Antialias::Smooth),
-            ("shadows, grid, --aa off", true, true, Antialias::Off),
-            ("no shadows, --aa smooth", false, true, Antialias::Smooth),
-            (
-                "no shadows, no grid, --aa off",
-                false,
-                false,
-                Antialias::Off,
-            ),
-        ],
-    )?;
-    if json {
-        println!("{}", serde_json::to_string(&value)?);
-    } else {
-        println!(
-            "armsim bench render: {} on {}, {} frames per case",
-            urdf.display(),
-            value["adapter"].as_str().unwrap_or(""),
-            frames
-        );
-        println!("  size      look                               edges              render fps   render+encode fps   (convert, encode alone)");
-        for c in value["cases"].as_array().into_iter().flatten() {
-            println!(
-                "  {:<9} {:<34} {:<16} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
-                c["size"].as_str().unwrap_or(""),
-                c["look"].as_str().unwrap_or(""),
-                c["edge_smoothing"].as_str().unwrap_or(""),
-                c["render_fps"].as_f64().unwrap_or(f64::NAN),
-                c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
-                c["convert_fps"].as_f64().unwrap_or(f64::NAN),
-                c["encode_fps"].as_f64().unwrap_or(f64::NAN)
-            );
         }
     }
     Ok(())
@@ -406,18 +253,10 @@ pub enum BenchCommand {
         json: bool,
     },
     /// Frames per second of the headless renderer (render only; render + H.264 encode) at
-    /// 640x480 and 1280x720, for the default look and cheaper ones. "4x MSAA" is the post-process
-    /// smoothing pass on adapters without MSAA (wgpu's GL).
-    Render {
-        /// The URDF [default: robots/ur5/robot.urdf].
-        urdf: Option<PathBuf>,
-        /// Frames per case.
-        #[arg(long, default_value_t = 150)]
-        frames: usize,
-        /// Print JSON only.
-        #[arg(long)]
-        json: bool,
-    },
+    /// 640x480 and 1280x720, for the default look, MuJoCo's look and cheaper ones, and the
+    /// fraction of the frame the robot covers. "4x MSAA" is the post-process smoothing pass on
+    /// adapters without MSAA (wgpu's GL).
+    Render(Box<crate::bench_render::RenderBenchArgs>),
     /// Soak: one nn_fuzzy repetition of the default robot holding for a long time (default an hour
     /// of simulated time) with its CSV streamed to a temporary folder; reports the peak memory
     /// (VmHWM) and the real-time factor over the first and the last tenth of the run.
@@ -455,7 +294,7 @@ pub enum BenchCommand {
 pub fn bench_cmd(what: BenchCommand) -> anyhow::Result<()> {
     match what {
         BenchCommand::Sim { spec, json } => sim_cmd(spec.as_deref(), json),
-        BenchCommand::Render { urdf, frames, json } => render_cmd(urdf, frames, json),
+        BenchCommand::Render(a) => crate::bench_render::render_cmd(*a),
         BenchCommand::Soak {
             seconds,
             engine,

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 mod bench;
+mod bench_render;
 #[cfg(test)]
 mod doc_check;
 mod drive_cmd;

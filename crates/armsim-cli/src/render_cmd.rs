@@ -13,9 +13,10 @@ use armsim_render::{
 };
 use clap::Args;
 
-/// Camera options shared by `snapshot` and `render`: an orbit by default, a look-at with --eye.
+/// Where the camera is: an orbit by default, a look-at with --eye (`snapshot`, `render` and
+/// `bench render`).
 #[derive(Debug, Clone, Args)]
-pub struct CameraArgs {
+pub struct ViewArgs {
     /// Orbit azimuth around the target, from +x towards +y [deg; default 45].
     #[arg(long, allow_hyphen_values = true)]
     pub azimuth: Option<f64>,
@@ -34,19 +35,9 @@ pub struct CameraArgs {
     /// Vertical field of view [deg; default 40].
     #[arg(long, allow_hyphen_values = true)]
     pub fov: Option<f64>,
-    /// No shadows.
-    #[arg(long)]
-    pub no_shadows: bool,
-    /// No ground grid.
-    #[arg(long)]
-    pub no_grid: bool,
-    /// Anti-aliasing: auto (4x MSAA on a GPU, the post-process smoothing pass on a software
-    /// rasteriser), msaa (4x MSAA where the adapter has it), smooth (the smoothing pass) or off.
-    #[arg(long, default_value = "auto", value_parser = parse_antialias)]
-    pub aa: Antialias,
 }
 
-impl CameraArgs {
+impl ViewArgs {
     pub fn spec(&self) -> Result<CameraSpec> {
         let spec = CameraSpec {
             azimuth_deg: self.azimuth,
@@ -59,6 +50,33 @@ impl CameraArgs {
         spec.validate()?;
         Ok(spec)
     }
+}
+
+/// Camera and look options shared by `snapshot` and `render`.
+#[derive(Debug, Clone, Args)]
+pub struct CameraArgs {
+    #[command(flatten)]
+    pub view: ViewArgs,
+    /// No shadows.
+    #[arg(long)]
+    pub no_shadows: bool,
+    /// No ground grid.
+    #[arg(long)]
+    pub no_grid: bool,
+    /// The light at the eye, pointing where the camera looks (MuJoCo's headlight), without shadows.
+    /// MuJoCo's look: --headlight --no-grid --aa msaa.
+    #[arg(long)]
+    pub headlight: bool,
+    /// Anti-aliasing: auto (4x MSAA on a GPU, the post-process smoothing pass on a software
+    /// rasteriser), msaa (4x MSAA where the adapter has it), smooth (the smoothing pass) or off.
+    #[arg(long, default_value = "auto", value_parser = parse_antialias)]
+    pub aa: Antialias,
+}
+
+impl CameraArgs {
+    pub fn spec(&self) -> Result<CameraSpec> {
+        self.view.spec()
+    }
 
     pub fn options(&self, size: (u32, u32)) -> RenderOptions {
         RenderOptions {
@@ -67,6 +85,7 @@ impl CameraArgs {
             antialias: self.aa,
             shadows: !self.no_shadows,
             grid: !self.no_grid,
+            headlight: self.headlight,
             ..Default::default()
         }
     }

@@ -777,3 +777,73 @@ fn identify_locked_round_trips_through_the_cli() {
         .unwrap();
     assert!((k1 - 6.7e4).abs() < 0.1 * 6.7e4, "{text}");
 }
+
+/// `armsim bench render` reports the robot's share of the frame, measured against the closed
+/// form: a 0.2 m box's top face seen straight down from 1.3 m above it with a 40° vertical field
+/// of view covers 0.2² / (h·w) of the frame, h = 2·1.3·tan 20° = 0.946 m and w = h·4/3, i.e.
+/// 3.35%; at 320×240 the face is s = 50.7 px on a side, whose pixel centres number ⌊s⌋ or ⌈s⌉
+/// per side, so the count is within (1 ± 1/s)² of the area: ±4%. A bad look key, size or camera is refused before
+/// any work, naming the option.
+#[test]
+fn bench_render_measures_the_robots_share_of_the_frame() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = dir.path().join("box.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<?xml version="1.0"?>
+<robot name="box">
+  <link name="base">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <visual><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.2 0.2"/></geometry></visual>
+  </link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
+    <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
+  <link name="tip">
+    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
+  </link>
+</robot>
+"#,
+    )
+    .unwrap();
+    let bench = |extra: &[&str]| {
+        armsim()
+            .args(["bench", "render"])
+            .arg(&urdf)
+            .args(["--frames", "3", "--sizes", "320x240", "--eye=0,0,1.5"])
+            .args(["--target", "0,0,0.2", "--fov", "40"])
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = bench(&["--looks", "cheapest,mujoco", "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fraction = v["sizes"][0]["robot_pixel_fraction"].as_f64().unwrap();
+    let h = 2.0 * 1.3 * 20f64.to_radians().tan();
+    let expected = 0.04 / (h * h * 4.0 / 3.0);
+    assert!(
+        (fraction / expected - 1.0).abs() < 0.04,
+        "{fraction} against {expected}"
+    );
+    let keys: Vec<&str> = v["cases"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["key"].as_str().unwrap())
+        .collect();
+    assert_eq!(keys, ["cheapest", "mujoco"]);
+    assert!(v["cases"][0]["render_fps"].as_f64().unwrap() > 0.0);
+    for (extra, want) in [
+        (&["--looks", "fancy"][..], "--looks: `fancy`"),
+        (&["--sizes", "320"][..], "--sizes"),
+        (&["--fov", "0"][..], "--fov"),
+    ] {
+        let out = bench(extra);
+        let e = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && e.contains(want), "{extra:?}: {e}");
+    }
+}

@@ -43,6 +43,11 @@ pub struct RenderOptions {
     pub background: [f32; 3],
     /// Side of the shadow map \[texels\]. Default 1024.
     pub shadow_map_size: u32,
+    /// The light at the eye, pointing where the camera looks (MuJoCo's headlight), instead of the
+    /// default light from behind the camera's shoulder. A headlight casts no visible shadows (each
+    /// falls straight behind what casts it), so none are drawn under it, whatever `shadows` says.
+    /// MuJoCo's look is `headlight` with no shadows, no grid and 4x MSAA. Default false.
+    pub headlight: bool,
 }
 
 impl Default for RenderOptions {
@@ -55,11 +60,17 @@ impl Default for RenderOptions {
             grid: true,
             background: [0.86, 0.89, 0.93],
             shadow_map_size: 1024,
+            headlight: false,
         }
     }
 }
 
 impl RenderOptions {
+    /// Whether the shadow pass runs: `shadows`, unless the light is a headlight.
+    pub fn casts_shadows(&self) -> bool {
+        self.shadows && !self.headlight
+    }
+
     /// Checks the size; `field` names the option in the error (`--size`).
     pub fn validate(&self, field: &str) -> Result<(), RenderError> {
         for (name, v) in [("width", self.width), ("height", self.height)] {
@@ -400,7 +411,7 @@ impl Renderer {
 
         let layouts = pipelines::layouts(device);
         let u = pipelines::uniforms(device, &layouts, scene);
-        let shadow_size = if options.shadows {
+        let shadow_size = if options.casts_shadows() {
             options.shadow_map_size.clamp(256, max)
         } else {
             1
@@ -578,8 +589,11 @@ impl Renderer {
         }
         let back_h = back_h.try_normalize(1e-12).unwrap_or(Vector3::x());
         let left: Vector3<f64> = Vector3::z().cross(&back_h);
-        let light_dir: Vector3<f64> =
-            (back_h * 0.55 + left * 0.45 + Vector3::z() * 1.2).normalize();
+        let light_dir: Vector3<f64> = if o.headlight {
+            back.try_normalize(1e-12).unwrap_or(Vector3::z())
+        } else {
+            (back_h * 0.55 + left * 0.45 + Vector3::z() * 1.2).normalize()
+        };
         let reach = self.light_reach();
         let light_eye = centre + light_dir * 4.0 * reach;
         let light_up = if light_dir.cross(&Vector3::z()).norm() < 1e-6 {
@@ -613,7 +627,7 @@ impl Renderer {
             ],
             params: [
                 0.28,
-                if o.shadows { 1.0 } else { 0.0 },
+                if o.casts_shadows() { 1.0 } else { 0.0 },
                 grid_extent as f32,
                 1.0 / o.shadow_map_size.max(1) as f32,
             ],
@@ -787,7 +801,7 @@ impl Renderer {
             pass.set_pipeline(&self.depth_reset_pipeline);
             pass.draw(0..3, 0..1);
         }
-        if self.options.shadows {
+        if self.options.casts_shadows() {
             pass.set_pipeline(&self.shadow_pipeline);
             pass.set_bind_group(0, &self.globals_group, &[]);
             pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
@@ -1057,7 +1071,7 @@ impl Renderer {
         let (w, h) = (self.options.width, self.options.height);
         let mut bounds = ScreenBounds::new(self.view_projection(camera), w, h);
         let s = &self.stage;
-        let shadow = self.options.shadows.then(|| {
+        let shadow = self.options.casts_shadows().then(|| {
             let texel = self.shadow_texel();
             let l = globals.light_dir;
             ShadowSweep {
@@ -1120,7 +1134,7 @@ impl Renderer {
             return ShadowUpdate::Whole;
         };
         if !self.partial_redraw
-            || !self.options.shadows
+            || !self.options.casts_shadows()
             || bytemuck::bytes_of(globals) != bytemuck::bytes_of(&drawn.globals)
         {
             return ShadowUpdate::Whole;

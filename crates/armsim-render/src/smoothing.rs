@@ -83,21 +83,26 @@ pub fn smooth_region(
 }
 
 /// Bilinear sample of `src` at pixel coordinates (x, y), pixel centres at integers, clamped to
-/// the frame.
+/// the frame: the four channels at once (alpha is not used), each lane computed as a scalar
+/// would compute it, so that the compiler can use one SIMD register for a pixel.
 #[inline(always)]
-fn sample(src: &[u8], width: usize, height: usize, x: f32, y: f32) -> [f32; 3] {
+fn sample(src: &[u8], width: usize, height: usize, x: f32, y: f32) -> [f32; 4] {
     let x = x.clamp(0.0, (width - 1) as f32);
     let y = y.clamp(0.0, (height - 1) as f32);
     let (x0, y0) = (x as usize, y as usize);
     let (x1, y1) = ((x0 + 1).min(width - 1), (y0 + 1).min(height - 1));
     let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-    let (a, b) = ((y0 * width + x0) * 4, (y0 * width + x1) * 4);
-    let (c, d) = ((y1 * width + x0) * 4, (y1 * width + x1) * 4);
-    let mut out = [0.0f32; 3];
-    for (k, o) in out.iter_mut().enumerate() {
-        let top = src[a + k] as f32 * (1.0 - fx) + src[b + k] as f32 * fx;
-        let bottom = src[c + k] as f32 * (1.0 - fx) + src[d + k] as f32 * fx;
-        *o = top * (1.0 - fy) + bottom * fy;
+    let pixel = |i: usize| -> [f32; 4] {
+        let p: [u8; 4] = src[i * 4..i * 4 + 4].try_into().unwrap_or([0; 4]);
+        p.map(f32::from)
+    };
+    let (a, b) = (pixel(y0 * width + x0), pixel(y0 * width + x1));
+    let (c, d) = (pixel(y1 * width + x0), pixel(y1 * width + x1));
+    let mut out = [0.0f32; 4];
+    for k in 0..4 {
+        let top = a[k] * (1.0 - fx) + b[k] * fx;
+        let bottom = c[k] * (1.0 - fx) + d[k] * fx;
+        out[k] = top * (1.0 - fy) + bottom * fy;
     }
     out
 }
@@ -116,15 +121,14 @@ fn smooth_into(
     let (lx1, ly1) = ((x1 + 1).min(width), (y1 + 1).min(height));
     let lw = lx1 - lx0;
     scratch.lumas.clear();
-    for y in ly0..ly1 {
-        scratch.lumas.extend(
-            src[(y * width + lx0) * 4..(y * width + lx1) * 4]
-                .chunks_exact(4)
-                .map(luma),
-        );
+    scratch.lumas.resize(lw * (ly1 - ly0), 0);
+    for (out, y) in scratch.lumas.chunks_exact_mut(lw).zip(ly0..ly1) {
+        let row = &src[(y * width + lx0) * 4..(y * width + lx1) * 4];
+        for (o, p) in out.iter_mut().zip(row.chunks_exact(4)) {
+            *o = luma(p);
+        }
     }
     let lumas = &scratch.lumas[..];
-    let luma3 = |c: &[f32; 3]| (77.0 * c[0] + 150.0 * c[1] + 29.0 * c[2]) / LUMA_ONE;
     // The contrast under which a neighbourhood is flat: 1/32 of full scale, or 1/8 of its
     // brightest luma.
     let floor = (0.0312 * LUMA_ONE) as u32;
@@ -168,52 +172,74 @@ fn smooth_into(
         for x in (x0..x1).filter(|&x| x < mx0 || x >= mx1) {
             flags[x - x0] = clamped(x);
         }
-        for x in (x0..x1).filter(|&x| flags[x - x0]) {
+        // The flagged pixels, found 16 flags at a time (most runs of a frame have none).
+        let flagged = flags.chunks(16).enumerate().flat_map(|(c, chunk)| {
+            let any = chunk.iter().fold(false, |a, &f| a | f);
+            chunk
+                .iter()
+                .enumerate()
+                .filter(move |&(_, &f)| any && f)
+                .map(move |(i, _)| x0 + 16 * c + i)
+        });
+        for x in flagged {
             let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
-            let (nw, ne, sw, se) = (north[l(xw)], north[l(xe)], south[l(xw)], south[l(xe)]);
-            let m = here[l(x)];
-            let hi = m.max(nw).max(ne).max(sw).max(se) as u32;
-            let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
-            let f = |l: u16| l as f32 / LUMA_ONE;
-            let (l_nw, l_ne, l_sw, l_se) = (f(nw), f(ne), f(sw), f(se));
-            let (l_min, l_max) = (lo as f32 / LUMA_ONE, hi as f32 / LUMA_ONE);
-            let dir = (
-                -((l_nw + l_ne) - (l_sw + l_se)),
-                (l_nw + l_sw) - (l_ne + l_se),
-            );
-            let reduce = ((l_nw + l_ne + l_sw + l_se) * 0.25 * 0.125).max(1.0 / 128.0);
-            let scale = 1.0 / (dir.0.abs().min(dir.1.abs()) + reduce);
-            let dir = (
-                (dir.0 * scale).clamp(-8.0, 8.0),
-                (dir.1 * scale).clamp(-8.0, 8.0),
-            );
-            let (cx, cy) = (x as f32, y as f32);
-            let along = |f: f32| sample(src, width, height, cx + dir.0 * f, cy + dir.1 * f);
-            let (a, b) = (along(1.0 / 3.0 - 0.5), along(2.0 / 3.0 - 0.5));
-            let narrow = [
-                0.5 * (a[0] + b[0]),
-                0.5 * (a[1] + b[1]),
-                0.5 * (a[2] + b[2]),
-            ];
-            let (c, d) = (along(-0.5), along(0.5));
-            let wide = [
-                0.5 * narrow[0] + 0.25 * (c[0] + d[0]),
-                0.5 * narrow[1] + 0.25 * (c[1] + d[1]),
-                0.5 * narrow[2] + 0.25 * (c[2] + d[2]),
-            ];
-            let l_wide = luma3(&wide);
-            let chosen = if l_wide < l_min || l_wide > l_max {
-                narrow
-            } else {
-                wide
-            };
-            let byte = |v: f32| v.round().clamp(0.0, 255.0) as u8;
+            let around = [north[l(xw)], north[l(xe)], south[l(xw)], south[l(xe)]];
             emit(
                 y * width + x,
-                [byte(chosen[0]), byte(chosen[1]), byte(chosen[2])],
+                blend(src, (width, height), (x, y), here[l(x)], around),
             );
         }
     }
+}
+
+/// The smoothed colour of the edge pixel (x, y) of `src` (a `width`×`height` RGBA8 frame), from
+/// its luma `m` and its diagonal neighbours' `[nw, ne, sw, se]`.
+#[inline(always)]
+fn blend(
+    src: &[u8],
+    (width, height): (usize, usize),
+    (x, y): (usize, usize),
+    m: u16,
+    [nw, ne, sw, se]: [u16; 4],
+) -> [u8; 3] {
+    let hi = m.max(nw).max(ne).max(sw).max(se) as u32;
+    let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
+    let f = |l: u16| l as f32 / LUMA_ONE;
+    let (l_nw, l_ne, l_sw, l_se) = (f(nw), f(ne), f(sw), f(se));
+    let (l_min, l_max) = (lo as f32 / LUMA_ONE, hi as f32 / LUMA_ONE);
+    let dir = (
+        -((l_nw + l_ne) - (l_sw + l_se)),
+        (l_nw + l_sw) - (l_ne + l_se),
+    );
+    let reduce = ((l_nw + l_ne + l_sw + l_se) * 0.25 * 0.125).max(1.0 / 128.0);
+    let scale = 1.0 / (dir.0.abs().min(dir.1.abs()) + reduce);
+    let dir = (
+        (dir.0 * scale).clamp(-8.0, 8.0),
+        (dir.1 * scale).clamp(-8.0, 8.0),
+    );
+    let (cx, cy) = (x as f32, y as f32);
+    let along = |f: f32| sample(src, width, height, cx + dir.0 * f, cy + dir.1 * f);
+    let (a, b) = (along(1.0 / 3.0 - 0.5), along(2.0 / 3.0 - 0.5));
+    let mut narrow = [0.0f32; 4];
+    for k in 0..4 {
+        narrow[k] = 0.5 * (a[k] + b[k]);
+    }
+    let (c, d) = (along(-0.5), along(0.5));
+    let mut wide = [0.0f32; 4];
+    for k in 0..4 {
+        wide[k] = 0.5 * narrow[k] + 0.25 * (c[k] + d[k]);
+    }
+    let l_wide = (77.0 * wide[0] + 150.0 * wide[1] + 29.0 * wide[2]) / LUMA_ONE;
+    let chosen = if l_wide < l_min || l_wide > l_max {
+        narrow
+    } else {
+        wide
+    };
+    // round() to the nearest byte, halves up: the samples are not negative, so v + 0.5 is
+    // exact or rounds within the same integer, and `as` truncates (and saturates) as
+    // round().clamp(0, 255) would, without a libm call.
+    let byte = |v: f32| (v + 0.5) as u8;
+    [byte(chosen[0]), byte(chosen[1]), byte(chosen[2])]
 }
 
 /// Buffers [`smooth_edges`] reuses between frames.
