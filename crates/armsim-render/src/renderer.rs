@@ -983,7 +983,15 @@ impl Renderer {
             .unwrap_or(Rect::full(self.options.width, self.options.height));
         // A partial frame patches the last drawn one, which came back just before it.
         let (mut raw, previous_image) = match rb.region {
-            None => (vec![0u8; w * h * 4], None),
+            // A whole frame overwrites every byte: the last raw frame's buffer is reused (a fresh
+            // 4·w·h allocation per frame costs its page faults).
+            None => (
+                self.last_raw
+                    .take()
+                    .filter(|r| r.len() == w * h * 4)
+                    .unwrap_or_else(|| vec![0u8; w * h * 4]),
+                None,
+            ),
             Some(_) => match self.last_raw.take().zip(self.last_image.take()) {
                 Some((raw, image)) => (raw, Some(image)),
                 None => {
@@ -1031,7 +1039,14 @@ impl Renderer {
                 image.rgba
             }
             None => {
-                let mut rgba = raw.clone();
+                let mut rgba = match self.last_image.take() {
+                    Some(last) if last.rgba.len() == raw.len() => {
+                        let mut rgba = last.rgba;
+                        rgba.copy_from_slice(&raw);
+                        rgba
+                    }
+                    _ => raw.clone(),
+                };
                 if self.smoothing == EdgeSmoothing::Pass {
                     crate::smoothing::smooth_edges(&mut rgba, w, h, &mut self.smoothing_scratch);
                 }
