@@ -4,7 +4,7 @@ like: the same meshes, the same poses, the same camera and the same frame, measu
 other in one run on one machine. Nothing of MuJoCo is committed: install it in a scratch venv,
   python3 -m venv /tmp/mj && /tmp/mj/bin/pip install mujoco numpy
   MUJOCO_GL=egl /tmp/mj/bin/python scripts/compare_mujoco.py target/release/armsim [ROBOT.urdf]
-      [--geometry visual|collision] [--package-path NAME=DIR] [--frames N]
+      [--geometry visual|collision] [--assimp PATH] [--package-path NAME=DIR] [--frames N]
 
 What is the same:
 - the meshes: the URDF's visual shapes (`--geometry visual`, the default) or its collision shapes
@@ -12,6 +12,7 @@ What is the same:
   renderers read one copy of the URDF with that geometry as its visuals (armsim draws visuals) and
   as its collisions (MuJoCo draws a URDF's collision geometry), every mesh named by an absolute
   path (armsim) and by a name in one mesh folder (MuJoCo's URDF reader keeps only the file name);
+  with `--assimp PATH`, a COLLADA mesh is converted to a binary STL that both renderers draw;
 - the poses: every joint swept about zero, q_i = 0.5 sin(0.05 k + i) (`armsim bench render
   --sweep all`);
 - the camera: MuJoCo's free camera at azimuth 45 and elevation -25 deg looking at the model's
@@ -68,17 +69,26 @@ def resolve_mesh(filename, urdf_dir, package_paths):
     return os.path.abspath(path)
 
 
-def like_for_like(text, geometry, urdf_dir, package_paths, mesh_dir):
-    """The URDF with `geometry` (visual or collision) as both its visuals and its collisions."""
+def like_for_like(text, geometry, urdf_dir, package_paths, mesh_dir, assimp=None):
+    """The URDF with `geometry` (visual or collision) as both its visuals and its collisions. A
+    mesh MuJoCo cannot read (COLLADA) is converted to a binary STL by `assimp`, when given, and
+    both renderers draw the converted file."""
     meshes = {}
 
     def mesh_name(path):
         if path not in meshes:
             ext = os.path.splitext(path)[1].lower()
-            if ext not in (".stl", ".obj", ".msh"):
-                sys.exit(f"{path}: MuJoCo reads STL, OBJ and MSH meshes only (try --geometry collision)")
-            meshes[path] = f"mesh{len(meshes)}{ext}"
-            os.symlink(path, os.path.join(mesh_dir, meshes[path]))
+            name = f"mesh{len(meshes)}"
+            if ext in (".stl", ".obj", ".msh"):
+                os.symlink(path, os.path.join(mesh_dir, name + ext))
+                meshes[path] = name + ext
+            elif assimp:
+                subprocess.run([assimp, "export", path, os.path.join(mesh_dir, name + ".stl"), "-fstlb"],
+                               check=True, capture_output=True)
+                meshes[path] = name + ".stl"
+            else:
+                sys.exit(f"{path}: MuJoCo reads STL, OBJ and MSH meshes only (give --assimp PATH to "
+                         "convert it, or try --geometry collision)")
         return meshes[path]
 
     def shape(inner, for_mujoco):
@@ -86,7 +96,10 @@ def like_for_like(text, geometry, urdf_dir, package_paths, mesh_dir):
 
         def mesh(m):
             path = resolve_mesh(m.group(2), urdf_dir, package_paths)
-            return m.group(1) + (mesh_name(path) if for_mujoco else path) + m.group(3)
+            name = mesh_name(path)
+            converted = not name.endswith(os.path.splitext(path)[1].lower())
+            drawn = os.path.join(mesh_dir, name) if converted else path
+            return m.group(1) + (name if for_mujoco else drawn) + m.group(3)
 
         return re.sub(r'(<mesh[^>]*filename=")([^"]*)(")', mesh, inner)
 
@@ -170,11 +183,13 @@ def main():
     p.add_argument("--geometry", choices=["visual", "collision"], default="visual")
     p.add_argument("--package-path", action="append", default=[], metavar="NAME=DIR")
     p.add_argument("--frames", type=int, default=150)
+    p.add_argument("--assimp", metavar="PATH", help="assimp's command line tool, to convert COLLADA meshes to STL "
+                   "for both renderers (pip's cmeel-assimp, or apt's assimp-utils)")
     a = p.parse_args()
     package_paths = [tuple(s.split("=", 1)) for s in a.package_path]
     with tempfile.TemporaryDirectory() as tmp:
         text = like_for_like(open(a.urdf).read(), a.geometry, os.path.dirname(os.path.abspath(a.urdf)),
-                             package_paths, tmp)
+                             package_paths, tmp, a.assimp)
         path = os.path.join(tmp, "robot.urdf")
         open(path, "w").write(text)
         mj = mujoco_side(path, a.frames)
