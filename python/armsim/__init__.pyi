@@ -79,10 +79,12 @@ class Robot:
         camera: Optional[Camera] = None,
         shadows: bool = True,
         grid: bool = True,
+        headlight: bool = False,
         antialias: str = "auto",
     ) -> _Image:
         """The robot at q (default all 0) as (height, width, 3) uint8 sRGB, as ``armsim snapshot``
-        draws it; antialias is auto, msaa, smooth or off."""
+        draws it; antialias is auto, msaa, smooth or off; headlight puts the light at the eye, without
+        shadows (MuJoCo's look: headlight=True, grid=False, antialias="msaa")."""
 
 class Experiment:
     """An experiment spec, checked as ``armsim run`` checks it."""
@@ -134,6 +136,7 @@ class Run:
         ghost: bool = True,
         shadows: bool = True,
         grid: bool = True,
+        headlight: bool = False,
         antialias: str = "auto",
     ) -> _Image:
         """The arm at t [s from the repetition's start; default its end], the reference arm
@@ -153,6 +156,7 @@ class Run:
         trail: bool = True,
         shadows: bool = True,
         grid: bool = True,
+        headlight: bool = False,
         antialias: str = "auto",
         encoder: str = "openh264",
         force: bool = False,

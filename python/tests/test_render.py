@@ -105,3 +105,22 @@ def test_bad_render_input_is_named(ur5, short_spec):
         run.snapshot(mode="pid")
     with pytest.raises(ValueError, match="t = NaN"):
         run.snapshot(float("nan"))
+
+
+def test_a_headlight_is_the_clis_and_draws_no_shadows(ur5, root, armsim_bin, tmp_path):
+    q = np.array([0.3, -1.0, 1.2, 0.0, 0.5, 0.0])
+    cam = armsim.Camera(azimuth=60.0, elevation=20.0)
+    head = ur5.snapshot(q, size=(160, 120), camera=cam, headlight=True, antialias="off")
+    png = tmp_path / "head.png"
+    args = [f"--q={j['name']}={float(v)!r}" for j, v in zip(ur5.joints, q)]
+    subprocess.run(
+        [armsim_bin, "snapshot", str(root / "robots/ur5"), *args, "--size", "160x120", "--azimuth", "60",
+         "--elevation", "20", "--headlight", "--aa", "off", "--out", str(png)],
+        check=True,
+        capture_output=True,
+    )
+    assert np.array_equal(read_png(png)[:, :, :3], head)
+    unshadowed = ur5.snapshot(q, size=(160, 120), camera=cam, shadows=False, headlight=True, antialias="off")
+    assert np.array_equal(unshadowed, head), "a headlight draws no shadows"
+    sun = ur5.snapshot(q, size=(160, 120), camera=cam, antialias="off")
+    assert not np.array_equal(sun, head), "the headlight lights the robot otherwise"

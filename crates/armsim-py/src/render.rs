@@ -72,6 +72,7 @@ impl Look {
         camera: Option<&Camera>,
         shadows: bool,
         grid: bool,
+        headlight: bool,
         antialias: &str,
     ) -> PyResult<Look> {
         let antialias: Antialias = antialias
@@ -83,6 +84,7 @@ impl Look {
             antialias,
             shadows,
             grid,
+            headlight,
             ..Default::default()
         };
         options.validate("size").map_err(armsim_error)?;
@@ -121,7 +123,7 @@ fn rgb<'py>(py: Python<'py>, img: &Image) -> PyResult<Bound<'py, PyArray3<u8>>> 
 impl Robot {
     /// The robot at `q` \[rad or m, one per moving joint; default all 0\] as an (H, W, 3) uint8
     /// sRGB array, `size` = (width, height) \[px\], as `armsim snapshot` draws it.
-    #[pyo3(signature = (q = None, size = (640, 480), camera = None, shadows = true, grid = true, antialias = "auto"))]
+    #[pyo3(signature = (q = None, size = (640, 480), camera = None, shadows = true, grid = true, headlight = false, antialias = "auto"))]
     fn snapshot<'py>(
         &self,
         py: Python<'py>,
@@ -130,9 +132,10 @@ impl Robot {
         camera: Option<&Camera>,
         shadows: bool,
         grid: bool,
+        headlight: bool,
         antialias: &str,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let look = Look::new(size, camera, shadows, grid, antialias)?;
+        let look = Look::new(size, camera, shadows, grid, headlight, antialias)?;
         let q = match q {
             Some(q) => self.q(q, "q")?,
             None => vec![0.0; self.model.dof()],
@@ -151,7 +154,7 @@ impl Run {
     /// The arm of `mode`'s repetition (1-based, negative from the last) at time `t` \[s from the
     /// repetition's start; default its end\], with the reference arm translucent over it where
     /// `ghost`, as an (H, W, 3) uint8 array.
-    #[pyo3(signature = (t = None, mode = "nn_fuzzy", repetition = -1, size = (640, 480), camera = None, ghost = true, shadows = true, grid = true, antialias = "auto"))]
+    #[pyo3(signature = (t = None, mode = "nn_fuzzy", repetition = -1, size = (640, 480), camera = None, ghost = true, shadows = true, grid = true, headlight = false, antialias = "auto"))]
     fn snapshot<'py>(
         &self,
         py: Python<'py>,
@@ -163,9 +166,10 @@ impl Run {
         ghost: bool,
         shadows: bool,
         grid: bool,
+        headlight: bool,
         antialias: &str,
     ) -> PyResult<Bound<'py, PyArray3<u8>>> {
-        let look = Look::new(size, camera, shadows, grid, antialias)?;
+        let look = Look::new(size, camera, shadows, grid, headlight, antialias)?;
         if let Some(t) = t {
             if !t.is_finite() {
                 return Err(PyValueError::new_err(format!(
@@ -201,7 +205,7 @@ impl Run {
     /// reference ghost and end-effector trail where asked, `encoder` "openh264" (built in) or
     /// "ffmpeg" (from PATH). Ctrl-C stops it with no partial file. Returns frames, bytes and
     /// seconds spent.
-    #[pyo3(signature = (out, mode = "nn_fuzzy", repetition = -1, fps = 30.0, size = (1280, 720), speed = 1.0, camera = None, caption = true, chart = true, ghost = true, trail = true, shadows = true, grid = true, antialias = "auto", encoder = "openh264", force = false))]
+    #[pyo3(signature = (out, mode = "nn_fuzzy", repetition = -1, fps = 30.0, size = (1280, 720), speed = 1.0, camera = None, caption = true, chart = true, ghost = true, trail = true, shadows = true, grid = true, headlight = false, antialias = "auto", encoder = "openh264", force = false))]
     fn render<'py>(
         &self,
         py: Python<'py>,
@@ -218,11 +222,12 @@ impl Run {
         trail: bool,
         shadows: bool,
         grid: bool,
+        headlight: bool,
         antialias: &str,
         encoder: &str,
         force: bool,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let look = Look::new(size, camera, shadows, grid, antialias)?;
+        let look = Look::new(size, camera, shadows, grid, headlight, antialias)?;
         armsim_render::video::validate_fps(fps).map_err(armsim_error)?;
         let encoder: EncoderKind = encoder.parse().map_err(armsim_error)?;
         if out.exists() && !force {
