@@ -1345,27 +1345,8 @@ fn a_partial_redraw_gives_the_frame_drawn_whole() {
 /// apart). A headlight draws no shadows: `shadows` on gives the frame byte for byte.
 #[test]
 fn a_headlight_lights_what_the_camera_faces() {
-    let dir = tempfile::tempdir().unwrap();
-    let path = dir.path().join("box.urdf");
-    std::fs::write(
-        &path,
-        r#"<?xml version="1.0"?>
-<robot name="box">
-  <link name="base">
-    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.2 0.2"/></geometry>
-      <material name="m"><color rgba="0.6 0.6 0.62 1"/></material></visual>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
-    <origin xyz="0.6 0.6 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
-  <link name="tip">
-    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-</robot>
-"#,
-    )
-    .unwrap();
-    let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+    let path = Path::new("tests/fixtures/box.urdf");
+    let model = load_urdf(path, &LoadOptions::default()).unwrap();
     let gpu = gpu();
     let top = CameraSpec {
         eye: Some([0.0, 0.0, 1.5]),

@@ -786,25 +786,7 @@ fn identify_locked_round_trips_through_the_cli() {
 /// any work, naming the option.
 #[test]
 fn bench_render_measures_the_robots_share_of_the_frame() {
-    let dir = tempfile::tempdir().unwrap();
-    let urdf = dir.path().join("box.urdf");
-    std::fs::write(
-        &urdf,
-        r#"<?xml version="1.0"?>
-<robot name="box">
-  <link name="base">
-    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
-    <visual><origin xyz="0 0 0.1"/><geometry><box size="0.2 0.2 0.2"/></geometry></visual>
-  </link>
-  <joint name="j1" type="revolute"><parent link="base"/><child link="tip"/>
-    <origin xyz="0 0 0"/><axis xyz="0 0 1"/><limit lower="-3" upper="3" effort="10" velocity="1"/></joint>
-  <link name="tip">
-    <inertial><mass value="0.1"/><inertia ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"/></inertial>
-  </link>
-</robot>
-"#,
-    )
-    .unwrap();
+    let urdf = repo("tests/fixtures/box.urdf");
     let bench = |extra: &[&str]| {
         armsim()
             .args(["bench", "render"])
