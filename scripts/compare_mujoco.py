@@ -28,7 +28,10 @@ multisampling) and reads every frame back into numpy. armsim is timed in its def
 from behind the camera's shoulder with shadow mapping, a ground grid, `--aa auto`: 4x MSAA on a GPU,
 a smoothing pass on a software rasteriser), in MuJoCo's look (`--headlight --no-grid --aa msaa`;
 wgpu's GL backend has no MSAA and smooths instead, which the output says), and in its cheapest
-(no shadows, no grid, no anti-aliasing), and reads every frame back.
+(no shadows, no grid, no anti-aliasing), and reads every frame back. armsim simplifies dense mesh
+files to half a pixel by default (`--detail`, crates/armsim-render/src/simplify.rs), so it may draw
+fewer triangles than MuJoCo: the triangles drawn are printed per look, and the default look is timed
+with every mesh as loaded too.
 """
 import argparse
 import json
@@ -168,6 +171,7 @@ def armsim_side(armsim, path, frames, mj):
     vec = lambda v: ",".join(repr(float(x)) for x in v)  # noqa: E731
     out = subprocess.run(
         [armsim, "bench", "render", path, "--frames", str(frames), "--sizes", "%dx%d" % SIZE, "--sweep", "all",
+         "--looks", "default,loaded,mujoco,cheapest",
          "--eye", vec(mj["eye"]), "--target", vec(mj["target"]), "--fov", repr(float(mj["fovy"])), "--json"],
         check=True,
         capture_output=True,
@@ -194,11 +198,12 @@ def main():
         open(path, "w").write(text)
         mj = mujoco_side(path, a.frames)
         value = armsim_side(a.armsim, path, a.frames, mj)
-    cases = {c["look"]: c for c in value["cases"]}
+    cases = {c["key"]: c for c in value["cases"]}
     rows = [
-        ("default look", cases["default (shadows, grid, --aa auto)"]),
-        ("MuJoCo's look", cases["MuJoCo's (--headlight, no grid, --aa msaa)"]),
-        ("cheapest look", cases["no shadows, no grid, --aa off"]),
+        ("default look", cases["default"]),
+        ("the same, meshes as loaded", cases["loaded"]),
+        ("MuJoCo's look", cases["mujoco"]),
+        ("cheapest look", cases["cheapest"]),
     ]
     print(f"{a.urdf}, its {a.geometry} geometry ({value['triangles']} triangles in armsim): {a.frames} frames "
           f"at {SIZE[0]}x{SIZE[1]}, one after the other")
@@ -208,7 +213,7 @@ def main():
           f"MuJoCo {100 * mj['fraction']:.2f}%")
     print(f"  armsim ({value['adapter']}):")
     for name, c in rows:
-        print(f"    {name:<14} {c['edge_smoothing']:<16} {c['render_fps']:5.0f} fps")
+        print(f"    {name:<27} {c['edge_smoothing']:<16} {c['triangles_drawn']:>7} triangles {c['render_fps']:5.0f} fps")
     print(f"  MuJoCo {mujoco.__version__} ({os.environ['MUJOCO_GL']}, {mj['ngeom']} geoms, 4x multisampled): "
           f"{mj['fps']:.0f} fps")
     print("  armsim / MuJoCo: " + ", ".join(f"{c['render_fps'] / mj['fps']:.2f} ({name}, {c['edge_smoothing']})"

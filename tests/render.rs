@@ -1396,3 +1396,81 @@ fn a_headlight_lights_what_the_camera_faces() {
         assert!(with.rgba == without.rgba, "a headlight drew shadows");
     }
 }
+
+/// A UV sphere of radius `r` as an OBJ with one smooth normal per vertex, `n` segments around.
+fn write_smooth_sphere_obj(path: &Path, r: f64, n: usize) {
+    let rings = n / 2;
+    let mut s = String::from("# sphere\n");
+    for i in 0..=rings {
+        let theta = std::f64::consts::PI * i as f64 / rings as f64;
+        for j in 0..=n {
+            let phi = 2.0 * std::f64::consts::PI * j as f64 / n as f64;
+            let u = [
+                theta.sin() * phi.cos(),
+                theta.sin() * phi.sin(),
+                theta.cos(),
+            ];
+            s += &format!("v {} {} {}\n", r * u[0], r * u[1], r * u[2]);
+            s += &format!("vn {} {} {}\n", u[0], u[1], u[2]);
+        }
+    }
+    let at = |i: usize, j: usize| i * (n + 1) + j + 1;
+    for i in 0..rings {
+        for j in 0..n {
+            let (a, b, c, d) = (at(i, j), at(i + 1, j), at(i, j + 1), at(i + 1, j + 1));
+            s += &format!("f {a}//{a} {b}//{b} {c}//{c}\nf {c}//{c} {b}//{b} {d}//{d}\n");
+        }
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Simplification ([`RenderOptions::detail_px`]): a dense smooth sphere (40,000 triangles) read
+/// from a file, beside a primitive sphere (1,680), draws under a quarter of the triangles at the
+/// default 0.5 px and looks the same: the frames differ by under half a level on average (the
+/// surface moves less than half a pixel; measured 0.011) and their silhouettes agree (IoU above
+/// 0.99; measured 1.0). `detail_px` 0 draws the mesh as loaded, and
+/// the bundled UR5's primitives are never simplified: its frames are the same bytes either way.
+#[test]
+fn a_dense_mesh_draws_fewer_triangles_and_looks_the_same() {
+    let dir = tempfile::tempdir().unwrap();
+    write_smooth_sphere_obj(&dir.path().join("sphere.obj"), 0.15, 200);
+    let path = dir.path().join("sphere.urdf");
+    std::fs::write(
+        &path,
+        urdf(r#"<mesh filename="sphere.obj"/>"#, "0.6 0.6 0.62 1"),
+    )
+    .unwrap();
+    let gpu = gpu();
+    let draw = |model: &RobotModel, detail_px: f64| {
+        let scene = armsim_render::RobotScene::new(model).unwrap();
+        let mut ws = scene.workspace();
+        let mut poses = Vec::new();
+        scene.pose(&mut ws, &vec![0.3; model.dof()], &mut poses);
+        let stage = armsim_render::Renderer::stage_for(&scene, &poses);
+        let options = RenderOptions {
+            width: 320,
+            height: 240,
+            detail_px,
+            ..small(true, true)
+        };
+        let camera = CameraSpec::default().resolve_box(stage.lo, stage.hi, 320.0 / 240.0);
+        let mut r = armsim_render::Renderer::new(gpu.clone(), &scene, options, stage).unwrap();
+        let img = r.render(&camera, &poses).unwrap();
+        (img, r.triangles())
+    };
+    let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+    let (loaded, all) = draw(&model, 0.0);
+    let (simple, fewer) = draw(&model, 0.5);
+    let err = simple.mean_abs_error(&loaded).unwrap();
+    let bg = loaded.pixel(0, 0);
+    let overlap = iou(&mask(&simple, bg), &mask(&loaded, bg));
+    eprintln!(
+        "{all} -> {fewer} triangles; mean error {err:.3} levels, silhouette IoU {overlap:.4}"
+    );
+    assert!(all > 40_000 && fewer * 4 < all, "{all} -> {fewer}");
+    assert!(err < 0.5, "mean error {err}");
+    assert!(overlap > 0.99, "IoU {overlap}");
+    let ur5 = ur5();
+    let ((a, ta), (b, tb)) = (draw(&ur5, 0.0), draw(&ur5, 0.5));
+    assert!(a.rgba == b.rgba && ta == tb, "primitives changed");
+}

@@ -7,7 +7,9 @@ use std::time::Instant;
 
 use anyhow::Result;
 use armsim_model::RobotModel;
-use armsim_render::{Antialias, Camera, Image, RenderOptions, Renderer, RobotScene};
+use armsim_render::{
+    Antialias, Camera, Image, RenderOptions, Renderer, RobotScene, DEFAULT_DETAIL_PX,
+};
 use serde_json::json;
 
 /// `armsim bench render [URDF] [OPTIONS]`.
@@ -29,8 +31,8 @@ pub struct RenderBenchArgs {
     /// scripts/compare_mujoco.py poses MuJoCo's model.
     #[arg(long, default_value = "first", value_parser = ["first", "all"])]
     pub sweep: String,
-    /// The looks to time, comma-separated keys [default: all]: default, msaa, smooth, off,
-    /// no-shadows, mujoco, headlight, cheapest.
+    /// The looks to time, comma-separated keys [default: all]: default, loaded (the default look
+    /// with every mesh as loaded), msaa, smooth, off, no-shadows, mujoco, headlight, cheapest.
     #[arg(long)]
     pub looks: Option<String>,
     #[command(flatten)]
@@ -51,6 +53,8 @@ pub struct BenchLook {
     pub grid: bool,
     pub headlight: bool,
     pub antialias: Antialias,
+    /// [`RenderOptions::detail_px`].
+    pub detail_px: f64,
 }
 
 const fn look(
@@ -66,13 +70,18 @@ const fn look(
         grid,
         headlight,
         antialias,
+        detail_px: DEFAULT_DETAIL_PX,
     }
 }
 
 /// The looks `armsim bench render` times, the default first.
 #[rustfmt::skip]
-pub const LOOKS: [BenchLook; 8] = [
+pub const LOOKS: [BenchLook; 9] = [
     look("default", "default (shadows, grid, --aa auto)", (true, true, false), Antialias::Auto),
+    BenchLook {
+        detail_px: 0.0,
+        ..look("loaded", "default, meshes as loaded (--detail 0)", (true, true, false), Antialias::Auto)
+    },
     look("msaa", "shadows, grid, --aa msaa", (true, true, false), Antialias::Msaa4),
     look("smooth", "shadows, grid, --aa smooth", (true, true, false), Antialias::Smooth),
     look("off", "shadows, grid, --aa off", (true, true, false), Antialias::Off),
@@ -174,6 +183,7 @@ pub fn bench_render(
                 grid: l.grid,
                 headlight: l.headlight,
                 antialias: l.antialias,
+                detail_px: l.detail_px,
                 ..Default::default()
             };
             let mut r = Renderer::new(gpu.clone(), &scene, options, stage)?;
@@ -222,6 +232,7 @@ pub fn bench_render(
                 "key": l.key,
                 "look": l.name,
                 "samples": r.samples(),
+                "triangles_drawn": r.triangles(),
                 "edge_smoothing": r.edge_smoothing().describe(),
                 "render_fps": render_fps,
                 "render_encode_fps": frames as f64 / wall,
@@ -298,13 +309,14 @@ pub fn render_cmd(a: RenderBenchArgs) -> Result<()> {
             100.0 * s["robot_pixel_fraction"].as_f64().unwrap_or(f64::NAN)
         );
     }
-    println!("  size      look                                        edges              render fps   render+encode fps   (convert, encode alone)");
+    println!("  size      look                                        edges             triangles   render fps   render+encode fps   (convert, encode alone)");
     for c in value["cases"].as_array().into_iter().flatten() {
         println!(
-            "  {:<9} {:<43} {:<16} {:>10.0}   {:>17.0}   ({:.0}, {:.0})",
+            "  {:<9} {:<43} {:<16} {:>10} {:>12.0}   {:>17.0}   ({:.0}, {:.0})",
             c["size"].as_str().unwrap_or(""),
             c["look"].as_str().unwrap_or(""),
             c["edge_smoothing"].as_str().unwrap_or(""),
+            c["triangles_drawn"],
             c["render_fps"].as_f64().unwrap_or(f64::NAN),
             c["render_encode_fps"].as_f64().unwrap_or(f64::NAN),
             c["convert_fps"].as_f64().unwrap_or(f64::NAN),

@@ -71,6 +71,10 @@ pub struct CameraArgs {
     /// rasteriser), msaa (4x MSAA where the adapter has it), smooth (the smoothing pass) or off.
     #[arg(long, default_value = "auto", value_parser = parse_antialias)]
     pub aa: Antialias,
+    /// How far simplifying a mesh file's triangles may move its surface, in pixels where the robot
+    /// comes nearest the camera (0 to 16; 0 draws every mesh as loaded; primitives never change).
+    #[arg(long, default_value_t = armsim_render::DEFAULT_DETAIL_PX, allow_hyphen_values = true, value_parser = parse_detail)]
+    pub detail: f64,
 }
 
 impl CameraArgs {
@@ -86,6 +90,7 @@ impl CameraArgs {
             shadows: !self.no_shadows,
             grid: !self.no_grid,
             headlight: self.headlight,
+            detail_px: self.detail,
             ..Default::default()
         }
     }
@@ -110,6 +115,16 @@ pub fn parse_joint_value(s: &str) -> Result<(String, f64), String> {
 
 fn parse_antialias(s: &str) -> Result<Antialias, String> {
     s.parse()
+}
+
+fn parse_detail(s: &str) -> Result<f64, String> {
+    let max = armsim_render::MAX_DETAIL_PX;
+    match s.trim().parse::<f64>() {
+        Ok(x) if x.is_finite() && (0.0..=max).contains(&x) => Ok(x),
+        _ => Err(format!(
+            "`{s}`: expected pixels from 0 (every mesh as loaded) to {max}"
+        )),
+    }
 }
 
 /// Opens the GPU (software or real), naming it and how `antialias` smooths edges on it on

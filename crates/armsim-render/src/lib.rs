@@ -27,6 +27,7 @@ mod pipelines;
 mod recording;
 mod renderer;
 mod scene;
+mod simplify;
 pub mod smoothing;
 mod trail;
 pub mod video;
@@ -46,8 +47,8 @@ pub use movie::{
 pub use overlay::Caption;
 pub use recording::Recording;
 pub use renderer::{
-    parse_size, Antialias, EdgeSmoothing, RenderOptions, Renderer, Stage, GHOST_COLOR, MAX_SIZE,
-    MIN_SIZE,
+    parse_size, Antialias, EdgeSmoothing, RenderOptions, Renderer, Stage, DEFAULT_DETAIL_PX,
+    GHOST_COLOR, MAX_DETAIL_PX, MAX_SIZE, MIN_SIZE,
 };
 pub use scene::{srgb_to_linear, Bounds, Drawable, RobotScene, DEFAULT_COLOR};
 pub use trail::{draw_trail, TRAIL_COLOR};

@@ -4,7 +4,7 @@
 
 use wgpu::util::DeviceExt;
 
-use crate::geometry::Vertex;
+use crate::geometry::{TriMesh, Vertex};
 use crate::renderer::{DrawUniform, Globals, MeshRange, COLOR_FORMAT, DEPTH_FORMAT};
 use crate::scene::RobotScene;
 
@@ -379,12 +379,12 @@ fn depth_reset_pipeline(
 /// mesh's index range.
 pub(crate) fn upload_meshes(
     device: &wgpu::Device,
-    scene: &RobotScene,
+    scene_meshes: &[TriMesh],
 ) -> (wgpu::Buffer, wgpu::Buffer, Vec<MeshRange>) {
     let mut vertices: Vec<Vertex> = Vec::new();
     let mut indices: Vec<u32> = Vec::new();
     let mut meshes = Vec::new();
-    for m in &scene.meshes {
+    for m in scene_meshes {
         let base = vertices.len() as u32;
         meshes.push(MeshRange {
             first_index: indices.len() as u32,

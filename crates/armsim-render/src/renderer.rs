@@ -25,6 +25,10 @@ pub const GHOST_COLOR: [f32; 4] = [0.25, 0.8, 1.0, 0.4];
 pub const MAX_SIZE: u32 = 8192;
 /// Smallest side of a frame \[px\].
 pub const MIN_SIZE: u32 = 16;
+/// [`RenderOptions::detail_px`]'s default \[px\].
+pub const DEFAULT_DETAIL_PX: f64 = 0.5;
+/// The largest [`RenderOptions::detail_px`] accepted \[px\].
+pub const MAX_DETAIL_PX: f64 = 16.0;
 
 /// How frames look.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -48,6 +52,11 @@ pub struct RenderOptions {
     /// falls straight behind what casts it), so none are drawn under it, whatever `shadows` says.
     /// MuJoCo's look is `headlight` with no shadows, no grid and 4x MSAA. Default false.
     pub headlight: bool,
+    /// How far simplifying a mesh read from a file may move its surface, in pixels where the
+    /// scene (its stage's bounding sphere) comes nearest the camera; 0 draws every mesh as loaded.
+    /// A dense mesh then draws fewer triangles ([`crate::simplify`]); primitives draw as
+    /// tessellated. Default 0.5.
+    pub detail_px: f64,
 }
 
 impl Default for RenderOptions {
@@ -61,6 +70,7 @@ impl Default for RenderOptions {
             background: [0.86, 0.89, 0.93],
             shadow_map_size: 1024,
             headlight: false,
+            detail_px: DEFAULT_DETAIL_PX,
         }
     }
 }
@@ -71,8 +81,18 @@ impl RenderOptions {
         self.shadows && !self.headlight
     }
 
-    /// Checks the size; `field` names the option in the error (`--size`).
+    /// Checks the size and the detail; `field` names the size's option in the error (`--size`).
     pub fn validate(&self, field: &str) -> Result<(), RenderError> {
+        if !(self.detail_px.is_finite() && (0.0..=MAX_DETAIL_PX).contains(&self.detail_px)) {
+            return Err(RenderError::invalid(
+                "--detail",
+                format!(
+                    "{}: expected how far simplification may move a mesh, 0 (off) to \
+                     {MAX_DETAIL_PX} pixels",
+                    self.detail_px
+                ),
+            ));
+        }
         for (name, v) in [("width", self.width), ("height", self.height)] {
             if !(MIN_SIZE..=MAX_SIZE).contains(&v) {
                 return Err(RenderError::invalid(
@@ -346,6 +366,8 @@ pub struct Renderer {
     radii: Vec<f64>,
     /// Per drawable, its mesh's box in the mesh frame (`None`: empty).
     boxes: Vec<Option<MeshBox>>,
+    /// The meshes as loaded and the tolerance the drawn ones were simplified to.
+    detail: crate::simplify::Detail,
     /// The frame with nothing drawn, to restore a region from (partial redraws only).
     empty_texture: Option<wgpu::Texture>,
     /// Whether a frame like the last drawn one redraws only what changed.
@@ -418,7 +440,7 @@ impl Renderer {
         };
         let (shadow_view, shadow_group) = pipelines::shadow_map(device, &layouts, shadow_size);
         let p = pipelines::pipelines(device, &layouts, samples);
-        let (vertex_buffer, index_buffer, meshes) = pipelines::upload_meshes(device, scene);
+        let (vertex_buffer, index_buffer, meshes) = pipelines::upload_meshes(device, &scene.meshes);
 
         let size = wgpu::Extent3d {
             width: options.width,
@@ -482,6 +504,7 @@ impl Renderer {
             index_buffer,
             meshes,
             drawables: scene.drawables.iter().map(|d| (d.mesh, d.color)).collect(),
+            detail: crate::simplify::Detail::new(scene),
             color_view,
             smoothing_scratch: Default::default(),
             resolve_view: resolve_texture.create_view(&Default::default()),
@@ -678,6 +701,12 @@ impl Renderer {
         } else {
             None
         };
+        // Meshes simplified for this camera (a frame under another camera is drawn whole anyway).
+        let tolerance = crate::simplify::tolerance_for(&self.options, &self.stage, camera);
+        if let Some(meshes) = self.detail.refit(tolerance) {
+            let uploaded = pipelines::upload_meshes(&self.gpu.device, &meshes);
+            (self.vertex_buffer, self.index_buffer, self.meshes) = uploaded;
+        }
         let globals = self.globals(camera);
         if self.unmoved(camera, &globals, world_from_mesh, ghost) {
             self.in_flight.push_back(Pending::Repeat);
@@ -1241,6 +1270,14 @@ impl Renderer {
     /// keeps the rest of that frame (see [`crate::dirty`]); the frames are the same either way.
     pub fn set_partial_redraw(&mut self, on: bool) {
         self.partial_redraw = on;
+    }
+
+    /// Triangles the last frame drew (each drawable's mesh, simplified or as loaded).
+    pub fn triangles(&self) -> usize {
+        self.drawables
+            .iter()
+            .map(|(m, _)| self.meshes[*m].index_count as usize / 3)
+            .sum()
     }
 
     /// Pixels rasterised so far (a partial frame counts its region).

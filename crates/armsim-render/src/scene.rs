@@ -26,6 +26,9 @@ pub struct Drawable {
     pub color: [f32; 4],
 }
 
+/// Simplified meshes by (mesh, tolerance's bits), shared between a scene's renderers.
+pub(crate) type SimplifiedMeshes = std::sync::Arc<std::sync::Mutex<HashMap<(usize, u64), TriMesh>>>;
+
 /// A robot ready to draw: the immutable part (meshes, drawables) of the scene.
 pub struct RobotScene {
     /// Distinct meshes (primitives and mesh-file parts; a file used twice is stored once).
@@ -34,6 +37,10 @@ pub struct RobotScene {
     pub drawables: Vec<Drawable>,
     /// Per mesh, its box in its own frame (`None`: no vertices).
     mesh_bounds: Vec<Option<([f32; 3], [f32; 3])>>,
+    /// Per mesh, whether it was read from a file (else a tessellated primitive).
+    from_file: Vec<bool>,
+    /// Meshes simplified for drawing, shared by the scene's renderers ([`crate::simplify`]).
+    simplified: SimplifiedMeshes,
     multibody: Multibody,
     joint_names: Vec<String>,
     end_effector: usize,
@@ -162,8 +169,14 @@ impl RobotScene {
             }
         }
         let multibody = Multibody::new(model, Vector3::zeros());
+        let mut from_file = vec![false; meshes.len()];
+        for &m in file_meshes.values().flatten() {
+            from_file[m] = true;
+        }
         Ok(RobotScene {
             mesh_bounds: meshes.iter().map(TriMesh::bounds).collect(),
+            from_file,
+            simplified: Default::default(),
             meshes,
             drawables,
             multibody,
@@ -172,6 +185,16 @@ impl RobotScene {
                 .link_index(model.default_end_effector())
                 .unwrap_or(model.links.len().saturating_sub(1)),
         })
+    }
+
+    /// Whether mesh `m` was read from a file (else it is a tessellated primitive).
+    pub(crate) fn is_from_file(&self, m: usize) -> bool {
+        self.from_file.get(m).copied().unwrap_or(false)
+    }
+
+    /// The scene's cache of simplified meshes.
+    pub(crate) fn simplified(&self) -> SimplifiedMeshes {
+        self.simplified.clone()
     }
 
     /// The joints, in the order of a configuration vector.
