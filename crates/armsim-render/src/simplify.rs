@@ -54,7 +54,15 @@ fn evaluate(q: &Quadric, p: [f64; 3]) -> f64 {
             k += 1;
         }
     }
-    sum.max(0.0)
+    // Rounding can leave a hair below 0 (then +0, whose bits order as the heap needs); a
+    // position that is not finite never collapses.
+    if sum.is_nan() {
+        f64::INFINITY
+    } else if sum > 0.0 {
+        sum
+    } else {
+        0.0
+    }
 }
 
 fn add(a: &Quadric, b: &Quadric) -> Quadric {
@@ -557,6 +565,16 @@ mod tests {
         }
         let cube = crate::geometry::box_mesh([0.2, 0.2, 0.2]);
         assert!(decimate(&cube, 1.0) == cube);
+    }
+
+    /// A vertex that is not finite neither moves nor draws others onto it: the rest simplifies.
+    #[test]
+    fn a_vertex_that_is_not_finite_stays() {
+        let mut dense = sphere(0.1, 60);
+        dense.vertices[100].position = [f32::NAN, 0.0, 0.0];
+        let out = decimate(&dense, 1e-3);
+        assert!(out.indices.len() < dense.indices.len());
+        assert!(out.vertices.iter().any(|v| v.position[0].is_nan()));
     }
 }
 
