@@ -1426,9 +1426,10 @@ fn write_smooth_sphere_obj(path: &Path, r: f64, n: usize) {
 
 /// Simplification ([`RenderOptions::detail_px`]): a dense smooth sphere (40,000 triangles) read
 /// from a file, beside a primitive sphere (1,680), draws under a quarter of the triangles at the
-/// default 0.5 px and looks the same: the frames differ by under half a level on average (the
-/// surface moves less than half a pixel; measured 0.011) and their silhouettes agree (IoU above
-/// 0.99; measured 1.0). `detail_px` 0 draws the mesh as loaded, and
+/// default 0.5 px and looks the same: the frames differ by under half a level on average and
+/// their silhouettes agree (IoU above 0.99). Neither bound follows from the half-pixel tolerance
+/// (which bounds geometry, not shading); they are margins well above what it gives (measured:
+/// 0.011 levels, IoU 1.0). `detail_px` 0 draws the mesh as loaded, and
 /// the bundled UR5's primitives are never simplified: its frames are the same bytes either way.
 #[test]
 fn a_dense_mesh_draws_fewer_triangles_and_looks_the_same() {

@@ -105,18 +105,15 @@ fn sweep_pose(all: bool, home: &[f64], k: usize, q: &mut [f64]) {
     }
 }
 
-/// The fraction of the frame the robot covers at `poses`: drawn without anti-aliasing, shadows or
-/// grid over two backgrounds, a pixel is the robot's where both frames agree (the robot's shading
-/// does not depend on the background; without anti-aliasing no pixel is part robot).
-fn robot_fraction(
+/// The two renderers that measure the robot's share of a `size` frame: without anti-aliasing,
+/// shadows or grid, over a black and over a white background.
+fn fraction_renderers(
     gpu: &std::sync::Arc<armsim_render::Gpu>,
     scene: &RobotScene,
     stage: armsim_render::Stage,
     size: (u32, u32),
-    camera: &Camera,
-    poses: &[nalgebra::Matrix4<f64>],
-) -> Result<f64> {
-    let draw = |background: [f32; 3]| -> Result<Image> {
+) -> Result<[Renderer; 2]> {
+    let make = |background: [f32; 3]| -> Result<Renderer> {
         let options = RenderOptions {
             width: size.0,
             height: size.1,
@@ -127,17 +124,28 @@ fn robot_fraction(
             background,
             ..Default::default()
         };
-        let mut r = Renderer::new(gpu.clone(), scene, options, stage)?;
-        Ok(r.render(camera, poses)?)
+        Ok(Renderer::new(gpu.clone(), scene, options, stage)?)
     };
-    let (black, white) = (draw([0.0; 3])?, draw([1.0; 3])?);
+    Ok([make([0.0; 3])?, make([1.0; 3])?])
+}
+
+/// The fraction of the frame the robot covers at `poses`, drawn by [`fraction_renderers`]: a
+/// pixel is the robot's where both frames agree (the robot's shading does not depend on the
+/// background; without anti-aliasing no pixel is part robot).
+fn robot_fraction(
+    [black, white]: &mut [Renderer; 2],
+    camera: &Camera,
+    poses: &[nalgebra::Matrix4<f64>],
+) -> Result<f64> {
+    let (black, white): (Image, Image) =
+        (black.render(camera, poses)?, white.render(camera, poses)?);
     let robot = black
         .rgba
         .chunks_exact(4)
         .zip(white.rgba.chunks_exact(4))
         .filter(|(a, b)| a[..3] == b[..3])
         .count();
-    Ok(robot as f64 / (size.0 as f64 * size.1 as f64))
+    Ok(robot as f64 / (black.width as f64 * black.height as f64))
 }
 
 /// Times each look at each size on `model`: frames per second of render only (posed, drawn and
@@ -169,10 +177,11 @@ pub fn bench_render(
     for &(w, h) in sizes {
         let camera = view.resolve_box(stage.lo, stage.hi, w as f64 / h as f64);
         let mut fraction = 0.0;
+        let mut pair = fraction_renderers(&gpu, &scene, stage, (w, h))?;
         for k in [0, frames / 2, frames.saturating_sub(1)] {
             sweep_pose(sweep_all, &home, k, &mut q);
             scene.pose(&mut ws, &q, &mut poses);
-            fraction += robot_fraction(&gpu, &scene, stage, (w, h), &camera, &poses)? / 3.0;
+            fraction += robot_fraction(&mut pair, &camera, &poses)? / 3.0;
         }
         fractions.push(json!({"size": format!("{w}x{h}"), "robot_pixel_fraction": fraction}));
         for l in looks {

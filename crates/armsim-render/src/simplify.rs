@@ -578,8 +578,8 @@ mod tests {
     }
 }
 
-/// An upper bound on the factor by which a drawable's transform stretches a length: the largest
-/// singular value of its 3×3 part.
+/// The largest factor by which a drawable's transform stretches a length: the largest singular
+/// value of its 3×3 part (1 where that is not a positive number).
 fn stretch_of(m: &nalgebra::Matrix4<f64>) -> f64 {
     let s = m
         .fixed_view::<3, 3>(0, 0)
@@ -636,11 +636,18 @@ impl Detail {
         for d in &scene.drawables {
             stretch[d.mesh] = stretch[d.mesh].max(stretch_of(&d.link_from_mesh));
         }
+        let from_file: Vec<bool> = (0..scene.meshes.len())
+            .map(|m| scene.is_from_file(m))
+            .collect();
         Detail {
-            loaded: scene.meshes.clone(),
-            from_file: (0..scene.meshes.len())
-                .map(|m| scene.is_from_file(m))
-                .collect(),
+            // Only a scene with a mesh file needs its meshes again; one of primitives alone never
+            // changes them.
+            loaded: if from_file.contains(&true) {
+                scene.meshes.clone()
+            } else {
+                Vec::new()
+            },
+            from_file,
             stretch: stretch
                 .into_iter()
                 .map(|s| if s > 0.0 { s } else { 1.0 })
@@ -651,10 +658,10 @@ impl Detail {
     }
 
     /// The meshes to draw at world tolerance `tolerance`, or `None` when they are the ones drawn
-    /// now: each mesh read from a file simplified to `tolerance` over its drawables' largest
-    /// stretch, each primitive as tessellated.
+    /// now (always, for a scene of primitives alone): each mesh read from a file simplified to
+    /// `tolerance` over its drawables' largest stretch, each primitive as tessellated.
     pub(crate) fn refit(&mut self, tolerance: f64) -> Option<Vec<TriMesh>> {
-        if tolerance == self.tolerance {
+        if self.loaded.is_empty() || tolerance == self.tolerance {
             return None;
         }
         self.tolerance = tolerance;
