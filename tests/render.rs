@@ -1475,3 +1475,114 @@ fn a_dense_mesh_draws_fewer_triangles_and_looks_the_same() {
     let ((a, ta), (b, tb)) = (draw(&ur5, 0.0), draw(&ur5, 0.5));
     assert!(a.rgba == b.rgba && ta == tb, "primitives changed");
 }
+
+/// `tris` as an OBJ, each triangle its own three vertices (the loader welds nothing; the renderer's
+/// solid test welds by position).
+fn write_obj_triangles(path: &Path, tris: &[[[f32; 3]; 3]]) {
+    let mut s = String::new();
+    for t in tris {
+        for v in t {
+            s += &format!("v {} {} {}\n", v[0], v[1], v[2]);
+        }
+    }
+    for i in 0..tris.len() {
+        s += &format!("f {} {} {}\n", 3 * i + 1, 3 * i + 2, 3 * i + 3);
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Back faces are culled only where no eye can see them (crates/armsim-render/src/solid.rs):
+/// - a closed cube draws as the same cube opened by a hair (one corner of one triangle moved by
+///   1 µm, 1/2000 of a pixel here, so that it is no longer a solid and both its sides are drawn):
+///   no pixel differs by more than 2 levels, the bound of one pixel whose tie between a front
+///   and a back face breaks the other way under the smoothing pass;
+/// - a box open at the top, seen from above, shows its inside (the floor of the box, a back
+///   face from above), not the sky behind it;
+/// - the eye inside a closed box sees its walls (all back faces from there), not the sky.
+#[test]
+fn culling_back_faces_hides_nothing_that_can_be_seen() {
+    let dir = tempfile::tempdir().unwrap();
+    let cube = cube_triangles();
+    write_obj_triangles(&dir.path().join("closed.obj"), &cube);
+    let mut hair = cube.clone();
+    hair[0][0][0] += 1e-6;
+    write_obj_triangles(&dir.path().join("hair.obj"), &hair);
+    // cube_triangles' 5th quad is the +z face (triangles 8 and 9).
+    let open: Vec<_> = cube
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !(8..10).contains(i))
+        .map(|(_, t)| *t)
+        .collect();
+    write_obj_triangles(&dir.path().join("open.obj"), &open);
+    let gpu = gpu();
+    let render = |mesh: &str, scale: f64, camera: &CameraSpec, grid: bool| {
+        let path = dir.path().join(format!("{mesh}-{scale}.urdf"));
+        std::fs::write(
+            &path,
+            format!(
+                r#"<robot name="c"><link name="base"><visual><origin xyz="0 0 0.1"/><geometry><mesh filename="{mesh}.obj" scale="{scale} {scale} {scale}"/></geometry></visual></link></robot>"#
+            ),
+        )
+        .unwrap();
+        let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+        let options = RenderOptions {
+            grid,
+            antialias: armsim_render::Antialias::Smooth,
+            ..small(true, grid)
+        };
+        snapshot(gpu.clone(), &model, &[], camera, options).unwrap()
+    };
+    let oblique = CameraSpec {
+        eye: Some([0.5, -0.4, 0.45]),
+        target: Some([0.0, 0.0, 0.1]),
+        ..Default::default()
+    };
+    let (closed, hair) = (
+        render("closed", 1.0, &oblique, true),
+        render("hair", 1.0, &oblique, true),
+    );
+    let worst = closed
+        .rgba
+        .iter()
+        .zip(&hair.rgba)
+        .map(|(a, b)| a.abs_diff(*b))
+        .max()
+        .unwrap();
+    let differing = closed
+        .rgba
+        .chunks(4)
+        .zip(hair.rgba.chunks(4))
+        .filter(|(a, b)| a != b)
+        .count();
+    eprintln!("closed against opened by a hair: {differing} pixels differ, by at most {worst}");
+    assert!(worst <= 2, "{differing} pixels differ, by up to {worst}");
+
+    let above = CameraSpec {
+        eye: Some([0.0, 0.0, 1.5]),
+        target: Some([0.0, 0.0, 0.1]),
+        ..Default::default()
+    };
+    let apart = |a: [u8; 4], b: [u8; 4]| (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap();
+    let top = render("open", 1.0, &above, false);
+    let sky = top.pixel(0, 0);
+    let (w, h) = (top.width, top.height);
+    let inside = top.pixel(w / 2, h / 2);
+    eprintln!("open box from above: centre {inside:?}, sky {sky:?}");
+    assert!(apart(inside, sky) > 10, "{inside:?} is the sky {sky:?}");
+
+    // A 2 m box around the eye.
+    let within = CameraSpec {
+        eye: Some([0.2, -0.1, 0.15]),
+        target: Some([-0.3, 0.2, 0.1]),
+        ..Default::default()
+    };
+    let walls = render("closed", 10.0, &within, false);
+    for (x, y) in [(w / 2, h / 2), (2, 2), (w - 3, h - 3)] {
+        let p = walls.pixel(x, y);
+        assert!(
+            apart(p, sky) > 10,
+            "({x}, {y}) inside the box: {p:?} is the sky"
+        );
+    }
+}

@@ -29,6 +29,7 @@ mod renderer;
 mod scene;
 mod simplify;
 pub mod smoothing;
+mod solid;
 mod trail;
 pub mod video;
 

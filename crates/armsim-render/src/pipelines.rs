@@ -186,10 +186,14 @@ pub(crate) fn color_target() -> [Option<wgpu::ColorTargetState>; 1] {
 /// The robot, grid, shadow and ghost pipelines.
 pub(crate) struct Pipelines {
     pub main: wgpu::RenderPipeline,
+    /// The robot's solids ([`crate::solid`]): the main pipeline with back faces culled.
+    pub main_solid: wgpu::RenderPipeline,
     /// The reference arm: blended by its alpha over what is drawn, depth tested but not written.
     pub ghost: wgpu::RenderPipeline,
     pub grid: wgpu::RenderPipeline,
     pub shadow: wgpu::RenderPipeline,
+    /// The shadow pipeline with back faces (seen from the light) culled, for solids.
+    pub shadow_solid: wgpu::RenderPipeline,
     /// Resets the shadow map's depth to 1 under a scissor ([`crate::dirty`]).
     pub depth_reset: wgpu::RenderPipeline,
 }
@@ -209,11 +213,6 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
             Some(&layouts.draw),
             Some(&layouts.shadow),
         ],
-        immediate_size: 0,
-    });
-    let shadow_pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("shadow"),
-        bind_group_layouts: &[Some(&layouts.globals), Some(&layouts.draw)],
         immediate_size: 0,
     });
     let vertex_layout = wgpu::VertexBufferLayout {
@@ -236,7 +235,7 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
     let target = color_target();
     // The robot and the ground grid: the same lit layout, multisampling and colour target; they differ
     // in their entry points, vertex buffers (the grid draws none) and depth test.
-    let lit = |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], compare| {
+    let lit = |label, vs, fs, buffers: &[Option<wgpu::VertexBufferLayout>], compare, cull_mode| {
         device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
             label: Some(label),
             layout: Some(&lit_layout),
@@ -246,7 +245,10 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
                 compilation_options: Default::default(),
                 buffers,
             },
-            primitive: wgpu::PrimitiveState::default(),
+            primitive: wgpu::PrimitiveState {
+                cull_mode,
+                ..Default::default()
+            },
             depth_stencil: Some(depth_state(compare)),
             multisample: ms,
             fragment: Some(wgpu::FragmentState {
@@ -293,51 +295,87 @@ pub(crate) fn pipelines(device: &wgpu::Device, layouts: &Layouts, samples: u32) 
         multiview_mask: None,
         cache: None,
     });
-    let main_pipeline = lit(
-        "robot",
-        "vs_main",
-        "fs_main",
-        &[Some(vertex_layout.clone())],
-        wgpu::CompareFunction::Less,
-    );
+    let robot = |cull_mode| {
+        lit(
+            "robot",
+            "vs_main",
+            "fs_main",
+            &[Some(vertex_layout.clone())],
+            wgpu::CompareFunction::Less,
+            cull_mode,
+        )
+    };
+    let main_pipeline = robot(None);
+    let main_solid = robot(Some(wgpu::Face::Back));
     let grid_pipeline = lit(
         "grid",
         "vs_grid",
         "fs_grid",
         &[],
         wgpu::CompareFunction::LessEqual,
+        None,
     );
-    let shadow_pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+    let depth_reset = depth_reset_pipeline(device, &shader);
+    Pipelines {
+        main: main_pipeline,
+        main_solid,
+        ghost: ghost_pipeline,
+        grid: grid_pipeline,
+        shadow: shadow_pipeline(device, layouts, &shader, &vertex_layout, None),
+        shadow_solid: shadow_pipeline(
+            device,
+            layouts,
+            &shader,
+            &vertex_layout,
+            Some(wgpu::Face::Back),
+        ),
+        depth_reset,
+    }
+}
+
+/// The shadow pass's pipeline: depth only, from the light, biased against acne; back faces culled
+/// with `cull_mode` `Some(Back)` (for solids, [`crate::solid`]).
+fn shadow_pipeline(
+    device: &wgpu::Device,
+    layouts: &Layouts,
+    shader: &wgpu::ShaderModule,
+    vertex_layout: &wgpu::VertexBufferLayout<'_>,
+    cull_mode: Option<wgpu::Face>,
+) -> wgpu::RenderPipeline {
+    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
         label: Some("shadow"),
-        layout: Some(&shadow_pipeline_layout),
+        bind_group_layouts: &[Some(&layouts.globals), Some(&layouts.draw)],
+        immediate_size: 0,
+    });
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("shadow"),
+        layout: Some(&layout),
         vertex: wgpu::VertexState {
-            module: &shader,
+            module: shader,
             entry_point: Some("vs_shadow"),
             compilation_options: Default::default(),
-            buffers: &[Some(vertex_layout)],
+            buffers: &[Some(vertex_layout.clone())],
         },
-        primitive: wgpu::PrimitiveState::default(),
+        primitive: wgpu::PrimitiveState {
+            cull_mode,
+            ..Default::default()
+        },
         depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(true),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: wgpu::StencilState::default(),
             bias: wgpu::DepthBiasState {
                 constant: 2,
                 slope_scale: 2.0,
                 clamp: 0.0,
             },
-            ..depth_state(wgpu::CompareFunction::LessEqual)
         }),
         multisample: wgpu::MultisampleState::default(),
         fragment: None,
         multiview_mask: None,
         cache: None,
-    });
-    let depth_reset = depth_reset_pipeline(device, &shader);
-    Pipelines {
-        main: main_pipeline,
-        ghost: ghost_pipeline,
-        grid: grid_pipeline,
-        shadow: shadow_pipeline,
-        depth_reset,
-    }
+    })
 }
 
 /// The pipeline that resets the shadow map's depth to 1 under a scissor: a full-screen triangle at
@@ -389,6 +427,7 @@ pub(crate) fn upload_meshes(
         meshes.push(MeshRange {
             first_index: indices.len() as u32,
             index_count: m.indices.len() as u32,
+            solid: crate::solid::bounds_solid(m),
         });
         vertices.extend_from_slice(&m.vertices);
         indices.extend(m.indices.iter().map(|i| i + base));

@@ -243,6 +243,9 @@ fn to_f32(m: &Matrix4<f64>) -> [[f32; 4]; 4] {
 pub(crate) struct MeshRange {
     pub(crate) first_index: u32,
     pub(crate) index_count: u32,
+    /// Whether the mesh bounds solids seen from outside ([`crate::solid`]): its back faces may be
+    /// culled.
+    pub(crate) solid: bool,
 }
 
 struct Readback {
@@ -252,6 +255,13 @@ struct Readback {
     region: Option<Rect>,
     /// Bytes per row in `buffer`.
     row_bytes: u32,
+}
+
+/// Per drawable, whether its back faces are culled ([`Renderer::cull_flags`]).
+#[derive(Debug, Default)]
+struct Culled {
+    scene: Vec<bool>,
+    shadow: Vec<bool>,
 }
 
 /// A frame in flight: drawn by the GPU, or the last drawn frame again.
@@ -338,9 +348,13 @@ pub struct Renderer {
     smoothing: EdgeSmoothing,
     stage: Stage,
     main_pipeline: wgpu::RenderPipeline,
+    /// The main pipeline with back faces culled, for the solids the camera is outside of.
+    main_solid_pipeline: wgpu::RenderPipeline,
     ghost_pipeline: wgpu::RenderPipeline,
     grid_pipeline: wgpu::RenderPipeline,
     shadow_pipeline: wgpu::RenderPipeline,
+    /// The shadow pipeline with back faces culled, for solids.
+    shadow_solid_pipeline: wgpu::RenderPipeline,
     depth_reset_pipeline: wgpu::RenderPipeline,
     globals_buffer: wgpu::Buffer,
     globals_group: wgpu::BindGroup,
@@ -355,6 +369,9 @@ pub struct Renderer {
     index_buffer: wgpu::Buffer,
     meshes: Vec<MeshRange>,
     drawables: Vec<(usize, [f32; 4])>,
+    /// Per drawable, whether the frame being encoded culls its back faces: in the scene pass (a
+    /// solid, not mirrored, the eye outside it) and in the shadow pass (a solid, not mirrored).
+    culled: Culled,
     color_view: wgpu::TextureView,
     resolve_texture: wgpu::Texture,
     resolve_view: wgpu::TextureView,
@@ -488,9 +505,11 @@ impl Renderer {
             smoothing,
             stage,
             main_pipeline: p.main,
+            main_solid_pipeline: p.main_solid,
             ghost_pipeline: p.ghost,
             grid_pipeline: p.grid,
             shadow_pipeline: p.shadow,
+            shadow_solid_pipeline: p.shadow_solid,
             depth_reset_pipeline: p.depth_reset,
             globals_buffer: u.globals_buffer,
             globals_group: u.globals_group,
@@ -504,6 +523,7 @@ impl Renderer {
             index_buffer,
             meshes,
             drawables: scene.drawables.iter().map(|d| (d.mesh, d.color)).collect(),
+            culled: Culled::default(),
             detail: crate::simplify::Detail::new(scene),
             color_view,
             smoothing_scratch: Default::default(),
@@ -574,13 +594,41 @@ impl Renderer {
     fn view_projection(&self, camera: &Camera) -> Matrix4<f64> {
         let o = &self.options;
         let aspect = o.width as f64 / o.height as f64;
+        let (near, far) = self.near_far(camera);
+        camera.projection(aspect, near, far) * camera.view()
+    }
+
+    /// The distances of the near and far planes from `camera`'s eye \[m\] (the stage fixes them).
+    fn near_far(&self, camera: &Camera) -> (f64, f64) {
         let s = &self.stage;
         let centre = Vector3::from(s.centre);
         let dist = (camera.eye.coords - centre).norm();
         let near = (dist - 3.0 * s.radius).max(dist * 0.01).max(1e-3);
         let grid_extent = (3.0 * s.radius).max(1.0);
         let far = dist + 2.0 * grid_extent + 2.0 * s.radius;
-        camera.projection(aspect, near, far) * camera.view()
+        (near, far)
+    }
+
+    /// Which drawables the frame of `camera` at `world_from_mesh` draws with their back faces
+    /// culled. A solid ([`crate::solid`]) whose pose keeps its winding (a positive determinant:
+    /// not mirrored) is culled in the shadow pass, whose light is far outside the stage, and in
+    /// the scene pass unless the eye is within its bounding sphere widened by the near plane's
+    /// distance, where the camera may be inside it or the near plane cut it open.
+    fn cull_flags(&mut self, camera: &Camera, world_from_mesh: &[Matrix4<f64>]) {
+        let near = self.near_far(camera).0;
+        let c = &mut self.culled;
+        c.scene.clear();
+        c.shadow.clear();
+        for (((mesh, _), m), radius) in self.drawables.iter().zip(world_from_mesh).zip(&self.radii)
+        {
+            let m3 = m.fixed_view::<3, 3>(0, 0);
+            let solid = self.meshes.get(*mesh).is_some_and(|r| r.solid) && m3.determinant() > 0.0;
+            let stretch = (0..3).map(|k| m3.column(k).norm()).fold(0.0, f64::max);
+            let centre = m.fixed_view::<3, 1>(0, 3);
+            let outside = (camera.eye.coords - centre).norm() > radius * stretch + near;
+            c.shadow.push(solid);
+            c.scene.push(solid && outside);
+        }
     }
 
     /// Where the world point `p` lands in the frame \[px, from the top-left\]; `None` behind the
@@ -737,6 +785,7 @@ impl Renderer {
         queue.write_buffer(&self.globals_buffer, 0, bytemuck::bytes_of(&globals));
         let n = self.drawables.len();
         self.write_draw_uniforms(world_from_mesh, ghost);
+        self.cull_flags(camera, world_from_mesh);
 
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("frame"),
@@ -831,11 +880,11 @@ impl Renderer {
             pass.draw(0..3, 0..1);
         }
         if self.options.casts_shadows() {
-            pass.set_pipeline(&self.shadow_pipeline);
             pass.set_bind_group(0, &self.globals_group, &[]);
             pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
             pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-            self.draw_all(&mut pass);
+            let pipelines = [&self.shadow_pipeline, &self.shadow_solid_pipeline];
+            self.draw_range(&mut pass, 0, Some((pipelines, &self.culled.shadow)));
         }
     }
 
@@ -915,10 +964,10 @@ impl Renderer {
         }
         pass.set_bind_group(0, &self.globals_group, &[]);
         pass.set_bind_group(2, &self.shadow_group, &[]);
-        pass.set_pipeline(&self.main_pipeline);
         pass.set_vertex_buffer(0, self.vertex_buffer.slice(..));
         pass.set_index_buffer(self.index_buffer.slice(..), wgpu::IndexFormat::Uint32);
-        self.draw_all(&mut pass);
+        let pipelines = [&self.main_pipeline, &self.main_solid_pipeline];
+        self.draw_range(&mut pass, 0, Some((pipelines, &self.culled.scene)));
         if self.options.grid {
             pass.set_pipeline(&self.grid_pipeline);
             pass.set_bind_group(1, &self.draw_group, &[0]);
@@ -926,7 +975,7 @@ impl Renderer {
         }
         if ghost {
             pass.set_pipeline(&self.ghost_pipeline);
-            self.draw_range(&mut pass, n);
+            self.draw_range(&mut pass, n, None);
         }
     }
 
@@ -976,13 +1025,24 @@ impl Renderer {
         (buffer, row_bytes)
     }
 
-    fn draw_all(&self, pass: &mut wgpu::RenderPass<'_>) {
-        self.draw_range(pass, 0);
-    }
-
     /// Every drawable, its uniforms `base` slots on (0: the arm; the drawable count: the ghost).
-    fn draw_range(&self, pass: &mut wgpu::RenderPass<'_>, base: usize) {
+    /// With `pipelines` ([both sides, back faces culled], and per drawable whether to cull), each
+    /// drawable is drawn by its own (set where it changes); without, by the pipeline set.
+    fn draw_range(
+        &self,
+        pass: &mut wgpu::RenderPass<'_>,
+        base: usize,
+        pipelines: Option<([&wgpu::RenderPipeline; 2], &[bool])>,
+    ) {
+        let mut set = None;
         for (i, (mesh, _)) in self.drawables.iter().enumerate() {
+            if let Some((pair, culled)) = pipelines {
+                let cull = culled.get(i).copied().unwrap_or(false);
+                if set != Some(cull) {
+                    pass.set_pipeline(pair[cull as usize]);
+                    set = Some(cull);
+                }
+            }
             let r = &self.meshes[*mesh];
             let slot = (base + i) as u64 * self.draw_stride;
             pass.set_bind_group(1, &self.draw_group, &[slot as u32]);
