@@ -1495,7 +1495,8 @@ fn write_obj_triangles(path: &Path, tris: &[[[f32; 3]; 3]]) {
 /// - a closed cube draws as the same cube opened by a hair (one corner of one triangle moved by
 ///   1 µm, 1/2000 of a pixel here, so that it is no longer a solid and both its sides are drawn):
 ///   no pixel differs by more than 2 levels, the bound of one pixel whose tie between a front
-///   and a back face breaks the other way under the smoothing pass;
+///   and a back face breaks the other way under the smoothing pass; and so does the cube mirrored
+///   (scale −1 along x: the same cube, wound the other way), which is drawn with both sides;
 /// - a box open at the top, seen from above, shows its inside (the floor of the box, a back
 ///   face from above), not the sky behind it;
 /// - the eye inside a closed box sees its walls (all back faces from there), not the sky.
@@ -1516,12 +1517,12 @@ fn culling_back_faces_hides_nothing_that_can_be_seen() {
         .collect();
     write_obj_triangles(&dir.path().join("open.obj"), &open);
     let gpu = gpu();
-    let render = |mesh: &str, scale: f64, camera: &CameraSpec, grid: bool| {
-        let path = dir.path().join(format!("{mesh}-{scale}.urdf"));
+    let render = |mesh: &str, scale: &str, camera: &CameraSpec, grid: bool| {
+        let path = dir.path().join(format!("{mesh}.urdf"));
         std::fs::write(
             &path,
             format!(
-                r#"<robot name="c"><link name="base"><visual><origin xyz="0 0 0.1"/><geometry><mesh filename="{mesh}.obj" scale="{scale} {scale} {scale}"/></geometry></visual></link></robot>"#
+                r#"<robot name="c"><link name="base"><visual><origin xyz="0 0 0.1"/><geometry><mesh filename="{mesh}.obj" scale="{scale}"/></geometry></visual></link></robot>"#
             ),
         )
         .unwrap();
@@ -1538,25 +1539,32 @@ fn culling_back_faces_hides_nothing_that_can_be_seen() {
         target: Some([0.0, 0.0, 0.1]),
         ..Default::default()
     };
-    let (closed, hair) = (
-        render("closed", 1.0, &oblique, true),
-        render("hair", 1.0, &oblique, true),
-    );
-    let worst = closed
-        .rgba
-        .iter()
-        .zip(&hair.rgba)
-        .map(|(a, b)| a.abs_diff(*b))
-        .max()
-        .unwrap();
-    let differing = closed
-        .rgba
-        .chunks(4)
-        .zip(hair.rgba.chunks(4))
-        .filter(|(a, b)| a != b)
-        .count();
+    let apart_images = |a: &Image, b: &Image| {
+        let worst = a
+            .rgba
+            .iter()
+            .zip(&b.rgba)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max();
+        let differing = a.rgba.chunks(4).zip(b.rgba.chunks(4));
+        (
+            differing.filter(|(x, y)| x != y).count(),
+            worst.unwrap_or(0),
+        )
+    };
+    let closed = render("closed", "1 1 1", &oblique, true);
+    let (differing, worst) = apart_images(&closed, &render("hair", "1 1 1", &oblique, true));
     eprintln!("closed against opened by a hair: {differing} pixels differ, by at most {worst}");
     assert!(worst <= 2, "{differing} pixels differ, by up to {worst}");
+    // Mirrored (its winding reversed by the transform), the centred cube is the same cube: drawn
+    // with both sides, as a mirrored solid is, it looks the same; culling its (now clockwise) front
+    // faces would show its inside.
+    let (differing, worst) = apart_images(&closed, &render("closed", "-1 1 1", &oblique, true));
+    eprintln!("mirrored: {differing} pixels differ, by at most {worst}");
+    assert!(
+        worst <= 2,
+        "mirrored: {differing} pixels differ, by up to {worst}"
+    );
 
     let above = CameraSpec {
         eye: Some([0.0, 0.0, 1.5]),
@@ -1564,7 +1572,7 @@ fn culling_back_faces_hides_nothing_that_can_be_seen() {
         ..Default::default()
     };
     let apart = |a: [u8; 4], b: [u8; 4]| (0..3).map(|k| a[k].abs_diff(b[k])).max().unwrap();
-    let top = render("open", 1.0, &above, false);
+    let top = render("open", "1 1 1", &above, false);
     let sky = top.pixel(0, 0);
     let (w, h) = (top.width, top.height);
     let inside = top.pixel(w / 2, h / 2);
@@ -1577,7 +1585,7 @@ fn culling_back_faces_hides_nothing_that_can_be_seen() {
         target: Some([-0.3, 0.2, 0.1]),
         ..Default::default()
     };
-    let walls = render("closed", 10.0, &within, false);
+    let walls = render("closed", "10 10 10", &within, false);
     for (x, y) in [(w / 2, h / 2), (2, 2), (w - 3, h - 3)] {
         let p = walls.pixel(x, y);
         assert!(

@@ -275,7 +275,7 @@ pub fn render_cmd(a: RenderBenchArgs) -> Result<()> {
     let urdf = a.urdf.unwrap_or_else(crate::robot_args::default_urdf);
     let sizes = parse_sizes(&a.sizes).map_err(|e| anyhow::anyhow!("--sizes: {e}"))?;
     let view = a.view.spec()?;
-    let model = crate::robot_args::load(&urdf, &a.package_path, !a.json)?;
+    let model = crate::robot_args::load_drawn(&urdf, &a.package_path, !a.json)?;
     let looks: Vec<BenchLook> = match &a.looks {
         None => LOOKS.to_vec(),
         Some(list) => list

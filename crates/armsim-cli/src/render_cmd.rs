@@ -197,7 +197,7 @@ pub fn snapshot(
     let size = parse_size(size)?;
     let spec = camera.spec()?;
     refuse_existing(out, force)?;
-    let model = crate::robot_args::load(urdf, package_path, true)?;
+    let model = crate::robot_args::load_drawn(urdf, package_path, true)?;
     let q = configuration(&model, q)?;
     let gpu = open_gpu(false, camera.aa)?;
     let img = armsim_render::snapshot(gpu, &model, &q, &spec, camera.options(size))

@@ -54,10 +54,29 @@ pub const DEFAULT_GRAVITY_ARG: &str = "0,0,-9.81";
 /// Loads a robot folder (its URDF, package paths and locked joints) or a URDF, with the package
 /// paths; prints warnings to stderr when `warn`.
 pub fn load(robot: &Path, package_paths: &[(String, PathBuf)], warn: bool) -> Result<RobotModel> {
+    load_with(robot, package_paths, warn, false)
+}
+
+/// As [`load`], for a model that is only drawn (`armsim snapshot`, `armsim bench render`): a
+/// moving link without mass in its subtree is a warning ([`armsim_model::LoadOptions::drawn_only`]).
+pub fn load_drawn(
+    robot: &Path,
+    package_paths: &[(String, PathBuf)],
+    warn: bool,
+) -> Result<RobotModel> {
+    load_with(robot, package_paths, warn, true)
+}
+
+fn load_with(
+    robot: &Path,
+    package_paths: &[(String, PathBuf)],
+    warn: bool,
+    drawn_only: bool,
+) -> Result<RobotModel> {
     let source = resolve_robot(robot, None, package_paths, &[], false)?;
     let locked = source.locked(&Default::default())?;
     let model = source
-        .load_model(locked)
+        .load_model_with(locked, drawn_only)
         .with_context(|| format!("loading {}", source.urdf.display()))?;
     if warn {
         for w in &model.warnings {

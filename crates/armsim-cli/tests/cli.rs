@@ -410,6 +410,31 @@ fn snapshot_writes_a_png_and_keeps_it_without_force() {
     assert!(go(true).status.success());
 }
 
+/// A robot with a massless moving leaf (a gripper's finger without `<inertial>`) is drawn, with a
+/// warning naming the link, where `armsim inspect` (a model for dynamics) refuses it.
+#[test]
+fn snapshot_draws_a_robot_that_could_not_be_simulated_and_says_so() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = repo("crates/armsim-model/tests/broken/massless_moving_link.urdf");
+    let png = dir.path().join("r.png");
+    let out = armsim()
+        .args(["snapshot", "--size", "64x48", "--out"])
+        .arg(&png)
+        .arg(&urdf)
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    assert!(
+        stderr.contains("<link name=\"arm\">") && stderr.contains("could not be simulated"),
+        "{stderr}"
+    );
+    assert!(png.is_file());
+    let out = armsim().args(["inspect"]).arg(&urdf).output().unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("have mass"));
+}
+
 #[test]
 fn render_refuses_bad_options_and_renders_a_recorded_run() {
     let dir = tempfile::tempdir().unwrap();

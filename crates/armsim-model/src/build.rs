@@ -24,6 +24,10 @@ pub struct LoadOptions {
     /// Moving joints held fixed at a position \[rad or m\] and merged like fixed joints (a gripper's
     /// fingers): they are no degree of freedom. Each must name a moving joint, within its limits.
     pub locked: BTreeMap<String, f64>,
+    /// The model is only drawn (`armsim snapshot`), never simulated: a moving link that neither has
+    /// mass nor carries any (a gripper's finger without `<inertial>`) is a warning, where a model
+    /// for dynamics refuses it. Default false.
+    pub drawn_only: bool,
 }
 
 fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -138,7 +142,7 @@ pub fn parse_urdf(
         ..
     } = walk;
     let (joints, mimic_joints) = split_dofs(joints, &mut bodies, &couplings);
-    check_masses(&ctx, &bodies, &mut warnings)?;
+    check_masses(&ctx, &bodies, options.drawn_only, &mut warnings)?;
     let links: Vec<Link> = links
         .into_iter()
         .map(|l| l.expect("every link visited"))
@@ -702,10 +706,12 @@ fn split_dofs(
 
 /// A body is created when its parent link is visited, after that link's own body: a parent body
 /// always precedes its children. A massless moving body is fine when its subtree has mass (a
-/// virtual link between two joints); a massless leaf would make the dynamics singular.
+/// virtual link between two joints); a massless leaf would make the dynamics singular, and is
+/// refused unless the model is only drawn (`drawn_only`: a warning).
 fn check_masses(
     ctx: &Context,
     bodies: &[Body],
+    drawn_only: bool,
     warnings: &mut Vec<ModelWarning>,
 ) -> Result<(), ModelError> {
     let mut subtree_mass: Vec<f64> = bodies.iter().map(|b| b.mass.mass).collect();
@@ -720,6 +726,17 @@ fn check_masses(
         }
         let location = ctx.at(ctx.link_line(&body.name));
         let element = format!("<link name=\"{}\">", body.name);
+        if subtree_mass[b] <= 0.0 && drawn_only {
+            warnings.push(ModelWarning {
+                location,
+                element,
+                message: format!(
+                    "moves with joint `{}` but neither it nor the links it carries have mass: drawn, but it could not be simulated",
+                    body.joint.name
+                ),
+            });
+            continue;
+        }
         if subtree_mass[b] <= 0.0 {
             return Err(ModelError {
                 location,

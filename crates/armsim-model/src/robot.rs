@@ -174,11 +174,22 @@ impl RobotSource {
 
     /// Loads the URDF with its package paths and `locked` joints.
     pub fn load_model(&self, locked: BTreeMap<String, f64>) -> Result<RobotModel, RobotError> {
+        self.load_model_with(locked, false)
+    }
+
+    /// As [`RobotSource::load_model`]; with `drawn_only`, a model that is only drawn (see
+    /// [`LoadOptions::drawn_only`]).
+    pub fn load_model_with(
+        &self,
+        locked: BTreeMap<String, f64>,
+        drawn_only: bool,
+    ) -> Result<RobotModel, RobotError> {
         Ok(load_urdf(
             &self.urdf,
             &LoadOptions {
                 package_paths: self.package_paths.clone(),
                 locked,
+                drawn_only,
             },
         )?)
     }

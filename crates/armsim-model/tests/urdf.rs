@@ -450,3 +450,25 @@ fn published_urdf_corpus_loads() {
         );
     }
 }
+
+/// A moving link with no mass in its subtree is refused for dynamics (above) but only warned
+/// about for a model that is only drawn (`LoadOptions::drawn_only`, `armsim snapshot`): a published
+/// gripper's fingers often have no `<inertial>`.
+#[test]
+fn a_massless_moving_leaf_is_drawn_with_a_warning() {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("tests/broken/massless_moving_link.urdf");
+    assert!(load_urdf(&path, &LoadOptions::default()).is_err());
+    let options = LoadOptions {
+        drawn_only: true,
+        ..Default::default()
+    };
+    let model = load_urdf(&path, &options).unwrap();
+    assert_eq!(model.dof(), 1);
+    let w = model
+        .warnings
+        .iter()
+        .find(|w| w.message.contains("could not be simulated"))
+        .expect("a warning");
+    assert!(w.to_string().contains("<link name=\"arm\">"), "{w}");
+}
