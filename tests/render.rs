@@ -41,7 +41,10 @@ fn small(shadows: bool, grid: bool) -> RenderOptions {
 /// frame toward the 4× MSAA frame where they differ: over the pixels where one sample and 4×
 /// MSAA differ by more than 24 levels (summed over RGB), the mean distance to the MSAA frame falls
 /// to at most ¾ of the one-sample frame's (measured: 84 → 44 levels at 640×480, so about half),
-/// and it changes no pixel of the flat sky. Where the adapter has no MSAA (GL), nothing to compare.
+/// and it changes no pixel of the flat sky. Like MSAA it leaves the ground's own contrast (grid
+/// lines, shadow edges) alone: of the pixels where one sample already equals 4× MSAA, it changes
+/// under 2.5% (measured 1.3% at this pose; 5.3% when it smoothed the ground too). Where the
+/// adapter has no MSAA (GL), nothing to compare.
 #[test]
 fn the_smoothing_pass_moves_edges_toward_4x_msaa() {
     use armsim_render::{Antialias, EdgeSmoothing, Renderer};
@@ -94,6 +97,18 @@ fn the_smoothing_pass_moves_edges_toward_4x_msaa() {
     assert!(edges.len() > 200, "{} edge pixels", edges.len());
     assert!(after <= 0.75 * before, "{after:.1} vs {before:.1}");
     assert_eq!(smooth.pixel(2, 2), off.pixel(2, 2));
+    let agreeing: Vec<usize> = (0..n).filter(|&i| dist(&off, &reference, i) == 0).collect();
+    let moved = agreeing
+        .iter()
+        .filter(|&&i| dist(&smooth, &off, i) > 0)
+        .count();
+    let share = moved as f64 / agreeing.len() as f64;
+    eprintln!(
+        "{moved} of the {} pixels where one sample equals 4x MSAA changed by smoothing",
+        agreeing.len()
+    );
+    assert!(share < 0.025, "{:.1}% changed", 100.0 * share);
+    assert!(smooth.rgba.chunks(4).all(|p| p[3] == 255), "not opaque");
 }
 
 /// Golden images: rendered by this renderer on Mesa's lavapipe (Vulkan, 4× MSAA) and committed;

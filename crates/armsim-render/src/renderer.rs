@@ -694,7 +694,7 @@ impl Renderer {
                 lin(o.background[0]),
                 lin(o.background[1]),
                 lin(o.background[2]),
-                1.0,
+                self.ground_alpha() as f32,
             ],
             params: [
                 0.28,
@@ -1321,7 +1321,19 @@ impl Renderer {
             r: lin(b[0]),
             g: lin(b[1]),
             b: lin(b[2]),
-            a: 1.0,
+            a: self.ground_alpha(),
+        }
+    }
+
+    /// The alpha the ground and the background are drawn with: 0 under the CPU smoothing pass,
+    /// where alpha marks the pixels geometry covers (the robot and the ghost) and the pass smooths
+    /// only near them, as MSAA smooths only geometry edges ([`crate::smoothing`]; it sets alpha to
+    /// opaque again); else 1.
+    fn ground_alpha(&self) -> f64 {
+        if self.smoothing == EdgeSmoothing::Pass {
+            0.0
+        } else {
+            1.0
         }
     }
 

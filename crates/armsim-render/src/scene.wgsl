@@ -9,7 +9,8 @@ struct Globals {
     light_dir: vec4<f32>,
     // Camera position (xyz), w unused.
     camera_pos: vec4<f32>,
-    // Background colour (rgb), w unused.
+    // Background colour (rgb); w: the alpha of the ground and the background, 0 where the CPU
+    // smoothing pass runs (alpha marks the pixels that geometry covers, crate::smoothing), else 1.
     background: vec4<f32>,
     // x: ambient fraction, y: shadows on (1) or off (0), z: grid half extent [m],
     // w: shadow-map texel size in NDC units (PCF offsets).
@@ -165,5 +166,5 @@ fn fs_grid(in: GridOut) -> @location(0) vec4<f32> {
     let diffuse = max(globals.light_dir.z, 0.0);
     rgb = rgb * (ambient + (1.0 - ambient) * diffuse * (0.35 + 0.65 * vis));
     // Fade into the background towards the edge of the grid.
-    return vec4<f32>(mix(rgb, globals.background.rgb, fade), 1.0);
+    return vec4<f32>(mix(rgb, globals.background.rgb, fade), globals.background.w);
 }

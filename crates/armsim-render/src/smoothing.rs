@@ -8,6 +8,13 @@
 //! full-screen pass costs every pixel the edge case (`armsim bench render`, lavapipe, 640×480 at
 //! one sample: 175 fps bare, 74 with the former shader pass), where this loop skips the flat
 //! pixels, most of a frame. Blending is on the sRGB-encoded bytes, as FXAA does.
+//!
+//! Only geometry edges are smoothed, as 4× MSAA smooths only where triangles cover a pixel in part:
+//! the renderer draws the ground and the background with alpha 0 and the robot (and the ghost)
+//! with alpha above 0, and a pixel is smoothed only where it or one of its four diagonal
+//! neighbours is covered. The ground's own contrast (grid lines, which its shader anti-aliases,
+//! and shadow edges) is left as rasterised, as MSAA leaves it. Afterwards every pixel's alpha is
+//! opaque. A frame that is opaque everywhere is smoothed wherever it has contrast.
 
 /// Luma of an sRGB-encoded pixel ×256 (Rec. 601 weights, as FXAA): 0 to 65280.
 fn luma(p: &[u8]) -> u16 {
@@ -23,9 +30,11 @@ const LUMA_ONE: f32 = 65280.0;
 pub const REACH_PX: u32 = 6;
 
 /// Smooths the edges of the `width`×`height` RGBA8 frame `rgba` in place (`scratch` is reused
-/// between frames). Alpha is left as it is. Returns how many pixels were on an edge.
+/// between frames), near pixels whose alpha is above 0 (see the module docs), and makes every
+/// pixel opaque. Returns how many pixels were on an edge.
 pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut Scratch) -> usize {
     if width < 3 || height < 3 {
+        opaque(rgba);
         return 0;
     }
     debug_assert_eq!(rgba.len(), width * height * 4);
@@ -43,14 +52,15 @@ pub fn smooth_edges(rgba: &mut [u8], width: usize, height: usize, scratch: &mut 
     for &(i, rgb) in &writes {
         rgba[i * 4..i * 4 + 3].copy_from_slice(&rgb);
     }
+    opaque(rgba);
     let n = writes.len();
     scratch.writes = writes;
     n
 }
 
 /// The pixels of `src` (a `width`×`height` RGBA8 frame) in columns `x0..x1` and rows `y0..y1`,
-/// smoothed as [`smooth_edges`] smooths the whole frame, written into the same place of `dst`
-/// (a frame of the same size); `dst` elsewhere is left as it is. Returns how many pixels of the
+/// smoothed as [`smooth_edges`] smooths the whole frame (opaque), written into the same place of
+/// `dst` (a frame of the same size); `dst` elsewhere is left as it is. Returns how many pixels of the
 /// region were on an edge. With `dst` holding `src` smoothed as it was before a change inside a
 /// region R, smoothing R grown by [`REACH_PX`] gives exactly the new frame smoothed.
 pub fn smooth_region(
@@ -69,7 +79,8 @@ pub fn smooth_region(
     }
     for y in y0..y1 {
         let row = (y * width + x0) * 4..(y * width + x1) * 4;
-        dst[row.clone()].copy_from_slice(&src[row]);
+        dst[row.clone()].copy_from_slice(&src[row.clone()]);
+        opaque(&mut dst[row]);
     }
     if width < 3 || height < 3 {
         return 0;
@@ -80,6 +91,13 @@ pub fn smooth_region(
         n += 1;
     });
     n
+}
+
+/// Every pixel of the RGBA8 pixels `rgba` opaque.
+fn opaque(rgba: &mut [u8]) {
+    for p in rgba.chunks_exact_mut(4) {
+        p[3] = 255;
+    }
 }
 
 /// Bilinear sample of `src` at pixel coordinates (x, y), pixel centres at integers, clamped to
@@ -122,65 +140,83 @@ fn smooth_into(
     let lw = lx1 - lx0;
     scratch.lumas.clear();
     scratch.lumas.resize(lw * (ly1 - ly0), 0);
-    for (out, y) in scratch.lumas.chunks_exact_mut(lw).zip(ly0..ly1) {
+    scratch.covered.clear();
+    scratch.covered.resize(lw * (ly1 - ly0), false);
+    scratch.spans.clear();
+    for (cov, y) in scratch.covered.chunks_exact_mut(lw).zip(ly0..ly1) {
         let row = &src[(y * width + lx0) * 4..(y * width + lx1) * 4];
-        for (o, p) in out.iter_mut().zip(row.chunks_exact(4)) {
+        for (c, p) in cov.iter_mut().zip(row.chunks_exact(4)) {
+            *c = p[3] != 0;
+        }
+        // The row's covered columns, first to last (frame columns; empty: none).
+        let first = cov.iter().position(|&c| c).map_or(usize::MAX, |i| lx0 + i);
+        let last = cov.iter().rposition(|&c| c).map_or(0, |i| lx0 + i + 1);
+        scratch.spans.push((first, last));
+    }
+    // Lumas where a flag or a blend can read them: within two rows and two columns of a covered
+    // pixel (a flag is within one of it and reads one further). The rest are never read.
+    let spans = &scratch.spans;
+    for (r, out) in scratch.lumas.chunks_exact_mut(lw).enumerate() {
+        let near = spans[r.saturating_sub(2)..(r + 3).min(spans.len())].iter();
+        let (first, last) = near.fold((usize::MAX, 0), |(a, b), &(c, d)| (a.min(c), b.max(d)));
+        let (c0, c1) = (
+            first.saturating_sub(2).max(lx0),
+            last.saturating_add(2).min(lx1),
+        );
+        if c0 >= c1 {
+            continue;
+        }
+        let y = ly0 + r;
+        let row = &src[(y * width + c0) * 4..(y * width + c1) * 4];
+        for (o, p) in out[c0 - lx0..c1 - lx0].iter_mut().zip(row.chunks_exact(4)) {
             *o = luma(p);
         }
     }
-    let lumas = &scratch.lumas[..];
-    // The contrast under which a neighbourhood is flat: 1/32 of full scale, or 1/8 of its
-    // brightest luma.
-    let floor = (0.0312 * LUMA_ONE) as u32;
-    let contrast = |m: u16, nw: u16, ne: u16, sw: u16, se: u16| {
-        let hi = m.max(nw).max(ne).max(sw).max(se) as u32;
-        let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
-        hi - lo >= floor.max(hi / 8)
+    let rows = Rows {
+        lumas: &scratch.lumas,
+        covered: &scratch.covered,
+        lx0,
+        ly0,
+        lw,
     };
     scratch.flags.clear();
     scratch.flags.resize(x1 - x0, false);
     let flags = &mut scratch.flags[..];
-    // Columns whose both neighbours are inside the frame.
-    let (mx0, mx1) = (x0.max(1), x1.min(width - 1));
     for y in y0..y1 {
-        // Rows of the lumas, indexed by the frame's column less lx0.
-        let at = |row: usize| &lumas[(row - ly0) * lw..][..lw];
-        let (north, here, south) = (at(y.saturating_sub(1)), at(y), at((y + 1).min(height - 1)));
+        let (yn, ys) = (y.saturating_sub(1), (y + 1).min(height - 1));
+        // A pixel can be flagged only within a column of a covered pixel of the three rows.
+        let (first, last) = [yn, y, ys]
+            .iter()
+            .map(|&r| scratch.spans[r - ly0])
+            .fold((usize::MAX, 0), |(a, b), (c, d)| (a.min(c), b.max(d)));
+        let (sx0, sx1) = (
+            first.saturating_sub(1).max(x0),
+            last.saturating_add(1).min(x1),
+        );
+        if sx0 >= sx1 {
+            continue;
+        }
+        row_flags(
+            &rows,
+            (width, height),
+            y,
+            (sx0, sx1),
+            &mut flags[sx0 - x0..sx1 - x0],
+        );
+        let (north, here, south) = (rows.lumas(yn), rows.lumas(y), rows.lumas(ys));
         let l = |x: usize| x - lx0;
-        let clamped = |x: usize| {
-            let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
-            contrast(
-                here[l(x)],
-                north[l(xw)],
-                north[l(xe)],
-                south[l(xw)],
-                south[l(xe)],
-            )
-        };
-        // The neighbourhood's contrast for every pixel of the row, in a loop over slices the
-        // compiler vectorises; the blend below runs on the pixels with contrast only.
-        if mx0 < mx1 {
-            for (((flag, &m), n), s) in flags[mx0 - x0..mx1 - x0]
-                .iter_mut()
-                .zip(&here[l(mx0)..l(mx1)])
-                .zip(north[l(mx0) - 1..l(mx1) + 1].windows(3))
-                .zip(south[l(mx0) - 1..l(mx1) + 1].windows(3))
-            {
-                *flag = contrast(m, n[0], n[2], s[0], s[2]);
-            }
-        }
-        for x in (x0..x1).filter(|&x| x < mx0 || x >= mx1) {
-            flags[x - x0] = clamped(x);
-        }
         // The flagged pixels, found 16 flags at a time (most runs of a frame have none).
-        let flagged = flags.chunks(16).enumerate().flat_map(|(c, chunk)| {
-            let any = chunk.iter().fold(false, |a, &f| a | f);
-            chunk
-                .iter()
-                .enumerate()
-                .filter(move |&(_, &f)| any && f)
-                .map(move |(i, _)| x0 + 16 * c + i)
-        });
+        let flagged = flags[sx0 - x0..sx1 - x0]
+            .chunks(16)
+            .enumerate()
+            .flat_map(|(c, chunk)| {
+                let any = chunk.iter().fold(false, |a, &f| a | f);
+                chunk
+                    .iter()
+                    .enumerate()
+                    .filter(move |&(_, &f)| any && f)
+                    .map(move |(i, _)| sx0 + 16 * c + i)
+            });
         for x in flagged {
             let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
             let around = [north[l(xw)], north[l(xe)], south[l(xw)], south[l(xe)]];
@@ -189,6 +225,90 @@ fn smooth_into(
                 blend(src, (width, height), (x, y), here[l(x)], around),
             );
         }
+    }
+}
+
+/// The lumas and coverage of the rows around a region, by frame row and column.
+struct Rows<'a> {
+    lumas: &'a [u16],
+    covered: &'a [bool],
+    /// The frame column and row of the first entry.
+    lx0: usize,
+    ly0: usize,
+    /// Entries per row.
+    lw: usize,
+}
+
+impl Rows<'_> {
+    /// Row `y`'s lumas, indexed by the frame's column less `lx0`.
+    fn lumas(&self, y: usize) -> &[u16] {
+        &self.lumas[(y - self.ly0) * self.lw..][..self.lw]
+    }
+
+    /// Row `y`'s coverage, indexed as [`Rows::lumas`].
+    fn covered(&self, y: usize) -> &[bool] {
+        &self.covered[(y - self.ly0) * self.lw..][..self.lw]
+    }
+}
+
+/// Whether each pixel of row `y`, columns `sx0..sx1`, is on an edge: its neighbourhood (itself
+/// and its four diagonal neighbours) has contrast and a covered pixel. Into `flags` (one per column).
+fn row_flags(
+    rows: &Rows,
+    (width, height): (usize, usize),
+    y: usize,
+    (sx0, sx1): (usize, usize),
+    flags: &mut [bool],
+) {
+    let (yn, ys) = (y.saturating_sub(1), (y + 1).min(height - 1));
+    let (north, here, south) = (rows.lumas(yn), rows.lumas(y), rows.lumas(ys));
+    let (c_north, c_here, c_south) = (rows.covered(yn), rows.covered(y), rows.covered(ys));
+    let l = |x: usize| x - rows.lx0;
+    // The contrast under which a neighbourhood is flat: 1/32 of full scale, or 1/8 of its
+    // brightest luma.
+    let floor = (0.0312 * LUMA_ONE) as u32;
+    let contrast = |m: u16, nw: u16, ne: u16, sw: u16, se: u16| {
+        let hi = m.max(nw).max(ne).max(sw).max(se) as u32;
+        let lo = m.min(nw).min(ne).min(sw).min(se) as u32;
+        hi - lo >= floor.max(hi / 8)
+    };
+    let clamped = |x: usize| {
+        let (xw, xe) = (x.saturating_sub(1), (x + 1).min(width - 1));
+        let near = c_here[l(x)] | c_north[l(xw)] | c_north[l(xe)] | c_south[l(xw)] | c_south[l(xe)];
+        near && contrast(
+            here[l(x)],
+            north[l(xw)],
+            north[l(xe)],
+            south[l(xw)],
+            south[l(xe)],
+        )
+    };
+    // Columns whose both neighbours are inside the frame.
+    let (mx0, mx1) = (sx0.max(1), sx1.min(width - 1));
+    // The neighbourhood's contrast for every pixel of the span, in loops over slices the
+    // compiler vectorises; the blend runs on the pixels flagged only.
+    if mx0 < mx1 {
+        let f = &mut flags[mx0 - sx0..mx1 - sx0];
+        for (((flag, &m), n), s) in f
+            .iter_mut()
+            .zip(&here[l(mx0)..l(mx1)])
+            .zip(north[l(mx0) - 1..l(mx1) + 1].windows(3))
+            .zip(south[l(mx0) - 1..l(mx1) + 1].windows(3))
+        {
+            *flag = contrast(m, n[0], n[2], s[0], s[2]);
+        }
+        // Only near covered pixels (the module docs).
+        for (((flag, &c), n), s) in f
+            .iter_mut()
+            .zip(&c_here[l(mx0)..l(mx1)])
+            .zip(c_north[l(mx0) - 1..l(mx1) + 1].windows(3))
+            .zip(c_south[l(mx0) - 1..l(mx1) + 1].windows(3))
+        {
+            *flag &= c | n[0] | n[2] | s[0] | s[2];
+        }
+    }
+    for x in (sx0..sx1).filter(|&x| x < mx0 || x >= mx1) {
+        flags[x - sx0] = clamped(x);
     }
 }
 
@@ -246,6 +366,10 @@ fn blend(
 #[derive(Debug, Default)]
 pub struct Scratch {
     lumas: Vec<u16>,
+    /// Per pixel of the lumas' rows: whether geometry covers it (alpha above 0).
+    covered: Vec<bool>,
+    /// Per row of the lumas: its covered columns, first to last (frame columns, end exclusive).
+    spans: Vec<(usize, usize)>,
     flags: Vec<bool>,
     writes: Vec<(usize, [u8; 3])>,
 }
@@ -309,6 +433,36 @@ mod tests {
             blended >= w / 2,
             "{blended} pixels blended along a {w}-pixel edge"
         );
+    }
+
+    /// The staircase edge drawn as ground (alpha 0, as the renderer draws the ground under this
+    /// pass) is left as it is, made opaque; with one side covered (alpha 255 above the line, the
+    /// robot's side), it is smoothed as the opaque frame is, to the byte.
+    #[test]
+    fn only_edges_near_covered_pixels_are_smoothed() {
+        let (w, h) = (64, 48);
+        let edge = |x: usize, y: usize| if 2 * y > x { 0 } else { 255 };
+        let opaque_frame = frame(w, h, edge);
+        let mut smoothed = opaque_frame.clone();
+        smooth_edges(&mut smoothed, w, h, &mut Scratch::default());
+        let with_alpha = |covered: &dyn Fn(usize, usize) -> bool| {
+            let mut f = opaque_frame.clone();
+            for y in 0..h {
+                for x in 0..w {
+                    f[(y * w + x) * 4 + 3] = if covered(x, y) { 255 } else { 0 };
+                }
+            }
+            f
+        };
+        let mut ground = with_alpha(&|_, _| false);
+        assert_eq!(smooth_edges(&mut ground, w, h, &mut Scratch::default()), 0);
+        assert_eq!(
+            ground, opaque_frame,
+            "the ground is left as rasterised, opaque"
+        );
+        let mut half = with_alpha(&|x, y| 2 * y <= x);
+        smooth_edges(&mut half, w, h, &mut Scratch::default());
+        assert_eq!(half, smoothed);
     }
 
     /// A change inside a rectangle R, smoothed over R grown by [`REACH_PX`] into the smoothing of
