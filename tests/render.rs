@@ -43,7 +43,8 @@ fn small(shadows: bool, grid: bool) -> RenderOptions {
 /// to at most ¾ of the one-sample frame's (measured: 84 → 44 levels at 640×480, so about half),
 /// and it changes no pixel of the flat sky. Like MSAA it leaves the ground's own contrast (grid
 /// lines, shadow edges) alone: of the pixels where one sample already equals 4× MSAA, it changes
-/// under 2.5% (measured 1.3% at this pose; 5.3% when it smoothed the ground too). Where the
+/// under 2.5% (a margin between the 1.3% measured at this pose and the 5.3% of a pass that
+/// smooths the ground too). Where the
 /// adapter has no MSAA (GL), nothing to compare.
 #[test]
 fn the_smoothing_pass_moves_edges_toward_4x_msaa() {
@@ -1509,8 +1510,9 @@ fn write_obj_triangles(path: &Path, tris: &[[[f32; 3]; 3]]) {
 /// Back faces are culled only where no eye can see them (crates/armsim-render/src/solid.rs):
 /// - a closed cube draws as the same cube opened by a hair (one corner of one triangle moved by
 ///   1 µm, 1/2000 of a pixel here, so that it is no longer a solid and both its sides are drawn):
-///   no pixel differs by more than 2 levels, the bound of one pixel whose tie between a front
-///   and a back face breaks the other way under the smoothing pass; and so does the cube mirrored
+///   no pixel differs by more than 2 levels (measured: 8 pixels by 1, where a front and a back
+///   face tied; 2 is a margin over that, far under what a face culled by mistake gives, 86 levels
+///   on 9,475 pixels for the mirrored cube below); and so does the cube mirrored
 ///   (scale −1 along x: the same cube, wound the other way), which is drawn with both sides;
 /// - a box open at the top, seen from above, shows its inside (the floor of the box, a back
 ///   face from above), not the sky behind it;

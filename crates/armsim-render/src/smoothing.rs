@@ -157,8 +157,7 @@ fn smooth_into(
     // pixel (a flag is within one of it and reads one further). The rest are never read.
     let spans = &scratch.spans;
     for (r, out) in scratch.lumas.chunks_exact_mut(lw).enumerate() {
-        let near = spans[r.saturating_sub(2)..(r + 3).min(spans.len())].iter();
-        let (first, last) = near.fold((usize::MAX, 0), |(a, b), &(c, d)| (a.min(c), b.max(d)));
+        let (first, last) = union(&spans[r.saturating_sub(2)..(r + 3).min(spans.len())]);
         let (c0, c1) = (
             first.saturating_sub(2).max(lx0),
             last.saturating_add(2).min(lx1),
@@ -185,10 +184,7 @@ fn smooth_into(
     for y in y0..y1 {
         let (yn, ys) = (y.saturating_sub(1), (y + 1).min(height - 1));
         // A pixel can be flagged only within a column of a covered pixel of the three rows.
-        let (first, last) = [yn, y, ys]
-            .iter()
-            .map(|&r| scratch.spans[r - ly0])
-            .fold((usize::MAX, 0), |(a, b), (c, d)| (a.min(c), b.max(d)));
+        let (first, last) = union(&[yn, y, ys].map(|r| scratch.spans[r - ly0]));
         let (sx0, sx1) = (
             first.saturating_sub(1).max(x0),
             last.saturating_add(1).min(x1),
@@ -226,6 +222,13 @@ fn smooth_into(
             );
         }
     }
+}
+
+/// The columns `(first, end)` that any of `spans` covers, first to last (empty: `(usize::MAX, 0)`).
+fn union(spans: &[(usize, usize)]) -> (usize, usize) {
+    spans
+        .iter()
+        .fold((usize::MAX, 0), |(a, b), &(c, d)| (a.min(c), b.max(d)))
 }
 
 /// The lumas and coverage of the rows around a region, by frame row and column.
