@@ -744,3 +744,65 @@ fn an_interrupt_keeps_finished_repetitions_and_skips_the_studies() {
     assert!(studies.is_none());
     assert!(start.elapsed().as_secs_f64() < 1.0);
 }
+
+/// While the reference holds still, the period's inverse-dynamics feed-forward is the last
+/// period's, kept rather than recomputed. At every period of a run through moves and holds it must
+/// still equal, bit for bit, RNEA of that period's reference computed afresh in its own workspace,
+/// with the rotor's inertia term as `feedforward` adds it.
+#[test]
+fn the_kept_feedforward_is_the_references_inverse_dynamics_at_every_period() {
+    use armsim_arm::state::ArmState;
+    use armsim_arm::step::{feedforward, observe, step};
+    let mut spec = ExperimentSpec::parse(armsim_arm::spec::DEFAULT_SPEC, "default").unwrap();
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
+    let arm = prepare(&spec, "test").unwrap();
+    assert!(arm.settings.inverse_dynamics, "the default's feed-forward");
+    let mut engine = featherstone(&arm);
+    let mut state = ArmState::at_home(&arm, engine.as_mut());
+    let n = arm.joints.len();
+    let mut ws = arm.multibody.workspace();
+    let gains = vec![[1.0; 2]; n];
+    let (mut still, mut moving) = (0usize, 0usize);
+    for _ in 0..arm.control_steps().min(20_000) {
+        observe(&arm, &mut state, engine.as_ref());
+        let r = state.references().to_vec();
+        let pick = |f: fn(&armsim_control::Reference) -> f64| r.iter().map(f).collect::<Vec<_>>();
+        let (q, qd, qdd) = (
+            pick(|x| x.position),
+            pick(|x| x.velocity),
+            pick(|x| x.acceleration),
+        );
+        let mut tau = vec![0.0; n];
+        armsim_dynamics::rnea(&arm.multibody, &mut ws, &q, &qd, &qdd, &mut tau);
+        for j in 0..n {
+            let jt = &arm.joints[j];
+            let ng = jt.gear_ratio();
+            let expected = tau[j] / ng + jt.elastic.rotor_inertia * ng * qdd[j];
+            let got = feedforward(&arm, &state, j).unwrap();
+            assert_eq!(
+                got.to_bits(),
+                expected.to_bits(),
+                "joint {j}, period {}",
+                state.period
+            );
+        }
+        if qd.iter().chain(&qdd).all(|x| *x == 0.0) {
+            still += 1;
+        } else {
+            moving += 1;
+        }
+        step(
+            &arm,
+            &mut state,
+            engine.as_mut(),
+            armsim_control::CompensationMode::None,
+            &gains,
+        )
+        .unwrap();
+    }
+    // Both kinds of period were seen, many times over.
+    assert!(
+        still > 1000 && moving > 1000,
+        "{still} still, {moving} moving"
+    );
+}

@@ -59,6 +59,9 @@ pub struct ArmState {
     pub(crate) qd_ref: Vec<f64>,
     pub(crate) qdd_ref: Vec<f64>,
     pub(crate) feedforward_torque: Vec<f64>,
+    /// `feedforward_torque` and `gravity_at_reference` are those of `q_ref`, `qd_ref`, `qdd_ref`
+    /// (false until the first period computes them).
+    pub(crate) feedforward_current: bool,
     /// g(q_ref) \[N·m\], link side: an ideal joint's inverse-dynamics feed-forward swaps it for g(q).
     pub(crate) gravity_at_reference: Vec<f64>,
     /// Per joint, the sum over the period's physics steps of the friction (a drive) or of the
@@ -162,6 +165,7 @@ impl ArmState {
             qd_ref: vec![0.0; n],
             qdd_ref: vec![0.0; n],
             feedforward_torque: vec![0.0; n],
+            feedforward_current: false,
             gravity_at_reference: vec![0.0; n],
             friction_sum: vec![0.0; n],
             bristles: vec![0.0; n],

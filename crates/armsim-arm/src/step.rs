@@ -149,28 +149,44 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
         }
     }
     if model.settings.inverse_dynamics {
+        // The feed-forward depends on the reference alone: while it holds still, each period's is
+        // the last one's, bit for bit, and is not recomputed.
+        let mut unchanged = state.feedforward_current;
         for j in 0..model.joints.len() {
-            state.q_ref[j] = state.reference[j].position;
-            state.qd_ref[j] = state.reference[j].velocity;
-            state.qdd_ref[j] = state.reference[j].acceleration;
+            let r = state.reference[j];
+            unchanged &= same_bits(state.q_ref[j], r.position)
+                && same_bits(state.qd_ref[j], r.velocity)
+                && same_bits(state.qdd_ref[j], r.acceleration);
+            state.q_ref[j] = r.position;
+            state.qd_ref[j] = r.velocity;
+            state.qdd_ref[j] = r.acceleration;
         }
-        rnea(
-            &model.multibody,
-            &mut state.workspace,
-            &state.q_ref,
-            &state.qd_ref,
-            &state.qdd_ref,
-            &mut state.feedforward_torque,
-        );
-        if model.joints.iter().any(|jt| jt.is_ideal()) {
-            gravity(
+        if !unchanged {
+            state.feedforward_current = true;
+            rnea(
                 &model.multibody,
                 &mut state.workspace,
                 &state.q_ref,
-                &mut state.gravity_at_reference,
+                &state.qd_ref,
+                &state.qdd_ref,
+                &mut state.feedforward_torque,
             );
+            if model.joints.iter().any(|jt| jt.is_ideal()) {
+                gravity(
+                    &model.multibody,
+                    &mut state.workspace,
+                    &state.q_ref,
+                    &mut state.gravity_at_reference,
+                );
+            }
         }
     }
+}
+
+/// `a` and `b` are the same number bit for bit (zeros of either sign told apart, a NaN never the
+/// same as anything else, so that a non-finite reference is always recomputed).
+fn same_bits(a: f64, b: f64) -> bool {
+    a.to_bits() == b.to_bits() && !a.is_nan()
 }
 
 /// Whether the compensator of `joint` runs the hold's one-sided law this period: the reference

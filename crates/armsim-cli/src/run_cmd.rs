@@ -305,7 +305,8 @@ pub fn bench_sim(spec_path: Option<&Path>) -> Result<serde_json::Value> {
                 format!("{}{suffix}", kind.name()),
                 serde_json::json!({
                     "steps_per_s": rep.physics_steps as f64 / wall,
-                    "real_time_factor": a.total_time() / wall,
+                    // The time stepped: holds run past their nominal length until they settle.
+                    "real_time_factor": rep.physics_steps as f64 * a.settings.physics_dt / wall,
                 }),
             );
         }

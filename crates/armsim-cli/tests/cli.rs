@@ -854,3 +854,35 @@ fn bench_render_measures_the_robots_share_of_the_frame() {
         assert!(!out.status.success() && e.contains(want), "{extra:?}: {e}");
     }
 }
+
+/// `armsim bench sim`'s real-time factor is the simulated time it stepped over the wall time, so
+/// it equals its steps per second times the 1 ms physics step (to rounding, 1e-12): the default
+/// cycle's holds run past their nominal length until they settle, and a factor taken from the
+/// nominal length (as it once was) is about half the true one.
+#[test]
+fn bench_sim_reports_the_time_it_stepped() {
+    let cache = Path::new(env!("CARGO_TARGET_TMPDIR")).join("armsim-cli-cache");
+    let out = armsim()
+        .current_dir(repo(""))
+        .env("ARMSIM_CACHE", &cache)
+        .args(["bench", "sim", "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for case in [
+        "rapier",
+        "rapier_no_compensation",
+        "featherstone",
+        "featherstone_no_compensation",
+    ] {
+        let steps = v[case]["steps_per_s"].as_f64().unwrap();
+        let rtf = v[case]["real_time_factor"].as_f64().unwrap();
+        assert!(steps > 0.0, "{case}: {v}");
+        assert!((rtf / (steps * 1e-3) - 1.0).abs() < 1e-12, "{case}: {v}");
+    }
+}

@@ -140,6 +140,11 @@ fn rnea_bodies(
     tau: &mut [f64],
 ) {
     set_positions(mb, ws, q);
+    rnea_at_positions(mb, ws, qd, qdd, tau);
+}
+
+/// RNEA with the joint transforms `ws.x` already set at the bodies' positions.
+fn rnea_at_positions(mb: &Multibody, ws: &mut Workspace, qd: &[f64], qdd: &[f64], tau: &mut [f64]) {
     let a0 = base_acceleration(mb);
     for i in 0..mb.nb {
         let s = mb.subspace(i);
@@ -211,6 +216,26 @@ pub fn nonlinear_effects(
     tau: &mut [f64],
 ) {
     with_zeros(mb.n, |zeros| rnea(mb, ws, q, qd, zeros, tau));
+}
+
+/// [`crba`] and [`nonlinear_effects`] at one `q`, with the joint transforms computed once: `m` and
+/// `tau` equal theirs bit for bit (tests/dynamics.rs holds them equal with `==`). The Featherstone
+/// engine's step needs both.
+pub fn mass_matrix_and_nonlinear_effects(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    q: &[f64],
+    qd: &[f64],
+    m: &mut DMatrix<f64>,
+    tau: &mut [f64],
+) {
+    if mb.coupling.is_some() {
+        crba(mb, ws, q, m);
+        return nonlinear_effects(mb, ws, q, qd, tau);
+    }
+    // crba_bodies leaves ws.x at q (its forward kinematics sets them).
+    crba_bodies(mb, ws, q, m);
+    with_zeros(mb.n, |zeros| rnea_at_positions(mb, ws, qd, zeros, tau));
 }
 
 fn with_zeros<R>(n: usize, f: impl FnOnce(&[f64]) -> R) -> R {

@@ -6,7 +6,7 @@
 //! so a stiff drive on a light link (ω = √(K/M_jj) up to 1e4 rad/s) is stable at a 1 ms step. The
 //! rotor side is stepped by the caller from the link torque after the step.
 
-use crate::{crba, nonlinear_effects, Multibody, Workspace};
+use crate::{mass_matrix_and_nonlinear_effects, Multibody, Workspace};
 use nalgebra::{DMatrix, DVector};
 
 /// The drive springs acting on the link side: per joint stiffness K and damping D (link side).
@@ -72,8 +72,14 @@ impl LinkEngine for FeatherstoneEngine {
 
     fn step(&mut self, springs: &DriveSprings, target_q: &[f64], target_qd: &[f64], dt: f64) {
         let n = self.mb.n;
-        crba(&self.mb, &mut self.ws, &self.q, &mut self.m);
-        nonlinear_effects(&self.mb, &mut self.ws, &self.q, &self.qd, &mut self.nle);
+        mass_matrix_and_nonlinear_effects(
+            &self.mb,
+            &mut self.ws,
+            &self.q,
+            &self.qd,
+            &mut self.m,
+            &mut self.nle,
+        );
         let mut a = self.m.clone();
         let qd = DVector::from_column_slice(&self.qd);
         let mut b = &self.m * &qd;

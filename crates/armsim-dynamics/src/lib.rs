@@ -39,7 +39,7 @@ pub mod spatial;
 
 pub use algorithms::{
     aba, body_coms, crba, forward_kinematics, gravity, kinetic_energy, link_jacobian, link_pose,
-    nonlinear_effects, potential_energy, rnea,
+    mass_matrix_and_nonlinear_effects, nonlinear_effects, potential_energy, rnea,
 };
 pub use engine::{DriveSprings, FeatherstoneEngine, LinkEngine};
 pub use multibody::{Coupling, Multibody, Workspace, DEFAULT_GRAVITY, STANDARD_GRAVITY};

@@ -308,3 +308,40 @@ fn the_gravity_pass_is_rnea_at_rest_exactly() {
         }
     }
 }
+
+/// The engine's combined pass computes the joint transforms once for both: the same operations
+/// in the same order as `crba` then `nonlinear_effects`, so the same bits (compared through
+/// `to_bits`, which also tells the signs of zeros apart), on the bundled arms and on the mimic
+/// fixture (its coupling takes the two separate calls). The workspace is left from an unrelated
+/// state first, so a stale transform would show.
+#[test]
+fn the_combined_pass_is_crba_and_nonlinear_effects_bit_for_bit() {
+    let mimic = format!(
+        "{}/../../tests/fixtures/mimic_arm/robot.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let models = [
+        robot("ur5"),
+        robot("puma560"),
+        load_urdf(mimic.as_ref(), &LoadOptions::default()).unwrap(),
+    ];
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for model in &models {
+        let mb = Multibody::new(model, g0());
+        let (mut ws, mut ws2) = (mb.workspace(), mb.workspace());
+        let n = mb.n;
+        let mut rng = Rng(33);
+        for _ in 0..50 {
+            let (q, qd) = (rng.vec(n, 3.0), rng.vec(n, 2.0));
+            let other = rng.vec(n, 3.0);
+            let (mut m, mut m2) = (DMatrix::zeros(n, n), DMatrix::zeros(n, n));
+            let (mut c, mut c2) = (vec![0.0; n], vec![0.0; n]);
+            crba(&mb, &mut ws, &q, &mut m);
+            nonlinear_effects(&mb, &mut ws, &q, &qd, &mut c);
+            forward_kinematics(&mb, &mut ws2, &other);
+            mass_matrix_and_nonlinear_effects(&mb, &mut ws2, &q, &qd, &mut m2, &mut c2);
+            assert_eq!(bits(m.as_slice()), bits(m2.as_slice()), "{}", model.name);
+            assert_eq!(bits(&c), bits(&c2), "{} at {q:?}", model.name);
+        }
+    }
+}
