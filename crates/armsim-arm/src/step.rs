@@ -183,8 +183,9 @@ fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64
     }
 }
 
-/// `a` and `b` are the same number bit for bit (zeros of either sign told apart, a NaN never the
-/// same as anything else, so that a non-finite reference is always recomputed).
+/// `a` and `b` are the same number bit for bit: zeros of either sign are told apart (RNEA may
+/// carry a zero's sign into its torques), and a NaN is the same as nothing, so a NaN reference is
+/// always recomputed.
 fn same_bits(a: f64, b: f64) -> bool {
     a.to_bits() == b.to_bits() && !a.is_nan()
 }
