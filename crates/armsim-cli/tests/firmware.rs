@@ -690,6 +690,56 @@ fn the_static_library_builds_for_a_cortex_m4f() {
     }
 }
 
+/// The bare Cortex-M4F program that scripts/cortex_m4_cycles.py runs on an emulated M4
+/// (examples/cortex-m4: the C ABI, the `libm` crate as the C math library, a minimal linker
+/// script) links completely: every C ABI entry point is defined and no symbol is left undefined,
+/// so the compensator needs nothing from a firmware but its math library. Skipped, saying so,
+/// where the target is not installed.
+#[test]
+fn the_compensator_links_into_a_bare_cortex_m4f_program() {
+    let target = "thumbv7em-none-eabihf";
+    let sysroot = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .unwrap();
+    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
+    if !Path::new(&sysroot)
+        .join("lib/rustlib")
+        .join(target)
+        .is_dir()
+    {
+        eprintln!("skipped: the {target} target is not installed (rustup target add {target})");
+        return;
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-m4");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    ok(Command::new(cargo)
+        .args(["build", "--release", "--quiet", "--target", target])
+        .arg("--manifest-path")
+        .arg(repo("examples/cortex-m4/Cargo.toml"))
+        .arg("--target-dir")
+        .arg(&dir)
+        .env_remove("RUSTFLAGS"));
+    let elf = dir.join(target).join("release/armsim-comp-m4");
+    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&elf));
+    for name in [
+        "armsim_comp_init",
+        "armsim_comp_step",
+        "armsim_comp32_init",
+        "armsim_comp32_step",
+    ] {
+        assert!(
+            defined.contains(&format!(" T {name}")),
+            "{name} not in the program"
+        );
+    }
+    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&elf));
+    assert!(
+        undefined.trim().is_empty(),
+        "the program leaves undefined: {undefined}"
+    );
+}
+
 /// The symbol of one line of `nm` output (`[ADDRESS] TYPE NAME`) whose type is `kind` (any, where
 /// empty); `None` for a member's `name.o:` header or nm's notes.
 fn symbol_of<'a>(line: &'a str, kind: &str) -> Option<&'a str> {
