@@ -635,6 +635,34 @@ fn f32_replay(d: &Path) -> F32Replay {
     out
 }
 
+/// The Cortex-M4F target the firmware tests build for.
+const THUMB: &str = "thumbv7em-none-eabihf";
+
+/// Builds `manifest` (relative to the repository) for [`THUMB`] in release into the test's
+/// `target_dir`, and returns the folder its outputs are in; `None`, saying so, where the target is
+/// not installed.
+fn build_for_cortex_m4f(manifest: &str, target_dir: &str) -> Option<PathBuf> {
+    let sysroot = Command::new("rustc")
+        .args(["--print", "sysroot"])
+        .output()
+        .unwrap();
+    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
+    if !Path::new(&sysroot).join("lib/rustlib").join(THUMB).is_dir() {
+        eprintln!("skipped: the {THUMB} target is not installed (rustup target add {THUMB})");
+        return None;
+    }
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(target_dir);
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    ok(Command::new(cargo)
+        .args(["build", "--release", "--quiet", "--target", THUMB])
+        .arg("--manifest-path")
+        .arg(repo(manifest))
+        .arg("--target-dir")
+        .arg(&dir)
+        .env_remove("RUSTFLAGS"));
+    Some(dir.join(THUMB).join("release"))
+}
+
 /// The static library built for a Cortex-M4F (`thumbv7em-none-eabihf`, hard float): the
 /// compensator compiles for a microcontroller without std, and what it needs from outside is the C
 /// math library, the ARM EABI's run-time helpers (software doubles, memory) and compiler-rt's, with
@@ -642,36 +670,10 @@ fn f32_replay(d: &Path) -> F32Replay {
 /// installs it with rustup).
 #[test]
 fn the_static_library_builds_for_a_cortex_m4f() {
-    let target = "thumbv7em-none-eabihf";
-    let sysroot = Command::new("rustc")
-        .args(["--print", "sysroot"])
-        .output()
-        .unwrap();
-    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
-    if !Path::new(&sysroot)
-        .join("lib/rustlib")
-        .join(target)
-        .is_dir()
-    {
-        eprintln!("skipped: the {target} target is not installed (rustup target add {target})");
+    let Some(out) = build_for_cortex_m4f("examples/c/Cargo.toml", "firmware-thumb") else {
         return;
-    }
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-thumb");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    ok(Command::new(cargo)
-        .args([
-            "build",
-            "--release",
-            "--quiet",
-            "--target",
-            target,
-            "--manifest-path",
-        ])
-        .arg(repo("examples/c/Cargo.toml"))
-        .arg("--target-dir")
-        .arg(&dir)
-        .env_remove("RUSTFLAGS"));
-    let lib = dir.join(target).join("release/libarmsim_comp_c.a");
+    };
+    let lib = out.join("libarmsim_comp_c.a");
     let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&lib));
     let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&lib));
     assert!(defined.contains(" T armsim_comp32_step"), "{defined}");
@@ -697,30 +699,10 @@ fn the_static_library_builds_for_a_cortex_m4f() {
 /// where the target is not installed.
 #[test]
 fn the_compensator_links_into_a_bare_cortex_m4f_program() {
-    let target = "thumbv7em-none-eabihf";
-    let sysroot = Command::new("rustc")
-        .args(["--print", "sysroot"])
-        .output()
-        .unwrap();
-    let sysroot = String::from_utf8_lossy(&sysroot.stdout).trim().to_string();
-    if !Path::new(&sysroot)
-        .join("lib/rustlib")
-        .join(target)
-        .is_dir()
-    {
-        eprintln!("skipped: the {target} target is not installed (rustup target add {target})");
+    let Some(out) = build_for_cortex_m4f("examples/cortex-m4/Cargo.toml", "firmware-m4") else {
         return;
-    }
-    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("firmware-m4");
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    ok(Command::new(cargo)
-        .args(["build", "--release", "--quiet", "--target", target])
-        .arg("--manifest-path")
-        .arg(repo("examples/cortex-m4/Cargo.toml"))
-        .arg("--target-dir")
-        .arg(&dir)
-        .env_remove("RUSTFLAGS"));
-    let elf = dir.join(target).join("release/armsim-comp-m4");
+    };
+    let elf = out.join("armsim-comp-m4");
     let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&elf));
     for name in [
         "armsim_comp_init",

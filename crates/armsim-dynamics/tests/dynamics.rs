@@ -278,20 +278,25 @@ fn gravity_is_the_gradient_of_potential_energy() {
     }
 }
 
+/// The bundled UR5 and PUMA, and the mimic fixture (a coupled joint).
+fn bundled_arms_and_the_mimic_fixture() -> [RobotModel; 3] {
+    let mimic = format!(
+        "{}/../../tests/fixtures/mimic_arm/robot.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    [
+        robot("ur5"),
+        robot("puma560"),
+        load_urdf(mimic.as_ref(), &LoadOptions::default()).unwrap(),
+    ]
+}
+
 /// The gravity pass drops RNEA's velocity terms, each of which is exactly zero at `q̇ = q̈ = 0`
 /// (products with zero, sums with zero), so it gives RNEA's torques exactly (`==`, which holds an
 /// exact zero equal whatever its sign), on the bundled arms and on the mimic fixture (its coupling).
 #[test]
 fn the_gravity_pass_is_rnea_at_rest_exactly() {
-    let mimic = format!(
-        "{}/../../tests/fixtures/mimic_arm/robot.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let models = [
-        robot("ur5"),
-        robot("puma560"),
-        load_urdf(mimic.as_ref(), &LoadOptions::default()).unwrap(),
-    ];
+    let models = bundled_arms_and_the_mimic_fixture();
     for model in &models {
         let mb = Multibody::new(model, g0());
         let mut ws = mb.workspace();
@@ -316,15 +321,7 @@ fn the_gravity_pass_is_rnea_at_rest_exactly() {
 /// state first, so a stale transform would show.
 #[test]
 fn the_combined_pass_is_crba_and_nonlinear_effects_bit_for_bit() {
-    let mimic = format!(
-        "{}/../../tests/fixtures/mimic_arm/robot.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    );
-    let models = [
-        robot("ur5"),
-        robot("puma560"),
-        load_urdf(mimic.as_ref(), &LoadOptions::default()).unwrap(),
-    ];
+    let models = bundled_arms_and_the_mimic_fixture();
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for model in &models {
         let mb = Multibody::new(model, g0());

@@ -16,45 +16,29 @@ mod c_abi;
 /// The C math library a firmware would link (newlib on most Cortex-M toolchains), here musl's
 /// algorithms through the `libm` crate.
 mod c_math {
-    #[no_mangle]
-    extern "C" fn tanhf(x: f32) -> f32 {
-        libm::tanhf(x)
+    /// `name(args) -> ret` as a C function calling `libm::name`.
+    macro_rules! from_libm {
+        ($($name:ident($($arg:ident: $t:ty),*) -> $ret:ty;)*) => {
+            $(
+                #[no_mangle]
+                extern "C" fn $name($($arg: $t),*) -> $ret {
+                    libm::$name($($arg),*)
+                }
+            )*
+        };
     }
-    #[no_mangle]
-    extern "C" fn hypotf(x: f32, y: f32) -> f32 {
-        libm::hypotf(x, y)
-    }
-    #[no_mangle]
-    extern "C" fn log1pf(x: f32) -> f32 {
-        libm::log1pf(x)
-    }
-    #[no_mangle]
-    extern "C" fn fmaxf(x: f32, y: f32) -> f32 {
-        libm::fmaxf(x, y)
-    }
-    #[no_mangle]
-    extern "C" fn fminf(x: f32, y: f32) -> f32 {
-        libm::fminf(x, y)
-    }
-    #[no_mangle]
-    extern "C" fn tanh(x: f64) -> f64 {
-        libm::tanh(x)
-    }
-    #[no_mangle]
-    extern "C" fn hypot(x: f64, y: f64) -> f64 {
-        libm::hypot(x, y)
-    }
-    #[no_mangle]
-    extern "C" fn log1p(x: f64) -> f64 {
-        libm::log1p(x)
-    }
-    #[no_mangle]
-    extern "C" fn fmax(x: f64, y: f64) -> f64 {
-        libm::fmax(x, y)
-    }
-    #[no_mangle]
-    extern "C" fn fmin(x: f64, y: f64) -> f64 {
-        libm::fmin(x, y)
+
+    from_libm! {
+        tanhf(x: f32) -> f32;
+        hypotf(x: f32, y: f32) -> f32;
+        log1pf(x: f32) -> f32;
+        fmaxf(x: f32, y: f32) -> f32;
+        fminf(x: f32, y: f32) -> f32;
+        tanh(x: f64) -> f64;
+        hypot(x: f64, y: f64) -> f64;
+        log1p(x: f64) -> f64;
+        fmax(x: f64, y: f64) -> f64;
+        fmin(x: f64, y: f64) -> f64;
     }
 }
 
