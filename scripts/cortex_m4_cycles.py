@@ -17,9 +17,11 @@ the Cortex-M4 Technical Reference Manual (ARM DDI 0439, "Instruction set summary
 a pipeline refill after a taken branch 3). Memory wait states, interrupts and the core's
 load pipelining (N+1 cycles for N consecutive loads) are not modelled.
 
-The outputs are checked against the same C ABI built for this host and called through ctypes: f64
-to within 1e-12 N·m and f32 to within 1e-6 N·m (only the math libraries' last-bit rounding of
-tanh, hypot and log1p differs, glibc's here and musl's there).
+The outputs are checked against the same C ABI built for this host and called through ctypes, as
+a check that the emulation computes what the library does: f64 within 1e-12 N·m and f32 within
+1e-6 N·m. These are margins, not derived bounds, over what was measured (6.7e-16 and 2.4e-7 N·m):
+only the math libraries' last-bit rounding of tanh, hypot and log1p differs, glibc's here and
+musl's there, where a wrong emulation would be off by far more.
 
     python3 -m venv /tmp/m4 && /tmp/m4/bin/pip install unicorn capstone pyelftools
     rustup target add thumbv7em-none-eabihf
@@ -35,6 +37,7 @@ import ctypes
 import json
 import math
 import os
+import re
 import struct
 import subprocess
 import sys
@@ -96,32 +99,12 @@ def cost(mnemonic, op_str, taken):
     return 1
 
 
-def short_name(symbol):
-    """A readable name for a symbol: the last two path segments of a Rust one."""
-    if symbol.startswith("_ZN"):
-        parts, rest = [], symbol[3:]
-        while rest and rest[0].isdigit():
-            k = 0
-            while rest[k].isdigit():
-                k += 1
-            n = int(rest[:k])
-            parts.append(rest[k : k + n])
-            rest = rest[k + n :]
-        parts = [p for p in parts if not (p.startswith("h") and len(p) == 17)]
-        name = "::".join(parts[-2:]).replace("$LT$", "<").replace("$GT$", ">").replace("$u20$", " ")
-        return name.replace("..", "::").lstrip("_")
-    if symbol.startswith("_R"):
-        # v0 mangling ends in the last identifier: its length, an optional "_", the name.
-        for k in range(len(symbol)):
-            j = k
-            while j < len(symbol) and symbol[j].isdigit():
-                j += 1
-            if j > k and (k == 0 or not symbol[k - 1].isdigit()):
-                n = int(symbol[k:j])
-                rest = symbol[j + 1 :] if symbol[j : j + 1] == "_" else symbol[j:]
-                if n and len(rest) == n:
-                    return rest
-    return symbol
+def demangle(symbols):
+    """Readable names of `symbols` (binutils' c++filt reads Rust's manglings), without the hashes
+    and crate disambiguators."""
+    out = subprocess.run(["c++filt"], input="\n".join(symbols), capture_output=True, text=True,
+                         check=True).stdout.splitlines()
+    return [re.sub(r"::h[0-9a-f]{16}$", "", re.sub(r"\[[0-9a-f]+\]", "", name)) for name in out]
 
 
 class M4:
@@ -141,7 +124,9 @@ class M4:
             for sym in elf.get_section_by_name(".symtab").iter_symbols():
                 if sym["st_info"]["type"] == "STT_FUNC":
                     self.symbols[sym.name] = sym["st_value"] & ~1
-        self.starts = sorted((a, n) for n, a in self.symbols.items())
+        names = list(self.symbols)
+        readable = dict(zip(names, demangle(names)))
+        self.starts = sorted((a, readable[n]) for n, a in self.symbols.items())
         self.uc.mem_write(RETURN, b"\xfe\xe7")  # b .
         # CPACR: full access to CP10 and CP11, the FPU (as a firmware's start-up code sets it).
         self.uc.reg_write(A.UC_ARM_REG_C1_C0_2, 0xF << 20)
@@ -172,7 +157,7 @@ class M4:
 
     def function_at(self, address):
         k = bisect.bisect_right(self.starts, (address, "\uffff")) - 1
-        return short_name(self.starts[k][1]) if k >= 0 else "?"
+        return self.starts[k][1] if k >= 0 else "?"
 
     def account(self, trace):
         """(instructions, estimated cycles, cycles by function) of one call's trace."""

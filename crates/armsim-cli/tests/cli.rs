@@ -856,7 +856,8 @@ fn bench_render_measures_the_robots_share_of_the_frame() {
 }
 
 /// `armsim bench sim`'s real-time factor is the simulated time it stepped over the wall time, so
-/// it equals its steps per second times the 1 ms physics step (to rounding, 1e-12): the default
+/// it equals its steps per second times the 1 ms physics step: the two differ only by the rounding
+/// of a division and two multiplications (about 1e-16 relative; 1e-12 is a margin). The default
 /// cycle's holds run past their nominal length until they settle, and a factor taken from the
 /// nominal length (as it once was) is about half the true one.
 #[test]

@@ -219,7 +219,7 @@ pub fn nonlinear_effects(
 }
 
 /// [`crba`] and [`nonlinear_effects`] at one `q`, with the joint transforms computed once: `m` and
-/// `tau` equal theirs bit for bit (tests/dynamics.rs holds them equal with `==`). The Featherstone
+/// `tau` equal theirs bit for bit (tests/dynamics.rs compares their bits). The Featherstone
 /// engine's step needs both.
 pub fn mass_matrix_and_nonlinear_effects(
     mb: &Multibody,
