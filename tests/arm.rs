@@ -764,7 +764,7 @@ fn the_kept_feedforward_is_the_references_inverse_dynamics_at_every_period() {
     let gains = vec![[1.0; 2]; n];
     let (mut still, mut moving) = (0usize, 0usize);
     for _ in 0..arm.control_steps().min(20_000) {
-        observe(&arm, &mut state, engine.as_ref());
+        observe(&arm, &mut state, engine.as_mut());
         let r = state.references().to_vec();
         let pick = |f: fn(&armsim_control::Reference) -> f64| r.iter().map(f).collect::<Vec<_>>();
         let (q, qd, qdd) = (
@@ -805,4 +805,44 @@ fn the_kept_feedforward_is_the_references_inverse_dynamics_at_every_period() {
         still > 1000 && moving > 1000,
         "{still} still, {moving} moving"
     );
+}
+
+/// The Featherstone engine behind a wrapper that offers only the four methods every engine has:
+/// the arm then takes g(q) from its own workspace and each step computes its joint transforms.
+struct Opaque(FeatherstoneEngine);
+impl LinkEngine for Opaque {
+    fn q(&self) -> &[f64] {
+        self.0.q()
+    }
+    fn qd(&self) -> &[f64] {
+        self.0.qd()
+    }
+    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        self.0.set_state(q, qd)
+    }
+    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
+        self.0.step(s, tq, tqd, dt);
+    }
+}
+
+/// Taking g(q) from the engine that integrates the arm's own model, and stepping on the joint
+/// transforms it computed for it, changes no bit: a repetition of the default cycle under nn (every
+/// kind of period: moves, holds, the hold's law) gives the same samples, errors and windows as the
+/// same engine behind [`Opaque`], compared as `{:?}` text, which writes every f64 in the fewest
+/// digits that give its bits back.
+#[test]
+fn the_engines_own_gravity_changes_no_bit_of_a_repetition() {
+    let mut spec = ExperimentSpec::parse(armsim_arm::spec::DEFAULT_SPEC, "default").unwrap();
+    spec.engine = armsim_arm::engine::EngineKind::Featherstone;
+    let arm = ready(&spec);
+    let gains = vec![[1.0; 2]; arm.joints.len()];
+    let mut own = FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
+    assert!(own.integrates(&arm.multibody));
+    let mut opaque = Opaque(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home));
+    assert!(!opaque.integrates(&arm.multibody));
+    let mode = armsim_control::CompensationMode::Nn;
+    let a = armsim_arm::run::run_repetition(&arm, &mut own, mode, &gains, 25).unwrap();
+    let b = armsim_arm::run::run_repetition(&arm, &mut opaque, mode, &gains, 25).unwrap();
+    assert!(a.samples.len() > 1000, "{} samples", a.samples.len());
+    assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }

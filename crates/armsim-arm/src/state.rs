@@ -79,6 +79,10 @@ pub struct ArmState {
     pub(crate) target_q: Vec<f64>,
     pub(crate) target_qd: Vec<f64>,
     pub(crate) workspace: Workspace,
+    /// The engine this state was made with integrates the model's own multibody
+    /// ([`LinkEngine::integrates`]): g(q) is then taken from it ([`LinkEngine::gravity`], the same
+    /// bits), whose next step reuses the joint transforms. A state is stepped with its engine.
+    pub(crate) engine_gravity: bool,
 }
 
 impl ArmState {
@@ -175,6 +179,7 @@ impl ArmState {
             target_q: vec![0.0; n],
             target_qd: vec![0.0; n],
             workspace,
+            engine_gravity: engine.integrates(&model.multibody),
         }
     }
 

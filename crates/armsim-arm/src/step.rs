@@ -75,7 +75,7 @@ pub fn step(
 /// Stage 1 alone: what a controller reads at the start of the period (q, q̇, g(q), the references,
 /// the move senses and holds, the inverse dynamics of the reference) into `state`. [`step`] and
 /// [`step_with_motor_torques`] begin with it; calling it first changes nothing.
-pub fn observe(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine) {
+pub fn observe(model: &ArmModel, state: &mut ArmState, engine: &mut dyn LinkEngine) {
     sense(model, state, engine, state.trajectory_time(model));
 }
 
@@ -121,17 +121,19 @@ pub fn step_with_motor_torques(
 }
 
 /// Stage 1: q, q̇, g(q), the segment and each joint's current move sense, at trajectory time `t`.
-fn sense(model: &ArmModel, state: &mut ArmState, engine: &dyn LinkEngine, t: f64) {
+fn sense(model: &ArmModel, state: &mut ArmState, engine: &mut dyn LinkEngine, t: f64) {
     state.segment = model.trajectory.segment_at(t);
     let seg = &model.trajectory.segments[state.segment];
     state.q.copy_from_slice(engine.q());
     state.qd.copy_from_slice(engine.qd());
-    gravity(
-        &model.multibody,
-        &mut state.workspace,
-        &state.q,
-        &mut state.gravity_torque,
-    );
+    if !(state.engine_gravity && engine.gravity(&mut state.gravity_torque)) {
+        gravity(
+            &model.multibody,
+            &mut state.workspace,
+            &state.q,
+            &mut state.gravity_torque,
+        );
+    }
     for j in 0..model.joints.len() {
         let r = seg.moves[j].sample(t);
         state.reference[j] = r;

@@ -65,6 +65,11 @@ pub fn forward_kinematics(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
 
 fn forward_kinematics_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64]) {
     set_positions(mb, ws, q);
+    world_from_transforms(mb, ws);
+}
+
+/// `ws.world` from the joint transforms `ws.x` already set.
+fn world_from_transforms(mb: &Multibody, ws: &mut Workspace) {
     for i in 0..mb.nb {
         ws.world[i] = match mb.parent[i] {
             Some(p) => ws.world[p].compose(&ws.x[i]),
@@ -233,8 +238,21 @@ pub fn mass_matrix_and_nonlinear_effects(
         crba(mb, ws, q, m);
         return nonlinear_effects(mb, ws, q, qd, tau);
     }
-    // crba_bodies leaves ws.x at q (its forward kinematics sets them).
-    crba_bodies(mb, ws, q, m);
+    set_positions(mb, ws, q);
+    mass_matrix_and_nonlinear_effects_at_positions(mb, ws, qd, m, tau);
+}
+
+/// [`mass_matrix_and_nonlinear_effects`] of a model without a coupling, with the joint transforms
+/// `ws.x` already set at `q` (by [`gravity`] at that `q` on this workspace): the same bits.
+pub(crate) fn mass_matrix_and_nonlinear_effects_at_positions(
+    mb: &Multibody,
+    ws: &mut Workspace,
+    qd: &[f64],
+    m: &mut DMatrix<f64>,
+    tau: &mut [f64],
+) {
+    debug_assert!(mb.coupling.is_none());
+    crba_at_positions(mb, ws, m);
     with_zeros(mb.n, |zeros| rnea_at_positions(mb, ws, qd, zeros, tau));
 }
 
@@ -271,7 +289,13 @@ pub fn crba(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>)
 }
 
 fn crba_bodies(mb: &Multibody, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
-    forward_kinematics_bodies(mb, ws, q);
+    set_positions(mb, ws, q);
+    crba_at_positions(mb, ws, m);
+}
+
+/// CRBA with the joint transforms `ws.x` already set at the bodies' positions.
+fn crba_at_positions(mb: &Multibody, ws: &mut Workspace, m: &mut DMatrix<f64>) {
+    world_from_transforms(mb, ws);
     for i in 0..mb.nb {
         ws.composite[i] = mb.inertia[i].to_parent(&ws.world[i]);
         let w = &ws.world[i];

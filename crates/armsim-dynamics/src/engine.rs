@@ -6,6 +6,7 @@
 //! so a stiff drive on a light link (ω = √(K/M_jj) up to 1e4 rad/s) is stable at a 1 ms step. The
 //! rotor side is stepped by the caller from the link torque after the step.
 
+use crate::algorithms::mass_matrix_and_nonlinear_effects_at_positions;
 use crate::{mass_matrix_and_nonlinear_effects, Multibody, Workspace};
 use nalgebra::{DMatrix, DVector};
 
@@ -28,6 +29,20 @@ pub trait LinkEngine: Send {
     fn set_state(&mut self, q: &[f64], qd: &[f64]);
     /// One step of `dt` with the springs pulling toward `target_q` = θ_r/n and `target_qd` = θ̇_r/n.
     fn step(&mut self, springs: &DriveSprings, target_q: &[f64], target_qd: &[f64], dt: f64);
+    /// Whether the engine integrates `mb` itself (the Featherstone engine made from it or from an
+    /// equal copy), so that [`LinkEngine::gravity`] gives `mb`'s `g(q)`.
+    fn integrates(&self, mb: &Multibody) -> bool {
+        let _ = mb;
+        false
+    }
+    /// The gravity torques `g(q)` of the model the engine integrates, at its positions, into `tau`,
+    /// where it has dynamics of its own (the Featherstone engine, in its workspace, whose joint
+    /// transforms its next step then reuses: the same bits as [`crate::gravity`]); `false`, with
+    /// `tau` untouched, where it has none (rapier).
+    fn gravity(&mut self, tau: &mut [f64]) -> bool {
+        let _ = tau;
+        false
+    }
 }
 
 /// The Featherstone reference engine: CRBA + RNEA and a Cholesky solve per step.
@@ -38,6 +53,14 @@ pub struct FeatherstoneEngine {
     qd: Vec<f64>,
     m: DMatrix<f64>,
     nle: Vec<f64>,
+    /// The step's system `M + dt·D + dt²·K` (then its Cholesky factor), right-hand side (then
+    /// q̇⁺) and q̇ as a vector: kept between steps so that a step allocates nothing.
+    system: DMatrix<f64>,
+    rhs: DVector<f64>,
+    velocity: DVector<f64>,
+    /// `ws.x` holds the joint transforms at `q` (set by [`LinkEngine::gravity`], cleared when `q`
+    /// changes).
+    transforms_at_q: bool,
 }
 
 impl FeatherstoneEngine {
@@ -52,6 +75,10 @@ impl FeatherstoneEngine {
             qd: vec![0.0; n],
             m: DMatrix::zeros(n, n),
             nle: vec![0.0; n],
+            system: DMatrix::zeros(n, n),
+            rhs: DVector::zeros(n),
+            velocity: DVector::zeros(n),
+            transforms_at_q: false,
         }
     }
 }
@@ -68,33 +95,72 @@ impl LinkEngine for FeatherstoneEngine {
     fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         self.q.copy_from_slice(q);
         self.qd.copy_from_slice(qd);
+        self.transforms_at_q = false;
+    }
+
+    fn integrates(&self, mb: &Multibody) -> bool {
+        self.mb == *mb
+    }
+
+    fn gravity(&mut self, tau: &mut [f64]) -> bool {
+        crate::gravity(&self.mb, &mut self.ws, &self.q, tau);
+        // With a coupling the step's two passes take their own transforms.
+        self.transforms_at_q = self.mb.coupling.is_none();
+        true
     }
 
     fn step(&mut self, springs: &DriveSprings, target_q: &[f64], target_qd: &[f64], dt: f64) {
         let n = self.mb.n;
-        mass_matrix_and_nonlinear_effects(
-            &self.mb,
-            &mut self.ws,
-            &self.q,
-            &self.qd,
-            &mut self.m,
-            &mut self.nle,
-        );
-        let mut a = self.m.clone();
-        let qd = DVector::from_column_slice(&self.qd);
-        let mut b = &self.m * &qd;
+        if std::mem::take(&mut self.transforms_at_q) {
+            mass_matrix_and_nonlinear_effects_at_positions(
+                &self.mb,
+                &mut self.ws,
+                &self.qd,
+                &mut self.m,
+                &mut self.nle,
+            );
+        } else {
+            mass_matrix_and_nonlinear_effects(
+                &self.mb,
+                &mut self.ws,
+                &self.q,
+                &self.qd,
+                &mut self.m,
+                &mut self.nle,
+            );
+        }
+        // `a = M + dt·D + dt²·K; b = M q̇ + …; a.cholesky()?.solve(&b)` in buffers kept between
+        // steps: the same arithmetic (nalgebra's `&m * &v` is this `mul_to`, `solve` a copy and
+        // `solve_mut`).
+        self.velocity.as_mut_slice().copy_from_slice(&self.qd);
+        self.m.mul_to(&self.velocity, &mut self.rhs);
+        let mut a = std::mem::replace(&mut self.system, DMatrix::zeros(0, 0));
+        a.copy_from(&self.m);
         for j in 0..n {
             let (k, d) = (springs.stiffness[j], springs.damping[j]);
             a[(j, j)] += dt * d + dt * dt * k;
-            b[j] += dt * (-self.nle[j] + k * (target_q[j] - self.q[j]) + d * target_qd[j]);
+            self.rhs[j] += dt * (-self.nle[j] + k * (target_q[j] - self.q[j]) + d * target_qd[j]);
         }
-        let v = match a.clone().cholesky() {
-            Some(ch) => ch.solve(&b),
-            None => a
-                .lu()
-                .solve(&b)
-                .unwrap_or_else(|| DVector::from_element(n, f64::NAN)),
-        };
+        match a.cholesky() {
+            Some(ch) => {
+                ch.solve_mut(&mut self.rhs);
+                self.system = ch.unpack_dirty();
+            }
+            None => {
+                // Not positive definite: LU on the system built anew (the factorisation spent it).
+                let mut a = self.m.clone();
+                for j in 0..n {
+                    let (k, d) = (springs.stiffness[j], springs.damping[j]);
+                    a[(j, j)] += dt * d + dt * dt * k;
+                }
+                self.rhs = a
+                    .lu()
+                    .solve(&self.rhs)
+                    .unwrap_or_else(|| DVector::from_element(n, f64::NAN));
+                self.system = DMatrix::zeros(n, n);
+            }
+        }
+        let v = &self.rhs;
         for j in 0..n {
             self.qd[j] = v[j];
             self.q[j] += dt * v[j];

@@ -16,7 +16,7 @@ pub const DEFAULT_GRAVITY: [f64; 3] = [0.0, 0.0, -STANDARD_GRAVITY];
 /// degree of freedom `i`; with them, [`Coupling`] maps bodies to degrees of freedom and every
 /// algorithm takes and returns degree-of-freedom vectors (the follower's constraint exact:
 /// `M_z = Gᵀ M G`, `τ_z = Gᵀ τ`).
-#[derive(Debug, Clone)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct Multibody {
     /// Degrees of freedom (the length of q).
     pub n: usize,

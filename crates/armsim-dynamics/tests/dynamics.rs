@@ -342,3 +342,62 @@ fn the_combined_pass_is_crba_and_nonlinear_effects_bit_for_bit() {
         }
     }
 }
+
+/// The engine's own gravity ([`LinkEngine::gravity`]) is `gravity` at its positions, and the step
+/// after it, which reuses those joint transforms, leaves the same state as a step without it: two
+/// engines stepped side by side from the same random states under the same random springs, one
+/// asked for its gravity before every step, agree through `to_bits` at every step, on the bundled
+/// arms and on the mimic fixture (whose coupling keeps the transforms apart); a new state set
+/// between the gravity and the step is stepped from its own transforms. The engine integrates
+/// its own model and equal copies of it, not one with another gravity.
+#[test]
+fn the_engines_gravity_and_the_step_after_it_change_no_bit() {
+    let models = bundled_arms_and_the_mimic_fixture();
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    for model in &models {
+        let mb = Multibody::new(model, g0());
+        let n = mb.n;
+        let mut rng = Rng(45);
+        let q0 = rng.vec(n, 1.0);
+        let (mut asked, mut plain) = (
+            FeatherstoneEngine::new(mb.clone(), &q0),
+            FeatherstoneEngine::new(mb.clone(), &q0),
+        );
+        assert!(asked.integrates(&mb), "{}", model.name);
+        let mut other = mb.clone();
+        other.gravity = Vector3::new(0.0, 0.0, -1.62);
+        assert!(!asked.integrates(&other), "{}", model.name);
+        let mut ws = mb.workspace();
+        let springs = DriveSprings {
+            stiffness: rng.vec(n, 1.0).iter().map(|k| 4e3 * (1.5 + k)).collect(),
+            damping: rng.vec(n, 1.0).iter().map(|d| 5.0 * (1.5 + d)).collect(),
+        };
+        for step in 0..200 {
+            let (mut g, mut expected) = (vec![0.0; n], vec![0.0; n]);
+            assert!(asked.gravity(&mut g));
+            gravity(&mb, &mut ws, plain.q(), &mut expected);
+            assert_eq!(bits(&g), bits(&expected), "{} step {step}", model.name);
+            if step % 50 == 0 {
+                // A new state after the gravity: the step must not take the old transforms.
+                let (q, qd) = (rng.vec(n, 3.0), rng.vec(n, 2.0));
+                asked.set_state(&q, &qd);
+                plain.set_state(&q, &qd);
+            }
+            let (target, rate) = (rng.vec(n, 1.0), rng.vec(n, 0.5));
+            asked.step(&springs, &target, &rate, 1e-3);
+            plain.step(&springs, &target, &rate, 1e-3);
+            assert_eq!(
+                bits(asked.q()),
+                bits(plain.q()),
+                "{} step {step}",
+                model.name
+            );
+            assert_eq!(
+                bits(asked.qd()),
+                bits(plain.qd()),
+                "{} step {step}",
+                model.name
+            );
+        }
+    }
+}

@@ -272,7 +272,7 @@ impl Sim {
     /// (`rotor_angle`, `rotor_velocity`, `motor_torque` T_m applied now, `friction_branch`
     /// 0 sliding 1 slip 2 stick 3 final stick, `friction_torque`, `link_torque` τ_s).
     fn observe<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        observe(&self.arm, &mut self.state, self.engine.as_ref());
+        observe(&self.arm, &mut self.state, self.engine.as_mut());
         let n = self.arm.joints.len();
         let d = PyDict::new(py);
         d.set_item("t", self.state.time(&self.arm))?;
@@ -317,7 +317,7 @@ impl Sim {
         let flat = view.as_slice_mut().map_err(|_| {
             PyValueError::new_err("out: expected a C-contiguous array (numpy.zeros((rows, dof)))")
         })?;
-        observe(&self.arm, &mut self.state, self.engine.as_ref());
+        observe(&self.arm, &mut self.state, self.engine.as_mut());
         for row in 0..READINGS.len() {
             for j in 0..n {
                 flat[row * n + j] = self.reading(row, j);
