@@ -306,9 +306,15 @@ fn a_torque_limit_below_the_gravity_load_is_refused() {
     );
 }
 
-/// An engine that goes bad: the run stops with the time, the joint and the quantity.
-struct Broken(FeatherstoneEngine, usize);
-impl LinkEngine for Broken {
+/// The Featherstone engine behind a wrapper that offers only the four methods every engine has (so
+/// the arm takes g(q) from its own workspace and each step computes its joint transforms), each
+/// step handed to `step` with its count from 1.
+struct Wrapped<F>(FeatherstoneEngine, usize, F);
+type Springs = armsim_arm::engine::DriveSprings;
+impl<F> LinkEngine for Wrapped<F>
+where
+    F: FnMut(&mut FeatherstoneEngine, usize, &Springs, &[f64], &[f64], f64) + Send,
+{
     fn q(&self) -> &[f64] {
         self.0.q()
     }
@@ -318,23 +324,42 @@ impl LinkEngine for Broken {
     fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         self.0.set_state(q, qd)
     }
-    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
+    fn step(&mut self, s: &Springs, tq: &[f64], tqd: &[f64], dt: f64) {
         self.1 += 1;
-        if self.1 == 1500 {
-            let mut q = self.0.q().to_vec();
-            q[2] = f64::NAN;
-            let qd = self.0.qd().to_vec();
-            self.0.set_state(&q, &qd);
-        } else {
-            self.0.step(s, tq, tqd, dt);
-        }
+        (self.2)(&mut self.0, self.1, s, tq, tqd, dt);
     }
+}
+
+fn wrapped<F>(arm: &ArmModel, step: F) -> Wrapped<F>
+where
+    F: FnMut(&mut FeatherstoneEngine, usize, &Springs, &[f64], &[f64], f64) + Send,
+{
+    Wrapped(
+        FeatherstoneEngine::new(arm.multibody.clone(), &arm.home),
+        0,
+        step,
+    )
+}
+
+/// Moves the engine's joint `joint` to `f(q)`, its velocities kept.
+fn displace(e: &mut FeatherstoneEngine, joint: usize, f: impl Fn(f64) -> f64) {
+    let mut q = e.q().to_vec();
+    q[joint] = f(q[joint]);
+    let qd = e.qd().to_vec();
+    e.set_state(&q, &qd);
 }
 
 #[test]
 fn a_blow_up_names_the_time_the_joint_and_the_quantity() {
     let (arm, _) = default_run();
-    let mut e = Broken(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home), 0);
+    // An engine that goes bad: the run stops with the time, the joint and the quantity.
+    let mut e = wrapped(arm, |e, k, s, tq, tqd, dt| {
+        if k == 1500 {
+            displace(e, 2, |_| f64::NAN);
+        } else {
+            e.step(s, tq, tqd, dt);
+        }
+    });
     let err = armsim_arm::run::run_repetition(
         arm,
         &mut e,
@@ -348,36 +373,18 @@ fn a_blow_up_names_the_time_the_joint_and_the_quantity() {
     assert!(err.to_string().contains("link angle"), "{err}");
 }
 
-/// An engine whose link slips by 7 rad at one step, finite but beyond any drive's wind-up.
-struct Slipped(FeatherstoneEngine, usize);
-impl LinkEngine for Slipped {
-    fn q(&self) -> &[f64] {
-        self.0.q()
-    }
-    fn qd(&self) -> &[f64] {
-        self.0.qd()
-    }
-    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
-        self.0.set_state(q, qd)
-    }
-    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
-        self.1 += 1;
-        self.0.step(s, tq, tqd, dt);
-        if self.1 == 800 {
-            let mut q = self.0.q().to_vec();
-            q[1] += 7.0;
-            let qd = self.0.qd().to_vec();
-            self.0.set_state(&q, &qd);
-        }
-    }
-}
-
 /// A finite but absurd state stops the run too: a drive wound more than a turn
 /// ([`armsim_arm::step::RUNAWAY_TORSION`], 2π) between rotor and link, with the time and the joint.
 #[test]
 fn a_drive_wound_past_a_turn_stops_the_run() {
     let (arm, _) = default_run();
-    let mut e = Slipped(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home), 0);
+    // The link slips by 7 rad at one step, finite but beyond any drive's wind-up.
+    let mut e = wrapped(arm, |e, k, s, tq, tqd, dt| {
+        e.step(s, tq, tqd, dt);
+        if k == 800 {
+            displace(e, 1, |q| q + 7.0);
+        }
+    });
     let err = armsim_arm::run::run_repetition(
         arm,
         &mut e,
@@ -807,28 +814,10 @@ fn the_kept_feedforward_is_the_references_inverse_dynamics_at_every_period() {
     );
 }
 
-/// The Featherstone engine behind a wrapper that offers only the four methods every engine has:
-/// the arm then takes g(q) from its own workspace and each step computes its joint transforms.
-struct Opaque(FeatherstoneEngine);
-impl LinkEngine for Opaque {
-    fn q(&self) -> &[f64] {
-        self.0.q()
-    }
-    fn qd(&self) -> &[f64] {
-        self.0.qd()
-    }
-    fn set_state(&mut self, q: &[f64], qd: &[f64]) {
-        self.0.set_state(q, qd)
-    }
-    fn step(&mut self, s: &armsim_arm::engine::DriveSprings, tq: &[f64], tqd: &[f64], dt: f64) {
-        self.0.step(s, tq, tqd, dt);
-    }
-}
-
 /// Taking g(q) from the engine that integrates the arm's own model, and stepping on the joint
 /// transforms it computed for it, changes no bit: a repetition of the default cycle under nn (every
 /// kind of period: moves, holds, the hold's law) gives the same samples, errors and windows as the
-/// same engine behind [`Opaque`], compared as `{:?}` text, which writes every f64 in the fewest
+/// same engine behind [`Wrapped`], compared as `{:?}` text, which writes every f64 in the fewest
 /// digits that give its bits back.
 #[test]
 fn the_engines_own_gravity_changes_no_bit_of_a_repetition() {
@@ -838,7 +827,7 @@ fn the_engines_own_gravity_changes_no_bit_of_a_repetition() {
     let gains = vec![[1.0; 2]; arm.joints.len()];
     let mut own = FeatherstoneEngine::new(arm.multibody.clone(), &arm.home);
     assert!(own.integrates(&arm.multibody));
-    let mut opaque = Opaque(FeatherstoneEngine::new(arm.multibody.clone(), &arm.home));
+    let mut opaque = wrapped(&arm, |e, _, s, tq, tqd, dt| e.step(s, tq, tqd, dt));
     assert!(!opaque.integrates(&arm.multibody));
     let mode = armsim_control::CompensationMode::Nn;
     let a = armsim_arm::run::run_repetition(&arm, &mut own, mode, &gains, 25).unwrap();
