@@ -248,8 +248,8 @@ fn the_c_abi_replays_a_loaded_joint_and_f32_stays_within_its_bound() {
 #[test]
 fn the_static_library_holds_no_std_and_no_panic_path() {
     let lib = static_library();
-    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&lib));
-    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&lib));
+    let defined = nm("--defined-only", &lib);
+    let undefined = nm("--undefined-only", &lib);
     for name in [
         "armsim_comp_init",
         "armsim_comp_step",
@@ -674,8 +674,8 @@ fn the_static_library_builds_for_a_cortex_m4f() {
         return;
     };
     let lib = out.join("libarmsim_comp_c.a");
-    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&lib));
-    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&lib));
+    let defined = nm("--defined-only", &lib);
+    let undefined = nm("--undefined-only", &lib);
     assert!(defined.contains(" T armsim_comp32_step"), "{defined}");
     for symbol in undefined.lines().filter_map(|l| symbol_of(l, "U")) {
         let allowed = symbol.starts_with("__aeabi_")
@@ -703,7 +703,7 @@ fn the_compensator_links_into_a_bare_cortex_m4f_program() {
         return;
     };
     let elf = out.join("armsim-comp-m4");
-    let defined = ok(Command::new("nm").args(["--defined-only"]).arg(&elf));
+    let defined = nm("--defined-only", &elf);
     for name in [
         "armsim_comp_init",
         "armsim_comp_step",
@@ -715,11 +715,16 @@ fn the_compensator_links_into_a_bare_cortex_m4f_program() {
             "{name} not in the program"
         );
     }
-    let undefined = ok(Command::new("nm").args(["--undefined-only"]).arg(&elf));
+    let undefined = nm("--undefined-only", &elf);
     assert!(
         undefined.trim().is_empty(),
         "the program leaves undefined: {undefined}"
     );
+}
+
+/// `nm OPTION FILE`'s output (`--defined-only` or `--undefined-only`).
+fn nm(option: &str, file: &Path) -> String {
+    ok(Command::new("nm").arg(option).arg(file))
 }
 
 /// The symbol of one line of `nm` output (`[ADDRESS] TYPE NAME`) whose type is `kind` (any, where

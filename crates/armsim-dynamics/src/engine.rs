@@ -50,14 +50,14 @@ pub struct FeatherstoneEngine {
     mb: Multibody,
     ws: Workspace,
     q: Vec<f64>,
-    qd: Vec<f64>,
+    /// q̇, as the vector the step multiplies by M.
+    qd: DVector<f64>,
     m: DMatrix<f64>,
     nle: Vec<f64>,
-    /// The step's system `M + dt·D + dt²·K` (then its Cholesky factor), right-hand side (then
-    /// q̇⁺) and q̇ as a vector: kept between steps so that a step allocates nothing.
+    /// The step's system `M + dt·D + dt²·K` (then its Cholesky factor) and right-hand side (then
+    /// q̇⁺): kept between steps so that a step allocates nothing.
     system: DMatrix<f64>,
     rhs: DVector<f64>,
-    velocity: DVector<f64>,
     /// `ws.x` holds the joint transforms at `q` (set by [`LinkEngine::gravity`], cleared when `q`
     /// changes).
     transforms_at_q: bool,
@@ -72,12 +72,11 @@ impl FeatherstoneEngine {
             mb,
             ws,
             q: q0.to_vec(),
-            qd: vec![0.0; n],
+            qd: DVector::zeros(n),
             m: DMatrix::zeros(n, n),
             nle: vec![0.0; n],
             system: DMatrix::zeros(n, n),
             rhs: DVector::zeros(n),
-            velocity: DVector::zeros(n),
             transforms_at_q: false,
         }
     }
@@ -89,12 +88,12 @@ impl LinkEngine for FeatherstoneEngine {
     }
 
     fn qd(&self) -> &[f64] {
-        &self.qd
+        self.qd.as_slice()
     }
 
     fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         self.q.copy_from_slice(q);
-        self.qd.copy_from_slice(qd);
+        self.qd.as_mut_slice().copy_from_slice(qd);
         self.transforms_at_q = false;
     }
 
@@ -115,7 +114,7 @@ impl LinkEngine for FeatherstoneEngine {
             mass_matrix_and_nonlinear_effects_at_positions(
                 &self.mb,
                 &mut self.ws,
-                &self.qd,
+                self.qd.as_slice(),
                 &mut self.m,
                 &mut self.nle,
             );
@@ -124,7 +123,7 @@ impl LinkEngine for FeatherstoneEngine {
                 &self.mb,
                 &mut self.ws,
                 &self.q,
-                &self.qd,
+                self.qd.as_slice(),
                 &mut self.m,
                 &mut self.nle,
             );
@@ -132,15 +131,20 @@ impl LinkEngine for FeatherstoneEngine {
         // `a = M + dt·D + dt²·K; b = M q̇ + …; a.cholesky()?.solve(&b)` in buffers kept between
         // steps: the same arithmetic (nalgebra's `&m * &v` is this `mul_to`, `solve` a copy and
         // `solve_mut`).
-        self.velocity.as_mut_slice().copy_from_slice(&self.qd);
-        self.m.mul_to(&self.velocity, &mut self.rhs);
-        let mut a = std::mem::replace(&mut self.system, DMatrix::zeros(0, 0));
-        a.copy_from(&self.m);
+        let system = |a: &mut DMatrix<f64>| {
+            a.copy_from(&self.m);
+            for j in 0..n {
+                let (k, d) = (springs.stiffness[j], springs.damping[j]);
+                a[(j, j)] += dt * d + dt * dt * k;
+            }
+        };
+        self.m.mul_to(&self.qd, &mut self.rhs);
         for j in 0..n {
             let (k, d) = (springs.stiffness[j], springs.damping[j]);
-            a[(j, j)] += dt * d + dt * dt * k;
             self.rhs[j] += dt * (-self.nle[j] + k * (target_q[j] - self.q[j]) + d * target_qd[j]);
         }
+        let mut a = std::mem::replace(&mut self.system, DMatrix::zeros(0, 0));
+        system(&mut a);
         match a.cholesky() {
             Some(ch) => {
                 ch.solve_mut(&mut self.rhs);
@@ -148,11 +152,8 @@ impl LinkEngine for FeatherstoneEngine {
             }
             None => {
                 // Not positive definite: LU on the system built anew (the factorisation spent it).
-                let mut a = self.m.clone();
-                for j in 0..n {
-                    let (k, d) = (springs.stiffness[j], springs.damping[j]);
-                    a[(j, j)] += dt * d + dt * dt * k;
-                }
+                let mut a = DMatrix::zeros(n, n);
+                system(&mut a);
                 self.rhs = a
                     .lu()
                     .solve(&self.rhs)

@@ -278,6 +278,11 @@ fn gravity_is_the_gradient_of_potential_energy() {
     }
 }
 
+/// Each number's bits, which also tell the signs of zeros apart.
+fn bits(v: &[f64]) -> Vec<u64> {
+    v.iter().map(|x| x.to_bits()).collect()
+}
+
 /// The bundled UR5 and PUMA, and the mimic fixture (a coupled joint).
 fn bundled_arms_and_the_mimic_fixture() -> [RobotModel; 3] {
     let mimic = format!(
@@ -322,7 +327,6 @@ fn the_gravity_pass_is_rnea_at_rest_exactly() {
 #[test]
 fn the_combined_pass_is_crba_and_nonlinear_effects_bit_for_bit() {
     let models = bundled_arms_and_the_mimic_fixture();
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for model in &models {
         let mb = Multibody::new(model, g0());
         let (mut ws, mut ws2) = (mb.workspace(), mb.workspace());
@@ -353,7 +357,6 @@ fn the_combined_pass_is_crba_and_nonlinear_effects_bit_for_bit() {
 #[test]
 fn the_engines_gravity_and_the_step_after_it_change_no_bit() {
     let models = bundled_arms_and_the_mimic_fixture();
-    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     for model in &models {
         let mb = Multibody::new(model, g0());
         let n = mb.n;
