@@ -114,6 +114,22 @@ fn bench_math(c: &mut Criterion) {
                 + black_box(x + 0.3).tanh()
         })
     });
+    // The same four through `Real::tanh4`: one AVX2 pass where it is the C library's tanh (the
+    // forward pass's way), else the four calls.
+    c.bench_function("tanh4_f64_lanes", |b| {
+        b.iter(|| {
+            let x = xs[k & 255];
+            k = k.wrapping_add(1);
+            let mut h = [
+                black_box(x),
+                black_box(x + 0.1),
+                black_box(x + 0.2),
+                black_box(x + 0.3),
+            ];
+            <f64 as Real>::tanh4(&mut h);
+            h[0] + h[1] + h[2] + h[3]
+        })
+    });
     c.bench_function("asinh_f64", |b| {
         b.iter(|| {
             let x = xs[k & 255];

@@ -74,15 +74,32 @@ impl<'a, R: Real> PreparedNet<'a, R> {
             scaling.torque_input(torque, rotor_velocity),
             scaling.velocity_input_over(rotor_velocity, self.divisor),
         ];
+        // Four neurons at a time: their pre-activations, their tanh together ([`Real::tanh4`],
+        // each the scalar tanh's bits), then the output sum in neuron order, as one neuron at a
+        // time would add it.
         let mut y = self.output_bias;
-        for ((w, b), o) in self
+        for ((w4, b4), o4) in self
             .hidden_weights
-            .iter()
-            .zip(self.hidden_bias)
-            .zip(self.output_weights)
+            .chunks(4)
+            .zip(self.hidden_bias.chunks(4))
+            .zip(self.output_weights.chunks(4))
         {
-            let h = (w[0] * x[0] + w[1] * x[1] + *b).tanh();
-            y += *o * h;
+            let mut h = [R::ZERO; 4];
+            let mut n = 0;
+            for ((hj, w), b) in h.iter_mut().zip(w4).zip(b4) {
+                *hj = w[0] * x[0] + w[1] * x[1] + *b;
+                n += 1;
+            }
+            if n == 4 {
+                R::tanh4(&mut h);
+            } else {
+                for hj in h.iter_mut().take(n) {
+                    *hj = hj.tanh();
+                }
+            }
+            for (hj, o) in h.iter().zip(o4).take(n) {
+                y += *o * *hj;
+            }
         }
         y * scaling.friction
     }

@@ -42,6 +42,9 @@ pub trait Real:
     }
     /// tanh.
     fn tanh(self) -> Self;
+    /// tanh of four numbers in place, each bit for bit [`Real::tanh`] (f64 on x86-64 with std:
+    /// four lanes at once where [`crate::tanh4`] has been shown to equal the C library's tanh).
+    fn tanh4(xs: &mut [Self; 4]);
     /// asinh.
     fn asinh(self) -> Self;
     /// Neither infinite nor NaN.
@@ -49,7 +52,7 @@ pub trait Real:
 }
 
 macro_rules! real {
-    ($t:ty) => {
+    ($t:ty, $fast_tanh4:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -68,6 +71,14 @@ macro_rules! real {
             #[cfg(feature = "std")]
             fn tanh(self) -> Self {
                 <$t>::tanh(self)
+            }
+            fn tanh4(xs: &mut [Self; 4]) {
+                let fast: fn(&mut [$t; 4]) -> bool = $fast_tanh4;
+                if !fast(xs) {
+                    for x in xs.iter_mut() {
+                        *x = Real::tanh(*x);
+                    }
+                }
             }
             #[cfg(feature = "std")]
             fn asinh(self) -> Self {
@@ -88,5 +99,18 @@ macro_rules! real {
     };
 }
 
-real!(f64);
-real!(f32);
+/// The four-lane tanh where this build and CPU have it (false: compute them one by one).
+fn fast_tanh4_f64(xs: &mut [f64; 4]) -> bool {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        crate::tanh4::tanh4(xs)
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    {
+        let _ = xs;
+        false
+    }
+}
+
+real!(f64, fast_tanh4_f64);
+real!(f32, |_| false);

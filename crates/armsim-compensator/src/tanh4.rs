@@ -1,0 +1,322 @@
+//! Four tanh at once, each lane the C library's tanh to the bit: the hidden layer's four neurons
+//! in one AVX2 pass instead of four calls.
+//!
+//! What it computes is glibc's `tanh` (fdlibm's algorithm, `1 − 2/(t + 2)` for |x| ≥ 1 and
+//! `−t/(t + 2)` below, with `t = expm1(±2|x|)`), with `expm1` as glibc 2.36 builds it for a CPU
+//! with FMA (`__expm1_fma`, which its `expm1` selects there): the same operations in the same
+//! order, each fused multiply-add where that build fuses. The lanes take every branch of the
+//! scalar code at once and keep the one their argument takes; the four results are the scalar
+//! ones because each IEEE operation on a lane is the scalar operation.
+//!
+//! It is used only where it has been shown to be the library's tanh: the CPU has AVX2 and FMA, and
+//! a check at first use ([`check_against_the_library`]) finds the four-lane results equal to
+//! `f64::tanh` on 16,384 arguments across every branch. Elsewhere (another C library, another
+//! version, a CPU without FMA, a build without `std`) the caller computes tanh one by one, as
+//! before: the results are the same on every path, only the time differs. A quad with a lane the
+//! fast path does not cover (|x| < 2⁻⁵⁵, |x| ≥ 22, NaN, ±∞) goes the scalar way too.
+
+#![allow(unsafe_code)] // AVX2 intrinsics, behind the runtime check that the CPU has them
+
+use std::arch::x86_64::*;
+use std::sync::atomic::{AtomicU8, Ordering};
+
+// fdlibm's constants (s_expm1.c), as their bit patterns.
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
+const INVLN2: f64 = f64::from_bits(0x3ff7_1547_652b_82fe);
+const Q1: f64 = f64::from_bits(0xbfa1_1111_1111_10f4);
+const Q2: f64 = f64::from_bits(0x3f5a_01a0_19fe_5585);
+const Q3: f64 = f64::from_bits(0xbf14_ce19_9eaa_dbb7);
+const Q4: f64 = f64::from_bits(0x3ed0_cfca_86e6_5239);
+const Q5: f64 = f64::from_bits(0xbe8a_fdb7_6e09_c32d);
+
+const UNKNOWN: u8 = 0;
+const FAST: u8 = 1;
+const SCALAR: u8 = 2;
+static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
+
+/// `xs[i] = tanh(xs[i])` for the four lanes, bit for bit the C library's; false (and `xs`
+/// untouched) where the fast path is not in use here or a lane is outside it.
+#[inline]
+pub fn tanh4(xs: &mut [f64; 4]) -> bool {
+    let state = match STATE.load(Ordering::Relaxed) {
+        UNKNOWN => {
+            let s = if check_against_the_library() {
+                FAST
+            } else {
+                SCALAR
+            };
+            STATE.store(s, Ordering::Relaxed);
+            s
+        }
+        s => s,
+    };
+    // SAFETY: FAST is only stored after the CPU was found to have AVX2 and FMA.
+    state == FAST && unsafe { tanh4_avx2_fma(xs) }
+}
+
+/// Whether this CPU has AVX2 and FMA and the four-lane tanh equals `f64::tanh` on 16,384
+/// arguments: magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, with every branch of
+/// expm1 (k = 0, −1, −2, −3, 3 to 19, 20 to 56, 57 to 63) and the ends of each.
+pub fn check_against_the_library() -> bool {
+    if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
+        return false;
+    }
+    let (lo, hi) = (f64::from_bits(0x3c80_0000_0000_0000), 22.0f64);
+    let n = 16_384;
+    let ratio = (hi / lo).ln() / f64::from(n - 1);
+    let mut quad = [0.0; 4];
+    for i in 0..n {
+        let x = (lo * (ratio * f64::from(i)).exp()).min(f64::from_bits(22f64.to_bits() - 1));
+        let lane = (i % 4) as usize;
+        if let Some(q) = quad.get_mut(lane) {
+            *q = if i % 3 == 0 { -x } else { x };
+        }
+        if lane == 3 {
+            let mut out = quad;
+            // SAFETY: the CPU has AVX2 and FMA (checked above).
+            if !unsafe { tanh4_avx2_fma(&mut out) } {
+                return false;
+            }
+            if out
+                .iter()
+                .zip(&quad)
+                .any(|(o, x)| o.to_bits() != x.tanh().to_bits())
+            {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// The four lanes of glibc's tanh, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else false, untouched).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
+    let x = _mm256_loadu_pd(xs.as_ptr());
+    let sign = _mm256_set1_pd(-0.0);
+    let one = _mm256_set1_pd(1.0);
+    let two = _mm256_set1_pd(2.0);
+    let ax = _mm256_andnot_pd(sign, x);
+    let inside = _mm256_and_pd(
+        _mm256_cmp_pd::<_CMP_GE_OQ>(ax, _mm256_set1_pd(f64::from_bits(0x3c80_0000_0000_0000))),
+        _mm256_cmp_pd::<_CMP_LT_OQ>(ax, _mm256_set1_pd(22.0)),
+    );
+    if _mm256_movemask_pd(inside) != 0xF {
+        return false;
+    }
+    // tanh: t = expm1(2|x|) for |x| ≥ 1, expm1(−2|x|) below.
+    let big = _mm256_cmp_pd::<_CMP_GE_OQ>(ax, one);
+    let arg = _mm256_blendv_pd(
+        _mm256_mul_pd(ax, _mm256_set1_pd(-2.0)),
+        _mm256_add_pd(ax, ax),
+        big,
+    );
+    let t = expm1_for_tanh(arg, sign, one);
+    // z = 1 − 2/(t + 2) for |x| ≥ 1, −t/(t + 2) below; then x's sign.
+    let q = _mm256_div_pd(
+        _mm256_blendv_pd(_mm256_xor_pd(t, sign), two, big),
+        _mm256_add_pd(t, two),
+    );
+    let z = _mm256_blendv_pd(q, _mm256_sub_pd(one, q), big);
+    let r = _mm256_xor_pd(z, _mm256_and_pd(x, sign));
+    _mm256_storeu_pd(xs.as_mut_ptr(), r);
+    true
+}
+
+/// fdlibm's expm1 as glibc 2.36 compiles it with FMA, for the arguments tanh passes: in
+/// (−2, −2⁻⁵⁴] or [2, 44). There k (x ≈ k ln2 + r) is 0, −1, −2 or −3 for the first and 3 to 63
+/// for the second, so neither k = 1's branch nor the overflow and tiny-argument filters are
+/// reached.
+#[target_feature(enable = "avx2,fma")]
+unsafe fn expm1_for_tanh(arg: __m256d, sign: __m256d, one: __m256d) -> __m256d {
+    // Argument reduction: k = 0 for |arg| ≤ ln2/2 (high word ≤ 0x3fd62e42), k = −1 for a
+    // negative |arg| < 1.5 ln2 (high word < 0x3ff0a2b2; a positive arg is ≥ 2), else
+    // trunc(arg/ln2 ± 1/2). hi = arg − k ln2_hi (fused), lo = k ln2_lo; with k = 0, hi = arg
+    // and lo = 0 exactly, as the scalar code's unreduced branch.
+    let high = _mm256_srli_epi64::<32>(_mm256_castpd_si256(_mm256_andnot_pd(sign, arg)));
+    let reduce = _mm256_castsi256_pd(_mm256_cmpgt_epi64(high, _mm256_set1_epi64x(0x3fd6_2e42)));
+    let near = _mm256_castsi256_pd(_mm256_cmpgt_epi64(_mm256_set1_epi64x(0x3ff0_a2b2), high));
+    let half = _mm256_or_pd(_mm256_and_pd(arg, sign), _mm256_set1_pd(0.5));
+    let k_far = _mm256_round_pd::<{ _MM_FROUND_TO_ZERO | _MM_FROUND_NO_EXC }>(_mm256_add_pd(
+        _mm256_mul_pd(_mm256_set1_pd(INVLN2), arg),
+        half,
+    ));
+    let k = _mm256_and_pd(_mm256_blendv_pd(k_far, _mm256_set1_pd(-1.0), near), reduce);
+    let hi = _mm256_fnmadd_pd(k, _mm256_set1_pd(LN2_HI), arg);
+    let lo = _mm256_mul_pd(k, _mm256_set1_pd(LN2_LO));
+    let x = _mm256_sub_pd(hi, lo);
+    let c = _mm256_sub_pd(_mm256_sub_pd(hi, x), lo);
+    // The primary range: r1 = R1 + h2 R2 + h4 R3 (fused as glibc's build fuses it).
+    let hfx = _mm256_mul_pd(_mm256_set1_pd(0.5), x);
+    let hxs = _mm256_mul_pd(x, hfx);
+    let r1 = _mm256_fmadd_pd(hxs, _mm256_set1_pd(Q1), one);
+    let h2 = _mm256_mul_pd(hxs, hxs);
+    let r2 = _mm256_fmadd_pd(hxs, _mm256_set1_pd(Q3), _mm256_set1_pd(Q2));
+    let h4 = _mm256_mul_pd(h2, h2);
+    let r3 = _mm256_fmadd_pd(hxs, _mm256_set1_pd(Q5), _mm256_set1_pd(Q4));
+    let r1 = _mm256_fmadd_pd(h4, r3, _mm256_fmadd_pd(h2, r2, r1));
+    let t = _mm256_fnmadd_pd(r1, hfx, _mm256_set1_pd(3.0));
+    let e = _mm256_mul_pd(
+        _mm256_div_pd(
+            _mm256_sub_pd(r1, t),
+            _mm256_fnmadd_pd(x, t, _mm256_set1_pd(6.0)),
+        ),
+        hxs,
+    );
+    // k = 0: x − (x e − hxs).
+    let k0 = _mm256_sub_pd(x, _mm256_fmsub_pd(e, x, hxs));
+    // Otherwise e = x (e − c) − c − hxs, and:
+    let e = _mm256_sub_pd(_mm256_fmsub_pd(_mm256_sub_pd(e, c), x, c), hxs);
+    // k = −1: (x − e)/2 − 1/2.
+    let k_minus_1 = _mm256_fmadd_pd(
+        _mm256_set1_pd(0.5),
+        _mm256_sub_pd(x, e),
+        _mm256_set1_pd(-0.5),
+    );
+    // y·2^k by adding k to the exponent (k as an integer from its double: |k| < 2⁵¹).
+    let magic = _mm256_set1_pd(6_755_399_441_055_744.0);
+    let k_int = _mm256_sub_epi64(
+        _mm256_castpd_si256(_mm256_add_pd(k, magic)),
+        _mm256_castpd_si256(magic),
+    );
+    let k_exponent = _mm256_slli_epi64::<52>(k_int);
+    let scale =
+        |y: __m256d| _mm256_castsi256_pd(_mm256_add_epi64(_mm256_castpd_si256(y), k_exponent));
+    let e_minus_x = _mm256_sub_pd(e, x);
+    // k ≤ −2 or k > 56: (1 − (e − x))·2^k − 1.
+    let far = _mm256_sub_pd(scale(_mm256_sub_pd(one, e_minus_x)), one);
+    // 2^−k, and 1 − 2^−k (exact for these k).
+    let two_to_minus_k = _mm256_castsi256_pd(_mm256_slli_epi64::<52>(_mm256_sub_epi64(
+        _mm256_set1_epi64x(0x3ff),
+        k_int,
+    )));
+    // 2 ≤ k < 20: ((1 − 2^−k) − (e − x))·2^k.
+    let below_20 = scale(_mm256_sub_pd(_mm256_sub_pd(one, two_to_minus_k), e_minus_x));
+    // 20 ≤ k ≤ 56: ((x − (e + 2^−k)) + 1)·2^k.
+    let from_20 = scale(_mm256_add_pd(
+        _mm256_sub_pd(x, _mm256_add_pd(e, two_to_minus_k)),
+        one,
+    ));
+    let between = |lo: f64, hi: f64| {
+        _mm256_and_pd(
+            _mm256_cmp_pd::<_CMP_GE_OQ>(k, _mm256_set1_pd(lo)),
+            _mm256_cmp_pd::<_CMP_LE_OQ>(k, _mm256_set1_pd(hi)),
+        )
+    };
+    let mut y = far;
+    y = _mm256_blendv_pd(y, from_20, between(20.0, 56.0));
+    y = _mm256_blendv_pd(y, below_20, between(2.0, 19.0));
+    y = _mm256_blendv_pd(y, k_minus_1, between(-1.0, -1.0));
+    _mm256_blendv_pd(y, k0, between(0.0, 0.0))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    struct XorShift(u64);
+    impl XorShift {
+        fn next(&mut self) -> u64 {
+            self.0 ^= self.0 << 13;
+            self.0 ^= self.0 >> 7;
+            self.0 ^= self.0 << 17;
+            self.0
+        }
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// The C library's version where it is glibc.
+    fn glibc_version() -> Option<String> {
+        #[cfg(target_env = "gnu")]
+        {
+            unsafe extern "C" {
+                fn gnu_get_libc_version() -> *const core::ffi::c_char;
+            }
+            // SAFETY: glibc returns a static NUL-terminated string.
+            let v = unsafe { core::ffi::CStr::from_ptr(gnu_get_libc_version()) };
+            Some(v.to_string_lossy().into_owned())
+        }
+        #[cfg(not(target_env = "gnu"))]
+        None
+    }
+
+    /// Four lanes against `f64::tanh`, or nothing where the fast path is not in use.
+    fn compare(quad: [f64; 4]) -> usize {
+        let mut out = quad;
+        if !tanh4(&mut out) {
+            return 0;
+        }
+        out.iter()
+            .zip(&quad)
+            .filter(|(o, x)| o.to_bits() != x.tanh().to_bits())
+            .count()
+    }
+
+    /// The four lanes equal the C library's tanh bit for bit, on 4 million arguments: random
+    /// magnitudes 2⁻⁵⁶ to 2⁵ on a log scale and uniform ones in (−25, 25), both signs, and every
+    /// 2³⁸th bit pattern between 2⁻⁵⁶ and 24. Where the machine does not use the fast path
+    /// (no AVX2/FMA, another C library) there is nothing to compare, and the test says so; with
+    /// glibc 2.36 on a CPU with FMA (this project's machines) it must be in use.
+    #[test]
+    fn four_lanes_are_the_c_librarys_tanh_bit_for_bit() {
+        if !check_against_the_library() {
+            // The library this was written from must pass the check: a wrong constant or a
+            // fused multiply-add too many lands here, not in a silent fallback.
+            assert!(
+                !(is_x86_feature_detected!("avx2")
+                    && is_x86_feature_detected!("fma")
+                    && glibc_version().as_deref() == Some("2.36")),
+                "glibc 2.36 with FMA, but the four lanes are not its tanh"
+            );
+            eprintln!("the four-lane tanh is not in use on this machine; nothing to compare");
+            return;
+        }
+        let mut rng = XorShift(0x9e37_79b9_7f4a_7c15);
+        let mut quad = [0.0; 4];
+        let mut lanes = 0usize;
+        let mut wrong = 0usize;
+        let mut push = |x: f64, quad: &mut [f64; 4]| {
+            if let Some(q) = quad.get_mut(lanes % 4) {
+                *q = x;
+            }
+            lanes += 1;
+            if lanes & 3 == 0 {
+                wrong += compare(*quad);
+            }
+        };
+        for _ in 0..1_000_000 {
+            let s = if rng.next() & 1 == 0 { 1.0 } else { -1.0 };
+            let x = s * rng.unit() * (rng.unit() * 61.0 - 56.0).exp2();
+            push(x, &mut quad);
+        }
+        for _ in 0..1_000_000 {
+            push((rng.unit() - 0.5) * 50.0, &mut quad);
+        }
+        let (lo, hi) = ((-56f64).exp2().to_bits(), 24f64.to_bits());
+        let mut b = lo;
+        while b < hi {
+            push(f64::from_bits(b), &mut quad);
+            push(-f64::from_bits(b), &mut quad);
+            b += 1 << 38;
+        }
+        assert!(lanes > 3_900_000, "{lanes} lanes");
+        assert_eq!(wrong, 0, "{wrong} of {lanes} lanes differ from f64::tanh");
+    }
+
+    /// Lanes outside the fast path (0, tiny, ≥ 22, ±∞, NaN) leave the quad to the scalar code.
+    #[test]
+    fn a_lane_outside_the_fast_path_declines_the_quad() {
+        for odd in [0.0, -0.0, 1e-300, 22.0, -30.0, f64::INFINITY, f64::NAN] {
+            let mut q = [0.5, -0.25, odd, 3.0];
+            let before = q.map(f64::to_bits);
+            assert!(!tanh4(&mut q), "{odd}");
+            assert_eq!(q.map(f64::to_bits), before);
+        }
+    }
+}
