@@ -664,6 +664,19 @@ impl ExperimentSpec {
                 "some of \"none\", \"nn\", \"nn_fuzzy\"",
             ));
         }
+        if let Some(twice) = s
+            .modes
+            .iter()
+            .enumerate()
+            .find_map(|(i, m)| s.modes[..i].contains(m).then_some(m))
+        {
+            let names: Vec<&str> = s.modes.iter().map(|m| m.name()).collect();
+            return Err(field(
+                "modes",
+                &format!("{names:?}"),
+                &format!("each mode once (\"{}\" is listed twice)", twice.name()),
+            ));
+        }
         if !(s.steady_state_window.is_finite() && s.steady_state_window > 0.0) {
             return Err(field(
                 "steady_state_window",
