@@ -135,6 +135,34 @@ fn what_cannot_be_sized_is_refused_naming_the_joint() {
     let e = refused(&fixed, &InitOptions::default());
     assert!(e.contains("r.urdf") && e.contains("no moving joint"), "{e}");
 
+    // Only a prismatic joint and a revolute one that cannot move: both locked, each with its reason.
+    let locked_only = write_urdf(
+        dir.path(),
+        &(joint(
+            "slide",
+            "base",
+            "a",
+            "prismatic",
+            "<limit lower=\"-0.1\" upper=\"0.1\" effort=\"10\" velocity=\"1\"/>",
+            "",
+        ) + &joint(
+            "stuck",
+            "a",
+            "b",
+            "revolute",
+            "<limit lower=\"0.5\" upper=\"0.5\" effort=\"10\" velocity=\"1\"/>",
+            "",
+        )),
+    );
+    let e = refused(&locked_only, &InitOptions::default());
+    assert!(
+        e.contains("no moving joint left")
+            && e.contains("`slide` (prismatic")
+            && e.contains("`stuck` (revolute with lower = upper = 0.5 rad")
+            && e.contains("expected at least one revolute or continuous joint"),
+        "{e}"
+    );
+
     let limit = |effort: f64, velocity: f64| {
         format!("<limit lower=\"-1\" upper=\"1\" effort=\"{effort}\" velocity=\"{velocity}\"/>")
     };

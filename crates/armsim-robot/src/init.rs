@@ -215,10 +215,11 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
                     .into()
             } else {
                 format!(
-                    "no moving joint left to drive once {} are locked",
+                    "no moving joint left to drive once these are locked: {}; expected at least \
+                     one revolute or continuous joint",
                     locked
                         .iter()
-                        .map(|(n, _, _)| n.as_str())
+                        .map(|(n, _, why)| format!("`{n}` ({why})"))
                         .collect::<Vec<_>>()
                         .join(", ")
                 )
