@@ -657,26 +657,7 @@ impl ExperimentSpec {
                 message: "`feedforward = \"inverse_dynamics\"` includes the gravity term; it cannot be combined with `gravity_feedforward = false`".into(),
             });
         }
-        if s.modes.is_empty() {
-            return Err(field(
-                "modes",
-                &"[]",
-                "some of \"none\", \"nn\", \"nn_fuzzy\"",
-            ));
-        }
-        if let Some(twice) = s
-            .modes
-            .iter()
-            .enumerate()
-            .find_map(|(i, m)| s.modes[..i].contains(m).then_some(m))
-        {
-            let names: Vec<&str> = s.modes.iter().map(|m| m.name()).collect();
-            return Err(field(
-                "modes",
-                &format!("{names:?}"),
-                &format!("each mode once (\"{}\" is listed twice)", twice.name()),
-            ));
-        }
+        self.validate_modes(source)?;
         if !(s.steady_state_window.is_finite() && s.steady_state_window > 0.0) {
             return Err(field(
                 "steady_state_window",
@@ -748,6 +729,34 @@ impl ExperimentSpec {
                     "a load-dependent friction coefficient from 0 to 1",
                 ));
             }
+        }
+        Ok(())
+    }
+
+    /// `modes`: some, each once.
+    fn validate_modes(&self, source: &str) -> Result<(), SetupError> {
+        let s = self;
+        let field =
+            |f: &str, v: &dyn std::fmt::Display, e: &str| SetupError::field(source, f, v, e);
+        if s.modes.is_empty() {
+            return Err(field(
+                "modes",
+                &"[]",
+                "some of \"none\", \"nn\", \"nn_fuzzy\"",
+            ));
+        }
+        if let Some(twice) = s
+            .modes
+            .iter()
+            .enumerate()
+            .find_map(|(i, m)| s.modes[..i].contains(m).then_some(m))
+        {
+            let names: Vec<&str> = s.modes.iter().map(|m| m.name()).collect();
+            return Err(field(
+                "modes",
+                &format!("{names:?}"),
+                &format!("each mode once (\"{}\" is listed twice)", twice.name()),
+            ));
         }
         Ok(())
     }
