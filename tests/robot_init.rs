@@ -40,6 +40,18 @@ fn bundled_robots_are_sized_to_pass_their_checks() {
                 "robot.toml"
             ]
         );
+        // Positions are written to 1e-4 rad, never as 0.5209999999999999.
+        let experiment = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
+        let trajectory = &experiment[experiment.find("[trajectory.home]").unwrap()..];
+        for line in trajectory.lines().filter(|l| l.contains(" = ")) {
+            let value = line.split(" = ").nth(1).unwrap();
+            if let Ok(x) = value.parse::<f64>() {
+                assert!(
+                    (x * 1e4 - (x * 1e4).round()).abs() < 1e-6,
+                    "{robot}: `{line}`"
+                );
+            }
+        }
         let checks = check_robot(&out, None, &[], plan.physics_dt).unwrap();
         assert_eq!(checks.len(), plan.drives.len());
         for c in &checks {
@@ -55,6 +67,19 @@ fn bundled_robots_are_sized_to_pass_their_checks() {
         assert!(write_robot_folder(&mut plan, &out, &[], false).is_err());
         assert_eq!(std::fs::read(out.join("actuators.toml")).unwrap(), before);
     }
+}
+
+/// experiment.toml's positions: to 1e-4 rad inside the limits, as computed where rounding would
+/// cross one.
+#[test]
+fn positions_are_tidied_inside_the_limits_only() {
+    use armsim_robot::init::tidy_position;
+    assert_eq!(tidy_position(0.171 + 0.35, -1.0, 1.0).to_string(), "0.521");
+    assert_eq!(tidy_position(-0.219_912, -3.07, -0.07), -0.2199);
+    // A target on the upper limit that rounding would push past it stays as computed.
+    let limit = 0.520_96;
+    assert_eq!(tidy_position(limit, -1.0, limit), limit);
+    assert_eq!(tidy_position(-limit, -limit, 1.0), -limit);
 }
 
 /// The gripper fixture: the prismatic finger and the finger that mimics it are locked, the two

@@ -127,6 +127,18 @@ pub fn home_of(lower: f64, upper: f64) -> f64 {
     0.0_f64.clamp(lo + m, hi - m)
 }
 
+/// A position as experiment.toml writes it: to 1e-4 rad (0.006°), so that a file meant to be read
+/// and edited says 0.521 and not 0.5209999999999999, unless the rounding would leave
+/// [`lower`, `upper`] (a target on a limit): then as computed, which prints exactly.
+pub fn tidy_position(x: f64, lower: f64, upper: f64) -> f64 {
+    let r = (x * 1e4).round() / 1e4;
+    if r >= lower && r <= upper {
+        r
+    } else {
+        x
+    }
+}
+
 /// The share of a joint's range its home stays inside the limits.
 pub const HOME_MARGIN: f64 = 0.05;
 
@@ -168,10 +180,18 @@ fn locks_and_couplings(free: &RobotModel) -> (Vec<(String, f64, String)>, Vec<St
             locked.push((j.name.clone(), value, why.to_string()));
         } else if j.kind == JointKind::Revolute && j.upper - j.lower <= 1e-9 {
             // A range of zero width: no move to make, nothing for a drive to do.
-            let why = format!(
+            let mut why = format!(
                 "revolute with lower = upper = {} rad: it cannot move, so it gets no drive",
                 j.lower
             );
+            if j.effort == 0.0 && j.velocity == 0.0 {
+                // `<limit lower="0" upper="0" effort="0" velocity="0"/>`: a placeholder more often
+                // than a lock; say how to make it a drive.
+                why.push_str(
+                    "; its <limit> is all zeros: give it a range, effort and velocity, or make it \
+                     type=\"continuous\" with `--effort`/`--velocity`, to drive it",
+                );
+            }
             locked.push((j.name.clone(), j.lower, why));
         }
     }
@@ -471,7 +491,8 @@ impl RobotPlan {
         }
         let _ = writeln!(s, "\n[trajectory]\nrest = 0.2\n\n[trajectory.home]");
         for (j, joint) in self.model.joints.iter().enumerate() {
-            let _ = writeln!(s, "{} = {}", toml_key(&joint.name), self.home[j]);
+            let home = tidy_position(self.home[j], joint.lower, joint.upper);
+            let _ = writeln!(s, "{} = {home}", toml_key(&joint.name));
         }
         for (label, k) in [("out", 1.0), ("back", 0.0)] {
             let _ = writeln!(
@@ -480,12 +501,9 @@ impl RobotPlan {
                 self.move_duration
             );
             for (j, joint) in self.model.joints.iter().enumerate() {
-                let _ = writeln!(
-                    s,
-                    "{} = {}",
-                    toml_key(&joint.name),
-                    self.home[j] + k * self.moves[j]
-                );
+                let home = tidy_position(self.home[j], joint.lower, joint.upper);
+                let target = tidy_position(home + k * self.moves[j], joint.lower, joint.upper);
+                let _ = writeln!(s, "{} = {target}", toml_key(&joint.name));
             }
         }
         let _ = writeln!(s, "\n[outputs]\nvideo = true");
