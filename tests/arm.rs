@@ -835,3 +835,44 @@ fn the_engines_own_gravity_changes_no_bit_of_a_repetition() {
     assert!(a.samples.len() > 1000, "{} samples", a.samples.len());
     assert_eq!(format!("{a:?}"), format!("{b:?}"));
 }
+
+/// Ctrl-C while the networks train: the network that finishes first sets the flag; the one in
+/// training on the other thread stops at its next epoch, the rest are not begun. The error counts
+/// what finished, exactly those are in the cache (one file each), and a second call with the flag
+/// already set loads them and trains nothing.
+#[test]
+fn an_interrupt_while_training_keeps_the_finished_networks_in_the_cache() {
+    use armsim_arm::setup::{train_networks_until, SetupError};
+    use std::sync::atomic::Ordering;
+    let dir = tempfile::tempdir().unwrap();
+    let spec = small_moves();
+    let networks = 6;
+    let cancel = AtomicBool::new(false);
+    let mut arm = prepare(&spec, "test").unwrap();
+    let e = train_networks_until(&mut arm, Some(dir.path()), &cancel, &|| {
+        cancel.store(true, Ordering::Relaxed)
+    })
+    .unwrap_err();
+    let SetupError::TrainingInterrupted {
+        finished,
+        networks: n,
+        kept,
+    } = e
+    else {
+        panic!("{e}")
+    };
+    assert_eq!(n, networks);
+    assert!(kept);
+    assert!((1..networks).contains(&finished), "{finished} finished");
+    assert!(e.to_string().contains("kept in the network cache"), "{e}");
+    let files = std::fs::read_dir(dir.path()).unwrap().count();
+    assert_eq!(files, finished);
+    assert!(arm.joints.iter().all(|j| j.net.is_none()));
+
+    let mut again = prepare(&spec, "test").unwrap();
+    let e = train_networks_until(&mut again, Some(dir.path()), &cancel, &|| {}).unwrap_err();
+    assert!(
+        matches!(e, SetupError::TrainingInterrupted { finished: f, .. } if f == finished),
+        "{e}"
+    );
+}

@@ -127,6 +127,16 @@ pub enum SetupError {
         /// Which training parameter.
         error: ParamError,
     },
+    /// Interrupted (Ctrl-C) while the networks trained: those finished are in the cache.
+    #[error("interrupted while training the networks: {finished} of {networks} finished{}", if *finished > 0 && *kept { " (kept in the network cache: the next run goes on from them)" } else { "" })]
+    TrainingInterrupted {
+        /// Networks trained to the end (or loaded from the cache) before the interrupt.
+        finished: usize,
+        /// Networks the run needs.
+        networks: usize,
+        /// Whether there is a cache that keeps them.
+        kept: bool,
+    },
     /// The URDF or the actuators file.
     #[error(transparent)]
     Model(#[from] ModelError),

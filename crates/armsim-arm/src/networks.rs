@@ -2,6 +2,7 @@
 //! under a hash of everything it was trained for.
 
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use armsim_control::{train_network_on, TrainedWeights};
 use rayon::prelude::*;
@@ -60,6 +61,19 @@ pub fn breakaway_ratio(
 /// drive, the PD gains, the training settings, the pattern protocol and the seed. A cached file is
 /// used only if it parses and says it was trained for exactly that drive, PD, protocol and seed.
 pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bool>, SetupError> {
+    train_networks_until(arm, cache, &AtomicBool::new(false), &|| {})
+}
+
+/// [`train_networks`], stopping when `cancel` is set (Ctrl-C): a network in training stops at its
+/// next epoch and is neither cached nor used, one not yet begun is not begun, and those finished
+/// stay in the cache; the result is then [`SetupError::TrainingInterrupted`]. `on_network` is
+/// called as each network is ready (trained or loaded), from the training threads.
+pub fn train_networks_until(
+    arm: &mut ArmModel,
+    cache: Option<&Path>,
+    cancel: &AtomicBool,
+    on_network: &(dyn Fn() + Sync),
+) -> Result<Vec<bool>, SetupError> {
     let spec = &arm.spec;
     let results: Vec<Result<Option<(TrainedWeights, bool)>, SetupError>> = arm
         .joints
@@ -93,11 +107,16 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                             && w.range == range
                             && w.pattern_seed == seed;
                         if same {
+                            on_network();
                             return Ok(Some((w, true)));
                         }
                     }
                 }
             }
+            if cancel.load(Ordering::Relaxed) {
+                return Ok(None);
+            }
+            let mut cut = false;
             let (w, _) = train_network_on(
                 &joint.training_drive,
                 &joint.training_law,
@@ -106,12 +125,19 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
                 &spec.patterns,
                 &range,
                 seed,
-                |_| true,
+                |_| {
+                    cut = cancel.load(Ordering::Relaxed);
+                    !cut
+                },
             )
             .map_err(|error| SetupError::Training {
                 joint: joint.name.clone(),
                 error,
             })?;
+            if cut {
+                return Ok(None);
+            }
+            on_network();
             if let Some(f) = &file {
                 // A cache that cannot be written only costs a retrain next time.
                 let _ = armsim_output::write_atomic(f, w.to_json().as_bytes(), true);
@@ -119,6 +145,20 @@ pub fn train_networks(arm: &mut ArmModel, cache: Option<&Path>) -> Result<Vec<bo
             Ok(Some((w, false)))
         })
         .collect();
+    if cancel.load(Ordering::Relaxed) {
+        let networks = arm.joints.iter().filter(|j| !j.is_ideal()).count();
+        let mut finished = 0;
+        for r in results {
+            if r?.is_some() {
+                finished += 1;
+            }
+        }
+        return Err(SetupError::TrainingInterrupted {
+            finished,
+            networks,
+            kept: cache.is_some(),
+        });
+    }
     let mut cached = Vec::new();
     for (joint, r) in arm.joints.iter_mut().zip(results) {
         let Some((w, hit)) = r? else {

@@ -11,7 +11,7 @@ use nalgebra::{DMatrix, Vector3};
 use crate::engine::DriveSprings;
 pub use crate::error::SetupError;
 pub use crate::model::{ArmJoint, ArmModel, ArmTrajectory, ResolvedSegment};
-pub use crate::networks::{default_cache_dir, train_networks};
+pub use crate::networks::{default_cache_dir, train_networks, train_networks_until};
 use crate::spec::ExperimentSpec;
 use crate::trajectory::{resolve_trajectory, TrajectoryNeeds};
 

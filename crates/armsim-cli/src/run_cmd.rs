@@ -8,7 +8,9 @@ use anyhow::{anyhow, Context, Result};
 use armsim_arm::engine::EngineKind;
 use armsim_arm::experiment::{run_experiment_to, summarize, EngineFactory};
 use armsim_arm::report::write_experiment;
-use armsim_arm::setup::{default_cache_dir, prepare, train_networks, ArmModel};
+use armsim_arm::setup::{
+    default_cache_dir, prepare, train_networks, train_networks_until, ArmModel, SetupError,
+};
 use armsim_arm::spec::{ExperimentSpec, DEFAULT_SPEC};
 use armsim_control::CompensationMode;
 use armsim_output::StagedDir;
@@ -81,24 +83,7 @@ pub fn run(
     let out = out.unwrap_or_else(|| PathBuf::from(format!("runs/run-{}", crate::timestamp())));
     let staged = StagedDir::create(&out, force)?;
     let start = Instant::now();
-    let spinner = crate::bar(
-        arm.joints.len() as u64,
-        "training the joints' networks (cached after the first run)",
-    );
-    spinner.tick();
-    let cache = default_cache_dir();
-    // Networks only where a requested mode or the side studies use them.
-    let needs_networks = spec.studies
-        || spec
-            .modes
-            .iter()
-            .any(|m| *m != armsim_control::CompensationMode::None);
-    let cached = if needs_networks {
-        train_networks(&mut arm, cache.as_deref())?
-    } else {
-        Vec::new()
-    };
-    spinner.finish_and_clear();
+    let cached = train_for_run(&mut arm, &spec, cancel, &out)?;
     let loop_start = Instant::now();
     let total = (spec.modes.len() * spec.repetitions) as u64;
     let pb = crate::bar(total, "repetitions");
@@ -268,6 +253,42 @@ fn run_video(
         return crate::render_cmd::compare_movie(gpu, &arm.model, &sides, &job, cancel);
     }
     crate::render_cmd::movie(gpu, &arm.model, &recording, &job, cancel)
+}
+
+/// The networks a run needs (where a mode or the side studies use them), from the cache or trained
+/// in parallel with a bar; Ctrl-C stops the training and says nothing was written to `out`.
+fn train_for_run(
+    arm: &mut ArmModel,
+    spec: &ExperimentSpec,
+    cancel: &AtomicBool,
+    out: &Path,
+) -> Result<Vec<bool>> {
+    let spinner = crate::bar(
+        arm.joints.len() as u64,
+        "training the joints' networks (cached after the first run)",
+    );
+    spinner.tick();
+    let cache = default_cache_dir();
+    // Networks only where a requested mode or the side studies use them.
+    let needs_networks = spec.studies
+        || spec
+            .modes
+            .iter()
+            .any(|m| *m != armsim_control::CompensationMode::None);
+    let cached = if needs_networks {
+        train_networks_until(arm, cache.as_deref(), cancel, &|| spinner.inc(1)).map_err(
+            |e| match e {
+                SetupError::TrainingInterrupted { .. } => {
+                    anyhow!("{e}; nothing was written to {}", out.display())
+                }
+                e => e.into(),
+            },
+        )?
+    } else {
+        Vec::new()
+    };
+    spinner.finish_and_clear();
+    Ok(cached)
 }
 
 /// `armsim bench sim`: steps/s and real-time factor, both engines, nn and no compensation.
