@@ -17,7 +17,7 @@ use crate::plan::{draw_points, point_spec, AxisColumn, Manifest, MANIFEST_FORMAT
 use crate::point::{refused, run_point, PointResult};
 use crate::spec::{parse_sweep_spec, Parameter, SweepExperiment, SweepSpec};
 use armsim_arm::error::SetupError;
-use armsim_arm::setup::{check_engine, engine_factory, prepare, train_networks, ArmModel};
+use armsim_arm::setup::{check_engine, engine_factory, prepare, train_networks_until, ArmModel};
 use armsim_arm::spec::ExperimentSpec;
 use armsim_output::limits::MAX_SHARDS;
 use armsim_output::{write_atomic, OutputError};
@@ -390,7 +390,14 @@ impl SweepDir {
                     let key = training_key(&arm);
                     if !trained.contains_key(&key) {
                         if needs_networks(&arm.spec) {
-                            train_networks(&mut arm, cache)?;
+                            // Ctrl-C stops the training within an epoch; the networks finished
+                            // stay in the cache, and no point is run.
+                            match train_networks_until(&mut arm, cache, cancel, &|| {}) {
+                                Err(SetupError::TrainingInterrupted { .. }) => break,
+                                r => {
+                                    r?;
+                                }
+                            }
                         }
                         trained.insert(key.clone(), arm);
                     }
