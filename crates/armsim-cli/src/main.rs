@@ -215,6 +215,11 @@ fn run(cli: Cli) -> Result<()> {
 }
 
 pub(crate) fn bar(len: u64, message: &str) -> ProgressBar {
+    // Where stderr is a log, not a terminal, the bar is hidden: say once what is starting, so that a
+    // log of minutes of training is not silent.
+    if !std::io::IsTerminal::is_terminal(&std::io::stderr()) {
+        eprintln!("{message}: {len} to do");
+    }
     let pb = ProgressBar::new(len);
     pb.set_style(
         ProgressStyle::with_template("{spinner} [{elapsed_precise}] {bar:40} {pos}/{len} {msg}")
