@@ -82,11 +82,17 @@ def test_ctrl_c_stops_the_run_and_raises_keyboard_interrupt(short_spec, tmp_path
     long = short_spec.read_text().replace("repetitions = 2", "repetitions = 400").replace(
         'modes = ["none", "nn_fuzzy"]', 'modes = ["none"]')
     e = armsim.Experiment.from_toml(long)
+    # Python ignores SIGINT where it started with it ignored (a job put in the background by a
+    # non-interactive shell, nohup): install the interpreter's own handler for this test.
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     timer = threading.Timer(1.0, lambda: os.kill(os.getpid(), signal.SIGINT))
     timer.start()
-    with pytest.raises(KeyboardInterrupt):
-        e.run(progress=False, out=tmp_path / "stopped")
-    timer.join()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            e.run(progress=False, out=tmp_path / "stopped")
+    finally:
+        timer.join()
+        signal.signal(signal.SIGINT, previous)
     # What finished is written, marked incomplete.
     summary = json.loads((tmp_path / "stopped" / "summary.json").read_text())
     assert summary["complete"] is False
