@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (22, "9fac5ac7499cd38b");
+const PINNED: (u32, &str) = (23, "5ccc5b72f38ed88c");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",
