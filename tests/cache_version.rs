@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (23, "5ccc5b72f38ed88c");
+const PINNED: (u32, &str) = (24, "b7f0b81ac03e578b");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",
@@ -31,6 +31,7 @@ const SOURCES: &[&str] = &[
     "crates/armsim-compensator/src/network.rs",
     "crates/armsim-compensator/src/real.rs",
     "crates/armsim-compensator/src/scaling.rs",
+    "crates/armsim-compensator/src/tanh4.rs",
 ];
 
 fn digest() -> String {

@@ -99,8 +99,9 @@ fn bench_one<R: Real>(c: &mut Criterion, name: &str, knee: bool) {
     });
 }
 
-/// What the step spends its time on: the C library's tanh, four a step, and asinh, one a step with
-/// the speed map (std's f64::tanh is the C library's on this platform).
+/// What the step spends its time on: the C library's tanh, four a step (in the hidden layer's four
+/// neurons), and asinh, one a step with the speed map (std's f64::tanh is the C library's on this
+/// platform).
 fn bench_math(c: &mut Criterion) {
     let xs: Vec<f64> = (0..256).map(|i| (f64::from(i) - 128.0) / 40.0).collect();
     let mut k = 0usize;
@@ -114,20 +115,34 @@ fn bench_math(c: &mut Criterion) {
                 + black_box(x + 0.3).tanh()
         })
     });
-    // The same four through `Real::tanh4`: one AVX2 pass where it is the C library's tanh (the
-    // forward pass's way), else the four calls.
-    c.bench_function("tanh4_f64_lanes", |b| {
+    // Four neurons (pre-activation, tanh, output sum) one by one, and through
+    // `Real::four_neurons` (one AVX2 pass where it is the C library's tanh: the forward pass's way).
+    let w = [
+        [-1.22, -0.997],
+        [-0.0055, -1.01],
+        [-1.17, -0.926],
+        [-2.09, -6.31],
+    ];
+    let (bias, out) = (
+        [1.27, 0.086, -1.21, 0.0148],
+        [-0.406, 0.073, -0.420, -0.343],
+    );
+    c.bench_function("four_neurons_f64_one_by_one", |b| {
         b.iter(|| {
-            let x = xs[k & 255];
+            let x = [black_box(xs[k & 255]), black_box(0.3)];
             k = k.wrapping_add(1);
-            let mut h = [
-                black_box(x),
-                black_box(x + 0.1),
-                black_box(x + 0.2),
-                black_box(x + 0.3),
-            ];
-            <f64 as Real>::tanh4(&mut h);
-            h[0] + h[1] + h[2] + h[3]
+            let mut y = black_box(-0.008);
+            for ((wj, bj), oj) in w.iter().zip(&bias).zip(&out) {
+                y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+            }
+            y
+        })
+    });
+    c.bench_function("four_neurons_f64_lanes", |b| {
+        b.iter(|| {
+            let x = [black_box(xs[k & 255]), black_box(0.3)];
+            k = k.wrapping_add(1);
+            <f64 as Real>::four_neurons(black_box(-0.008), x, &w, &bias, &out)
         })
     });
     c.bench_function("asinh_f64", |b| {

@@ -102,17 +102,12 @@ impl<R: Real> DriveCompensator<R> {
         } else {
             ReferencePhase::Moving
         };
-        // The speed map's divisor is an asinh, computed once; the linear input's is the scale
-        // itself, which the weights' own forward pass divides by at no extra cost.
-        let prepared = p.weights.prepared(self.velocity_divisor);
-        let net: &dyn crate::law::FrictionEstimate<R> = if p.weights.scaling.velocity_knee.is_some()
-        {
-            &prepared
-        } else {
-            &p.weights
-        };
+        // The network with its velocity divisor computed once (the speed map's is an asinh; the
+        // linear input's is its scale, [`crate::NetScaling::velocity_divisor`]): the weights'
+        // own forward pass bit for bit, called directly rather than through a `dyn`.
+        let net = p.weights.prepared(self.velocity_divisor);
         let next = self.law.next_motor_torque(
-            Some(net),
+            Some(&net),
             self.gain(sense),
             control_torque,
             rotor_velocity,

@@ -107,11 +107,13 @@ impl<R: Real> Compensator<R> {
     /// rotor-side load `g_j/n` (0 for a free joint), returns `T_m(k+1)` and keeps the estimate.
     /// The network's torque input is `T_m(k) − g_j/n` ([`NetworkInput::Resulting`]) or `T_m(k)`.
     /// With `net = None` it is PD alone (still saturated and delayed by one period). `phase` says
-    /// whether the reference holds still ([`ReferencePhase`]).
+    /// whether the reference holds still ([`ReferencePhase`]). `net` is any estimate, a
+    /// `&dyn FrictionEstimate` included.
+    #[inline]
     #[allow(clippy::too_many_arguments)] // the law's own inputs; a struct would only rename them
-    pub fn next_motor_torque(
+    pub fn next_motor_torque<N: FrictionEstimate<R> + ?Sized>(
         &mut self,
-        net: Option<&dyn FrictionEstimate<R>>,
+        net: Option<&N>,
         gain: R,
         control_torque: R,
         rotor_velocity: R,

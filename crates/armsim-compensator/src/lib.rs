@@ -16,8 +16,9 @@
 //!   [`blob`]: the same as a versioned, checksummed blob for a drive's flash, and its loader;
 //!   [`drive_loop`]: the compensator a drive's loop steps ([`DriveCompensator`]), what the C ABI
 //!   (examples/c) wraps.
-//! - `tanh4` (x86-64 with std): the hidden layer's four tanh in one AVX2 pass, bit for bit the C
-//!   library's, used only where a check at first use shows it equal.
+//! - `tanh4` (x86-64 with std): the hidden layer's four neurons (pre-activations, tanh, products)
+//!   in one AVX2 pass, each tanh bit for bit the C library's, used only where a check at first use
+//!   shows it equal.
 //! - [`rounding`]: how far the f32 build can be from f64, the bound the tests hold it to.
 //!
 //! It is `#![no_std]` without the `std` feature, allocates nothing, does no I/O, and cannot panic

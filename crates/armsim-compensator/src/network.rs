@@ -74,32 +74,30 @@ impl<'a, R: Real> PreparedNet<'a, R> {
             scaling.torque_input(torque, rotor_velocity),
             scaling.velocity_input_over(rotor_velocity, self.divisor),
         ];
-        // Four neurons at a time: their pre-activations, their tanh together ([`Real::tanh4`],
-        // each the scalar tanh's bits), then the output sum in neuron order, as one neuron at a
-        // time would add it.
-        let mut y = self.output_bias;
-        for ((w4, b4), o4) in self
+        // The layers zipped: a neuron missing from one is left out of all.
+        let n = self
             .hidden_weights
-            .chunks(4)
-            .zip(self.hidden_bias.chunks(4))
-            .zip(self.output_weights.chunks(4))
-        {
-            let mut h = [R::ZERO; 4];
-            let mut n = 0;
-            for ((hj, w), b) in h.iter_mut().zip(w4).zip(b4) {
-                *hj = w[0] * x[0] + w[1] * x[1] + *b;
-                n += 1;
+            .len()
+            .min(self.hidden_bias.len())
+            .min(self.output_weights.len());
+        let w = self.hidden_weights.get(..n).unwrap_or(&[]);
+        let b = self.hidden_bias.get(..n).unwrap_or(&[]);
+        let o = self.output_weights.get(..n).unwrap_or(&[]);
+        // Four neurons at a time ([`Real::four_neurons`]: bit for bit one at a time, in one pass
+        // of four lanes where it has one), then the rest one by one: the output sum in neuron
+        // order throughout.
+        let mut y = self.output_bias;
+        let quads = w
+            .chunks_exact(4)
+            .zip(b.chunks_exact(4))
+            .zip(o.chunks_exact(4));
+        for ((w4, b4), o4) in quads {
+            if let (Ok(w4), Ok(b4), Ok(o4)) = (w4.try_into(), b4.try_into(), o4.try_into()) {
+                y = R::four_neurons(y, x, w4, b4, o4);
             }
-            if n == 4 {
-                R::tanh4(&mut h);
-            } else {
-                for hj in h.iter_mut().take(n) {
-                    *hj = hj.tanh();
-                }
-            }
-            for (hj, o) in h.iter().zip(o4).take(n) {
-                y += *o * *hj;
-            }
+        }
+        for ((wj, bj), oj) in w.iter().zip(b).zip(o).skip(n - n % 4) {
+            y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
         }
         y * scaling.friction
     }

@@ -42,9 +42,17 @@ pub trait Real:
     }
     /// tanh.
     fn tanh(self) -> Self;
-    /// tanh of four numbers in place, each bit for bit [`Real::tanh`] (f64 on x86-64 with std:
-    /// four lanes at once where [`crate::tanh4`] has been shown to equal the C library's tanh).
-    fn tanh4(xs: &mut [Self; 4]);
+    /// Four hidden neurons added to `y`: `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)`, the sum in
+    /// neuron order, bit for bit as one neuron at a time computes it with [`Real::tanh`] (f64 on
+    /// x86-64 with std: in one pass of four lanes where the `tanh4` module has been shown to equal
+    /// the C library's tanh).
+    fn four_neurons(
+        y: Self,
+        x: [Self; 2],
+        w: &[[Self; 2]; 4],
+        b: &[Self; 4],
+        o: &[Self; 4],
+    ) -> Self;
     /// asinh.
     fn asinh(self) -> Self;
     /// Neither infinite nor NaN.
@@ -52,7 +60,7 @@ pub trait Real:
 }
 
 macro_rules! real {
-    ($t:ty, $fast_tanh4:expr) => {
+    ($t:ty, $fast_four_neurons:expr) => {
         impl Real for $t {
             const ZERO: Self = 0.0;
             const ONE: Self = 1.0;
@@ -72,13 +80,23 @@ macro_rules! real {
             fn tanh(self) -> Self {
                 <$t>::tanh(self)
             }
-            fn tanh4(xs: &mut [Self; 4]) {
-                let fast: fn(&mut [$t; 4]) -> bool = $fast_tanh4;
-                if !fast(xs) {
-                    for x in xs.iter_mut() {
-                        *x = Real::tanh(*x);
-                    }
+            #[inline]
+            fn four_neurons(
+                y: Self,
+                x: [Self; 2],
+                w: &[[Self; 2]; 4],
+                b: &[Self; 4],
+                o: &[Self; 4],
+            ) -> Self {
+                let fast: FourNeurons<$t> = $fast_four_neurons;
+                if let Some(y) = fast(y, x, w, b, o) {
+                    return y;
                 }
+                let mut y = y;
+                for ((wj, bj), oj) in w.iter().zip(b).zip(o) {
+                    y += *oj * Real::tanh(wj[0] * x[0] + wj[1] * x[1] + *bj);
+                }
+                y
             }
             #[cfg(feature = "std")]
             fn asinh(self) -> Self {
@@ -99,18 +117,28 @@ macro_rules! real {
     };
 }
 
-/// The four-lane tanh where this build and CPU have it (false: compute them one by one).
-fn fast_tanh4_f64(xs: &mut [f64; 4]) -> bool {
+/// A fast [`Real::four_neurons`], or `None`: compute them one by one.
+type FourNeurons<T> = fn(T, [T; 2], &[[T; 2]; 4], &[T; 4], &[T; 4]) -> Option<T>;
+
+/// The four-lane pass where this build and CPU have it (`None`: compute them one by one).
+#[inline]
+fn fast_four_neurons_f64(
+    y: f64,
+    x: [f64; 2],
+    w: &[[f64; 2]; 4],
+    b: &[f64; 4],
+    o: &[f64; 4],
+) -> Option<f64> {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
-        crate::tanh4::tanh4(xs)
+        crate::tanh4::four_neurons(y, x, w, b, o)
     }
     #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
     {
-        let _ = xs;
-        false
+        let _ = (y, x, w, b, o);
+        None
     }
 }
 
-real!(f64, fast_tanh4_f64);
-real!(f32, |_| false);
+real!(f64, fast_four_neurons_f64);
+real!(f32, |_, _, _, _, _| None);

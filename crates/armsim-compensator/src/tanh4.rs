@@ -1,5 +1,6 @@
 //! Four tanh at once, each lane the C library's tanh to the bit: the hidden layer's four neurons
-//! in one AVX2 pass instead of four calls.
+//! in one AVX2 pass instead of four calls ([`four_neurons`]: the pre-activations, the tanh and the
+//! output products in registers, the sum in neuron order).
 //!
 //! What it computes is glibc's `tanh` (fdlibm's algorithm, `1 − 2/(t + 2)` for |x| ≥ 1 and
 //! `−t/(t + 2)` below, with `t = expm1(±2|x|)`), with `expm1` as glibc 2.36 builds it for a CPU
@@ -39,20 +40,8 @@ static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
 /// untouched) where the fast path is not in use here or a lane is outside it.
 #[inline]
 pub fn tanh4(xs: &mut [f64; 4]) -> bool {
-    let state = match STATE.load(Ordering::Relaxed) {
-        UNKNOWN => {
-            let s = if check_against_the_library() {
-                FAST
-            } else {
-                SCALAR
-            };
-            STATE.store(s, Ordering::Relaxed);
-            s
-        }
-        s => s,
-    };
-    // SAFETY: FAST is only stored after the CPU was found to have AVX2 and FMA.
-    state == FAST && unsafe { tanh4_avx2_fma(xs) }
+    // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
+    in_use() && unsafe { tanh4_avx2_fma(xs) }
 }
 
 /// Whether this CPU has AVX2 and FMA and the four-lane tanh equals `f64::tanh` on 16,384
@@ -96,7 +85,92 @@ pub fn check_against_the_library() -> bool {
 /// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
 pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
-    let x = _mm256_loadu_pd(xs.as_ptr());
+    match tanh_lanes(_mm256_loadu_pd(xs.as_ptr())) {
+        Some(r) => {
+            _mm256_storeu_pd(xs.as_mut_ptr(), r);
+            true
+        }
+        None => false,
+    }
+}
+
+/// `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)` over four neurons, the sum in neuron order, each
+/// operation the scalar one's (Rust fuses no multiply-add), so bit for bit the one-neuron loop of
+/// [`crate::network::PreparedNet::predict`] with the C library's tanh; `None` where the fast path
+/// is not in use here or a pre-activation is outside it (the caller computes them one by one).
+///
+/// The pre-activations and the products stay in registers: writing four numbers to memory and
+/// reading them back as one vector stalls the load (store-to-load forwarding does not merge
+/// stores), which was an eighth of the forward pass's time.
+#[inline]
+pub fn four_neurons(
+    y: f64,
+    x: [f64; 2],
+    w: &[[f64; 2]; 4],
+    b: &[f64; 4],
+    o: &[f64; 4],
+) -> Option<f64> {
+    if in_use() {
+        // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
+        unsafe { four_neurons_avx2_fma(y, x, w, b, o) }
+    } else {
+        None
+    }
+}
+
+/// [`four_neurons`]' pass.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+unsafe fn four_neurons_avx2_fma(
+    y: f64,
+    x: [f64; 2],
+    w: &[[f64; 2]; 4],
+    b: &[f64; 4],
+    o: &[f64; 4],
+) -> Option<f64> {
+    let [[w00, w01], [w10, w11], [w20, w21], [w30, w31]] = *w;
+    let first = _mm256_set_pd(w30, w20, w10, w00);
+    let second = _mm256_set_pd(w31, w21, w11, w01);
+    // (w_j0·x_0 + w_j1·x_1) + b_j, as the scalar code's left-to-right sum.
+    let pre = _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_mul_pd(first, _mm256_set1_pd(x[0])),
+            _mm256_mul_pd(second, _mm256_set1_pd(x[1])),
+        ),
+        _mm256_loadu_pd(b.as_ptr()),
+    );
+    let products = _mm256_mul_pd(_mm256_loadu_pd(o.as_ptr()), tanh_lanes(pre)?);
+    let low = _mm256_castpd256_pd128(products);
+    let high = _mm256_extractf128_pd::<1>(products);
+    let p0 = _mm_cvtsd_f64(low);
+    let p1 = _mm_cvtsd_f64(_mm_unpackhi_pd(low, low));
+    let p2 = _mm_cvtsd_f64(high);
+    let p3 = _mm_cvtsd_f64(_mm_unpackhi_pd(high, high));
+    Some(y + p0 + p1 + p2 + p3)
+}
+
+/// Whether the four-lane pass is in use here (checked once, at first use).
+#[inline]
+fn in_use() -> bool {
+    match STATE.load(Ordering::Relaxed) {
+        UNKNOWN => {
+            let fast = check_against_the_library();
+            STATE.store(if fast { FAST } else { SCALAR }, Ordering::Relaxed);
+            fast
+        }
+        s => s == FAST,
+    }
+}
+
+/// glibc's tanh on four lanes, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else `None`).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn tanh_lanes(x: __m256d) -> Option<__m256d> {
     let sign = _mm256_set1_pd(-0.0);
     let one = _mm256_set1_pd(1.0);
     let two = _mm256_set1_pd(2.0);
@@ -106,7 +180,7 @@ pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
         _mm256_cmp_pd::<_CMP_LT_OQ>(ax, _mm256_set1_pd(22.0)),
     );
     if _mm256_movemask_pd(inside) != 0xF {
-        return false;
+        return None;
     }
     // tanh: t = expm1(2|x|) for |x| ≥ 1, expm1(−2|x|) below.
     let big = _mm256_cmp_pd::<_CMP_GE_OQ>(ax, one);
@@ -122,15 +196,14 @@ pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
         _mm256_add_pd(t, two),
     );
     let z = _mm256_blendv_pd(q, _mm256_sub_pd(one, q), big);
-    let r = _mm256_xor_pd(z, _mm256_and_pd(x, sign));
-    _mm256_storeu_pd(xs.as_mut_ptr(), r);
-    true
+    Some(_mm256_xor_pd(z, _mm256_and_pd(x, sign)))
 }
 
 /// fdlibm's expm1 as glibc 2.36 compiles it with FMA, for the arguments tanh passes: in
 /// (−2, −2⁻⁵⁴] or [2, 44). There k (x ≈ k ln2 + r) is 0, −1, −2 or −3 for the first and 3 to 63
 /// for the second, so neither k = 1's branch nor the overflow and tiny-argument filters are
 /// reached.
+#[inline]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn expm1_for_tanh(arg: __m256d, sign: __m256d, one: __m256d) -> __m256d {
     // Argument reduction: k = 0 for |arg| ≤ ln2/2 (high word ≤ 0x3fd62e42), k = −1 for a
@@ -307,6 +380,69 @@ mod tests {
         }
         assert!(lanes > 3_900_000, "{lanes} lanes");
         assert_eq!(wrong, 0, "{wrong} of {lanes} lanes differ from f64::tanh");
+    }
+
+    /// The four neurons' pass (pre-activations, tanh, the output sum in neuron order) equals the
+    /// one-neuron loop bit for bit, on 200,000 random networks and inputs (weights in ±8, inputs
+    /// in ±3: pre-activations up to about 50, past the fast path's 22, so the fallback is crossed
+    /// too), and the forward pass of 1 to 9 neurons (a quad and a rest) equals the formula.
+    #[test]
+    fn four_neurons_are_the_one_neuron_loop_bit_for_bit() {
+        let one_by_one = |y: f64, x: [f64; 2], w: &[[f64; 2]; 4], b: &[f64; 4], o: &[f64; 4]| {
+            let mut y = y;
+            for ((wj, bj), oj) in w.iter().zip(b).zip(o) {
+                y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+            }
+            y
+        };
+        let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
+        let mut r = |scale: f64| (rng.unit() - 0.5) * 2.0 * scale;
+        let (mut fast, mut declined) = (0usize, 0usize);
+        for _ in 0..200_000 {
+            let w = [0; 4].map(|_| [r(8.0), r(8.0)]);
+            let (b, o) = ([0; 4].map(|_| r(8.0)), [0; 4].map(|_| r(2.0)));
+            let (x, y) = ([r(3.0), r(3.0)], r(1.0));
+            let want = one_by_one(y, x, &w, &b, &o);
+            match four_neurons(y, x, &w, &b, &o) {
+                Some(got) => {
+                    assert_eq!(got.to_bits(), want.to_bits(), "{w:?} {b:?} {o:?} {x:?} {y}");
+                    fast += 1;
+                }
+                None => declined += 1,
+            }
+            assert_eq!(
+                <f64 as crate::Real>::four_neurons(y, x, &w, &b, &o).to_bits(),
+                want.to_bits()
+            );
+        }
+        if check_against_the_library() {
+            assert!(
+                fast > 100_000 && declined > 1_000,
+                "{fast} fast, {declined} declined"
+            );
+        }
+        let scaling = crate::NetScaling {
+            torque: 0.44,
+            velocity: 1.74,
+            friction: 0.44,
+            velocity_knee: None,
+            torque_gate: None,
+        };
+        for hidden in 1..=9 {
+            let w: Vec<[f64; 2]> = (0..hidden).map(|_| [r(3.0), r(3.0)]).collect();
+            let b: Vec<f64> = (0..hidden).map(|_| r(2.0)).collect();
+            let o: Vec<f64> = (0..hidden).map(|_| r(1.0)).collect();
+            for _ in 0..1_000 {
+                let (torque, velocity) = (r(1.0), r(3.0));
+                let x = [torque / 0.44, velocity / 1.74];
+                let mut y = -0.008;
+                for ((wj, bj), oj) in w.iter().zip(&b).zip(&o) {
+                    y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+                }
+                let got = crate::predict(&w, &b, &o, -0.008, &scaling, torque, velocity);
+                assert_eq!(got.to_bits(), (y * 0.44).to_bits(), "{hidden} neurons");
+            }
+        }
     }
 
     /// Lanes outside the fast path (0, tiny, ≥ 22, ±∞, NaN) leave the quad to the scalar code.
