@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (24, "b7f0b81ac03e578b");
+const PINNED: (u32, &str) = (25, "1276857fb5b59c3b");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

@@ -6,8 +6,8 @@
 //! and the Cortex-M4 estimate.
 
 use armsim_compensator::{
-    CompensatorParams, DriveCompensator, FuzzyRule, FuzzyTable, NetScaling, NetworkInput, Real,
-    ReferencePhase, RestBound, Sense, TorqueBounds, Weights, MAX_HIDDEN,
+    CompensatorParams, DriveCompensator, FuzzyRule, FuzzyTable, NetScaling, NetworkInput,
+    NeuronQuad, Real, ReferencePhase, RestBound, Sense, TorqueBounds, Weights, MAX_HIDDEN,
 };
 use criterion::{black_box, criterion_group, criterion_main, Criterion};
 
@@ -127,22 +127,23 @@ fn bench_math(c: &mut Criterion) {
         [1.27, 0.086, -1.21, 0.0148],
         [-0.406, 0.073, -0.420, -0.343],
     );
+    let quad = NeuronQuad {
+        weights: &w,
+        bias: &bias,
+        output: &out,
+    };
     c.bench_function("four_neurons_f64_one_by_one", |b| {
         b.iter(|| {
             let x = [black_box(xs[k & 255]), black_box(0.3)];
             k = k.wrapping_add(1);
-            let mut y = black_box(-0.008);
-            for ((wj, bj), oj) in w.iter().zip(&bias).zip(&out) {
-                y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
-            }
-            y
+            quad.add_one_by_one(black_box(-0.008), x)
         })
     });
     c.bench_function("four_neurons_f64_lanes", |b| {
         b.iter(|| {
             let x = [black_box(xs[k & 255]), black_box(0.3)];
             k = k.wrapping_add(1);
-            <f64 as Real>::four_neurons(black_box(-0.008), x, &w, &bias, &out)
+            <f64 as Real>::four_neurons(black_box(-0.008), x, quad)
         })
     });
     c.bench_function("asinh_f64", |b| {

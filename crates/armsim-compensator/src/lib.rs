@@ -53,7 +53,7 @@ pub use guard::{Adaptation, FuzzyRule, GuardedGain, WindowQuality, GAIN_BOUNDS};
 pub use law::{
     Compensator, FrictionEstimate, NetworkInput, ReferencePhase, RestBound, TorqueBounds,
 };
-pub use network::{predict, PreparedNet, Weights, MAX_HIDDEN};
+pub use network::{predict, NeuronQuad, PreparedNet, Weights, MAX_HIDDEN};
 pub use params::{CompensatorParams, ParamFault};
 pub use real::Real;
 pub use scaling::{torque_gate, NetScaling};

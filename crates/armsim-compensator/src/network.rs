@@ -92,8 +92,15 @@ impl<'a, R: Real> PreparedNet<'a, R> {
             .zip(b.chunks_exact(4))
             .zip(o.chunks_exact(4));
         for ((w4, b4), o4) in quads {
-            if let (Ok(w4), Ok(b4), Ok(o4)) = (w4.try_into(), b4.try_into(), o4.try_into()) {
-                y = R::four_neurons(y, x, w4, b4, o4);
+            if let (Ok(weights), Ok(bias), Ok(output)) =
+                (w4.try_into(), b4.try_into(), o4.try_into())
+            {
+                let quad = NeuronQuad {
+                    weights,
+                    bias,
+                    output,
+                };
+                y = R::four_neurons(y, x, quad);
             }
         }
         for ((wj, bj), oj) in w.iter().zip(b).zip(o).skip(n - n % 4) {
@@ -106,6 +113,29 @@ impl<'a, R: Real> PreparedNet<'a, R> {
 impl<R: Real> crate::law::FrictionEstimate<R> for PreparedNet<'_, R> {
     fn estimate(&self, torque: R, rotor_velocity: R) -> R {
         self.predict(torque, rotor_velocity)
+    }
+}
+
+/// Four hidden neurons of a network, what [`Real::four_neurons`] adds to the output at once.
+#[derive(Debug, Clone, Copy)]
+pub struct NeuronQuad<'a, R = f64> {
+    /// Hidden-layer weights, `[neuron][input]`.
+    pub weights: &'a [[R; 2]; 4],
+    /// Hidden-layer biases.
+    pub bias: &'a [R; 4],
+    /// Output weights.
+    pub output: &'a [R; 4],
+}
+
+impl<R: Real> NeuronQuad<'_, R> {
+    /// `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)`, one neuron at a time in neuron order with
+    /// [`Real::tanh`]: what every [`Real::four_neurons`] equals bit for bit.
+    pub fn add_one_by_one(&self, y: R, x: [R; 2]) -> R {
+        let mut y = y;
+        for ((w, b), o) in self.weights.iter().zip(self.bias).zip(self.output) {
+            y += *o * (w[0] * x[0] + w[1] * x[1] + *b).tanh();
+        }
+        y
     }
 }
 

@@ -3,6 +3,8 @@
 
 use core::ops::{Add, AddAssign, Div, Mul, Neg, Sub};
 
+use crate::network::NeuronQuad;
+
 /// A floating-point number the compensator computes in.
 pub trait Real:
     Copy
@@ -43,16 +45,9 @@ pub trait Real:
     /// tanh.
     fn tanh(self) -> Self;
     /// Four hidden neurons added to `y`: `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)`, the sum in
-    /// neuron order, bit for bit as one neuron at a time computes it with [`Real::tanh`] (f64 on
-    /// x86-64 with std: in one pass of four lanes where the `tanh4` module has been shown to equal
-    /// the C library's tanh).
-    fn four_neurons(
-        y: Self,
-        x: [Self; 2],
-        w: &[[Self; 2]; 4],
-        b: &[Self; 4],
-        o: &[Self; 4],
-    ) -> Self;
+    /// neuron order, bit for bit [`NeuronQuad::add_one_by_one`] (f64 on x86-64 with std: in one
+    /// pass of four lanes where the `tanh4` module has been shown to equal the C library's tanh).
+    fn four_neurons(y: Self, x: [Self; 2], quad: NeuronQuad<'_, Self>) -> Self;
     /// asinh.
     fn asinh(self) -> Self;
     /// Neither infinite nor NaN.
@@ -81,22 +76,9 @@ macro_rules! real {
                 <$t>::tanh(self)
             }
             #[inline]
-            fn four_neurons(
-                y: Self,
-                x: [Self; 2],
-                w: &[[Self; 2]; 4],
-                b: &[Self; 4],
-                o: &[Self; 4],
-            ) -> Self {
+            fn four_neurons(y: Self, x: [Self; 2], quad: NeuronQuad<'_, Self>) -> Self {
                 let fast: FourNeurons<$t> = $fast_four_neurons;
-                if let Some(y) = fast(y, x, w, b, o) {
-                    return y;
-                }
-                let mut y = y;
-                for ((wj, bj), oj) in w.iter().zip(b).zip(o) {
-                    y += *oj * Real::tanh(wj[0] * x[0] + wj[1] * x[1] + *bj);
-                }
-                y
+                fast(y, x, quad).unwrap_or_else(|| quad.add_one_by_one(y, x))
             }
             #[cfg(feature = "std")]
             fn asinh(self) -> Self {
@@ -118,27 +100,21 @@ macro_rules! real {
 }
 
 /// A fast [`Real::four_neurons`], or `None`: compute them one by one.
-type FourNeurons<T> = fn(T, [T; 2], &[[T; 2]; 4], &[T; 4], &[T; 4]) -> Option<T>;
+type FourNeurons<T> = fn(T, [T; 2], NeuronQuad<'_, T>) -> Option<T>;
 
 /// The four-lane pass where this build and CPU have it (`None`: compute them one by one).
 #[inline]
-fn fast_four_neurons_f64(
-    y: f64,
-    x: [f64; 2],
-    w: &[[f64; 2]; 4],
-    b: &[f64; 4],
-    o: &[f64; 4],
-) -> Option<f64> {
+fn fast_four_neurons_f64(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f64> {
     #[cfg(all(feature = "std", target_arch = "x86_64"))]
     {
-        crate::tanh4::four_neurons(y, x, w, b, o)
+        crate::tanh4::four_neurons(y, x, quad)
     }
     #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
     {
-        let _ = (y, x, w, b, o);
+        let _ = (y, x, quad);
         None
     }
 }
 
 real!(f64, fast_four_neurons_f64);
-real!(f32, |_, _, _, _, _| None);
+real!(f32, |_, _, _| None);

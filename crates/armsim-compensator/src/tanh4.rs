@@ -21,6 +21,8 @@
 use std::arch::x86_64::*;
 use std::sync::atomic::{AtomicU8, Ordering};
 
+use crate::network::NeuronQuad;
+
 // fdlibm's constants (s_expm1.c), as their bit patterns.
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
 const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
@@ -103,16 +105,10 @@ pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
 /// reading them back as one vector stalls the load (store-to-load forwarding does not merge
 /// stores), which was an eighth of the forward pass's time.
 #[inline]
-pub fn four_neurons(
-    y: f64,
-    x: [f64; 2],
-    w: &[[f64; 2]; 4],
-    b: &[f64; 4],
-    o: &[f64; 4],
-) -> Option<f64> {
+pub fn four_neurons(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f64> {
     if in_use() {
         // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
-        unsafe { four_neurons_avx2_fma(y, x, w, b, o) }
+        unsafe { four_neurons_avx2_fma(y, x, quad) }
     } else {
         None
     }
@@ -123,14 +119,8 @@ pub fn four_neurons(
 /// # Safety
 /// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
-unsafe fn four_neurons_avx2_fma(
-    y: f64,
-    x: [f64; 2],
-    w: &[[f64; 2]; 4],
-    b: &[f64; 4],
-    o: &[f64; 4],
-) -> Option<f64> {
-    let [[w00, w01], [w10, w11], [w20, w21], [w30, w31]] = *w;
+unsafe fn four_neurons_avx2_fma(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f64> {
+    let [[w00, w01], [w10, w11], [w20, w21], [w30, w31]] = *quad.weights;
     let first = _mm256_set_pd(w30, w20, w10, w00);
     let second = _mm256_set_pd(w31, w21, w11, w01);
     // (w_j0·x_0 + w_j1·x_1) + b_j, as the scalar code's left-to-right sum.
@@ -139,9 +129,9 @@ unsafe fn four_neurons_avx2_fma(
             _mm256_mul_pd(first, _mm256_set1_pd(x[0])),
             _mm256_mul_pd(second, _mm256_set1_pd(x[1])),
         ),
-        _mm256_loadu_pd(b.as_ptr()),
+        _mm256_loadu_pd(quad.bias.as_ptr()),
     );
-    let products = _mm256_mul_pd(_mm256_loadu_pd(o.as_ptr()), tanh_lanes(pre)?);
+    let products = _mm256_mul_pd(_mm256_loadu_pd(quad.output.as_ptr()), tanh_lanes(pre)?);
     let low = _mm256_castpd256_pd128(products);
     let high = _mm256_extractf128_pd::<1>(products);
     let p0 = _mm_cvtsd_f64(low);
@@ -388,13 +378,6 @@ mod tests {
     /// too), and the forward pass of 1 to 9 neurons (a quad and a rest) equals the formula.
     #[test]
     fn four_neurons_are_the_one_neuron_loop_bit_for_bit() {
-        let one_by_one = |y: f64, x: [f64; 2], w: &[[f64; 2]; 4], b: &[f64; 4], o: &[f64; 4]| {
-            let mut y = y;
-            for ((wj, bj), oj) in w.iter().zip(b).zip(o) {
-                y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
-            }
-            y
-        };
         let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
         let mut r = |scale: f64| (rng.unit() - 0.5) * 2.0 * scale;
         let (mut fast, mut declined) = (0usize, 0usize);
@@ -402,8 +385,18 @@ mod tests {
             let w = [0; 4].map(|_| [r(8.0), r(8.0)]);
             let (b, o) = ([0; 4].map(|_| r(8.0)), [0; 4].map(|_| r(2.0)));
             let (x, y) = ([r(3.0), r(3.0)], r(1.0));
-            let want = one_by_one(y, x, &w, &b, &o);
-            match four_neurons(y, x, &w, &b, &o) {
+            let quad = NeuronQuad {
+                weights: &w,
+                bias: &b,
+                output: &o,
+            };
+            // The one-neuron loop, written out here rather than taken from the crate.
+            let mut want = y;
+            for ((wj, bj), oj) in w.iter().zip(&b).zip(&o) {
+                want += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+            }
+            assert_eq!(quad.add_one_by_one(y, x).to_bits(), want.to_bits());
+            match four_neurons(y, x, quad) {
                 Some(got) => {
                     assert_eq!(got.to_bits(), want.to_bits(), "{w:?} {b:?} {o:?} {x:?} {y}");
                     fast += 1;
@@ -411,7 +404,7 @@ mod tests {
                 None => declined += 1,
             }
             assert_eq!(
-                <f64 as crate::Real>::four_neurons(y, x, &w, &b, &o).to_bits(),
+                <f64 as crate::Real>::four_neurons(y, x, quad).to_bits(),
                 want.to_bits()
             );
         }
