@@ -30,6 +30,12 @@ pub struct InitJob<'a> {
 }
 
 pub fn init(a: InitJob<'_>) -> Result<()> {
+    if !a.urdf.exists() {
+        bail!(
+            "{}: no such file or folder: expected a URDF (or a robot folder to size again)",
+            a.urdf.display()
+        );
+    }
     if let Err(e) = armsim_actuator::check_physical("", "gear_ratio", a.gear_ratio) {
         bail!("--gear-ratio {:e}: expected {}", a.gear_ratio, e.expected);
     }

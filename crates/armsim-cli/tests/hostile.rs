@@ -336,6 +336,13 @@ fn robot_init_keeps_every_folder_and_name_inside() {
         &["robot", "init", "u/r.urdf", "--out", "u", "--force"],
         &["--out u", "the URDF's own folder"],
     );
+    // A URDF that is not there is named as the command's argument, not as a spec's `robot`.
+    let err = refused(
+        d,
+        &["robot", "init", "u/missing.urdf", "--out", "m"],
+        &["u/missing.urdf: no such file or folder: expected a URDF"],
+    );
+    assert!(!err.contains("`robot`"), "{err}");
 }
 
 /// Polls until `done` holds (at most a minute).
