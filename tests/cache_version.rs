@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (25, "1276857fb5b59c3b");
+const PINNED: (u32, &str) = (26, "6cd0e171b8843fc8");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

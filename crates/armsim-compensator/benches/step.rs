@@ -146,6 +146,30 @@ fn bench_math(c: &mut Criterion) {
             <f64 as Real>::four_neurons(black_box(-0.008), x, quad)
         })
     });
+    // The same four neurons in f32 (`Real::four_neurons`: one SSE4.1 pass where it is the C
+    // library's tanhf).
+    let w32 = w.map(|r| r.map(|v| v as f32));
+    let (bias32, out32) = (bias.map(|v| v as f32), out.map(|v| v as f32));
+    let quad32 = NeuronQuad {
+        weights: &w32,
+        bias: &bias32,
+        output: &out32,
+    };
+    let xs32: Vec<f32> = xs.iter().map(|&v| v as f32).collect();
+    c.bench_function("four_neurons_f32_one_by_one", |b| {
+        b.iter(|| {
+            let x = [black_box(xs32[k & 255]), black_box(0.3)];
+            k = k.wrapping_add(1);
+            quad32.add_one_by_one(black_box(-0.008), x)
+        })
+    });
+    c.bench_function("four_neurons_f32_lanes", |b| {
+        b.iter(|| {
+            let x = [black_box(xs32[k & 255]), black_box(0.3)];
+            k = k.wrapping_add(1);
+            <f32 as Real>::four_neurons(black_box(-0.008), x, quad32)
+        })
+    });
     c.bench_function("asinh_f64", |b| {
         b.iter(|| {
             let x = xs[k & 255];

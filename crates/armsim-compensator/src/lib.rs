@@ -18,7 +18,7 @@
 //!   (examples/c) wraps.
 //! - `tanh4` (x86-64 with std): the hidden layer's four neurons (pre-activations, tanh, products)
 //!   in one AVX2 pass, each tanh bit for bit the C library's, used only where a check at first use
-//!   shows it equal.
+//!   shows it equal; `tanhf4` the same for the f32 build (SSE4.1, the C library's tanhf).
 //! - [`rounding`]: how far the f32 build can be from f64, the bound the tests hold it to.
 //!
 //! It is `#![no_std]` without the `std` feature, allocates nothing, does no I/O, and cannot panic
@@ -45,6 +45,8 @@ pub mod rounding;
 pub mod scaling;
 #[cfg(all(feature = "std", target_arch = "x86_64"))]
 pub mod tanh4;
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+pub mod tanhf4;
 
 pub use blob::{decode, encode, BlobError, BLOB_LEN};
 pub use drive_loop::{DriveCompensator, Sense, StepFault};

@@ -104,7 +104,7 @@ impl<'a, R: Real> PreparedNet<'a, R> {
             }
         }
         for ((wj, bj), oj) in w.iter().zip(b).zip(o).skip(n - n % 4) {
-            y += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+            y += neuron_term(wj, *bj, *oj, x);
         }
         y * scaling.friction
     }
@@ -133,10 +133,16 @@ impl<R: Real> NeuronQuad<'_, R> {
     pub fn add_one_by_one(&self, y: R, x: [R; 2]) -> R {
         let mut y = y;
         for ((w, b), o) in self.weights.iter().zip(self.bias).zip(self.output) {
-            y += *o * (w[0] * x[0] + w[1] * x[1] + *b).tanh();
+            y += neuron_term(w, *b, *o, x);
         }
         y
     }
+}
+
+/// One hidden neuron's share of the output, `o·tanh(w_0·x_0 + w_1·x_1 + b)` with [`Real::tanh`].
+#[inline]
+fn neuron_term<R: Real>(w: &[R; 2], b: R, o: R, x: [R; 2]) -> R {
+    o * (w[0] * x[0] + w[1] * x[1] + b).tanh()
 }
 
 /// A network in fixed arrays: the first `hidden` entries of each layer are used.

@@ -45,8 +45,9 @@ pub trait Real:
     /// tanh.
     fn tanh(self) -> Self;
     /// Four hidden neurons added to `y`: `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)`, the sum in
-    /// neuron order, bit for bit [`NeuronQuad::add_one_by_one`] (f64 on x86-64 with std: in one
-    /// pass of four lanes where the `tanh4` module has been shown to equal the C library's tanh).
+    /// neuron order, bit for bit [`NeuronQuad::add_one_by_one`] (on x86-64 with std: in one
+    /// pass of four lanes where the `tanh4` module, or `tanhf4` for f32, has been shown to equal
+    /// the C library's tanh).
     fn four_neurons(y: Self, x: [Self; 2], quad: NeuronQuad<'_, Self>) -> Self;
     /// asinh.
     fn asinh(self) -> Self;
@@ -116,5 +117,19 @@ fn fast_four_neurons_f64(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Opti
     }
 }
 
+/// The f32 four-lane pass where this build and CPU have it (`None`: compute them one by one).
+#[inline]
+fn fast_four_neurons_f32(y: f32, x: [f32; 2], quad: NeuronQuad<'_, f32>) -> Option<f32> {
+    #[cfg(all(feature = "std", target_arch = "x86_64"))]
+    {
+        crate::tanhf4::four_neurons(y, x, quad)
+    }
+    #[cfg(not(all(feature = "std", target_arch = "x86_64")))]
+    {
+        let _ = (y, x, quad);
+        None
+    }
+}
+
 real!(f64, fast_four_neurons_f64);
-real!(f32, |_, _, _| None);
+real!(f32, fast_four_neurons_f32);

@@ -38,14 +38,6 @@ const FAST: u8 = 1;
 const SCALAR: u8 = 2;
 static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
 
-/// `xs[i] = tanh(xs[i])` for the four lanes, bit for bit the C library's; false (and `xs`
-/// untouched) where the fast path is not in use here or a lane is outside it.
-#[inline]
-pub fn tanh4(xs: &mut [f64; 4]) -> bool {
-    // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
-    in_use() && unsafe { tanh4_avx2_fma(xs) }
-}
-
 /// Whether this CPU has AVX2 and FMA and the four-lane tanh equals `f64::tanh` on 16,384
 /// arguments: magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, with every branch of
 /// expm1 (k = 0, −1, −2, −3, 3 to 19, 20 to 56, 57 to 63) and the ends of each.
@@ -103,7 +95,7 @@ pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
 ///
 /// The pre-activations and the products stay in registers: writing four numbers to memory and
 /// reading them back as one vector stalls the load (store-to-load forwarding does not merge
-/// stores), which was an eighth of the forward pass's time.
+/// stores), which took 13.6% of the four-lane pass's profile samples (docs/measurements.md).
 #[inline]
 pub fn four_neurons(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f64> {
     if in_use() {
@@ -280,6 +272,13 @@ unsafe fn expm1_for_tanh(arg: __m256d, sign: __m256d, one: __m256d) -> __m256d {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `xs[i] = tanh(xs[i])` for the four lanes, bit for bit the C library's; false (and `xs`
+    /// untouched) where the fast path is not in use here or a lane is outside it.
+    fn tanh4(xs: &mut [f64; 4]) -> bool {
+        // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
+        in_use() && unsafe { tanh4_avx2_fma(xs) }
+    }
 
     struct XorShift(u64);
     impl XorShift {
