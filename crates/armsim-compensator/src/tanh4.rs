@@ -13,8 +13,9 @@
 //! a check at first use ([`check_against_the_library`]) finds the four-lane results equal to
 //! `f64::tanh` on 16,384 arguments across every branch. Elsewhere (another C library, another
 //! version, a CPU without FMA, a build without `std`) the caller computes tanh one by one, as
-//! before: the results are the same on every path, only the time differs. A quad with a lane the
-//! fast path does not cover (|x| < 2⁻⁵⁵, |x| ≥ 22, NaN, ±∞) goes the scalar way too.
+//! before: the results are the same on every path, only the time differs. Every finite lane is
+//! covered (tanh's own branches for |x| ≥ 22, ±1, and below 2⁻⁵⁵, `x·(1 + x)`); a quad with a NaN
+//! or ±∞ goes the scalar way.
 
 #![allow(unsafe_code)] // AVX2 intrinsics, behind the runtime check that the CPU has them
 
@@ -33,6 +34,9 @@ const Q3: f64 = f64::from_bits(0xbf14_ce19_9eaa_dbb7);
 const Q4: f64 = f64::from_bits(0x3ed0_cfca_86e6_5239);
 const Q5: f64 = f64::from_bits(0xbe8a_fdb7_6e09_c32d);
 
+/// 2⁻⁵⁵: below it tanh returns `x·(1 + x)`.
+const TINY: f64 = f64::from_bits(0x3c80_0000_0000_0000);
+
 const UNKNOWN: u8 = 0;
 const FAST: u8 = 1;
 const SCALAR: u8 = 2;
@@ -40,12 +44,13 @@ static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
 
 /// Whether this CPU has AVX2 and FMA and the four-lane tanh equals `f64::tanh` on 16,384
 /// arguments: magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, with every branch of
-/// expm1 (k = 0, −1, −2, −3, 3 to 19, 20 to 56, 57 to 63) and the ends of each.
+/// expm1 (k = 0, −1, −2, −3, 3 to 19, 20 to 56, 57 to 63) and the ends of each, and on the
+/// branches around it (±0, a subnormal, 2⁻⁵⁶, 22, 10³⁰⁰, the largest double).
 pub fn check_against_the_library() -> bool {
     if !(is_x86_feature_detected!("avx2") && is_x86_feature_detected!("fma")) {
         return false;
     }
-    let (lo, hi) = (f64::from_bits(0x3c80_0000_0000_0000), 22.0f64);
+    let (lo, hi) = (TINY, 22.0f64);
     let n = 16_384;
     let ratio = (hi / lo).ln() / f64::from(n - 1);
     let mut quad = [0.0; 4];
@@ -70,10 +75,23 @@ pub fn check_against_the_library() -> bool {
             }
         }
     }
-    true
+    let edges = [
+        [0.0, -0.0, 5e-324, -TINY / 2.0],
+        [22.0, -22.0, 1e300, -f64::MAX],
+    ];
+    edges.iter().all(|quad| {
+        let mut out = *quad;
+        // SAFETY: the CPU has AVX2 and FMA (checked above).
+        let taken = unsafe { tanh4_avx2_fma(&mut out) };
+        taken
+            && out
+                .iter()
+                .zip(quad)
+                .all(|(o, x)| o.to_bits() == x.tanh().to_bits())
+    })
 }
 
-/// The four lanes of glibc's tanh, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else false, untouched).
+/// The four lanes of glibc's tanh, where every lane is finite (else false, untouched).
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
@@ -112,17 +130,7 @@ pub fn four_neurons(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f6
 /// The CPU must have AVX2 and FMA.
 #[target_feature(enable = "avx2,fma")]
 unsafe fn four_neurons_avx2_fma(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) -> Option<f64> {
-    let [[w00, w01], [w10, w11], [w20, w21], [w30, w31]] = *quad.weights;
-    let first = _mm256_set_pd(w30, w20, w10, w00);
-    let second = _mm256_set_pd(w31, w21, w11, w01);
-    // (w_j0·x_0 + w_j1·x_1) + b_j, as the scalar code's left-to-right sum.
-    let pre = _mm256_add_pd(
-        _mm256_add_pd(
-            _mm256_mul_pd(first, _mm256_set1_pd(x[0])),
-            _mm256_mul_pd(second, _mm256_set1_pd(x[1])),
-        ),
-        _mm256_loadu_pd(quad.bias.as_ptr()),
-    );
+    let pre = pre_activations(quad.weights, quad.bias, x);
     let products = _mm256_mul_pd(_mm256_loadu_pd(quad.output.as_ptr()), tanh_lanes(pre)?);
     let low = _mm256_castpd256_pd128(products);
     let high = _mm256_extractf128_pd::<1>(products);
@@ -131,6 +139,63 @@ unsafe fn four_neurons_avx2_fma(y: f64, x: [f64; 2], quad: NeuronQuad<'_, f64>) 
     let p2 = _mm_cvtsd_f64(high);
     let p3 = _mm_cvtsd_f64(_mm_unpackhi_pd(high, high));
     Some(y + p0 + p1 + p2 + p3)
+}
+
+/// The four neurons' activations `tanh(w_j0·x_0 + w_j1·x_1 + b_j)`, each bit for bit the scalar
+/// expression with the C library's tanh (the trainer's forward pass); `None` where the fast path
+/// is not in use here or a pre-activation is NaN or ±∞ (the caller computes them one by one).
+#[inline]
+pub fn hidden_activations(
+    weights: &[[f64; 2]; 4],
+    bias: &[f64; 4],
+    x: [f64; 2],
+) -> Option<[f64; 4]> {
+    if !in_use() {
+        return None;
+    }
+    let mut out = [0.0; 4];
+    // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
+    let taken = unsafe { hidden_activations_avx2_fma(weights, bias, x, &mut out) };
+    taken.then_some(out)
+}
+
+/// [`hidden_activations`]' pass, into `out` (false, `out` untouched, where a lane is not finite).
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[target_feature(enable = "avx2,fma")]
+unsafe fn hidden_activations_avx2_fma(
+    weights: &[[f64; 2]; 4],
+    bias: &[f64; 4],
+    x: [f64; 2],
+    out: &mut [f64; 4],
+) -> bool {
+    match tanh_lanes(pre_activations(weights, bias, x)) {
+        Some(h) => {
+            _mm256_storeu_pd(out.as_mut_ptr(), h);
+            true
+        }
+        None => false,
+    }
+}
+
+/// `(w_j0·x_0 + w_j1·x_1) + b_j` on four lanes, the scalar code's left-to-right sum.
+///
+/// # Safety
+/// The CPU must have AVX2 and FMA.
+#[inline]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn pre_activations(weights: &[[f64; 2]; 4], bias: &[f64; 4], x: [f64; 2]) -> __m256d {
+    let [[w00, w01], [w10, w11], [w20, w21], [w30, w31]] = *weights;
+    let first = _mm256_set_pd(w30, w20, w10, w00);
+    let second = _mm256_set_pd(w31, w21, w11, w01);
+    _mm256_add_pd(
+        _mm256_add_pd(
+            _mm256_mul_pd(first, _mm256_set1_pd(x[0])),
+            _mm256_mul_pd(second, _mm256_set1_pd(x[1])),
+        ),
+        _mm256_loadu_pd(bias.as_ptr()),
+    )
 }
 
 /// Whether the four-lane pass is in use here (checked once, at first use).
@@ -146,7 +211,7 @@ fn in_use() -> bool {
     }
 }
 
-/// glibc's tanh on four lanes, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else `None`).
+/// glibc's tanh on four lanes, where every lane is finite (else `None`).
 ///
 /// # Safety
 /// The CPU must have AVX2 and FMA.
@@ -157,11 +222,8 @@ unsafe fn tanh_lanes(x: __m256d) -> Option<__m256d> {
     let one = _mm256_set1_pd(1.0);
     let two = _mm256_set1_pd(2.0);
     let ax = _mm256_andnot_pd(sign, x);
-    let inside = _mm256_and_pd(
-        _mm256_cmp_pd::<_CMP_GE_OQ>(ax, _mm256_set1_pd(f64::from_bits(0x3c80_0000_0000_0000))),
-        _mm256_cmp_pd::<_CMP_LT_OQ>(ax, _mm256_set1_pd(22.0)),
-    );
-    if _mm256_movemask_pd(inside) != 0xF {
+    let finite = _mm256_cmp_pd::<_CMP_LT_OQ>(ax, _mm256_set1_pd(f64::INFINITY));
+    if _mm256_movemask_pd(finite) != 0xF {
         return None;
     }
     // tanh: t = expm1(2|x|) for |x| ≥ 1, expm1(−2|x|) below.
@@ -178,7 +240,20 @@ unsafe fn tanh_lanes(x: __m256d) -> Option<__m256d> {
         _mm256_add_pd(t, two),
     );
     let z = _mm256_blendv_pd(q, _mm256_sub_pd(one, q), big);
-    Some(_mm256_xor_pd(z, _mm256_and_pd(x, sign)))
+    let x_sign = _mm256_and_pd(x, sign);
+    // |x| ≥ 22: ±(1 − 10⁻³⁰⁰), which is ±1; |x| < 2⁻⁵⁵: x·(1 + x) (x itself, ±0 included).
+    let saturated = _mm256_cmp_pd::<_CMP_GE_OQ>(ax, _mm256_set1_pd(22.0));
+    let tiny = _mm256_cmp_pd::<_CMP_LT_OQ>(ax, _mm256_set1_pd(TINY));
+    let r = _mm256_blendv_pd(
+        _mm256_xor_pd(z, x_sign),
+        _mm256_or_pd(one, x_sign),
+        saturated,
+    );
+    Some(_mm256_blendv_pd(
+        r,
+        _mm256_mul_pd(x, _mm256_add_pd(one, x)),
+        tiny,
+    ))
 }
 
 /// fdlibm's expm1 as glibc 2.36 compiles it with FMA, for the arguments tanh passes: in
@@ -373,8 +448,8 @@ mod tests {
 
     /// The four neurons' pass (pre-activations, tanh, the output sum in neuron order) equals the
     /// one-neuron loop bit for bit, on 200,000 random networks and inputs (weights in ±8, inputs
-    /// in ±3: pre-activations up to about 50, past the fast path's 22, so the fallback is crossed
-    /// too), and the forward pass of 1 to 9 neurons (a quad and a rest) equals the formula.
+    /// in ±3: pre-activations up to about 50, past tanh's saturation at 22), and the forward pass
+    /// of 1 to 9 neurons (a quad and a rest) equals the formula.
     #[test]
     fn four_neurons_are_the_one_neuron_loop_bit_for_bit() {
         let mut rng = XorShift(0x2545_f491_4f6c_dd1d);
@@ -395,6 +470,12 @@ mod tests {
                 want += *oj * (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
             }
             assert_eq!(quad.add_one_by_one(y, x).to_bits(), want.to_bits());
+            if let Some(h) = hidden_activations(&w, &b, x) {
+                for ((hj, wj), bj) in h.iter().zip(&w).zip(&b) {
+                    let scalar = (wj[0] * x[0] + wj[1] * x[1] + *bj).tanh();
+                    assert_eq!(hj.to_bits(), scalar.to_bits());
+                }
+            }
             match four_neurons(y, x, quad) {
                 Some(got) => {
                     assert_eq!(got.to_bits(), want.to_bits(), "{w:?} {b:?} {o:?} {x:?} {y}");
@@ -408,10 +489,7 @@ mod tests {
             );
         }
         if check_against_the_library() {
-            assert!(
-                fast > 100_000 && declined > 1_000,
-                "{fast} fast, {declined} declined"
-            );
+            assert_eq!((fast, declined), (200_000, 0), "every finite quad is taken");
         }
         let scaling = crate::NetScaling {
             torque: 0.44,
@@ -437,14 +515,40 @@ mod tests {
         }
     }
 
-    /// Lanes outside the fast path (0, tiny, ≥ 22, ±∞, NaN) leave the quad to the scalar code.
+    /// A NaN or ±∞ lane leaves the quad to the scalar code; tanh's other branches (±0, below
+    /// 2⁻⁵⁵, subnormal, 22 and past it) are the lanes' own, each the C library's value.
     #[test]
-    fn a_lane_outside_the_fast_path_declines_the_quad() {
-        for odd in [0.0, -0.0, 1e-300, 22.0, -30.0, f64::INFINITY, f64::NAN] {
+    fn only_a_nan_or_infinite_lane_declines_the_quad() {
+        for odd in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
             let mut q = [0.5, -0.25, odd, 3.0];
             let before = q.map(f64::to_bits);
             assert!(!tanh4(&mut q), "{odd}");
             assert_eq!(q.map(f64::to_bits), before);
+        }
+        if !check_against_the_library() {
+            return;
+        }
+        let edge = [
+            0.0,
+            -0.0,
+            5e-324,
+            -1e-310,
+            1e-300,
+            -2.7e-17,
+            22.0,
+            -22.0,
+            22.000000000000004,
+            -30.0,
+            1e300,
+            f64::MAX,
+        ];
+        for quad in edge.chunks_exact(4) {
+            let x: [f64; 4] = quad.try_into().unwrap_or_default();
+            let mut out = x;
+            assert!(tanh4(&mut out), "{x:?}");
+            for (o, x) in out.iter().zip(&x) {
+                assert_eq!(o.to_bits(), x.tanh().to_bits(), "tanh({x:e})");
+            }
         }
     }
 }

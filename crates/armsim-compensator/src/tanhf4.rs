@@ -12,8 +12,9 @@
 //! It is used only where it has been shown to be the library's `tanhf`: the CPU has SSE4.1, and a
 //! check at first use ([`check_against_the_library`]) finds the four-lane results equal to
 //! `f32::tanh` on 16,384 arguments across every branch. Elsewhere the caller computes tanh one by
-//! one: the results are the same on every path, only the time differs. A quad with a lane the fast
-//! path does not cover (|x| < 2⁻⁵⁵, |x| ≥ 22, NaN, ±∞) goes the scalar way too.
+//! one: the results are the same on every path, only the time differs. Every finite lane is covered
+//! (tanhf's own branches for |x| ≥ 22, ±1, and below 2⁻⁵⁵, `x·(1 + x)`); a quad with a NaN or ±∞
+//! goes the scalar way.
 
 #![allow(unsafe_code)] // SSE4.1 intrinsics, behind the runtime check that the CPU has them
 
@@ -42,7 +43,8 @@ static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
 
 /// Whether this CPU has SSE4.1 and the four-lane tanhf equals `f32::tanh` on 16,384 arguments:
 /// magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, which cross every branch of
-/// expm1f (k = 0, −1, −2, −3, 3 to 22, 23 to 56, 57 to 63, and an argument below 2⁻²⁵).
+/// expm1f (k = 0, −1, −2, −3, 3 to 22, 23 to 56, 57 to 63, and an argument below 2⁻²⁵), and on
+/// the branches around it (±0, a subnormal, 2⁻⁵⁶, 22, 10³⁰, the largest float).
 pub fn check_against_the_library() -> bool {
     if !is_x86_feature_detected!("sse4.1") {
         return false;
@@ -72,10 +74,22 @@ pub fn check_against_the_library() -> bool {
             }
         }
     }
-    true
+    let edges = [
+        [0.0, -0.0, 1e-45, -TINY / 2.0],
+        [22.0, -22.0, 1e30, -f32::MAX],
+    ];
+    edges.iter().all(|quad| {
+        // SAFETY: the CPU has SSE4.1 (checked above).
+        let out = unsafe { tanh_lanes_sse41(*quad) };
+        out.is_some_and(|out| {
+            out.iter()
+                .zip(quad)
+                .all(|(o, x)| o.to_bits() == x.tanh().to_bits())
+        })
+    })
 }
 
-/// The four lanes of glibc's tanhf, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else `None`).
+/// The four lanes of glibc's tanhf, where every lane is finite (else `None`).
 ///
 /// # Safety
 /// The CPU must have SSE4.1.
@@ -138,7 +152,7 @@ fn in_use() -> bool {
     }
 }
 
-/// glibc's tanhf on four lanes, where every lane is in 2⁻⁵⁵ ≤ |x| < 22 (else `None`).
+/// glibc's tanhf on four lanes, where every lane is finite (else `None`).
 ///
 /// # Safety
 /// The CPU must have SSE4.1.
@@ -149,11 +163,7 @@ unsafe fn tanh_lanes(x: __m128) -> Option<__m128> {
     let one = _mm_set1_ps(1.0);
     let two = _mm_set1_ps(2.0);
     let ax = _mm_andnot_ps(sign, x);
-    let inside = _mm_and_ps(
-        _mm_cmpge_ps(ax, _mm_set1_ps(TINY)),
-        _mm_cmplt_ps(ax, _mm_set1_ps(22.0)),
-    );
-    if _mm_movemask_ps(inside) != 0xF {
+    if _mm_movemask_ps(_mm_cmplt_ps(ax, _mm_set1_ps(f32::INFINITY))) != 0xF {
         return None;
     }
     // t = expm1f(2|x|) for |x| ≥ 1, expm1f(−2|x|) below.
@@ -166,7 +176,12 @@ unsafe fn tanh_lanes(x: __m128) -> Option<__m128> {
         _mm_add_ps(t, two),
     );
     let z = _mm_blendv_ps(q, _mm_sub_ps(one, q), big);
-    Some(_mm_xor_ps(z, _mm_and_ps(x, sign)))
+    let x_sign = _mm_and_ps(x, sign);
+    // |x| ≥ 22: ±(1 − 10⁻³⁰), which is ±1; |x| < 2⁻⁵⁵: x·(1 + x) (x itself, ±0 included).
+    let saturated = _mm_cmpge_ps(ax, _mm_set1_ps(22.0));
+    let tiny = _mm_cmplt_ps(ax, _mm_set1_ps(TINY));
+    let r = _mm_blendv_ps(_mm_xor_ps(z, x_sign), _mm_or_ps(one, x_sign), saturated);
+    Some(_mm_blendv_ps(r, _mm_mul_ps(x, _mm_add_ps(one, x)), tiny))
 }
 
 /// glibc 2.36's expm1f for the arguments tanhf passes: in (−2, −2⁻⁵⁴] or [2, 44). There k
@@ -270,10 +285,12 @@ mod tests {
         )
     }
 
-    /// The four lanes equal the C library's tanhf bit for bit on every float of the fast path:
-    /// all 994 million of 2⁻⁵⁵ ≤ |x| < 22, both signs (about 17 s). Where the machine does not use
-    /// the fast path (no SSE4.1, another C library) there is nothing to compare, and the test says
-    /// so; with glibc (this project's machines) it must be in use.
+    /// The four lanes equal the C library's tanhf bit for bit on every float whose tanhf is
+    /// computed, all 994 million magnitudes of 2⁻⁵⁵ ≤ |x| < 22 with both signs (about 17 s), and on
+    /// every 64th bit pattern of the one-line branches around them (below 2⁻⁵⁵ and from 22 to the
+    /// largest float). Where the machine does not use the fast path (no SSE4.1, another C library)
+    /// there is nothing to compare, and the test says so; with glibc (this project's machines) it
+    /// must be in use.
     #[test]
     fn four_lanes_are_the_c_librarys_tanhf_on_every_float() {
         if !check_against_the_library() {
@@ -284,23 +301,33 @@ mod tests {
             eprintln!("the four-lane tanhf is not in use on this machine; nothing to compare");
             return;
         }
-        // Two neighbouring bit patterns a quad, each with both signs; both ends are even.
+        // Two bit patterns a quad, each with both signs; every range's ends are even.
         let (lo, hi) = (TINY.to_bits(), 22f32.to_bits());
         let (mut lanes, mut wrong) = (0usize, 0usize);
-        for b in (lo..hi).step_by(2) {
-            let (x, y) = (f32::from_bits(b), f32::from_bits(b + 1));
-            if let Some(w) = compare([x, -x, y, -y]) {
-                wrong += w;
-                lanes += 4;
+        let mut sweep = |from: u32, to: u32, step: u32| {
+            for b in (from..to).step_by(2 * step as usize) {
+                let (x, y) = (f32::from_bits(b), f32::from_bits(b + step));
+                if let Some(w) = compare([x, -x, y, -y]) {
+                    wrong += w;
+                    lanes += 4;
+                }
             }
-        }
-        assert_eq!(lanes, 2 * (hi - lo) as usize, "every float, both signs");
+        };
+        sweep(lo, hi, 1);
+        sweep(0, lo, 64);
+        sweep(hi, f32::INFINITY.to_bits(), 64);
+        let outside = (lo + f32::INFINITY.to_bits() - hi) / 64;
+        assert_eq!(
+            lanes,
+            2 * (hi - lo + outside) as usize,
+            "every float, both signs"
+        );
         assert_eq!(wrong, 0, "{wrong} of {lanes} lanes differ from f32::tanh");
     }
 
     /// The f32 four neurons' pass equals the one-neuron loop bit for bit on 200,000 random
-    /// networks and inputs (weights in ±8, inputs in ±3: pre-activations past 22, so the
-    /// fallback is crossed too).
+    /// networks and inputs (weights in ±8, inputs in ±3: pre-activations past tanhf's saturation
+    /// at 22).
     #[test]
     fn four_neurons_are_the_one_neuron_loop_bit_for_bit() {
         let mut state = 0x2545_f491_4f6c_dd1du64;
@@ -338,20 +365,17 @@ mod tests {
             );
         }
         if check_against_the_library() {
-            assert!(
-                fast > 100_000 && declined > 1_000,
-                "{fast} fast, {declined} declined"
-            );
+            assert_eq!((fast, declined), (200_000, 0), "every finite quad is taken");
         }
     }
 
-    /// Lanes outside the fast path (0, tiny, ≥ 22, ±∞, NaN) leave the quad to the scalar code.
+    /// A NaN or ±∞ lane leaves the quad to the scalar code (every finite one is compared above).
     #[test]
-    fn a_lane_outside_the_fast_path_declines_the_quad() {
+    fn only_a_nan_or_infinite_lane_declines_the_quad() {
         if !is_x86_feature_detected!("sse4.1") {
             return;
         }
-        for odd in [0.0, -0.0, 1e-30, 22.0, -30.0, f32::INFINITY, f32::NAN] {
+        for odd in [f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
             // SAFETY: the CPU has SSE4.1 (checked above).
             let out = unsafe { tanh_lanes_sse41([0.5, -0.25, odd, 3.0]) };
             assert!(out.is_none(), "{odd}");

@@ -441,13 +441,9 @@ impl<const N: usize> Layers<N> {
         net.output_bias = self.output_bias;
     }
 
-    /// As [`FrictionNet::accumulate_gradient`].
+    /// Adds one pattern's gradient of the loss (the forward pass, then backpropagation) to `grad`.
     fn accumulate(&self, x: [f64; 2], target: f64, over: (f64, f64), grad: &mut Self) {
-        let mut h = [0.0; N];
-        for j in 0..N {
-            let w = self.hidden_weights[j];
-            h[j] = (w[0] * x[0] + w[1] * x[1] + self.hidden_bias[j]).tanh();
-        }
+        let h = self.activations(x);
         let mut y = self.output_bias;
         for j in 0..N {
             y += self.output_weights[j] * h[j];
@@ -466,6 +462,30 @@ impl<const N: usize> Layers<N> {
             grad.output_weights[j] += err * h[j];
         }
         grad.output_bias += err;
+    }
+
+    /// The hidden layer's `tanh(W_j0 x_0 + W_j1 x_1 + b_j)`: four neurons at a time in one pass of
+    /// four lanes where the compensator has one (`armsim_compensator::tanh4`, each lane the C
+    /// library's tanh bit for bit), the rest one by one: the same numbers either way.
+    #[inline]
+    fn activations(&self, x: [f64; 2]) -> [f64; N] {
+        let mut h = [0.0; N];
+        let mut done = 0;
+        #[cfg(target_arch = "x86_64")]
+        while done + 4 <= N {
+            let w: &[[f64; 2]; 4] = self.hidden_weights[done..done + 4].try_into().unwrap();
+            let b: &[f64; 4] = self.hidden_bias[done..done + 4].try_into().unwrap();
+            match armsim_compensator::tanh4::hidden_activations(w, b, x) {
+                Some(four) => h[done..done + 4].copy_from_slice(&four),
+                None => break,
+            }
+            done += 4;
+        }
+        for j in done..N {
+            let w = self.hidden_weights[j];
+            h[j] = (w[0] * x[0] + w[1] * x[1] + self.hidden_bias[j]).tanh();
+        }
+        h
     }
 
     /// One momentum step of every weight: `v = μ v − rate·grad·inv; w += v`.
@@ -537,6 +557,38 @@ fn descend<const N: usize>(
         weights.write(net);
         if !on_epoch(epoch) {
             break;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The trainer's hidden layer, four lanes at a time where the compensator has them, equals the
+    /// scalar expression bit for bit: 4 neurons (one quad), 6 (a quad and two) and 3 (none), on
+    /// 100,000 random layers and inputs with pre-activations past tanh's saturation at 22.
+    #[test]
+    fn the_hidden_layer_in_lanes_is_the_scalar_one_bit_for_bit() {
+        fn check<const N: usize>(rng: &mut SplitMix64) {
+            let mut l = Layers::<N>::zero();
+            for j in 0..N {
+                l.hidden_weights[j] = [rng.range(-8.0, 8.0), rng.range(-8.0, 8.0)];
+                l.hidden_bias[j] = rng.range(-8.0, 8.0);
+            }
+            let x = [rng.range(-3.0, 3.0), rng.range(-3.0, 3.0)];
+            let h = l.activations(x);
+            for j in 0..N {
+                let w = l.hidden_weights[j];
+                let want = (w[0] * x[0] + w[1] * x[1] + l.hidden_bias[j]).tanh();
+                assert_eq!(h[j].to_bits(), want.to_bits(), "{N} neurons, neuron {j}");
+            }
+        }
+        let mut rng = SplitMix64::new(7);
+        for _ in 0..100_000 {
+            check::<4>(&mut rng);
+            check::<6>(&mut rng);
+            check::<3>(&mut rng);
         }
     }
 }
