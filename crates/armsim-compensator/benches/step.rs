@@ -86,8 +86,27 @@ fn inputs<R: Real>() -> Vec<(R, R, R, ReferencePhase, Sense)> {
         .collect()
 }
 
+/// The same network with two more neurons (`hidden = 6`, the default cycle's networks' width): a
+/// quad and a rest of two.
+fn six_neurons<R: Real>(mut p: CompensatorParams<R>) -> CompensatorParams<R> {
+    let r = R::from_f64;
+    let w = &mut p.weights;
+    w.hidden = 6;
+    w.hidden_weights[4] = [r(0.81), r(-2.4)];
+    w.hidden_bias[4] = r(-0.35);
+    w.output_weights[4] = r(0.12);
+    w.hidden_weights[5] = [r(-0.27), r(3.1)];
+    w.hidden_bias[5] = r(0.6);
+    w.output_weights[5] = r(-0.09);
+    p
+}
+
 fn bench_one<R: Real>(c: &mut Criterion, name: &str, knee: bool) {
-    let mut comp = DriveCompensator::new(params::<R>(knee)).unwrap();
+    bench_params(c, name, params::<R>(knee));
+}
+
+fn bench_params<R: Real>(c: &mut Criterion, name: &str, params: CompensatorParams<R>) {
+    let mut comp = DriveCompensator::new(params).unwrap();
     let data = inputs::<R>();
     let mut k = 0usize;
     c.bench_function(name, |b| {
@@ -185,6 +204,11 @@ fn bench(c: &mut Criterion) {
     bench_one::<f32>(c, "step_f32_linear_speed", false);
     bench_one::<f64>(c, "step_f64_speed_map_and_gate", true);
     bench_one::<f32>(c, "step_f32_speed_map_and_gate", true);
+    bench_params(
+        c,
+        "step_f64_six_neurons_speed_map",
+        six_neurons(params::<f64>(true)),
+    );
 }
 
 criterion_group!(benches, bench);
