@@ -73,10 +73,27 @@ pub fn export_cmd(a: ExportArgs) -> Result<()> {
     if a.format == ExportFormat::Bin && a.out.is_none() {
         bail!("--format bin: give --out FILE (a blob is not written to a terminal)");
     }
+    if let Some(out) = a.out.as_ref().filter(|o| o.is_dir()) {
+        bail!(
+            "--out {}: a folder: expected the file to write (a folder is never replaced, not even with --force)",
+            out.display()
+        );
+    }
     if let Some(out) = a.out.as_ref().filter(|o| o.exists() && !a.force) {
         bail!(
             "{} already exists: choose another --out or pass --force to replace it",
             out.display()
+        );
+    }
+    let json = a
+        .source
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if json && !a.source.is_dir() {
+        bail!(
+            "{}: a JSON file: expected an experiment spec (TOML) or a run folder (its spec.toml and summary.json); \
+             a network's weights alone do not say the joint's torque limit, friction envelope and fuzzy table",
+            a.source.display()
         );
     }
     let (spec_path, gains) = if a.source.is_dir() {

@@ -625,4 +625,21 @@ fn every_other_subcommand_refuses_a_device_a_missing_folder_or_a_bad_number() {
         export("s.toml", joint, &["--format", "c", "--out", "taken.h"]),
         &["taken.h", "--force"],
     );
+    // A weights JSON (armsim train's) is not a source; a folder is never an --out, even forced.
+    std::fs::write(d.join("w.json"), b"{\"format\": \"armsim-friction-net/1\"}").unwrap();
+    run(
+        export("w.json", joint, &["--format", "c"]),
+        &["w.json", "JSON", "experiment spec", "run folder"],
+    );
+    std::fs::create_dir_all(d.join("outdir")).unwrap();
+    std::fs::write(d.join("outdir/keep"), b"k").unwrap();
+    run(
+        export(
+            "s.toml",
+            joint,
+            &["--format", "bin", "--out", "outdir", "--force"],
+        ),
+        &["outdir", "a folder", "expected the file"],
+    );
+    assert_eq!(std::fs::read(d.join("outdir/keep")).unwrap(), b"k");
 }
