@@ -32,6 +32,8 @@
 #![cfg_attr(not(feature = "std"), no_std)]
 
 pub mod blob;
+#[cfg(all(feature = "std", target_arch = "x86_64"))]
+mod checked_once;
 pub mod drive_loop;
 pub mod fuzzy;
 pub mod guard;

@@ -19,10 +19,9 @@
 
 #![allow(unsafe_code)] // AVX2 intrinsics, behind the runtime check that the CPU has them
 
-use std::arch::x86_64::*;
-use std::sync::atomic::{AtomicU8, Ordering};
-
+use crate::checked_once::CheckedOnce;
 use crate::network::NeuronQuad;
+use std::arch::x86_64::*;
 
 // fdlibm's constants (s_expm1.c), as their bit patterns.
 const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
@@ -37,10 +36,7 @@ const Q5: f64 = f64::from_bits(0xbe8a_fdb7_6e09_c32d);
 /// 2⁻⁵⁵: below it tanh returns `x·(1 + x)`.
 const TINY: f64 = f64::from_bits(0x3c80_0000_0000_0000);
 
-const UNKNOWN: u8 = 0;
-const FAST: u8 = 1;
-const SCALAR: u8 = 2;
-static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
+static FAST_PATH: CheckedOnce = CheckedOnce::new(check_against_the_library);
 
 /// Whether this CPU has AVX2 and FMA and the four-lane tanh equals `f64::tanh` on 16,384
 /// arguments: magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, with every branch of
@@ -201,14 +197,7 @@ unsafe fn pre_activations(weights: &[[f64; 2]; 4], bias: &[f64; 4], x: [f64; 2])
 /// Whether the four-lane pass is in use here (checked once, at first use).
 #[inline]
 fn in_use() -> bool {
-    match STATE.load(Ordering::Relaxed) {
-        UNKNOWN => {
-            let fast = check_against_the_library();
-            STATE.store(if fast { FAST } else { SCALAR }, Ordering::Relaxed);
-            fast
-        }
-        s => s == FAST,
-    }
+    FAST_PATH.in_use()
 }
 
 /// glibc's tanh on four lanes, where every lane is finite (else `None`).

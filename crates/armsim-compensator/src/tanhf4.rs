@@ -18,10 +18,9 @@
 
 #![allow(unsafe_code)] // SSE4.1 intrinsics, behind the runtime check that the CPU has them
 
-use std::arch::x86_64::*;
-use std::sync::atomic::{AtomicU8, Ordering};
-
+use crate::checked_once::CheckedOnce;
 use crate::network::NeuronQuad;
+use std::arch::x86_64::*;
 
 // fdlibm's float constants (s_expm1f.c as glibc 2.36 has it), as their bit patterns.
 const LN2_HI: f32 = f32::from_bits(0x3f31_7180);
@@ -36,10 +35,7 @@ const Q5: f32 = f32::from_bits(0xb457_edbb);
 /// The smallest |x| of the fast path, 2⁻⁵⁵ (tanhf returns `x·(1 + x)` below it).
 const TINY: f32 = f32::from_bits(0x2400_0000);
 
-const UNKNOWN: u8 = 0;
-const FAST: u8 = 1;
-const SCALAR: u8 = 2;
-static STATE: AtomicU8 = AtomicU8::new(UNKNOWN);
+static FAST_PATH: CheckedOnce = CheckedOnce::new(check_against_the_library);
 
 /// Whether this CPU has SSE4.1 and the four-lane tanhf equals `f32::tanh` on 16,384 arguments:
 /// magnitudes from 2⁻⁵⁵ to 22 in a geometric sweep, both signs, which cross every branch of
@@ -142,14 +138,7 @@ unsafe fn four_neurons_sse41(y: f32, x: [f32; 2], quad: NeuronQuad<'_, f32>) -> 
 /// Whether the four-lane pass is in use here (checked once, at first use).
 #[inline]
 fn in_use() -> bool {
-    match STATE.load(Ordering::Relaxed) {
-        UNKNOWN => {
-            let fast = check_against_the_library();
-            STATE.store(if fast { FAST } else { SCALAR }, Ordering::Relaxed);
-            fast
-        }
-        s => s == FAST,
-    }
+    FAST_PATH.in_use()
 }
 
 /// glibc's tanhf on four lanes, where every lane is finite (else `None`).
