@@ -33,7 +33,7 @@ const Q3: f64 = f64::from_bits(0xbf14_ce19_9eaa_dbb7);
 const Q4: f64 = f64::from_bits(0x3ed0_cfca_86e6_5239);
 const Q5: f64 = f64::from_bits(0xbe8a_fdb7_6e09_c32d);
 
-/// 2⁻⁵⁵: below it tanh returns `x·(1 + x)`.
+/// 2⁻⁵⁵: below it tanh returns `x·(1 + x)` (a branch the lanes take too).
 const TINY: f64 = f64::from_bits(0x3c80_0000_0000_0000);
 
 static FAST_PATH: CheckedOnce = CheckedOnce::new(check_against_the_library);
@@ -103,9 +103,9 @@ pub unsafe fn tanh4_avx2_fma(xs: &mut [f64; 4]) -> bool {
 }
 
 /// `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)` over four neurons, the sum in neuron order, each
-/// operation the scalar one's (Rust fuses no multiply-add), so bit for bit the one-neuron loop of
-/// [`crate::network::PreparedNet::predict`] with the C library's tanh; `None` where the fast path
-/// is not in use here or a pre-activation is outside it (the caller computes them one by one).
+/// operation the scalar one's (Rust fuses no multiply-add), so bit for bit
+/// [`NeuronQuad::add_one_by_one`] with the C library's tanh; `None` where the fast path is not in
+/// use here or a pre-activation is NaN or ±∞ (the caller computes them one by one).
 ///
 /// The pre-activations and the products stay in registers: writing four numbers to memory and
 /// reading them back as one vector stalls the load (store-to-load forwarding does not merge
@@ -338,7 +338,7 @@ mod tests {
     use super::*;
 
     /// `xs[i] = tanh(xs[i])` for the four lanes, bit for bit the C library's; false (and `xs`
-    /// untouched) where the fast path is not in use here or a lane is outside it.
+    /// untouched) where the fast path is not in use here or a lane is NaN or ±∞.
     fn tanh4(xs: &mut [f64; 4]) -> bool {
         // SAFETY: `in_use` is only true after the CPU was found to have AVX2 and FMA.
         in_use() && unsafe { tanh4_avx2_fma(xs) }

@@ -32,7 +32,7 @@ const Q3: f32 = f32::from_bits(0xb8a6_70cd);
 const Q4: f32 = f32::from_bits(0x3686_7e54);
 const Q5: f32 = f32::from_bits(0xb457_edbb);
 
-/// The smallest |x| of the fast path, 2⁻⁵⁵ (tanhf returns `x·(1 + x)` below it).
+/// 2⁻⁵⁵: below it tanhf returns `x·(1 + x)` (a branch the lanes take too).
 const TINY: f32 = f32::from_bits(0x2400_0000);
 
 static FAST_PATH: CheckedOnce = CheckedOnce::new(check_against_the_library);
@@ -98,8 +98,8 @@ pub unsafe fn tanh_lanes_sse41(xs: [f32; 4]) -> Option<[f32; 4]> {
 
 /// `y + Σ_j o_j·tanh(w_j0·x_0 + w_j1·x_1 + b_j)` over four neurons in f32, the sum in neuron
 /// order, each operation the scalar one's, so bit for bit [`NeuronQuad::add_one_by_one`] with the
-/// C library's tanhf; `None` where the fast path is not in use here or a pre-activation is outside
-/// it (the caller computes them one by one). The pre-activations and products stay in registers.
+/// C library's tanhf; `None` where the fast path is not in use here or a pre-activation is NaN or
+/// ±∞ (the caller computes them one by one). The pre-activations and products stay in registers.
 #[inline]
 pub fn four_neurons(y: f32, x: [f32; 2], quad: NeuronQuad<'_, f32>) -> Option<f32> {
     if in_use() {
@@ -259,7 +259,7 @@ mod tests {
     use super::*;
 
     /// Four lanes against `f32::tanh`: the number of lanes that differ, or `None` where the fast
-    /// path is not in use or a lane is outside it.
+    /// path is not in use or a lane is NaN or ±∞.
     fn compare(quad: [f32; 4]) -> Option<usize> {
         if !is_x86_feature_detected!("sse4.1") {
             return None;
