@@ -9,7 +9,7 @@
 //! worse than a retrain.)
 
 /// (version, digest of the sources at that version).
-const PINNED: (u32, &str) = (28, "1e644f2a072d7d3c");
+const PINNED: (u32, &str) = (29, "aee9fb0ae286548a");
 
 const SOURCES: &[&str] = &[
     "crates/armsim-actuator/src/friction.rs",

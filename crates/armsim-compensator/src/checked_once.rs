@@ -38,3 +38,21 @@ impl CheckedOnce {
         }
     }
 }
+
+/// The C library's version where it is glibc (the four-lane passes' tests require the version they
+/// were written from before they insist that the fast path is in use).
+#[cfg(test)]
+#[allow(unsafe_code)] // glibc's version query: no arguments, a static string
+pub(crate) fn glibc_version() -> Option<String> {
+    #[cfg(target_env = "gnu")]
+    {
+        unsafe extern "C" {
+            fn gnu_get_libc_version() -> *const core::ffi::c_char;
+        }
+        // SAFETY: glibc returns a static NUL-terminated string.
+        let v = unsafe { core::ffi::CStr::from_ptr(gnu_get_libc_version()) };
+        Some(v.to_string_lossy().into_owned())
+    }
+    #[cfg(not(target_env = "gnu"))]
+    None
+}

@@ -357,21 +357,6 @@ mod tests {
         }
     }
 
-    /// The C library's version where it is glibc.
-    fn glibc_version() -> Option<String> {
-        #[cfg(target_env = "gnu")]
-        {
-            unsafe extern "C" {
-                fn gnu_get_libc_version() -> *const core::ffi::c_char;
-            }
-            // SAFETY: glibc returns a static NUL-terminated string.
-            let v = unsafe { core::ffi::CStr::from_ptr(gnu_get_libc_version()) };
-            Some(v.to_string_lossy().into_owned())
-        }
-        #[cfg(not(target_env = "gnu"))]
-        None
-    }
-
     /// Four lanes against `f64::tanh`, or nothing where the fast path is not in use.
     fn compare(quad: [f64; 4]) -> usize {
         let mut out = quad;
@@ -397,7 +382,7 @@ mod tests {
             assert!(
                 !(is_x86_feature_detected!("avx2")
                     && is_x86_feature_detected!("fma")
-                    && glibc_version().as_deref() == Some("2.36")),
+                    && crate::checked_once::glibc_version().as_deref() == Some("2.36")),
                 "glibc 2.36 with FMA, but the four lanes are not its tanh"
             );
             eprintln!("the four-lane tanh is not in use on this machine; nothing to compare");

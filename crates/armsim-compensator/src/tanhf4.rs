@@ -278,14 +278,15 @@ mod tests {
     /// computed, all 994 million magnitudes of 2⁻⁵⁵ ≤ |x| < 22 with both signs (about 17 s), and on
     /// every 64th bit pattern of the one-line branches around them (below 2⁻⁵⁵ and from 22 to the
     /// largest float). Where the machine does not use the fast path (no SSE4.1, another C library)
-    /// there is nothing to compare, and the test says so; with glibc (this project's machines) it
-    /// must be in use.
+    /// there is nothing to compare, and the test says so; with glibc 2.36 (this project's machines,
+    /// the version it was written from) it must be in use.
     #[test]
     fn four_lanes_are_the_c_librarys_tanhf_on_every_float() {
         if !check_against_the_library() {
             assert!(
-                !(is_x86_feature_detected!("sse4.1") && cfg!(target_env = "gnu")),
-                "glibc with SSE4.1, but the four lanes are not its tanhf"
+                !(is_x86_feature_detected!("sse4.1")
+                    && crate::checked_once::glibc_version().as_deref() == Some("2.36")),
+                "glibc 2.36 with SSE4.1, but the four lanes are not its tanhf"
             );
             eprintln!("the four-lane tanhf is not in use on this machine; nothing to compare");
             return;

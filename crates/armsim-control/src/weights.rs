@@ -18,7 +18,7 @@ pub const WEIGHTS_FORMAT: &str = "armsim-friction-net/1";
 /// (armsim-actuator's friction, rotor step and plants), the pattern generator, the trainer and the
 /// random numbers. It is part of every network cache key, so **bump it with any change to that code
 /// that can move a weight**; `tests/cache_version.rs` hashes those sources and fails until you do.
-pub const NETWORK_CODE_VERSION: u32 = 28;
+pub const NETWORK_CODE_VERSION: u32 = 29;
 
 /// A trained network with everything needed to know what it was trained for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
