@@ -37,7 +37,6 @@ pub fn load_spec(
             "assets/experiments/default.toml (built in)".to_string(),
         ),
     };
-    refuse_json(path, &text, &source)?;
     let mut spec = ExperimentSpec::parse(&text, &source)?;
     // A spec's relative `file` paths are read beside it; the built-in default's from the current
     // directory (the repository root).
@@ -48,22 +47,6 @@ pub fn load_spec(
         spec.engine = e;
     }
     Ok((spec, source))
-}
-
-/// A JSON file given where a spec (TOML) is expected, by its name or by its first character (a TOML
-/// document never opens with `{`): refused with what it is, where the TOML parser would say only
-/// "line 1, column 1: invalid key".
-fn refuse_json(path: Option<&Path>, text: &str, source: &str) -> Result<()> {
-    let named_json = path
-        .and_then(Path::extension)
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if named_json || text.trim_start().starts_with('{') {
-        anyhow::bail!(
-            "{source}: a JSON file: expected an experiment spec (TOML, as assets/experiments/default.toml; \
-             a run folder keeps the one it ran as spec.toml)"
-        );
-    }
-    Ok(())
 }
 
 pub fn run(

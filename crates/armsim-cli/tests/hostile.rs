@@ -115,13 +115,13 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
         &["/dev/zero", "not a regular file"],
     );
     std::fs::remove_file(d.join("dev.toml")).unwrap();
-    // A JSON file as the spec, by its name or by its content, is said to be one.
+    // A JSON file as the spec is said to be one, whatever its name.
     for name in ["w.json", "w.toml"] {
         std::fs::write(d.join(name), b"{\"format\": \"armsim-friction-net/1\"}").unwrap();
         refused(
             d,
             &["run", name, "--out", "a/b/c"],
-            &[name, "a JSON file", "experiment spec (TOML"],
+            &[name, "line 1", "a JSON document", "expected TOML"],
         );
         std::fs::remove_file(d.join(name)).unwrap();
     }

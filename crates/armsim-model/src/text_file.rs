@@ -71,7 +71,12 @@ pub struct TomlError {
 impl TomlError {
     /// The error `error` of parsing `text`.
     pub fn new(text: &str, error: &toml::de::Error) -> Self {
-        let message = error.message().trim().replace('\n', " ");
+        let mut message = error.message().trim().replace('\n', " ");
+        // A JSON document (a weights file, a summary) where TOML is expected: say so, as the
+        // parser's "invalid key" at its first brace does not. No TOML document opens with `{`.
+        if text.trim_start().starts_with('{') {
+            message.push_str(": this is a JSON document (it opens with `{`), expected TOML");
+        }
         let Some(span) = error.span() else {
             return TomlError {
                 line: None,
