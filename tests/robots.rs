@@ -570,3 +570,40 @@ fn ideal_joints_from_the_file_or_the_spec() {
     assert!(report.contains("| lift | ideal |"), "{report}");
     assert!(report.contains("Ideal joints, position servos"), "{report}");
 }
+
+/// A spec naming a joint the URDF has but that does not move under its own drive (a locked finger,
+/// the finger that mimics it, a fixed mount) is told which of these it is, not only that it is no
+/// moving joint.
+#[test]
+fn a_joint_that_is_not_moving_is_said_to_be_locked_mimicking_or_fixed() {
+    use armsim_arm::setup::prepare;
+    use armsim_arm::spec::ExperimentSpec;
+    let root = std::env::current_dir().unwrap();
+    for (robot, joint, why) in [
+        (
+            "gripper_arm",
+            "finger_joint1",
+            "`finger_joint1` is locked at 0.02",
+        ),
+        ("gripper_arm", "hand_mount", "`hand_mount` is a fixed joint"),
+        ("gripper_arm", "nothing", ""),
+        ("mimic_arm", "level", "`level` mimics `lift`"),
+    ] {
+        let spec = ExperimentSpec::parse(
+            &format!(
+                "robot = \"{}\"\nengine = \"featherstone\"\nmodes = [\"none\"]\nrepetitions = 1\n[trajectory]\n[[trajectory.segments]]\nduration = 1.0\nhold = 0.5\ntargets = {{ {joint} = 0.01 }}\n",
+                root.join("tests/fixtures").join(robot).display(),
+            ),
+            "s.toml",
+        )
+        .unwrap();
+        let e = prepare(&spec, "s.toml").err().unwrap().to_string();
+        assert!(
+            e.contains(&format!("no moving joint `{joint}`")) && e.contains(why),
+            "{e}"
+        );
+        if why.is_empty() {
+            assert!(!e.contains(" is "), "{e}");
+        }
+    }
+}

@@ -235,6 +235,11 @@ fn a_recorded_path_is_followed_row_by_row() {
         e.contains("line 3") && e.contains("not a finite number"),
         "{e}"
     );
+    let e = bad("t_s;shoulder_pan_joint\n0;0\n0.5;0.1\n");
+    assert!(
+        e.contains("path.csv") && e.contains("line 1") && e.contains("semicolons"),
+        "{e}"
+    );
     let e = bad("t_s,elbo\n0,0\n0.5,0\n");
     assert!(e.contains("elbo") && e.contains("no moving joint"), "{e}");
     let e = bad("t_s,shoulder_pan_joint\n0,0.2\n0.5,0.3\n");

@@ -57,7 +57,8 @@ pub enum SetupError {
         joint: String,
         /// The URDF.
         urdf: String,
-        /// The robot's moving joints, comma-separated.
+        /// The robot's moving joints, comma-separated, then, where the URDF has `joint` but not as
+        /// a moving joint, why: `"; `NAME` is locked at …"`, `"… mimics …"`, `"… is a fixed joint"`.
         joints: String,
     },
     /// A joint angle outside the URDF's limits.

@@ -188,6 +188,10 @@ pub struct Summary {
     pub real_time_factor: f64,
     /// False when interrupted before every repetition finished.
     pub complete: bool,
+    /// What preparing the run warned of (a torsion mode the step does not resolve, an undersized
+    /// drive allowed, an override), each as printed; absent where there was none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<String>,
 }
 
 /// Builds a fresh engine at the arm's home pose.
@@ -560,6 +564,7 @@ pub fn summarize(arm: &ArmModel, runs: &[ModeRuns], loop_wall_time_s: f64) -> Su
             0.0
         },
         complete,
+        warnings: arm.warnings.clone(),
     }
 }
 

@@ -826,6 +826,47 @@ fn ess_ratio(j: &crate::experiment::JointSummary, none: &str, fuzzy: &str) -> Op
     worst
 }
 
+/// How long each joint's rotor spent beyond the friction fit's junction, where the continued law
+/// gives the friction (worst mode), or that none did.
+fn beyond_fit(r: &mut String, s: &Summary) {
+    let beyond: Vec<String> = s
+        .joints
+        .iter()
+        .filter_map(|j| {
+            let worst = j.beyond_fit_fraction.values().copied().fold(0.0, f64::max);
+            (worst > 0.0).then(|| format!("{} {:.1}%", j.name, 100.0 * worst))
+        })
+        .collect();
+    if beyond.is_empty() {
+        let _ = writeln!(
+            r,
+            "No rotor went beyond the friction fit's junction: the paper's law held throughout."
+        );
+    } else {
+        let _ = writeln!(
+            r,
+            "Time with the rotor beyond the friction fit's junction, where the continued law gives the friction (worst mode): {}.",
+            beyond.join(", ")
+        );
+    }
+}
+
+/// The set-up's warnings (a coarse step, a clamped parameter, ...), under the report's opening
+/// lines: every figure after them is conditioned on them. Nothing when there are none.
+fn setup_warnings(r: &mut String, warnings: &[String]) {
+    if warnings.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        r,
+        "**Set-up warnings**: every figure below is conditioned on them.\n"
+    );
+    for w in warnings {
+        let _ = writeln!(r, "- {}", w.strip_prefix("warning: ").unwrap_or(w));
+    }
+    r.push('\n');
+}
+
 /// The markdown report.
 pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
     let spec = &arm.spec;
@@ -867,6 +908,7 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
         s.wall_time_s,
         if s.complete { "" } else { " — **incomplete: interrupted**" }
     );
+    setup_warnings(&mut r, &s.warnings);
     let _ = writeln!(r, "e_ss in degrees (e = q_ref − q, mean over the last {} s of each hold), at the last repetition:\n", spec.steady_state_window);
     ess_table(&mut r, arm, s);
     motion_tables(&mut r, s);
@@ -925,26 +967,7 @@ pub fn report_markdown(arm: &ArmModel, s: &Summary) -> String {
         }
     }
     let _ = writeln!(r, "\n![tracking error](tracking_error.png)\n\n![end effector error](end_effector_error.png)\n\n![e_ss and gain](ess_and_gain.png)\n\n![torques](torques.png)\n");
-    let beyond: Vec<String> = s
-        .joints
-        .iter()
-        .filter_map(|j| {
-            let worst = j.beyond_fit_fraction.values().copied().fold(0.0, f64::max);
-            (worst > 0.0).then(|| format!("{} {:.1}%", j.name, 100.0 * worst))
-        })
-        .collect();
-    if beyond.is_empty() {
-        let _ = writeln!(
-            r,
-            "No rotor went beyond the friction fit's junction: the paper's law held throughout."
-        );
-    } else {
-        let _ = writeln!(
-            r,
-            "Time with the rotor beyond the friction fit's junction, where the continued law gives the friction (worst mode): {}.",
-            beyond.join(", ")
-        );
-    }
+    beyond_fit(&mut r, s);
     r
 }
 

@@ -356,8 +356,26 @@ impl JointNames<'_> {
                     .iter()
                     .map(|j| j.name.as_str())
                     .collect::<Vec<_>>()
-                    .join(", "),
+                    .join(", ")
+                    + &self.not_moving(name),
             })
+    }
+
+    /// Why `name`, a joint of the URDF, is not one of the moving joints, or empty.
+    fn not_moving(&self, name: &str) -> String {
+        let m = self.model;
+        if let Some((_, v)) = m.locked_joints.iter().find(|(n, _)| n == name) {
+            format!("; `{name}` is locked at {v}, merged into its parent link with no drive")
+        } else if let Some(f) = m.mimic_joints.iter().find(|f| f.joint.name == name) {
+            format!(
+                "; `{name}` mimics `{}`, which it follows: give the leader's value",
+                f.leader
+            )
+        } else if m.fixed_joints.iter().any(|n| n == name) {
+            format!("; `{name}` is a fixed joint")
+        } else {
+            String::new()
+        }
     }
 
     pub(crate) fn within(&self, j: usize, q: f64, what: String) -> Result<(), SetupError> {

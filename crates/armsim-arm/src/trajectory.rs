@@ -256,6 +256,10 @@ fn read_recorded_path(path: &Path, names: &JointNames) -> Result<RecordedPath, S
         .headers()
         .map_err(|e| bad(format!("line 1: {e}")))?
         .clone();
+    let note = armsim_output::csv_input::separator_note(headers.iter());
+    if !note.is_empty() {
+        return Err(bad(format!("line 1: one column `{}`{note}", &headers[0])));
+    }
     let mut time_column = None;
     let mut columns = Vec::new();
     for (c, h) in headers.iter().enumerate() {

@@ -285,6 +285,19 @@ fn run_model(
 }
 
 pub fn render(a: RenderJob<'_>, cancel: &AtomicBool) -> Result<()> {
+    if a.run_dir.is_file() {
+        bail!(
+            "{}: a file: expected a run folder (what `armsim run` writes); to draw a robot at one pose, `armsim snapshot {} --out pose.png`",
+            a.run_dir.display(),
+            a.run_dir.display()
+        );
+    }
+    if !a.run_dir.exists() {
+        bail!(
+            "{}: no such folder: expected a run folder (what `armsim run` writes)",
+            a.run_dir.display()
+        );
+    }
     let size = parse_size(a.size)?;
     let spec = a.camera.spec()?;
     let encoder: EncoderKind = a.encoder.parse()?;

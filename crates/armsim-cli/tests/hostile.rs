@@ -129,6 +129,40 @@ fn run_and_render_refuse_absurd_numbers_and_unbounded_work() {
     // A real run to render.
     std::fs::write(d.join("ok.toml"), small_spec(&robot, "")).unwrap();
     succeeds(d, &["run", "ok.toml", "--out", "run"]);
+    let summary = std::fs::read_to_string(d.join("run/summary.json")).unwrap();
+    assert!(!summary.contains("\"warnings\""), "{summary}");
+    // A set-up warning (a step too coarse for the drives' torsion modes) is kept with the results.
+    std::fs::write(
+        d.join("coarse.toml"),
+        // plots on: report.md is written with the plots.
+        small_spec(&robot, "physics_dt = 0.005\ncontrol_period = 0.005")
+            .replace("plots = false", "plots = true"),
+    )
+    .unwrap();
+    let err = succeeds(d, &["run", "coarse.toml", "--out", "coarse"]);
+    assert!(err.contains("not resolved"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("coarse/summary.json")).unwrap())
+            .unwrap();
+    let warnings = summary["warnings"].as_array().unwrap();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("not resolved")),
+        "{warnings:?}"
+    );
+    let report = std::fs::read_to_string(d.join("coarse/report.md")).unwrap();
+    assert!(
+        report.contains("**Set-up warnings**") && report.contains("not resolved"),
+        "{report}"
+    );
+    // render takes a run folder: a file (a spec, a URDF) and a missing folder are said to be so.
+    refused(
+        d,
+        &["render", "ok.toml"],
+        &["ok.toml", "a file", "run folder", "armsim snapshot"],
+    );
+    refused(d, &["render", "nowhere"], &["nowhere", "no such folder"]);
     refused(
         d,
         &["render", "run", "--mode", "none", "--speed", "1e-9"],

@@ -375,7 +375,10 @@ impl LockedLog {
             header.iter().position(|h| *h == name).ok_or_else(|| {
                 bad(
                     1,
-                    format!("no `{name}` column (a locked test's columns: twist_rad, torque_Nm)"),
+                    format!(
+                        "no `{name}` column (a locked test's columns: twist_rad, torque_Nm){}",
+                        armsim_output::csv_input::separator_note(header.iter().copied())
+                    ),
                 )
             })
         };

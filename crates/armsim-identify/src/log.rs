@@ -69,8 +69,9 @@ impl BenchLog {
                 err(
                     1,
                     format!(
-                        "no `{name}` column; the header must name t_s, motor_torque_Nm and rotor_velocity_rad_s (rotor_angle_rad optional), found: {}",
-                        headers.iter().collect::<Vec<_>>().join(", ")
+                        "no `{name}` column; the header must name t_s, motor_torque_Nm and rotor_velocity_rad_s (rotor_angle_rad optional), found: {}{}",
+                        headers.iter().collect::<Vec<_>>().join(", "),
+                        armsim_output::csv_input::separator_note(headers.iter())
                     ),
                 )
             })?;

@@ -86,6 +86,7 @@ fn the_locked_log_reads_back_and_bad_logs_are_refused_naming_the_line() {
     assert_eq!(read.stiffness, Some(fit.stiffness));
     for (text, expected) in [
         ("twist,torque_Nm\n0,1\n", "no `twist_rad` column"),
+        ("twist_rad;torque_Nm\n0;1\n", "separated by semicolons"),
         ("twist_rad,torque_Nm\n0,1\n0,x\n", ":3: `torque_Nm`"),
         ("twist_rad,torque_Nm\n0,1\n", "at least 100 samples"),
         ("twist_rad,torque_Nm\n0,nan\n", ":2: `torque_Nm`"),
@@ -147,5 +148,30 @@ fn the_law_the_plateaus_came_from_fits_them_best() {
             .min_by(|a, b| a.holdout_rmse.total_cmp(&b.holdout_rmse))
             .unwrap();
         assert!(best.name.starts_with(winner), "{set:?}");
+    }
+}
+
+/// A bench log written with another separator (a spreadsheet's semicolons, a tab-separated export)
+/// is refused naming the separator, not only the missing column.
+#[test]
+fn a_bench_log_with_another_separator_is_said_to_have_it() {
+    let path = std::path::Path::new("bench.csv");
+    for (text, name) in [
+        (
+            "t_s;motor_torque_Nm;rotor_velocity_rad_s\n0;0;0\n",
+            "semicolons",
+        ),
+        (
+            "t_s\tmotor_torque_Nm\trotor_velocity_rad_s\n0\t0\t0\n",
+            "tabs",
+        ),
+    ] {
+        let err = armsim_identify::log::BenchLog::parse(text, path)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("bench.csv:1") && err.contains("no `t_s` column") && err.contains(name),
+            "{err}"
+        );
     }
 }

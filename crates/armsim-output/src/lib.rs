@@ -2,12 +2,14 @@
 //! run directory is staged beside its final name and renamed when complete. Also the CSV writer every
 //! table goes through, and the error of a report (a file or a plot).
 //!
-//! Also the policies every output shares: [`names`] (a name from a file becomes a path only as one
+//! Also [`csv_input`], what the CSV readers say about a header written with another separator, and
+//! the policies every output shares: [`names`] (a name from a file becomes a path only as one
 //! plain component, and a computed path stays under its folder) and [`limits`] (the ceilings on work
 //! and memory).
 //!
 //! It is **not** a format library: what goes into the files is each subsystem's business.
 
+pub mod csv_input;
 pub mod limits;
 pub mod names;
 pub mod recording;

@@ -118,7 +118,13 @@ impl Recording {
             .map(str::to_string)
             .collect();
         if header.first().map(String::as_str) != Some(TIME) {
-            return Err(bad(1, "expected the first column `t_s`".into()));
+            return Err(bad(
+                1,
+                format!(
+                    "expected the first column `t_s`{}",
+                    armsim_output::csv_input::separator_note(header.iter().map(String::as_str))
+                ),
+            ));
         }
         let cols: Vec<(usize, String)> = header
             .iter()
@@ -309,5 +315,9 @@ mod tests {
         std::fs::write(&csv, "t_s,a.q_rad\n0.0,0.0\n0.1,nan\n").unwrap();
         let e = Recording::read(&csv).unwrap_err().to_string();
         assert!(e.contains("line 3") && e.contains("a.q_rad"), "{e}");
+        // Another separator is named.
+        std::fs::write(&csv, "t_s;a.q_rad\n0.0;0.0\n").unwrap();
+        let e = Recording::read(&csv).unwrap_err().to_string();
+        assert!(e.contains("line 1") && e.contains("semicolons"), "{e}");
     }
 }
