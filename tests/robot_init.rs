@@ -281,3 +281,36 @@ fn a_mimic_of_a_drive_is_coupled_by_robot_init() {
         );
     }
 }
+
+/// What the URDF loader kept with a warning (here swapped limits, taken as `[-1, 1]`) reaches the
+/// user twice: among `robot init`'s warnings (and so its README.md), and among the set-up warnings
+/// of every run of the written experiment (summary.json and report.md carry `arm.warnings`). Before,
+/// both dropped it and a run said nothing of the limits it used.
+#[test]
+fn the_urdfs_own_warnings_reach_init_and_every_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = write_urdf(
+        dir.path(),
+        "<joint name=\"j1\" type=\"revolute\"><parent link=\"base\"/><child link=\"a\"/><axis xyz=\"0 0 1\"/><limit lower=\"1\" upper=\"-1\" effort=\"5\" velocity=\"1\"/></joint>\
+         <joint name=\"j2\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/></joint>",
+    );
+    let swapped = |w: &String| w.contains("r.urdf") && w.contains("j1") && w.contains("lower");
+    let mut plan = plan_robot(&urdf, &InitOptions::default()).unwrap();
+    assert!(plan.warnings.iter().any(swapped), "{:?}", plan.warnings);
+    let out = dir.path().join("r");
+    write_robot_folder(&mut plan, &out, &[], false).unwrap();
+    let readme = std::fs::read_to_string(out.join("README.md")).unwrap();
+    assert!(readme.contains("taken as [-1, 1]"), "{readme}");
+    let text = std::fs::read_to_string(out.join("experiment.toml")).unwrap();
+    let mut spec = ExperimentSpec::parse(&text, "experiment.toml").unwrap();
+    spec.spec_dir = out.clone();
+    let arm = prepare(&spec, "experiment.toml").unwrap();
+    assert!(arm.warnings.iter().any(swapped), "{:?}", arm.warnings);
+    // The bundled UR5 loads without a warning, so its default run's summary.json is unchanged.
+    let ur5 = plan_robot(Path::new("robots/ur5/robot.urdf"), &InitOptions::default()).unwrap();
+    assert!(
+        !ur5.warnings.iter().any(|w| w.contains("robot.urdf:")),
+        "{:?}",
+        ur5.warnings
+    );
+}

@@ -104,7 +104,8 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         jt.training_drive.torque_limit = jt.bounds.friction_envelope;
     }
     let worst_load = needs.worst_gravity_load.clone();
-    let mut warnings = check_sizing(spec, source, &joints, &actuators, &needs)?;
+    let mut warnings = model_warnings(&model);
+    warnings.extend(check_sizing(spec, source, &joints, &actuators, &needs)?);
     warnings.extend(torsion_warnings(
         spec, &model, &multibody, &springs, &home, &actuators,
     ));
@@ -132,6 +133,17 @@ pub fn prepare(spec: &ExperimentSpec, source: &str) -> Result<ArmModel, SetupErr
         needs,
         warnings,
     })
+}
+
+/// What the URDF loader kept with a warning (swapped limits, an inertia that breaks the triangle
+/// inequality, a missing mesh, ...): it conditions every figure of the run, so each is a set-up
+/// warning too, first among them.
+fn model_warnings(model: &RobotModel) -> Vec<String> {
+    model
+        .warnings
+        .iter()
+        .map(|w| format!("warning: {w}"))
+        .collect()
 }
 
 /// A `<mimic>` follower that rapier's coupling spring lets lag more than this behind

@@ -279,7 +279,8 @@ pub fn plan_robot(urdf: &Path, options: &InitOptions) -> Result<RobotPlan, InitE
     let top = fastest.as_ref().map_or(0.0, |f| f.1);
     let (physics_dt, substeps) =
         crate::sizing::physics_step(CONTROL_PERIOD, options.physics_dt, top);
-    let mut warnings = Vec::new();
+    // The URDF loader's own warnings first: what it kept or changed conditions every value below.
+    let mut warnings: Vec<String> = model.warnings.iter().map(|w| w.to_string()).collect();
     for d in &drives {
         for n in &d.notes {
             warnings.push(format!("{}: {n}", d.name));
