@@ -47,11 +47,18 @@ fn run_gains(dir: &Path, joint: &str) -> Result<[f64; 2]> {
     let text = crate::read_text(&path)?;
     let summary: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
-    let Some(j) = summary["joints"]
-        .as_array()
-        .and_then(|js| js.iter().find(|j| j["name"] == joint))
-    else {
-        bail!("{}: no joint `{joint}` in `joints`", path.display());
+    let joints = summary["joints"].as_array().map_or(&[][..], Vec::as_slice);
+    let Some(j) = joints.iter().find(|j| j["name"] == joint) else {
+        let names: Vec<&str> = joints.iter().filter_map(|j| j["name"].as_str()).collect();
+        bail!(
+            "{}: no joint `{joint}` in `joints`; its joints: {}",
+            path.display(),
+            if names.is_empty() {
+                "none".to_string()
+            } else {
+                names.join(", ")
+            }
+        );
     };
     let last = |sense: &str| -> Result<f64> {
         j["gain"][sense]

@@ -659,6 +659,20 @@ fn every_other_subcommand_refuses_a_device_a_missing_folder_or_a_bad_number() {
         export("emptyrun", joint, &["--format", "c"]),
         &["emptyrun/summary.json"],
     );
+    // A run folder without the joint says which joints it has.
+    std::fs::write(
+        d.join("emptyrun/summary.json"),
+        br#"{"joints": [{"name": "elbow_joint"}, {"name": "wrist_1_joint"}]}"#,
+    )
+    .unwrap();
+    run(
+        export("emptyrun", "nope", &["--format", "c"]),
+        &[
+            "emptyrun/summary.json",
+            "no joint `nope`",
+            "its joints: elbow_joint, wrist_1_joint",
+        ],
+    );
     std::fs::write(d.join("s.toml"), small_spec(&repo("robots/ur5"), "")).unwrap();
     run(
         export("s.toml", "nope", &["--format", "c"]),
