@@ -188,8 +188,9 @@ pub struct Summary {
     pub real_time_factor: f64,
     /// False when interrupted before every repetition finished.
     pub complete: bool,
-    /// What preparing the run warned of (a torsion mode the step does not resolve, an undersized
-    /// drive allowed, an override), each as printed; absent where there was none.
+    /// What preparing the run warned of (the URDF loader's warnings first, then a torsion mode the
+    /// step does not resolve, an undersized drive allowed, an override), each as printed; absent
+    /// where there was none.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
 }
